@@ -1,0 +1,1 @@
+../zmpjax/data/atlas_cart.yaml
