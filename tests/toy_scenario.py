@@ -1,0 +1,121 @@
+"""Toy scenario for the sweep-engine tests: an unforced damped oscillator.
+
+    x'' + 2 zeta omega x' + omega^2 x = 0,   x(0) = s x0,   x'(0) = 0,
+
+integrated with ``n_steps`` classical RK4 steps up to ``t_end`` (``n_steps``
+is static: it sets the scan length). ``s = +1`` for ``direction='forward'``,
+``-1`` for ``'backward'``. For zeta < 1 the exact solution is
+
+    x(t) = s x0 e^{-zeta omega t} (cos(wd t) + zeta omega / wd sin(wd t)),
+    wd = omega sqrt(1 - zeta^2),
+
+which the tests use as the independent reference (:func:`exact`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from zmpjax.scenarios.base import Param, Scenario, register
+
+NAME = "toy_oscillator"
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class ToyParams:
+    omega: jax.Array  # rad/s
+    zeta: jax.Array
+    x0: jax.Array  # m
+    t_end: jax.Array  # s
+    direction: jax.Array  # category code
+    absolute: jax.Array  # bool
+    n_steps: int = field(metadata={"static": True})
+
+
+def run(p: ToyParams) -> dict[str, jax.Array]:
+    dt = p.t_end / p.n_steps
+    sign = jnp.where(p.direction == 0, 1.0, -1.0)
+
+    def f(y):
+        return jnp.stack([y[1], -2 * p.zeta * p.omega * y[1] - p.omega**2 * y[0]])
+
+    def step(y, _):
+        k1 = f(y)
+        k2 = f(y + dt / 2 * k1)
+        k3 = f(y + dt / 2 * k2)
+        k4 = f(y + dt * k3)
+        return y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), None
+
+    y, _ = jax.lax.scan(step, jnp.stack([sign * p.x0, 0.0]), None, length=p.n_steps)
+    x = jnp.where(p.absolute, jnp.abs(y[0]), y[0])
+    return {
+        "x_end": x,
+        "v_end": y[1],
+        "settled": jnp.abs(y[0]) < 0.1 * jnp.abs(p.x0),
+        "steps": jnp.asarray(p.n_steps, jnp.int32),
+        "side": jnp.where(y[0] >= 0, 0, 1).astype(jnp.int32),
+    }
+
+
+def make_params(cols, static) -> ToyParams:
+    by = {p.name: p for p in PARAMS}
+    arr = {k: by[k].to_array(cols[k]) for k in by if k != "n_steps"}
+    return ToyParams(n_steps=static, **arr)
+
+
+def static_sizes(cols) -> int:
+    steps = np.unique(cols["n_steps"])
+    assert len(steps) == 1, "n_steps is static: the engine groups by it"
+    return int(steps[0])
+
+
+def check(cols) -> None:
+    if np.any(np.asarray(cols["omega"]) * np.asarray(cols["t_end"]) > 400):
+        raise ValueError("omega * t_end must be <= 400 (omega in rad/s, t_end in s)")
+
+
+PARAMS = (
+    Param("omega", "float", 2.0, "rad/s", low=0.0, high=50.0, low_open=True),
+    Param("zeta", "float", 0.1, "", low=0.0, high=0.95),
+    Param("x0", "float", 1.0, "m", low=-10.0, high=10.0),
+    Param("t_end", "float", 1.0, "s", low=0.0, high=20.0, low_open=True),
+    Param("direction", "category", "forward", choices=("forward", "backward")),
+    Param("absolute", "bool", False),
+    Param("n_steps", "int", 200, low=1, high=100_000, static=True),
+)
+
+SCENARIO = register(
+    Scenario(
+        name=NAME,
+        doc="damped oscillator integrated with RK4 (engine tests)",
+        params=PARAMS,
+        metrics={
+            "x_end": "float",
+            "v_end": "float",
+            "settled": "bool",
+            "steps": "int",
+            "side": "category",
+        },
+        metric_choices={"side": ("right", "left")},
+        run=run,
+        make_params=make_params,
+        static_sizes=static_sizes,
+        check=check,
+    )
+)
+
+
+def exact(omega, zeta, x0, t, direction="forward", absolute=False):
+    """Closed-form x(t), v(t) of the oscillator (zeta < 1), NumPy, independent of ``run``."""
+    omega, zeta, x0, t = (np.asarray(a, dtype=float) for a in (omega, zeta, x0, t))
+    s = np.where(np.asarray(direction) == "forward", 1.0, -1.0)
+    wd = omega * np.sqrt(1 - zeta**2)
+    e = np.exp(-zeta * omega * t)
+    x = s * x0 * e * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
+    v = -s * x0 * e * omega**2 / wd * np.sin(wd * t)
+    return np.where(absolute, np.abs(x), x), v

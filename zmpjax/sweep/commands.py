@@ -1,0 +1,100 @@
+"""CLI verbs of the sweep engine: ``zmpjax sweep`` and ``zmpjax show``.
+
+A thin shell over :func:`zmpjax.sweep.engine.run_sweep` and
+:func:`zmpjax.sweep.storage.load`; user errors propagate as ``ValueError``
+and are printed as one line by :mod:`zmpjax.cli`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` and ``show`` verbs to the ``zmpjax`` parser."""
+    p = sub.add_parser("sweep", help="run (or resume) a sweep YAML into a parquet dataset")
+    p.add_argument("sweep", type=Path, help="sweep file, e.g. sweeps/table_2_2.yaml")
+    p.add_argument("--out", type=Path, default=None, help="dataset folder (default results/<name>)")
+    p.add_argument("--chunk", type=int, default=None, help="configurations per call and per part")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address")
+    where.add_argument(
+        "--local-cluster", type=int, default=None, metavar="N", help="N local Dask workers"
+    )
+    p.add_argument(
+        "--force", action="store_true", help="delete a different sweep's results in --out"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_sweep)
+
+    s = sub.add_parser("show", help="size, progress and metric summary of a dataset")
+    s.add_argument("dataset", type=Path, help="dataset folder, e.g. results/table_2_2")
+    s.set_defaults(func=_show)
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from zmpjax.sweep.engine import run_sweep
+    from zmpjax.sweep.storage import read_manifest
+
+    if args.local_cluster is not None and args.local_cluster < 1:
+        raise ValueError(f"--local-cluster {args.local_cluster}: must be >= 1 workers")
+    folder = run_sweep(
+        args.sweep,
+        args.out,
+        chunk=args.chunk,
+        force=args.force,
+        quiet=args.quiet,
+        scheduler=args.scheduler,
+        local_cluster=args.local_cluster,
+    )
+    m = read_manifest(folder) or {}
+    run = (m.get("runs") or [{}])[-1]
+    print(
+        f"{folder}: {m.get('rows_done')}/{m.get('grid_size')} configurations "
+        f"({m.get('chunks_done')}/{m.get('n_chunks')} chunks), {m.get('status')}; "
+        f"compiled {run.get('compile_count')}x in {run.get('compile_seconds', 0):.2f} s, "
+        f"{run.get('configs_per_second', 0):,.0f} cfg/s"
+    )
+    return 0 if m.get("status") == "complete" else 1
+
+
+def _show(args: argparse.Namespace) -> int:
+    from zmpjax.sweep.storage import load
+
+    df = load(args.dataset)
+    a = df.attrs
+    out = sys.stdout
+    print(f"{args.dataset}: sweep {a.get('name')!r}, scenario {a.get('scenario')!r}", file=out)
+    size = a.get("grid_size") or 0
+    pct = 100.0 * len(df) / size if size else 0.0
+    print(
+        f"rows: {len(df)}/{size} ({pct:.1f}%), {'complete' if a['complete'] else 'incomplete'}",
+        file=out,
+    )
+    if a.get("n_chunks"):
+        print(f"chunks: {a.get('chunks_done')}/{a.get('n_chunks')} of {a.get('chunk')}", file=out)
+    print(f"sha256: {a.get('sweep_sha256')}", file=out)
+    cols = a.get("columns", {})
+    swept = [n for n, c in cols.items() if c.get("role") == "swept"]
+    print("swept: " + ", ".join(f"{n} ({df[n].nunique()} values)" for n in swept), file=out)
+    for name, c in cols.items():
+        if c.get("role") != "metric" or name not in df:
+            continue
+        col = df[name]
+        if c["kind"] in ("float", "int") and len(col):
+            v = col.to_numpy(dtype=float)
+            fin = np.isfinite(v)
+            vf = v[fin] if fin.any() else np.array([np.nan])
+            print(
+                f"  {name}: min {vf.min():.6g}  mean {vf.mean():.6g}  max {vf.max():.6g}"
+                f"  non-finite {int((~fin).sum())}",
+                file=out,
+            )
+        elif c["kind"] in ("bool", "category") and len(col):
+            counts = col.value_counts(sort=False)
+            print(f"  {name}: " + ", ".join(f"{k}: {v}" for k, v in counts.items()), file=out)
+    return 0

@@ -1,0 +1,478 @@
+"""Sweep execution: one jitted, vmapped call per chunk, compiled once per static group.
+
+Data flow: :func:`~zmpjax.sweep.schema.load_sweep` (validated sweep) ->
+:func:`plan` (grid, static sizes per static block, scenario checks; nothing
+traced or written yet) -> per chunk: parameter columns -> ``make_params`` ->
+``jit(vmap(scenario.run))`` -> metrics -> one parquet part
+(:mod:`zmpjax.sweep.storage`).
+
+The compiled function of a (scenario, static sizes, batch shape, devices) is
+kept in a module-level cache, so a second sweep in the same process, or a
+Dask worker computing many chunks, compiles nothing. Compilation is done
+ahead of time (``jit(...).lower(...).compile()``): the executable refuses
+inputs of another shape instead of silently recompiling, and its time is
+measured apart from execution. ``TRACE_COUNT`` counts traces of the batched
+function; the manifest records how many happened in a run.
+
+With several local devices the batch (the chunk, rounded up to a multiple
+of the device count) is sharded along its leading axis.
+"""
+
+from __future__ import annotations
+
+import collections
+import datetime as dt
+import math
+import platform
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jax
+import numpy as np
+import pyarrow as pa
+
+from zmpjax.config import ConfigError
+from zmpjax.scenarios.base import Scenario
+from zmpjax.sweep import storage
+from zmpjax.sweep.grid import Chunk, Grid
+from zmpjax.sweep.schema import Sweep, load_sweep
+
+TRACE_COUNT: collections.Counter[str] = collections.Counter()
+_COMPILED: dict[Any, tuple[Any, float]] = {}
+_CHECK_BLOCK = 65_536
+MANIFEST_EVERY_S = 2.0
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A sweep ready to run: its grid and the static sizes of each static block."""
+
+    sweep: Sweep
+    grid: Grid
+    statics: tuple[Any, ...]
+
+
+def plan(sweep: Sweep) -> Plan:
+    """Check every configuration (``scenario.check``) and fix the static sizes per block.
+
+    Raises :class:`ConfigError` naming the sweep file for invalid combinations.
+    Nothing is traced.
+    """
+    grid = Grid(sweep)
+    scenario = sweep.scenario
+    statics = []
+    for b in range(grid.n_blocks):
+        ids = grid.block_ids(b)
+        for s in range(0, len(ids), _CHECK_BLOCK):
+            try:
+                scenario.check(grid.columns(ids[s : s + _CHECK_BLOCK]))
+            except ValueError as err:
+                raise ConfigError(f"{sweep.path}: grid: {err}") from None
+        static = scenario.static_sizes(grid.columns(ids))
+        hash(static)  # must be hashable: it keys the compilation cache
+        statics.append(static)
+    return Plan(sweep, grid, tuple(statics))
+
+
+def clear_cache() -> None:
+    """Forget compiled functions (tests use it to count compilations from scratch)."""
+    _COMPILED.clear()
+
+
+def _batched(scenario: Scenario) -> Any:
+    def batched(params: Any) -> dict[str, Any]:
+        TRACE_COUNT[scenario.name] += 1
+        return jax.vmap(scenario.run)(params)
+
+    return batched
+
+
+def _place(params: Any, batch: int) -> tuple[Any, int]:
+    """Put the batch on the local devices, sharded along axis 0 when there are several."""
+    devices = jax.local_devices()
+    if len(devices) == 1:
+        return jax.device_put(params, devices[0]), 1
+    mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
+    split = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("batch"))
+    whole = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec())
+
+    def put(x: Any) -> Any:
+        batched = np.ndim(x) >= 1 and np.shape(x)[0] == batch
+        return jax.device_put(x, split if batched else whole)
+
+    return jax.tree.map(put, params), len(devices)
+
+
+def batch_size(chunk: int) -> int:
+    """Rows of one call: the chunk rounded up to a multiple of the local device count."""
+    n = jax.local_device_count()
+    return math.ceil(chunk / n) * n
+
+
+def compiled_for(scenario: Scenario, static: Any, params: Any) -> tuple[Any, float]:
+    """The compiled batched function for ``params``' shapes, and its compile time (0 if cached)."""
+    leaves, treedef = jax.tree.flatten(params)
+    shapes = tuple((np.shape(x), str(x.dtype), str(getattr(x, "sharding", ""))) for x in leaves)
+    key = (scenario.name, id(scenario.run), static, treedef, shapes)
+    if key in _COMPILED:
+        return _COMPILED[key][0], 0.0
+    t0 = time.perf_counter()
+    fn = jax.jit(_batched(scenario)).lower(params).compile()
+    seconds = time.perf_counter() - t0
+    _COMPILED[key] = (fn, seconds)
+    return fn, seconds
+
+
+@dataclass
+class Dispatched:
+    """A chunk whose computation has been dispatched (JAX runs it asynchronously)."""
+
+    chunk: Chunk
+    config_ids: np.ndarray  # (rows,) valid rows only
+    columns: dict[str, np.ndarray]  # (rows,) each
+    outputs: Any
+    compile_s: float
+    t0: float
+
+
+def dispatch(p: Plan, chunk: Chunk) -> Dispatched:
+    """Build the chunk's parameters and start its computation (returns before it ends)."""
+    scenario = p.sweep.scenario
+    t0 = time.perf_counter()
+    batch = batch_size(p.grid.chunk)
+    ids, valid = p.grid.chunk_ids(chunk, batch)
+    cols = p.grid.columns(ids)
+    params, _ = _place(scenario.make_params(cols, p.statics[chunk.block]), batch)
+    fn, compile_s = compiled_for(scenario, p.statics[chunk.block], params)
+    outputs = fn(params)
+    return Dispatched(
+        chunk, ids[:valid], {k: v[:valid] for k, v in cols.items()}, outputs, compile_s, t0
+    )
+
+
+def metric_arrays(scenario: Scenario, outputs: Any, rows: int) -> dict[str, np.ndarray]:
+    """Device outputs -> host arrays of the valid rows, checked against ``scenario.metrics``."""
+    host = jax.device_get(outputs)
+    if set(host) != set(scenario.metrics):
+        raise ValueError(
+            f"scenario {scenario.name!r} returned metrics {sorted(host)}, declared {sorted(scenario.metrics)}"
+        )
+    out = {}
+    for name in scenario.metrics:
+        v = np.asarray(host[name])
+        if v.ndim != 1:
+            raise ValueError(
+                f"scenario {scenario.name!r}: metric {name!r} is not a scalar per configuration"
+            )
+        out[name] = v[:rows]
+    return out
+
+
+def column_specs(sweep: Sweep) -> dict[str, dict[str, Any]]:
+    """Name -> {kind, role, unit, choices} of every dataset column (config_id first)."""
+    scenario = sweep.scenario
+    specs: dict[str, dict[str, Any]] = {"config_id": {"kind": "int", "role": "index"}}
+    for name in (*sweep.swept, *sweep.fixed):
+        p = scenario.param(name)
+        role = "swept" if name in sweep.swept else "fixed"
+        specs[name] = {"kind": p.kind, "role": role, "unit": p.unit, "choices": p.choices}
+    for name, kind in scenario.metrics.items():
+        specs[name] = {"kind": kind, "role": "metric", "choices": scenario.metric_choices.get(name)}
+    return specs
+
+
+def part_columns(
+    sweep: Sweep,
+    config_ids: np.ndarray,
+    cols: dict[str, np.ndarray],
+    metrics: dict[str, np.ndarray],
+) -> dict[str, pa.Array]:
+    """Arrow columns of one part: config_id, swept and fixed parameters, metrics."""
+    out: dict[str, pa.Array] = {}
+    for name, spec in column_specs(sweep).items():
+        values = config_ids if name == "config_id" else metrics.get(name, cols.get(name))
+        out[name] = storage.arrow_column(np.asarray(values), spec["kind"], spec.get("choices"))
+    return out
+
+
+def versions() -> dict[str, str]:
+    import pandas
+    import pydantic
+
+    import zmpjax
+
+    return {
+        "zmpjax": zmpjax.__version__,
+        "jax": jax.__version__,
+        "jaxlib": getattr(jax.lib, "__version__", jax.__version__),
+        "numpy": np.__version__,
+        "pandas": pandas.__version__,
+        "pyarrow": pa.__version__,
+        "pydantic": pydantic.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def device_info() -> dict[str, Any]:
+    devices = jax.local_devices()
+    return {
+        "platform": devices[0].platform,
+        "kind": devices[0].device_kind,
+        "count": len(devices),
+        "host": platform.node(),
+        "machine": platform.machine(),
+    }
+
+
+class Dataset:
+    """Writer of one sweep's dataset folder: identity checks, parts, manifest."""
+
+    def __init__(self, p: Plan, folder: Path, force: bool) -> None:
+        self.plan = p
+        self.folder = folder
+        sweep = p.sweep
+        self._check_folder(force)
+        folder.mkdir(parents=True, exist_ok=True)
+        storage.clean_temporaries(folder)
+        old = storage.read_manifest(folder) or {}
+        self.done = storage.done_chunks(folder) & {c.index for c in p.grid.chunks}
+        previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
+        self.chunk_info = {
+            c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
+            if c.index in self.done
+            else {"index": c.index, "rows": c.rows, "status": "pending"}
+            for c in p.grid.chunks
+        }
+        self.runs = old.get("runs", [])
+        self.run = {
+            "started": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+            "backend": "in-process",
+            "chunks_at_start": len(self.done),
+            "rows_at_start": sum(self.chunk_info[i]["rows"] for i in self.done),
+            "compile_count": 0,
+            "compile_seconds": 0.0,
+            "exec_seconds": 0.0,
+        }
+        self.columns = column_specs(sweep)
+        self.part_meta = {
+            "identity": sweep.identity,
+            "sweep_sha256": sweep.sha256,
+            "name": sweep.name,
+            "scenario": sweep.scenario_name,
+            "grid_size": sweep.size,
+            "chunk": sweep.chunk,
+            "constants": sweep.constants,
+            "columns": self.columns,
+            "versions": versions(),
+        }
+        self._last_write = 0.0
+        self.write_manifest(force=True)
+
+    def _check_folder(self, force: bool) -> None:
+        folder, sweep = self.folder, self.plan.sweep
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(f"{folder}: output exists and is not a folder; choose another --out")
+        if not folder.is_dir():
+            return
+        manifest = storage.read_manifest(folder)
+        identity = manifest.get("identity") if manifest else storage.part_identity(folder)
+        if identity is None:
+            foreign = [f for f in folder.iterdir() if not f.name.startswith(".")]
+            if foreign:
+                raise ConfigError(
+                    f"{folder}: output folder holds files that are not a zmpjax dataset "
+                    f"(e.g. {foreign[0].name}); choose an empty or new --out"
+                )
+            return
+        if identity == sweep.identity:
+            return
+        if force:
+            storage.remove_dataset(folder)
+            return
+        what = "another sweep"
+        if manifest:
+            if manifest.get("name") != sweep.name:
+                what = f"another sweep ({manifest.get('name')!r})"
+            elif manifest.get("sweep_sha256") != sweep.sha256:
+                what = f"results of a different text of sweep {sweep.name!r}"
+            elif manifest.get("chunk") != sweep.chunk:
+                what = f"results with chunk {manifest.get('chunk')} (now {sweep.chunk})"
+            else:
+                what = "results made with different base-config values"
+        raise ConfigError(
+            f"{folder}: output folder holds {what}; refusing to mix results. "
+            "Use --force to start over or --out another folder"
+        )
+
+    def write_part(
+        self,
+        chunk: Chunk,
+        config_ids: np.ndarray,
+        cols: dict[str, np.ndarray],
+        metrics: dict[str, np.ndarray],
+        seconds: float,
+        worker: str = "local",
+    ) -> None:
+        sweep = self.plan.sweep
+        columns = part_columns(sweep, config_ids, cols, metrics)
+        storage.write_part(
+            self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
+        )
+        self.done.add(chunk.index)
+        self.chunk_info[chunk.index] = {
+            "index": chunk.index,
+            "rows": chunk.rows,
+            "status": "done",
+            "seconds": round(seconds, 6),
+            "worker": worker,
+        }
+        self.write_manifest()
+
+    def write_manifest(self, force: bool = False, finished: bool = False) -> None:
+        now = time.perf_counter()
+        if not force and now - self._last_write < MANIFEST_EVERY_S:
+            return
+        self._last_write = now
+        sweep, grid = self.plan.sweep, self.plan.grid
+        complete = len(self.done) == len(grid.chunks)
+        run = dict(self.run)
+        if finished:
+            run["finished"] = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
+        manifest = {
+            "format": 1,
+            "name": sweep.name,
+            "scenario": sweep.scenario_name,
+            "status": "complete" if complete else "incomplete",
+            "identity": sweep.identity,
+            "sweep_sha256": sweep.sha256,
+            "sweep_path": sweep.path,
+            "sweep_text": sweep.text,
+            "config_path": sweep.config_path,
+            "grid_size": sweep.size,
+            "grid_shape": list(grid.shape),
+            "axes": {g.source: {n: g.columns[n].tolist() for n in g.names} for g in sweep.groups},
+            "fixed": sweep.fixed,
+            "constants": sweep.constants,
+            "chunk": sweep.chunk,
+            "batch": batch_size(sweep.chunk),
+            "n_chunks": len(grid.chunks),
+            "n_static_groups": grid.n_blocks,
+            "chunks_done": len(self.done),
+            "rows_done": sum(self.chunk_info[i]["rows"] for i in self.done),
+            "compile_count": run["compile_count"],
+            "compile_seconds": run["compile_seconds"],
+            "columns": self.columns,
+            "versions": versions(),
+            "device": device_info(),
+            "runs": [*self.runs, run],
+            "chunks": [self.chunk_info[c.index] for c in grid.chunks],
+        }
+        storage.write_json(self.folder / storage.MANIFEST, manifest)
+
+
+class Progress:
+    """tqdm bar over chunks with configurations/s; silent off a terminal or when quiet."""
+
+    def __init__(self, total: int, initial: int, quiet: bool, desc: str) -> None:
+        from tqdm.auto import tqdm
+
+        disable = quiet or not sys.stderr.isatty()
+        self.bar = tqdm(
+            total=total, initial=initial, unit="chunk", desc=desc, disable=disable, file=sys.stderr
+        )
+        self.t0 = time.perf_counter()
+        self.rows = 0
+
+    def update(self, rows: int) -> None:
+        self.rows += rows
+        rate = self.rows / max(time.perf_counter() - self.t0, 1e-9)
+        self.bar.set_postfix_str(f"{rate:,.0f} cfg/s", refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def default_out(sweep: Sweep) -> Path:
+    return Path("results") / sweep.name
+
+
+def run_sweep(
+    sweep: str | Path | Sweep,
+    out: str | Path | None = None,
+    *,
+    chunk: int | None = None,
+    force: bool = False,
+    quiet: bool = True,
+    scheduler: str | None = None,
+    local_cluster: int | None = None,
+    client: Any = None,
+) -> Path:
+    """Run (or resume) a sweep and return its dataset folder.
+
+    ``sweep``: a sweep YAML path or a :class:`Sweep`; ``out``: dataset folder
+    (default ``results/<name>``); ``chunk`` overrides the file's chunk size;
+    ``force`` deletes a dataset of a different sweep in ``out`` instead of
+    refusing; ``scheduler`` (a Dask scheduler address), ``local_cluster`` (N
+    local worker processes) or ``client`` (a ``distributed.Client``) run the
+    chunks on Dask, otherwise they run in this process. Finished chunks are
+    skipped. Raises :class:`ConfigError` (one line) for invalid input before
+    anything is written.
+    """
+    if not isinstance(sweep, Sweep):
+        sweep = load_sweep(sweep, chunk=chunk)
+    else:
+        sweep = sweep.with_chunk(chunk)
+    p = plan(sweep)
+    folder = Path(out) if out is not None else default_out(sweep)
+    ds = Dataset(p, folder, force)
+    todo = [c for c in p.grid.chunks if c.index not in ds.done]
+    bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
+    t0 = time.perf_counter()
+    try:
+        if todo and (scheduler or local_cluster or client is not None):
+            from zmpjax.sweep.distributed import run_on_dask
+
+            ds.run["backend"] = "dask"
+            run_on_dask(
+                p, ds, todo, bar, scheduler=scheduler, local_cluster=local_cluster, client=client
+            )
+        elif todo:
+            _run_local(p, ds, todo, bar)
+    finally:
+        bar.close()
+        wall = time.perf_counter() - t0
+        ds.run["wall_seconds"] = round(wall, 6)
+        ds.run["exec_seconds"] = round(wall - ds.run["compile_seconds"], 6)
+        rows = sum(ds.chunk_info[i]["rows"] for i in ds.done) - ds.run["rows_at_start"]
+        ds.run["configs_per_second"] = round(rows / max(wall - ds.run["compile_seconds"], 1e-9), 1)
+        ds.run["chunks_at_end"] = len(ds.done)
+        ds.write_manifest(force=True, finished=True)
+    return folder
+
+
+def _run_local(p: Plan, ds: Dataset, todo: list[Chunk], bar: Progress) -> None:
+    """In-process loop; chunk k+1 is dispatched before chunk k is written (overlaps I/O)."""
+    scenario = p.sweep.scenario
+    traces0 = TRACE_COUNT[scenario.name]
+    pending: Dispatched | None = None
+
+    def finish(d: Dispatched) -> None:
+        metrics = metric_arrays(scenario, d.outputs, len(d.config_ids))
+        seconds = time.perf_counter() - d.t0 - d.compile_s
+        ds.write_part(d.chunk, d.config_ids, d.columns, metrics, seconds)
+        bar.update(len(d.config_ids))
+
+    for c in todo:
+        d = dispatch(p, c)
+        if d.compile_s:
+            ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + d.compile_s, 6)
+        ds.run["compile_count"] = TRACE_COUNT[scenario.name] - traces0
+        if pending is not None:
+            finish(pending)
+        pending = d
+    if pending is not None:
+        finish(pending)

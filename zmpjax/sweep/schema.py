@@ -1,0 +1,342 @@
+"""Sweep YAML files -> a validated, fully resolved :class:`Sweep`.
+
+A sweep file names a scenario, a base config, fixed overrides and grid axes::
+
+    name: table_2_2
+    scenario: cart_walking
+    config: ../configs/atlas_cart.yaml     # relative to the sweep file
+    fixed: {n_steps: 4}
+    grid:                                   # Cartesian product, first axis slowest
+      com_height: {linspace: [0.5, 0.9, 5]}
+      step_size: {values: [0.2, 0.3]}
+      step_time: {range: [0.5, 2.0, 0.25]}  # inclusive of the end when it is hit
+    zip:                                    # axes varied together (one grid axis each group)
+      - {accel_step_time: [2.5, 0.0], stop_step_time: [2.5, 0.0]}
+    chunk: 512
+
+Everything is checked here, before anything is traced or written: pydantic
+checks the structure (unknown keys, types of ``name``/``chunk`` ...), then
+each value is checked against the scenario's :class:`~zmpjax.scenarios.Param`
+(kind, range, choices). Every failure is a :class:`~zmpjax.config.ConfigError`
+whose message is one line: ``<file>: <key path>: <problem>; <what is allowed>``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
+
+from zmpjax.config import ConfigError, load_config, read_yaml
+from zmpjax.scenarios.base import Param, Scenario, get_scenario
+
+MAX_CONFIGS = 5_000_000
+"""Largest grid one sweep may hold. At ~100 bytes per row of parameters and
+metrics that is ~0.5 GB of results, and the planning pass (static sizes over
+the swept columns) stays well under a few GB of RAM; split larger studies."""
+
+MAX_CHUNK = 1_000_000
+
+
+class AxisSpec(BaseModel):
+    """One grid axis: exactly one of ``values``, ``linspace``, ``range``."""
+
+    model_config = ConfigDict(extra="forbid")
+    values: list[Any] | None = None
+    linspace: tuple[Any, Any, Any] | None = None
+    range: tuple[Any, Any, Any] | None = None
+
+
+class SweepSpec(BaseModel):
+    """The structure of a sweep file (values are checked against the scenario later)."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: StrictStr = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+    scenario: StrictStr
+    config: StrictStr | None = None
+    description: StrictStr | None = None
+    fixed: dict[StrictStr, Any] = Field(default_factory=dict)
+    grid: dict[StrictStr, AxisSpec] = Field(default_factory=dict)
+    zip: list[dict[StrictStr, list[Any]]] = Field(default_factory=list)
+    chunk: StrictInt = Field(default=512, ge=1, le=MAX_CHUNK)
+
+
+_MODEL_AT = {(): SweepSpec, ("grid", "*"): AxisSpec}
+
+
+@dataclass(frozen=True)
+class AxisGroup:
+    """Axes varied together: ``columns[name]`` all have length ``n``."""
+
+    names: tuple[str, ...]
+    columns: dict[str, np.ndarray]
+    source: str  # key path in the sweep file, for messages
+
+    @property
+    def n(self) -> int:
+        return len(next(iter(self.columns.values())))
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep: scenario, constant parameters and grid axes.
+
+    ``constants`` holds every scenario parameter that is not swept (scenario
+    default < base config < ``fixed``); ``groups`` are the grid axes in file
+    order (``grid`` axes, then ``zip`` groups). ``sha256`` hashes the sweep
+    file text; ``identity`` hashes everything that decides the dataset rows
+    (text, resolved constants, chunk), so a changed config file also counts.
+    """
+
+    path: str
+    text: str
+    sha256: str
+    name: str
+    scenario_name: str
+    scenario_module: str
+    config_path: str | None
+    fixed: dict[str, Any]
+    constants: dict[str, Any]
+    groups: tuple[AxisGroup, ...]
+    chunk: int
+
+    @property
+    def scenario(self) -> Scenario:
+        return get_scenario(self.scenario_name)
+
+    @property
+    def size(self) -> int:
+        return math.prod(g.n for g in self.groups)
+
+    @property
+    def swept(self) -> tuple[str, ...]:
+        return tuple(n for g in self.groups for n in g.names)
+
+    @property
+    def identity(self) -> str:
+        payload = repr(
+            (self.sha256, sorted((k, repr(v)) for k, v in self.constants.items()), self.chunk)
+        )
+        return hashlib.sha256(payload.encode()).hexdigest()
+
+    def with_chunk(self, chunk: int | None) -> Sweep:
+        """The same sweep with a different chunk size (``--chunk``)."""
+        if chunk is None or chunk == self.chunk:
+            return self
+        if not 1 <= chunk <= MAX_CHUNK:
+            raise ConfigError(
+                f"{self.path}: --chunk {chunk}: must be an integer in [1, {MAX_CHUNK}]"
+            )
+        return Sweep(**{**self.__dict__, "chunk": int(chunk)})
+
+
+def _fmt_loc(loc: tuple[Any, ...]) -> str:
+    out = ""
+    for k in loc:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
+
+
+def _pydantic_message(path: str, err: ValidationError) -> str:
+    e = err.errors()[0]
+    loc = tuple(e["loc"])
+    where = _fmt_loc(loc) or "(top level)"
+    if e["type"] == "extra_forbidden":
+        parent = tuple("*" if i == 1 and loc[0] == "grid" else k for i, k in enumerate(loc[:-1]))
+        model = _MODEL_AT.get(parent)
+        allowed = list(model.model_fields) if model else []
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        return f"{path}: {where}: unknown key{hint}; allowed: {', '.join(allowed)}"
+    msg = e["msg"]
+    got = "" if e["type"] == "missing" else f" (got {e.get('input')!r})"
+    return f"{path}: {where}: {msg[0].lower() + msg[1:]}{got}"
+
+
+def _param(scenario: Scenario, name: str, where: str) -> Param:
+    try:
+        return scenario.param(name)
+    except KeyError as err:
+        raise ConfigError(f"{where}: {err.args[0]}") from None
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def coerce_values(p: Param, raw: list[Any], where: str) -> np.ndarray:
+    """Python values of parameter ``p`` -> typed NumPy column, range-checked."""
+    for i, v in enumerate(raw):
+        ok = {
+            "float": _is_number,
+            "int": lambda x: _is_number(x) and float(x).is_integer(),
+            "bool": lambda x: isinstance(x, bool),
+            "category": lambda x: isinstance(x, str),
+        }[p.kind](v)
+        if not ok:
+            at = f"{where}[{i}]" if len(raw) > 1 or where.endswith("values") else where
+            raise ConfigError(f"{at}: {v!r} is not allowed; {p.name} must be {p.allowed()}")
+    dtype = {"float": np.float64, "int": np.int64, "bool": np.bool_, "category": np.str_}[p.kind]
+    arr = np.asarray(raw, dtype=dtype)
+    try:
+        p.check_values(arr, where)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    return arr
+
+
+def _axis_values(p: Param, axis: AxisSpec, where: str) -> np.ndarray:
+    given = [k for k in ("values", "linspace", "range") if getattr(axis, k) is not None]
+    if len(given) != 1:
+        raise ConfigError(
+            f"{where}: give exactly one of values, linspace, range (got {len(given)})"
+        )
+    kind = given[0]
+    at = f"{where}.{kind}"
+    if kind == "values":
+        if len(axis.values or []) == 0:
+            raise ConfigError(
+                f"{at}: empty axis; give at least one value ({p.name}: {p.allowed()})"
+            )
+        if len(axis.values or []) > MAX_CONFIGS:
+            raise ConfigError(f"{at}: {len(axis.values or [])} values exceed {MAX_CONFIGS:,}")
+        return coerce_values(p, list(axis.values or []), at)
+    if p.kind not in ("float", "int"):
+        raise ConfigError(
+            f"{at}: {kind} needs a numeric parameter; use values: [...] ({p.allowed()})"
+        )
+    a, b, c = getattr(axis, kind)
+    if not (_is_number(a) and _is_number(b) and _is_number(c)):
+        raise ConfigError(
+            f"{at}: expected [start, stop, {'n' if kind == 'linspace' else 'step'}] numbers, got {[a, b, c]}"
+        )
+    if kind == "linspace":
+        if not float(c).is_integer() or c < 0:
+            raise ConfigError(f"{at}: n = {c!r} must be a non-negative integer")
+        n = int(c)
+        if n == 0:
+            raise ConfigError(f"{at}: empty axis (n = 0); give n >= 1 ({p.name}: {p.allowed()})")
+        if n > MAX_CONFIGS:
+            raise ConfigError(f"{at}: n = {n:,} exceeds {MAX_CONFIGS:,}")
+        vals = np.linspace(float(a), float(b), n)
+    else:
+        if c == 0 or not math.isfinite(c) or (b - a) * c < 0:
+            raise ConfigError(f"{at}: step {c!r} must be non-zero and point from {a!r} to {b!r}")
+        n = math.floor((b - a) / c + 1e-9) + 1
+        if n > MAX_CONFIGS:
+            raise ConfigError(f"{at}: {n:,} values exceed {MAX_CONFIGS:,}")
+        vals = a + c * np.arange(n, dtype=np.float64)
+    if p.kind == "int":
+        if not np.allclose(vals, np.round(vals)):
+            raise ConfigError(f"{at}: gives non-integer values but {p.name} must be {p.allowed()}")
+        vals = np.round(vals)
+    return coerce_values(p, vals.tolist() if p.kind == "float" else [int(v) for v in vals], at)
+
+
+def load_sweep(path: str | Path, chunk: int | None = None) -> Sweep:
+    """Read and validate a sweep file; raise :class:`ConfigError` (one line) on any problem."""
+    path = Path(path)
+    data = read_yaml(path)
+    text = path.read_text()
+    return resolve(data, str(path), text, base_dir=path.parent, chunk=chunk)
+
+
+def resolve(
+    data: Any, path: str, text: str, base_dir: Path | None = None, chunk: int | None = None
+) -> Sweep:
+    """Validate parsed sweep ``data`` (from file ``path``, text ``text``) into a :class:`Sweep`."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping with name, scenario, grid ...")
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_pydantic_message(path, err)) from None
+    try:
+        scenario = get_scenario(spec.scenario)
+    except KeyError as err:
+        raise ConfigError(f"{path}: scenario: {err.args[0]}") from None
+
+    values: dict[str, Any] = scenario.defaults()
+    config_path = None
+    if spec.config is not None:
+        cfg = Path(spec.config)
+        cfg = cfg if cfg.is_absolute() else (base_dir or Path(".")) / cfg
+        if not cfg.is_file():
+            raise ConfigError(f"{path}: config: file not found: {cfg}")
+        config_path = str(cfg)
+        for k, v in load_config(cfg).items():
+            if k in values:  # a base config may serve several scenarios: other keys are theirs
+                p = scenario.param(k)
+                values[k] = coerce_values(p, [v], f"{cfg}: {k}")[0].item()
+
+    swept: dict[str, str] = {}
+    groups: list[AxisGroup] = []
+    for name, axis in spec.grid.items():
+        where = f"{path}: grid.{name}"
+        p = _param(scenario, name, where)
+        groups.append(AxisGroup((name,), {name: _axis_values(p, axis, where)}, f"grid.{name}"))
+        swept[name] = f"grid.{name}"
+    for i, group in enumerate(spec.zip):
+        if not group:
+            raise ConfigError(f"{path}: zip[{i}]: empty group; give at least one parameter")
+        cols = {}
+        for name, vals in group.items():
+            where = f"{path}: zip[{i}].{name}"
+            p = _param(scenario, name, where)
+            if name in swept:
+                raise ConfigError(
+                    f"{where}: {name} is already swept in {swept[name]}; sweep it once"
+                )
+            if not vals:
+                raise ConfigError(f"{where}: empty axis; give at least one value ({p.allowed()})")
+            cols[name] = coerce_values(p, vals, where)
+            swept[name] = f"zip[{i}].{name}"
+        lengths = {n: len(c) for n, c in cols.items()}
+        if len(set(lengths.values())) > 1:
+            got = ", ".join(f"{n}: {m}" for n, m in lengths.items())
+            raise ConfigError(f"{path}: zip[{i}]: lists must have equal lengths (got {got})")
+        groups.append(AxisGroup(tuple(cols), cols, f"zip[{i}]"))
+    if not groups:
+        raise ConfigError(f"{path}: grid: no axes; give at least one grid axis or zip group")
+
+    fixed: dict[str, Any] = {}
+    for name, v in spec.fixed.items():
+        where = f"{path}: fixed.{name}"
+        p = _param(scenario, name, where)
+        if name in swept:
+            raise ConfigError(
+                f"{where}: {name} is also swept in {swept[name]}; keep one of the two"
+            )
+        if isinstance(v, (list, dict)):
+            raise ConfigError(f"{where}: a fixed value must be a single value ({p.allowed()})")
+        fixed[name] = coerce_values(p, [v], where)[0].item()
+    values.update(fixed)
+
+    size = math.prod(g.n for g in groups)
+    if size > MAX_CONFIGS:
+        dims = " x ".join(str(g.n) for g in groups)
+        raise ConfigError(
+            f"{path}: grid: {size:,} configurations ({dims}) exceed the limit of "
+            f"{MAX_CONFIGS:,}; split the sweep or coarsen an axis"
+        )
+    constants = {k: v for k, v in values.items() if k not in swept}
+    sweep = Sweep(
+        path=path,
+        text=text,
+        sha256=hashlib.sha256(text.encode()).hexdigest(),
+        name=spec.name,
+        scenario_name=scenario.name,
+        scenario_module=scenario.run.__module__,
+        config_path=config_path,
+        fixed=fixed,
+        constants=constants,
+        groups=tuple(groups),
+        chunk=spec.chunk,
+    )
+    return sweep.with_chunk(chunk)

@@ -1,0 +1,158 @@
+"""Dataset folder of a sweep: parquet parts, manifest, loading.
+
+Layout of ``results/<name>/``::
+
+    manifest.json          sweep text and hashes, grid, versions, device, timings, chunk status
+    part-000000.parquet    rows of chunk 0 (config_id, swept + fixed parameters, metrics)
+    part-000001.parquet    ...
+
+Every file is written to a hidden temporary name in the same folder, flushed
+to disk and renamed over its final name (``os.replace``, atomic on POSIX), so
+a run killed at any moment leaves only complete parts and a complete
+manifest. The parts are the truth about which chunks are done; the manifest
+is rewritten from them on every run. Each part carries the sweep's identity,
+parameters and provenance in its parquet schema metadata.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.dataset as pads
+import pyarrow.parquet as pq
+
+MANIFEST = "manifest.json"
+META_KEY = b"zmpjax"
+_PART = re.compile(r"^part-(\d{6})\.parquet$")
+
+
+def part_name(index: int) -> str:
+    return f"part-{index:06d}.parquet"
+
+
+def _atomic_write(path: Path, write: Any) -> None:
+    tmp = path.parent / f".{path.name}.tmp-{os.getpid()}"
+    try:
+        write(tmp)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Write ``obj`` as JSON to ``path`` atomically."""
+    _atomic_write(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=str)))
+
+
+def read_manifest(folder: str | Path) -> dict[str, Any] | None:
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        return None
+    return json.loads(path.read_text())
+
+
+def done_chunks(folder: str | Path) -> set[int]:
+    """Indices of the chunks whose part file exists (complete by construction)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return set()
+    return {int(m.group(1)) for f in os.listdir(folder) if (m := _PART.match(f))}
+
+
+def clean_temporaries(folder: Path) -> None:
+    """Remove temporary files left by a killed run (never complete parts)."""
+    for f in folder.glob(".*.tmp-*"):
+        f.unlink(missing_ok=True)
+
+
+def remove_dataset(folder: Path) -> None:
+    """Delete this engine's files in ``folder`` (``--force``); other files stay."""
+    clean_temporaries(folder)
+    for i in done_chunks(folder):
+        (folder / part_name(i)).unlink(missing_ok=True)
+    (folder / MANIFEST).unlink(missing_ok=True)
+
+
+def part_identity(folder: Path) -> str | None:
+    """Sweep identity stored in the metadata of any part, or None without parts."""
+    for i in sorted(done_chunks(folder))[:1]:
+        meta = pq.read_schema(folder / part_name(i)).metadata or {}
+        return json.loads(meta.get(META_KEY, b"{}")).get("identity")
+    return None
+
+
+def arrow_column(values: np.ndarray, kind: str, choices: tuple[str, ...] | None) -> pa.Array:
+    """Typed Arrow column; categories become dictionary arrays over all choices."""
+    if kind == "category":
+        choices = tuple(choices or ())
+        values = np.asarray(values)
+        if values.dtype.kind in "iu":
+            codes = values.astype(np.int32)
+        else:
+            lookup = {c: i for i, c in enumerate(choices)}
+            codes = np.asarray([lookup[v] for v in values], dtype=np.int32)
+        return pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(list(choices), pa.string()))
+    dtype = {"float": np.float64, "int": np.int64, "bool": np.bool_}[kind]
+    return pa.array(np.asarray(values).astype(dtype))
+
+
+def write_part(
+    folder: Path, index: int, columns: dict[str, pa.Array], metadata: dict[str, Any]
+) -> None:
+    """Write one chunk's rows as ``part-<index>.parquet`` atomically."""
+    table = pa.table(columns)
+    table = table.replace_schema_metadata({META_KEY: json.dumps(metadata, default=str).encode()})
+    _atomic_write(folder / part_name(index), lambda tmp: pq.write_table(table, tmp))
+
+
+def load(path: str | Path) -> pd.DataFrame:
+    """Load a sweep dataset folder as a DataFrame, one row per finished configuration.
+
+    Columns: ``config_id`` (grid index, int64), one per swept or fixed
+    parameter and one per metric, typed bool / int64 / float64 / category.
+    Rows are sorted by ``config_id``. ``df.attrs`` holds the sweep metadata
+    (name, scenario, sweep text and hashes, grid size, constants, axes,
+    versions, device, ``complete``).
+    """
+    folder = Path(path)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: no such dataset folder")
+    parts = sorted(done_chunks(folder))
+    manifest = read_manifest(folder)
+    if not parts and manifest is None:
+        raise ValueError(f"{folder}: not a zmpjax dataset (no manifest.json, no part-*.parquet)")
+    if parts:
+        files = [str(folder / part_name(i)) for i in parts]
+        table = pads.dataset(files, format="parquet").to_table()
+        meta = json.loads((pq.read_schema(files[0]).metadata or {}).get(META_KEY, b"{}"))
+        df = table.to_pandas()
+    else:
+        meta = {k: manifest[k] for k in ("columns",) if k in manifest}
+        df = pd.DataFrame({"config_id": pd.Series([], dtype=np.int64)})
+    for name, spec in meta.get("columns", {}).items():
+        if spec["kind"] == "category":
+            df[name] = pd.Categorical(
+                df[name] if name in df else [], categories=list(spec.get("choices") or ())
+            )
+    df = df.sort_values("config_id", kind="stable").reset_index(drop=True)
+    if df["config_id"].duplicated().any():
+        raise ValueError(f"{folder}: duplicated config_id rows; the dataset is corrupt")
+    attrs = dict(manifest or meta)
+    attrs.pop("chunks", None)
+    attrs["n_rows"] = len(df)
+    attrs["complete"] = len(df) == attrs.get("grid_size", -1)
+    df.attrs = attrs
+    return df
