@@ -119,3 +119,24 @@ def exact(omega, zeta, x0, t, direction="forward", absolute=False):
     x = s * x0 * e * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
     v = -s * x0 * e * omega**2 / wd * np.sin(wd * t)
     return np.where(absolute, np.abs(x), x), v
+
+
+TOY_SWEEP = """\
+name: toy
+scenario: toy_oscillator
+fixed: {x0: 0.5}
+grid:
+  omega: {linspace: [1.0, 5.0, 7]}
+  zeta: {values: [0.0, 0.2, 0.5]}
+  n_steps: {values: [100, 300]}
+zip:
+  - {direction: [forward, backward], absolute: [false, true]}
+chunk: 10
+"""
+
+
+def write_sweep(folder, text: str = TOY_SWEEP, name: str = "toy.yaml"):
+    """Write a sweep file into ``folder`` and return its path."""
+    path = folder / name
+    path.write_text(text)
+    return path

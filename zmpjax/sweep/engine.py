@@ -72,9 +72,18 @@ def plan(sweep: Sweep) -> Plan:
             except ValueError as err:
                 raise ConfigError(f"{sweep.path}: grid: {err}") from None
         static = scenario.static_sizes(grid.columns(ids))
-        hash(static)  # must be hashable: it keys the compilation cache
+        hash(_freeze(static))  # it keys the compilation cache
         statics.append(static)
     return Plan(sweep, grid, tuple(statics))
+
+
+def _freeze(x: Any) -> Any:
+    """Hashable form of a static-sizes value (dicts and lists are accepted too)."""
+    if isinstance(x, dict):
+        return tuple(sorted((k, _freeze(v)) for k, v in x.items()))
+    if isinstance(x, (list, tuple)):
+        return tuple(_freeze(v) for v in x)
+    return x
 
 
 def clear_cache() -> None:
@@ -116,7 +125,7 @@ def compiled_for(scenario: Scenario, static: Any, params: Any) -> tuple[Any, flo
     """The compiled batched function for ``params``' shapes, and its compile time (0 if cached)."""
     leaves, treedef = jax.tree.flatten(params)
     shapes = tuple((np.shape(x), str(x.dtype), str(getattr(x, "sharding", ""))) for x in leaves)
-    key = (scenario.name, id(scenario.run), static, treedef, shapes)
+    key = (scenario.name, id(scenario.run), _freeze(static), treedef, shapes)
     if key in _COMPILED:
         return _COMPILED[key][0], 0.0
     t0 = time.perf_counter()
@@ -158,7 +167,8 @@ def metric_arrays(scenario: Scenario, outputs: Any, rows: int) -> dict[str, np.n
     host = jax.device_get(outputs)
     if set(host) != set(scenario.metrics):
         raise ValueError(
-            f"scenario {scenario.name!r} returned metrics {sorted(host)}, declared {sorted(scenario.metrics)}"
+            f"scenario {scenario.name!r} returned metrics {sorted(host)}, "
+            f"declared {sorted(scenario.metrics)}"
         )
     out = {}
     for name in scenario.metrics:

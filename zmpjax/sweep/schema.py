@@ -214,7 +214,8 @@ def _axis_values(p: Param, axis: AxisSpec, where: str) -> np.ndarray:
     a, b, c = getattr(axis, kind)
     if not (_is_number(a) and _is_number(b) and _is_number(c)):
         raise ConfigError(
-            f"{at}: expected [start, stop, {'n' if kind == 'linspace' else 'step'}] numbers, got {[a, b, c]}"
+            f"{at}: expected [start, stop, {'n' if kind == 'linspace' else 'step'}] numbers, "
+            f"got {[a, b, c]}"
         )
     if kind == "linspace":
         if not float(c).is_integer() or c < 0:
