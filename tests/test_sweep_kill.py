@@ -1,0 +1,88 @@
+"""Kill-and-resume: a CLI sweep killed with SIGKILL mid-run (twice, at different
+moments), then re-run, gives exactly the dataset of an uninterrupted run."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from toy_scenario import write_sweep
+
+from zmpjax.sweep import engine
+from zmpjax.sweep.storage import load
+
+TESTS = Path(__file__).parent
+# 80 configurations in 20 chunks of ~40 ms each: a window of ~1 s to kill in.
+KILL_SWEEP = """\
+name: kill
+scenario: toy_oscillator
+fixed: {n_steps: 100000, t_end: 2.0}
+grid:
+  omega: {linspace: [1.0, 5.0, 40]}
+  zeta: {values: [0.1, 0.2]}
+chunk: 4
+"""
+CLI = (
+    "import sys, toy_scenario; from zmpjax import cli;"
+    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
+    "sys.exit(cli.main(sys.argv[1:]))"
+)
+
+
+def _cli(path: Path, out: Path) -> subprocess.Popen:
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")]),
+    }
+    return subprocess.Popen(
+        [sys.executable, "-c", CLI, "sweep", str(path), "--out", str(out)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+
+
+def _parts(out: Path) -> int:
+    return len(list(out.glob("part-*.parquet"))) if out.is_dir() else 0
+
+
+def _kill_when(proc: subprocess.Popen, out: Path, n_parts: int) -> int:
+    deadline = time.monotonic() + 120
+    while _parts(out) < n_parts:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.002)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate()  # reap it and close its pipes
+    assert proc.returncode == -signal.SIGKILL
+    return _parts(out)
+
+
+def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
+    path = write_sweep(tmp_path, KILL_SWEEP)
+    reference = load(engine.run_sweep(path, tmp_path / "reference"))
+    assert len(reference) == 80
+
+    out = tmp_path / "killed"
+    first = _kill_when(_cli(path, out), out, 2)
+    assert first < 20  # killed mid-run
+    assert len(load(out)) == 4 * first
+    second = _kill_when(_cli(path, out), out, first + 3)
+    assert first < second < 20
+
+    proc = _cli(path, out)
+    _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr.decode()
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["status"] == "complete" and m["runs"][-1]["chunks_at_start"] == second
+    got = load(out)
+    assert got["config_id"].tolist() == list(range(80))
+    pd.testing.assert_frame_equal(got, reference)
+    assert not list(out.glob(".*"))
