@@ -1,0 +1,88 @@
+"""Dask backend on a real ``distributed.LocalCluster`` (2 worker processes):
+identical rows to the in-process run, warm compiled functions per worker, and a
+sweep that survives one worker being killed mid-run."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+
+import pandas as pd
+import pytest
+import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from toy_scenario import TOY_SWEEP, write_sweep
+
+from zmpjax.sweep import engine
+from zmpjax.sweep.storage import load
+
+distributed = pytest.importorskip("distributed")
+
+KILL_SWEEP = """\
+name: dask_kill
+scenario: toy_oscillator
+fixed: {n_steps: 100000, t_end: 2.0}
+grid:
+  omega: {linspace: [1.0, 5.0, 80]}
+  zeta: {values: [0.1, 0.2]}
+chunk: 4
+"""
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as c:
+        yield c
+
+
+def test_dask_rows_identical_to_in_process(cluster, tmp_path):
+    path = write_sweep(tmp_path, TOY_SWEEP.replace("chunk: 10", "chunk: 4"))
+    local = load(engine.run_sweep(path, tmp_path / "local"))
+    folder = engine.run_sweep(path, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    pd.testing.assert_frame_equal(load(folder), local)
+    m = json.loads((folder / "manifest.json").read_text())
+    assert m["runs"][-1]["backend"] == "dask" and m["n_chunks"] == 22
+    workers = {c["worker"] for c in m["chunks"]}
+    assert len(workers) == 2
+    # warm workers: at most one compilation per (worker, static group), not per chunk
+    assert 2 <= m["compile_count"] <= 2 * 2
+
+
+def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
+    path = write_sweep(tmp_path, KILL_SWEEP)
+    reference = load(engine.run_sweep(path, tmp_path / "local"))
+    out = tmp_path / "dask"
+    with distributed.Client(cluster) as client:
+        pids = client.run(os.getpid)
+    errors: list[BaseException] = []
+
+    def go() -> None:
+        try:
+            engine.run_sweep(path, out, scheduler=cluster.scheduler_address)
+        except BaseException as err:  # reported to the test thread below
+            errors.append(err)
+
+    thread = threading.Thread(target=go)
+    thread.start()
+    deadline = time.monotonic() + 120
+    while len(list(out.glob("part-*.parquet"))) < 3 if out.is_dir() else True:
+        assert thread.is_alive() and time.monotonic() < deadline
+        time.sleep(0.002)
+    victim = sorted(pids.values())[0]
+    os.kill(victim, signal.SIGKILL)
+    at_kill = len(list(out.glob("part-*.parquet")))
+    thread.join(timeout=300)
+    assert not thread.is_alive() and not errors, errors
+    assert at_kill < 40  # the worker died mid-sweep
+    got = load(out)
+    assert got.attrs["complete"]
+    pd.testing.assert_frame_equal(got, reference)
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["status"] == "complete" and all(c["status"] == "done" for c in m["chunks"])
+    by = [c["worker"].rsplit(":", 1)[1] for c in m["chunks"]]
+    assert str(victim) in by  # the killed worker took part before it died
+    assert len(set(by)) >= 2
