@@ -10,6 +10,7 @@ import signal
 import threading
 import time
 
+import distributed
 import pandas as pd
 import pytest
 import toy_scenario  # noqa: F401  (registers toy_oscillator)
@@ -17,8 +18,6 @@ from toy_scenario import TOY_SWEEP, write_sweep
 
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
-
-distributed = pytest.importorskip("distributed")
 
 KILL_SWEEP = """\
 name: dask_kill
