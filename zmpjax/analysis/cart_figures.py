@@ -153,7 +153,7 @@ def _time_panel(ax, t, x, zmp, xi_lim, title, limit=None):
     lim = max(1.4 * xi_lim, 1.1 * float(np.max(np.abs(np.concatenate([x, zmp])))))
     ax.set_ylim(-lim, lim)
     ax.set_title(title)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="best", fontsize=8)
 
 
 def _lqr_basin_patch(ax, com_height, xi_lim, mass, **kw):
@@ -280,13 +280,13 @@ def fig_2_4(
     )
     X, V = np.meshgrid(xs, vs, indexing="ij")
     ax_a.contour(X, V, stable.astype(float), levels=[0.5], colors="k", linewidths=1.0)
-    ax_a.plot([], [], color="k", lw=1.0, label="stable set, simulated grid")
+    ax_a.plot([], [], color="k", lw=1.0, label=f"stable set, simulated {xs.size}² grid")
     _rot_lines(ax_a, xi_lim)
     ax_a.plot(x, v, color="tab:purple", lw=1.2, label="response trajectory")
     ax_a.plot([0.0], [v0], "o", color="tab:purple", ms=5, label=rf"$\dot x_0$ = {v0} m/s")
     _phase_axes(ax_a)
-    ax_a.set_title("(a) combined LQR / ZMP-limit basin")
-    ax_a.legend(loc="upper right", fontsize=7)
+    ax_a.set_title(r"(a) combined basin: LQR $\cup$ ZMP-limit")
+    ax_a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8)
     _time_panel(
         ax_b, t, x, zmp, xi_lim, rf"(b) combined controller, $\dot x_0$ = {v0} m/s", limit=limit
     )
