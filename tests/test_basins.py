@@ -13,6 +13,8 @@ neighbourhood has the other brute-force label).
 
 from __future__ import annotations
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 import scipy.linalg
@@ -24,6 +26,7 @@ from zmpjax.control.basins import (
     lqr_basin_boundary,
     lqr_basin_switch_angles,
     r_linear,
+    r_spiral,
     spiral_params,
     to_polar,
 )
@@ -119,6 +122,40 @@ def test_linear_limit_alone_is_rejected(lqr_grid):
     frac, boundary_only = _agreement(R <= r_linear(theta, 0.105, p), brute)
     assert frac < 0.98
     assert not boundary_only
+
+
+def _sector_rule(e, e_dot, z_c, swapped):
+    """Appendix A's sector rule (A.46–A.47) in the corrected coordinates, θ₁ in (0, π)."""
+    p = spiral_params(com_height=z_c)
+    R, theta = (np.asarray(a) for a in to_polar(e, e_dot, p))
+    theta = np.where(theta > 0, theta - np.pi, theta)  # π-periodic: reduce to [−π, 0]
+    theta1 = float(p.eta) + np.pi
+    lin = R <= np.asarray(r_linear(theta, 0.105, p))
+    both = R <= np.minimum(np.asarray(r_linear(theta, 0.105, p)), np.asarray(r_spiral(theta, p)))
+    first = theta <= theta1 - np.pi
+    return np.where(first, both, lin) if swapped else np.where(first, lin, both)
+
+
+def test_sector_rule_swapped_matches_and_literal_fails(lqr_grid):
+    z_c, e, e_dot, brute = lqr_grid
+    frac, boundary_only = _agreement(_sector_rule(e, e_dot, z_c, swapped=True), brute)
+    assert frac >= 0.999 and boundary_only
+    frac, boundary_only = _agreement(_sector_rule(e, e_dot, z_c, swapped=False), brute)
+    assert frac < 0.98 and not boundary_only
+
+
+def test_explicit_basin_jits_and_vmaps():
+    e = jnp.linspace(-0.3, 0.3, 7)
+    e_dot = jnp.linspace(1.0, -1.0, 7)
+    eager = np.asarray(in_lqr_basin_explicit(e, e_dot))
+    assert eager.any() and not eager.all()
+    np.testing.assert_array_equal(np.asarray(jax.jit(in_lqr_basin_explicit)(e, e_dot)), eager)
+    heights = jnp.array([0.5, 0.8])
+    batched = jax.vmap(lambda z: in_lqr_basin_explicit(e, e_dot, com_height=z))(heights)
+    np.testing.assert_array_equal(np.asarray(batched[1]), eager)
+    np.testing.assert_array_equal(
+        np.asarray(batched[0]), np.asarray(in_lqr_basin_explicit(e, e_dot, com_height=0.5))
+    )
 
 
 def test_lqr_boundary_curve_lies_on_the_brute_force_boundary():

@@ -64,11 +64,11 @@ A.38 has +K₂ for its x̃).
   Sector rule: with θ₁ taken in (0, π) (θ₁ = η + π ≈ 1.609 rad) and θ
   reduced mod π to [−π, 0], the correct split is A.46–A.47 with the two
   sectors **swapped**: min(linear, spiral) on −π ≤ θ ≤ θ₁ − π, linear only
-  on θ₁ − π < θ ≤ 0 (A.49 also has "π" for "−π"). The literal A.46–A.47
-  never lets the spiral bind and misclassifies ~4 % of a grid covering
-  the basin; the swapped rule and the plain minimum agree exactly with
-  brute-force simulation (``tests/test_basins.py``), so the code takes the
-  minimum everywhere.
+  on θ₁ − π < θ ≤ 0 (A.49 also has "π" for "−π"). Read literally in these
+  (corrected) coordinates, A.46–A.47 never lets the spiral bind and
+  misclassifies 4–9 % of a grid covering the basin; the swapped rule and
+  the plain minimum agree exactly with brute-force simulation
+  (``tests/test_basins.py``), so the code takes the minimum everywhere.
 """
 
 from __future__ import annotations
