@@ -3,3 +3,5 @@
 from zmpjax.scenarios.base import Param, Scenario, get_scenario, register, scenario_names
 
 __all__ = ["Param", "Scenario", "get_scenario", "register", "scenario_names"]
+
+from zmpjax.scenarios import cart_walking as _cart_walking  # noqa: E402,F401  (registers)

@@ -1,0 +1,90 @@
+"""LQR tracking of the cart and its basin of attraction in closed form.
+
+Thesis §2.2.1, eq. 2.5–2.17; SPEC §2.3.
+
+Plant ẍ = F/m. Continuous LQR on A = [[0, 1], [0, 0]], B = [0, 1/m] with
+Q = diag(q_x, q_v), R = r (eq. 2.9) has the closed-form Riccati solution
+
+    p12 = m √(q_x r),   p22 = m √(r (q_v + 2 p12)),
+    K_p = √(q_x / r),   K_d = √((q_v + 2 m √(q_x r)) / r),
+
+so K_p = 1000, K_d ≈ 419.6 for Table 2.1 (ζ ≈ 0.707, ω_n ≈ 3.37 rad/s).
+Law (eq. 2.5): F = K_p (x_ref − x) + K_d (ẋ_ref − ẋ) + m ẍ_ref.
+
+The closed-loop ZMP error of an error state (e, ė) (eq. 2.8, 2.12–2.13)
+
+    ξ_e(t) = e(t) − (z_c/g) ë(t) = e^{−σt} (a cos ω_d t + b sin ω_d t),
+    σ = ζω_n,  a = ξ_e(0) = (1 + z_c K_p/(m g)) e + (z_c K_d/(m g)) ė,
+    b = (ξ̇_e(0) + σ a)/ω_d
+
+is a damped sinusoid, so max_{t≥0} |ξ_e| is attained at t = 0 or at its first
+positive extremum t* (later extrema shrink by e^{−σπ/ω_d} each). The LQR
+basin (Appendix A) is {(e, ė): max_t |ξ_e(t)| ≤ ξ_lim}. The thesis's explicit
+polar construction is in :mod:`zmpjax.control.basins`.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+from jax import Array
+
+GRAVITY = 9.81
+
+
+def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> tuple[Array, Array]:
+    """(K_p [N/m], K_d [N s/m]) of the continuous LQR of eq. 2.9, closed form."""
+    qx, qv = Q
+    Kp = jnp.sqrt(qx / R)
+    Kd = jnp.sqrt((qv + 2.0 * mass * jnp.sqrt(qx * R)) / R)
+    return Kp, Kd
+
+
+def lqr_zmp_peak(
+    e: Array,
+    e_dot: Array,
+    com_height: Array = 0.8,
+    mass: Array = 88.02,
+    Kp: Array | None = None,
+    Kd: Array | None = None,
+    gravity: float = GRAVITY,
+) -> Array:
+    """max_{t ≥ 0} |ξ_e(t)| [m] of the LQR-controlled error from (e [m], ė [m/s]).
+
+    Broadcasts over array inputs. Gains default to :func:`lqr_gains` (mass).
+    Assumes an under-damped closed loop (ζ < 1), true for eq. 2.9.
+    """
+    if Kp is None or Kd is None:
+        Kp, Kd = lqr_gains(mass)
+    wn = jnp.sqrt(Kp / mass)
+    zeta = Kd / (2.0 * jnp.sqrt(Kp * mass))
+    sigma = zeta * wn
+    wd = wn * jnp.sqrt(1.0 - zeta**2)
+    c = com_height / gravity
+    # ξ_e = e − c ë with ë = −(Kp e + Kd ė)/m ;  ξ̇_e = ė − c d⃛e, d⃛e = −(Kp ė + Kd ë)/m
+    e_ddot = -(Kp * e + Kd * e_dot) / mass
+    e_dddot = -(Kp * e_dot + Kd * e_ddot) / mass
+    a = e - c * e_ddot
+    a_dot = e_dot - c * e_dddot
+    b = (a_dot + sigma * a) / wd
+    # dξ/dt ∝ c1 cos ω_d t + c2 sin ω_d t = ρ cos(ω_d t − ψ)
+    c1 = wd * b - sigma * a
+    c2 = -(sigma * b + wd * a)
+    psi = jnp.arctan2(c2, c1)
+    phase = jnp.mod(psi + jnp.pi / 2, jnp.pi)
+    phase = jnp.where(phase <= 0.0, jnp.pi, phase)
+    t_star = phase / wd
+    peak = jnp.exp(-sigma * t_star) * (a * jnp.cos(wd * t_star) + b * jnp.sin(wd * t_star))
+    return jnp.maximum(jnp.abs(a), jnp.abs(peak))
+
+
+def in_lqr_basin(
+    e: Array,
+    e_dot: Array,
+    com_height: Array = 0.8,
+    xi_lim: Array = 0.105,
+    mass: Array = 88.02,
+    Kp: Array | None = None,
+    Kd: Array | None = None,
+) -> Array:
+    """True where the LQR keeps the ZMP error within ±xi_lim for all t ≥ 0 (closed form)."""
+    return lqr_zmp_peak(e, e_dot, com_height, mass, Kp, Kd) <= xi_lim

@@ -1,0 +1,145 @@
+"""ZMP preview control pattern generator (Kajita 2003, Katayama 1985).
+
+Thesis §1.3, eq. 1.14–1.20; SPEC §2.1 (which fixes the thesis's eq. 1.16 typo:
+the output row is C = [1, 0, −z_c/g]).
+
+Cart-table model sampled at T, state x_k = [x, ẋ, ẍ], input jerk u_k:
+
+    A = [[1, T, T²/2], [0, 1, T], [0, 0, 1]]   B = [T³/6, T²/2, T]ᵀ
+    p_k = C x_k,  C = [1, 0, −z_c/g]
+
+Augmented (incremental) system with state [Σe; Δx]:
+
+    Ã = [[1, CA], [0, A]],  B̃ = [CB; B],  Ĩ = [1; 0; 0; 0],  Q̃ = diag(Qe, Qx I)
+    P̃ = DARE(Ã, B̃, Q̃, R),  K̃ = (R + B̃ᵀP̃B̃)⁻¹ B̃ᵀP̃Ã = [G_i, G_x]
+    Ã_c = Ã − B̃K̃,  X̃_1 = −Ã_cᵀ P̃ Ĩ,  X̃_j = Ã_cᵀ X̃_{j−1}
+    G_p(1) = −G_i,  G_p(j) = (R + B̃ᵀP̃B̃)⁻¹ B̃ᵀ X̃_{j−1}  (j ≥ 2)
+
+Control law (eq. 1.20):  u_k = −G_i Σ_{i≤k} e_i − G_x x_k − Σ_{j=1}^{N_L} G_p(j) p_ref,k+j,
+with e_i = p_i − p_ref,i and the reference held at its last value past the end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.control.dare import dare
+
+GRAVITY = 9.81
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PreviewGains:
+    """Preview-control gains of eq. 1.20.
+
+    Gi: () integral gain on the ZMP error.  Gx: (3,) state gain.
+    Gp: (n_preview,) preview gains G_p(1..N_L) (Gp[0] = −Gi).
+    """
+
+    Gi: Array
+    Gx: Array
+    Gp: Array
+
+
+def cart_table_matrices(com_height: Array, T: Array, gravity: float = GRAVITY):
+    """Discrete cart-table model (A (3,3), B (3,), C (3,)) at sampling time T [s]."""
+    T = jnp.asarray(T, dtype=float)
+    one, zero = jnp.ones_like(T), jnp.zeros_like(T)
+    A = jnp.array([[one, T, T**2 / 2], [zero, one, T], [zero, zero, one]])
+    B = jnp.array([T**3 / 6, T**2 / 2, T])
+    C = jnp.array([one, zero, -jnp.asarray(com_height, dtype=float) / gravity])
+    return A, B, C
+
+
+def preview_gains(
+    com_height: Array = 0.8,
+    T: Array = 0.005,
+    Qe: Array = 1.0,
+    Qx: Array = 0.0,
+    R: Array = 1e-6,
+    n_preview: int = 320,
+    gravity: float = GRAVITY,
+) -> PreviewGains:
+    """Katayama/Kajita preview gains (SPEC §2.1).
+
+    Args:
+      com_height: z_c [m].  T: sampling time [s].  Qe, Qx, R: cost weights of
+        eq. 1.19 (Qx weighs every state increment equally).
+      n_preview: static preview length N_L (samples).
+
+    Returns:
+      PreviewGains with Gi (), Gx (3,), Gp (n_preview,). Jittable,
+      vmappable over com_height, T and the weights, differentiable.
+    """
+    A, B, C = cart_table_matrices(com_height, T, gravity)
+    CA = C @ A
+    At = jnp.block([[jnp.ones((1, 1)), CA[None, :]], [jnp.zeros((3, 1)), A]])
+    Bt = jnp.concatenate([jnp.atleast_1d(C @ B), B])[:, None]
+    Qt = jnp.diag(
+        jnp.concatenate([jnp.atleast_1d(jnp.asarray(Qe, float)), jnp.full(3, Qx, dtype=float)])
+    )
+    Rm = jnp.asarray(R, dtype=float).reshape(1, 1)
+    P = dare(At, Bt, Qt, Rm)
+    S = (Rm + Bt.T @ P @ Bt)[0, 0]
+    K = (Bt.T @ P @ At)[0] / S
+    Gi, Gx = K[0], K[1:]
+    Ac = At - Bt @ K[None, :]
+    It = jnp.array([1.0, 0.0, 0.0, 0.0])
+    X1 = -Ac.T @ P @ It
+
+    def next_gain(X, _):
+        return Ac.T @ X, (Bt[:, 0] @ X) / S
+
+    _, Gp_tail = jax.lax.scan(next_gain, X1, None, length=n_preview - 1)
+    Gp = jnp.concatenate([jnp.atleast_1d(-Gi), Gp_tail])
+    return PreviewGains(Gi=Gi, Gx=Gx, Gp=Gp)
+
+
+def preview_feedforward(Gp: Array, p_ref: Array) -> Array:
+    """f_k = Σ_{j=1}^{N_L} G_p(j) p_ref[k+j] for every k, the reference held past its end.
+
+    Gp: (N_L,) preview gains.  p_ref: (n,) desired ZMP [m].  Returns (n,).
+    """
+    n, NL = p_ref.shape[0], Gp.shape[0]
+    future = jnp.concatenate([p_ref[1:], jnp.full(NL, p_ref[-1])])  # p_ref[k+1], held past the end
+    # correlation f_k = Σ_j Gp[j] future[k+j] by FFT: batched direct convolutions are slow
+    # in XLA on the CPU (grouped convolution), an FFT is O(n log n) and vmaps well.
+    size = 1 << math.ceil(math.log2(future.shape[0] + NL))
+    spectrum = jnp.fft.rfft(future, size) * jnp.conj(jnp.fft.rfft(Gp, size))
+    return jnp.fft.irfft(spectrum, size)[:n]
+
+
+def preview_reference(
+    gains: PreviewGains, p_ref: Array, com_height: Array, T: Array, gravity: float = GRAVITY
+) -> tuple[Array, Array]:
+    """Run the preview controller over a desired ZMP sequence.
+
+    Args:
+      gains: from :func:`preview_gains` (same com_height and T).
+      p_ref: (n,) desired ZMP [m] at t_k = kT.
+      com_height: z_c [m].  T: sampling time [s].
+
+    Returns:
+      states: (n, 3) reference CoM [x, ẋ, ẍ] at t_k, starting at rest at p_ref[0].
+      jerk: (n,) input u_k [m/s³] applied on [t_k, t_{k+1}).
+    The planned ZMP is ``states @ C`` (thesis Fig. 2.6a: it overshoots p_ref).
+    """
+    A, B, C = cart_table_matrices(com_height, T, gravity)
+    ff = preview_feedforward(gains.Gp, p_ref)
+    x0 = jnp.array([p_ref[0], 0.0, 0.0])
+
+    def step(carry, inputs):
+        x, esum = carry
+        pr, f = inputs
+        esum = esum + (C @ x - pr)
+        u = -gains.Gi * esum - gains.Gx @ x - f
+        return (A @ x + B * u, esum), (x, u)
+
+    _, (states, jerk) = jax.lax.scan(step, (x0, jnp.zeros(())), (p_ref, ff))
+    return states, jerk

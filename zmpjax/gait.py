@@ -1,0 +1,161 @@
+"""Walking pattern: desired ZMP and support / region-of-trust timeline.
+
+Thesis §2.3.2 and Fig. 2.6a, 2.9; SPEC §2.2. A pattern is a sequence of
+steps, each ``(duration T_j, double-support fraction f_j)``:
+
+    acceleration step (2.5 s, 0.5), n_steps regular steps (T_S, f_DS),
+    stopping step (2.5 s, 0.7), then a settle phase on the last foothold.
+
+Step j stands on foothold F_j for ``(1 − f_j) T_j`` (single support, desired
+ZMP at the foot centre), then transfers to F_{j+1} for ``f_j T_j`` (double
+support) along the half cosine ``p = F_a + (F_b − F_a)(1 − cos πs)/2``.
+A step of zero duration is left out (``accel_step_time = 0`` removes the
+acceleration step, thesis Fig. 2.9b); footholds advance by the step size
+``d_S`` per step taken, so F_j = j·d_S over the steps present.
+
+Regions of trust (RoT, half-width r = support_polygon/2 − safety_margin):
+
+* ``support``: the current support polygon's RoT — [F − r, F + r] in single
+  support, the hull [F_a − r, F_b + r] in double support;
+* ``desired``: a band [p_des − r, p_des + r] travelling with the desired ZMP;
+* ``stance``: the stance foot only, switching to the next foot at the
+  transfer's midpoint.
+
+Shapes are static: the number of step slots (``max_steps + 2``) and of time
+samples are fixed per sweep; unused slots have zero duration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+REGIONS = ("support", "desired", "stance")
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class WalkingPattern:
+    """Desired ZMP and RoT on the sample grid t_k = k·dt (all (n,) arrays, m)."""
+
+    t: Array
+    zmp: Array
+    lower: Array  # RoT lower bound of the chosen region
+    upper: Array  # RoT upper bound
+    double_support: Array  # bool: in a transfer
+    walk_end: Array  # () end of the stopping step [s]
+    end: Array  # () end of the settle phase [s]
+    final_foothold: Array  # () [m]
+
+
+def step_table(
+    step_size: Array,
+    step_time: Array,
+    double_support: Array,
+    n_steps: Array,
+    max_steps: int,
+    accel_step_time: Array = 2.5,
+    accel_double_support: Array = 0.5,
+    stop_step_time: Array = 2.5,
+    stop_double_support: Array = 0.7,
+) -> tuple[Array, Array, Array]:
+    """Durations (S,), double-support fractions (S,), stance footholds (S + 1,) of S = max_steps + 2 slots."""
+    slot = jnp.arange(max_steps)
+    regular = jnp.where(slot < n_steps, step_time, 0.0)
+    durations = jnp.concatenate(
+        [jnp.atleast_1d(accel_step_time), regular, jnp.atleast_1d(stop_step_time)]
+    )
+    fractions = jnp.concatenate(
+        [
+            jnp.atleast_1d(accel_double_support),
+            jnp.full(max_steps, double_support),
+            jnp.atleast_1d(stop_double_support),
+        ]
+    )
+    taken = (durations > 0).astype(float)
+    footholds = step_size * jnp.concatenate([jnp.zeros(1), jnp.cumsum(taken)])
+    return durations, fractions, footholds
+
+
+def walking_pattern(
+    dt: Array,
+    n_samples: int,
+    step_size: Array = 0.3,
+    step_time: Array = 1.0,
+    double_support: Array = 0.5,
+    n_steps: Array = 4,
+    max_steps: int | None = None,
+    accel_step_time: Array = 2.5,
+    accel_double_support: Array = 0.5,
+    stop_step_time: Array = 2.5,
+    stop_double_support: Array = 0.7,
+    settle_time: Array = 3.0,
+    rot_half_width: Array = 0.105,
+    region: Array | str = "support",
+) -> WalkingPattern:
+    """Desired ZMP and RoT timeline on ``n_samples`` samples of ``dt`` [s].
+
+    Args: gait variables of SPEC §2.2 (SI units; fractions in (0, 1)),
+      ``max_steps`` the static number of regular-step slots (default
+      ``n_steps``, which must then be a Python int), ``region`` one of
+      :data:`REGIONS` or its integer code.
+    """
+    if max_steps is None:
+        max_steps = int(n_steps)
+    if isinstance(region, str):
+        region = REGIONS.index(region)
+    durations, fractions, footholds = step_table(
+        step_size,
+        step_time,
+        double_support,
+        n_steps,
+        max_steps,
+        accel_step_time,
+        accel_double_support,
+        stop_step_time,
+        stop_double_support,
+    )
+    t = jnp.arange(n_samples) * dt
+    starts = jnp.concatenate([jnp.zeros(1), jnp.cumsum(durations)])
+    walk_end = starts[-1]
+    r = rot_half_width
+
+    # settle phase / beyond the pattern: stand on the last foothold
+    zmp = jnp.full(n_samples, footholds[-1])
+    lo_support = zmp - r
+    hi_support = zmp + r
+    stance = zmp
+    in_ds = jnp.zeros(n_samples, dtype=bool)
+    for j in range(durations.shape[0]):  # static, a few slots
+        tau = t - starts[j]
+        ss = (1.0 - fractions[j]) * durations[j]
+        in_step = (tau >= 0) & (tau < durations[j])
+        transfer = in_step & (tau >= ss)
+        s = jnp.clip((tau - ss) / jnp.maximum(fractions[j] * durations[j], 1e-12), 0.0, 1.0)
+        Fa, Fb = footholds[j], footholds[j + 1]
+        p = jnp.where(transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
+        zmp = jnp.where(in_step, p, zmp)
+        lo_support = jnp.where(in_step, Fa - r, lo_support)
+        hi_support = jnp.where(in_step, jnp.where(transfer, Fb, Fa) + r, hi_support)
+        stance = jnp.where(in_step, jnp.where(transfer & (s >= 0.5), Fb, Fa), stance)
+        in_ds = in_ds | transfer
+    lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], stance - r)
+    upper = jnp.select([region == 0, region == 1], [hi_support, zmp + r], stance + r)
+    return WalkingPattern(
+        t=t,
+        zmp=zmp,
+        lower=lower,
+        upper=upper,
+        double_support=in_ds,
+        walk_end=walk_end,
+        end=walk_end + settle_time,
+        final_foothold=footholds[-1],
+    )
+
+
+def pattern_duration(step_time, n_steps, accel_step_time=2.5, stop_step_time=2.5, settle_time=3.0):
+    """Total duration [s] of a pattern (NumPy-friendly; used to size time grids)."""
+    return accel_step_time + n_steps * step_time + stop_step_time + settle_time

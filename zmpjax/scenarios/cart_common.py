@@ -1,0 +1,84 @@
+"""Closed-loop push simulation of the cart, shared by the cart scenarios.
+
+Many runs of one configuration advance together (vectorised over runs, one
+``lax.scan`` over time), each with one impulse ``kick`` [m/s] applied at its
+own sample ``kick_index``. The control force is recomputed at every sample and
+held over the step (exact ZOH, :mod:`zmpjax.models.cart_table`); the ZMP is
+evaluated at the samples, where the force changes (the discrete-time ZMP of
+Kajita's generator, p_k = C x_k). Only per-run summaries are carried, so
+memory does not grow with the time horizon.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.control.combined import CombinedController, combined_force
+from zmpjax.models.cart_table import cart_zmp, zoh_step
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PushOutcome:
+    """Per-run summary (all (n_runs,) arrays).
+
+    min_margin: least distance [m] of the ZMP inside [lower, upper] over the
+      run's valid samples (negative: the ZMP left the RoT).
+    limit_time: time [s] spent in ZMP-limit mode.
+    x_end, x_dot_end: CoM state at the end sample.
+    """
+
+    min_margin: Array
+    limit_time: Array
+    x_end: Array
+    x_dot_end: Array
+
+
+def simulate_pushes(
+    ctrl: CombinedController,
+    h: Array,
+    ref: Array,
+    lower: Array,
+    upper: Array,
+    kick: Array,
+    kick_index: Array,
+    end_index: Array,
+) -> PushOutcome:
+    """Simulate n_runs pushed runs tracking one reference.
+
+    Args:
+      ctrl: combined controller parameters.  h: time step [s].
+      ref: (n, 3) reference CoM [x, ẋ, ẍ] at the samples.
+      lower, upper: (n,) RoT bounds [m] at the samples.
+      kick: (n_runs,) velocity jumps [m/s].  kick_index: (n_runs,) their samples.
+      end_index: () last sample checked (the end of the settle phase).
+    """
+    n_runs = kick.shape[0]
+    x0 = jnp.full(n_runs, ref[0, 0])
+    v0 = jnp.full(n_runs, ref[0, 1])
+
+    def step(carry, inputs):
+        x, v, margin, limit_steps, x_end, v_end = carry
+        k, r, lo, hi = inputs
+        v = v + jnp.where(kick_index == k, kick, 0.0)
+        force, limit = combined_force(ctrl, x, v, r[0], r[1], r[2], lo, hi)
+        zmp = cart_zmp(x, force, ctrl.com_height, ctrl.mass)
+        valid = k <= end_index
+        margin = jnp.where(valid, jnp.minimum(margin, jnp.minimum(zmp - lo, hi - zmp)), margin)
+        limit_steps = limit_steps + (valid & limit)
+        at_end = k == end_index
+        x_end = jnp.where(at_end, x, x_end)
+        v_end = jnp.where(at_end, v, v_end)
+        x, v = zoh_step(x, v, force, ctrl.mass, h)
+        return (x, v, margin, limit_steps, x_end, v_end), None
+
+    n = ref.shape[0]
+    init = (x0, v0, jnp.full(n_runs, jnp.inf), jnp.zeros(n_runs, jnp.int32), x0, v0)
+    (_, _, margin, limit_steps, x_end, v_end), _ = jax.lax.scan(
+        step, init, (jnp.arange(n), ref, lower, upper)
+    )
+    return PushOutcome(min_margin=margin, limit_time=limit_steps * h, x_end=x_end, x_dot_end=v_end)

@@ -1,0 +1,407 @@
+"""Walking push test of the cart-on-table model (thesis §2.3.2, SPEC §2.4).
+
+For one gait configuration:
+
+1. desired ZMP and RoT timeline from :func:`zmpjax.gait.walking_pattern`;
+2. reference CoM by Kajita's preview control (:mod:`zmpjax.control.preview`);
+3. for every impulse time t_i = i·impulse_every from the start to the end of
+   the stopping step and both signs, one closed-loop run of the combined
+   LQR / ZMP-limit controller with one impulse of magnitude
+   impulse_scale × the worst admissible single-support impulse
+   m √(g/z_c) r (r the RoT half-width), plus one unpushed run;
+4. a run fails if its ZMP leaves the current RoT (tolerance 1e-6 m) or its
+   CoM does not end (after the settle phase) within the final foothold's RoT;
+   the configuration is stable iff no run fails.
+
+The simulation step is preview_T / sim_substeps; between generator samples
+the reference is the exact jerk-input trajectory. Written for one
+configuration; the sweep engine vmaps it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from zmpjax.config import cart_defaults
+from zmpjax.control.combined import CombinedController
+from zmpjax.control.lqr import lqr_gains
+from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
+from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
+from zmpjax.gait import REGIONS, walking_pattern
+from zmpjax.scenarios.base import Param, Scenario, register
+from zmpjax.scenarios.cart_common import simulate_pushes
+
+ZMP_TOLERANCE = 1e-6  # m
+FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
+MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
+
+
+def _static(default=None):
+    return field(default=default, metadata={"static": True})
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class CartWalkingParams:
+    """One configuration of the walking push test (traced scalars, SI units)
+    plus the static sizes shared by every configuration of a batch."""
+
+    com_height: Array
+    step_size: Array
+    step_time: Array
+    double_support: Array
+    n_steps: Array
+    mass: Array
+    gravity: Array
+    support_polygon: Array
+    safety_margin: Array
+    lqr_margin: Array
+    lqr_Q_pos: Array
+    lqr_Q_vel: Array
+    lqr_R: Array
+    impulse_scale: Array
+    impulse_every: Array
+    accel_step_time: Array
+    accel_double_support: Array
+    stop_step_time: Array
+    stop_double_support: Array
+    settle_time: Array
+    preview_T: Array
+    preview_horizon: Array
+    preview_Qe: Array
+    preview_Qx: Array
+    preview_R: Array
+    zmp_limit_region: Array  # code into gait.REGIONS
+    n_samples: int = _static()  # generator samples
+    n_preview: int = _static()  # preview gain slots (≥ horizon / T)
+    n_impulses: int = _static()  # impulse time slots
+    max_steps: int = _static()  # regular-step slots
+    sim_substeps: int = _static(1)
+
+
+TRACED = tuple(f.name for f in fields(CartWalkingParams) if not f.metadata.get("static"))
+
+
+def _params() -> tuple[Param, ...]:
+    d = cart_defaults()
+    pos = dict(low=0.0, low_open=True)
+    frac = dict(low=0.0, high=1.0, low_open=True, high_open=True)
+    return (
+        Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
+        Param("step_size", "float", d["step_size"], "m", "step size d_S", low=0.0, high=1.0),
+        Param("step_time", "float", d["step_time"], "s", "step time T_S", low=0.1, high=10.0),
+        Param(
+            "double_support",
+            "float",
+            d["double_support"],
+            "",
+            "double-support fraction f_DS",
+            **frac,
+        ),
+        Param("n_steps", "int", d["n_steps"], "", "regular steps", low=0, high=50),
+        Param("mass", "float", d["mass"], "kg", "robot mass", **pos),
+        Param("gravity", "float", d["gravity"], "m/s^2", "gravity", **pos),
+        Param("support_polygon", "float", d["support_polygon"], "m", "foot length", **pos),
+        Param("safety_margin", "float", d["safety_margin"], "m", "RoT safety margin", low=0.0),
+        Param(
+            "lqr_margin",
+            "float",
+            d["lqr_margin"],
+            "",
+            "LQR RoT reduction",
+            low=0.0,
+            high=1.0,
+            high_open=True,
+        ),
+        Param("lqr_Q_pos", "float", d["lqr_Q_pos"], "", "LQR position weight", **pos),
+        Param("lqr_Q_vel", "float", d["lqr_Q_vel"], "", "LQR velocity weight", low=0.0),
+        Param("lqr_R", "float", d["lqr_R"], "", "LQR force weight", **pos),
+        Param(
+            "impulse_scale",
+            "float",
+            d["impulse_scale"],
+            "",
+            "x worst single-support impulse",
+            low=0.0,
+            high=5.0,
+        ),
+        Param("impulse_every", "float", d["impulse_every"], "s", "impulse time spacing", **pos),
+        Param(
+            "accel_step_time",
+            "float",
+            d["accel_step_time"],
+            "s",
+            "acceleration step (0: none)",
+            low=0.0,
+            high=20.0,
+        ),
+        Param("accel_double_support", "float", d["accel_double_support"], "", "its f_DS", **frac),
+        Param(
+            "stop_step_time",
+            "float",
+            d["stop_step_time"],
+            "s",
+            "stopping step (0: none)",
+            low=0.0,
+            high=20.0,
+        ),
+        Param("stop_double_support", "float", d["stop_double_support"], "", "its f_DS", **frac),
+        Param("settle_time", "float", d["settle_time"], "s", "settle phase", low=0.0, high=30.0),
+        Param(
+            "preview_T",
+            "float",
+            d["preview_T"],
+            "s",
+            "generator sampling time T",
+            low=0.0005,
+            high=0.1,
+        ),
+        Param(
+            "preview_horizon",
+            "float",
+            d["preview_horizon"],
+            "s",
+            "preview horizon",
+            low=0.0,
+            high=10.0,
+            low_open=True,
+        ),
+        Param("preview_Qe", "float", d["preview_Qe"], "", "ZMP error weight", **pos),
+        Param("preview_Qx", "float", d["preview_Qx"], "", "state increment weight", low=0.0),
+        Param("preview_R", "float", d["preview_R"], "", "jerk increment weight", **pos),
+        Param(
+            "zmp_limit_region",
+            "category",
+            d["zmp_limit_region"],
+            "",
+            "RoT definition",
+            choices=REGIONS,
+        ),
+        Param(
+            "sim_substeps",
+            "int",
+            d["sim_substeps"],
+            "",
+            "simulation steps per generator sample",
+            low=1,
+            high=16,
+            static=True,
+        ),
+    )
+
+
+PARAMS = _params()
+_BY_NAME = {p.name: p for p in PARAMS}
+
+
+def _durations(c: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    walk = c["accel_step_time"] + c["n_steps"] * c["step_time"] + c["stop_step_time"]
+    return walk, walk + c["settle_time"]
+
+
+def check(c: Mapping[str, np.ndarray]) -> None:
+    """Physical consistency beyond per-parameter ranges (raises ValueError)."""
+    T = np.asarray(c["preview_T"], float)
+    rot = c["support_polygon"] / 2 - c["safety_margin"]
+    if np.any(rot <= 0):
+        raise ValueError(
+            "safety_margin must be smaller than support_polygon/2 (the RoT would be empty)"
+        )
+    for time_key, frac_key in (
+        ("step_time", "double_support"),
+        ("accel_step_time", "accel_double_support"),
+        ("stop_step_time", "stop_double_support"),
+    ):
+        ds = np.asarray(c[time_key]) * np.asarray(c[frac_key])
+        used = np.asarray(c[time_key]) > 0
+        short = used & (ds < MIN_DS_SAMPLES * T - 1e-12)
+        if np.any(short):
+            i = int(np.argmax(short))
+            raise ValueError(
+                f"{frac_key} x {time_key} = {ds[i]:g} s is too short: double support must last "
+                f">= {MIN_DS_SAMPLES} samples of preview_T ({MIN_DS_SAMPLES * T[i]:g} s)"
+            )
+    h = T / np.asarray(c["sim_substeps"])
+    ratio = np.asarray(c["impulse_every"]) / h
+    if np.any(np.abs(ratio - np.round(ratio)) > 1e-6):
+        raise ValueError(
+            "impulse_every must be a multiple of the simulation step preview_T/sim_substeps"
+        )
+
+
+def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
+    """Static sizes covering every configuration of the columns (one compile per sweep)."""
+    walk, end = _durations(c)
+    T = np.asarray(c["preview_T"], float)
+    return dict(
+        n_samples=math.ceil(np.max(end / T) + 1e-9) + 1,
+        n_preview=int(np.max(np.round(np.asarray(c["preview_horizon"]) / T))),
+        n_impulses=int(np.max(np.floor(walk / np.asarray(c["impulse_every"]) + 1e-9))) + 1,
+        max_steps=max(int(np.max(c["n_steps"])), 1),
+        sim_substeps=int(np.max(c["sim_substeps"])),
+    )
+
+
+def make_params(
+    c: Mapping[str, np.ndarray], static: Mapping[str, int] | None = None
+) -> CartWalkingParams:
+    """Columns (scalars or (n,) arrays) -> CartWalkingParams (batched if arrays)."""
+    c = {k: np.asarray(v) for k, v in c.items()}
+    full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
+    static = dict(static or static_sizes(full))
+    traced = {
+        name: jnp.asarray(
+            _BY_NAME[name].to_array(np.atleast_1d(full[name])).reshape(np.shape(full[name]))
+        )
+        for name in TRACED
+    }
+    return CartWalkingParams(**traced, **static)
+
+
+def cart_walking_params(**overrides) -> CartWalkingParams:
+    """One validated configuration: Table 2.1 defaults with keyword overrides."""
+    cols = SCENARIO.columns(overrides, n=1)
+    return make_params({k: v[0] for k, v in cols.items()}, static_sizes(cols))
+
+
+def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
+    """Walking push test of one configuration (SPEC §2.4); returns scalar metrics.
+
+    Metrics: stable, n_impulses, n_failed, worst_zmp_margin [m],
+    first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
+    failure_mode (code into FAILURE_MODES), zmp_limit_time [s] (longest in
+    one run), final_capture_point [m] (largest deviation from the final
+    foothold at the end, signed), nominal_stable, planned_zmp_error
+    (max |planned − desired ZMP| / RoT half-width), impulse [kg m/s].
+    """
+    p = params
+    T = p.preview_T
+    sub = p.sim_substeps
+    h = T / sub
+    r = p.support_polygon / 2 - p.safety_margin
+    # generator: preview control on the generator grid
+    gait = dict(
+        step_size=p.step_size,
+        step_time=p.step_time,
+        double_support=p.double_support,
+        n_steps=p.n_steps,
+        max_steps=p.max_steps,
+        accel_step_time=p.accel_step_time,
+        accel_double_support=p.accel_double_support,
+        stop_step_time=p.stop_step_time,
+        stop_double_support=p.stop_double_support,
+        settle_time=p.settle_time,
+        rot_half_width=r,
+        region=p.zmp_limit_region,
+    )
+    pattern = walking_pattern(T, p.n_samples, **gait)
+    gains = preview_gains(
+        p.com_height, T, p.preview_Qe, p.preview_Qx, p.preview_R, p.n_preview, p.gravity
+    )
+    horizon = jnp.round(p.preview_horizon / T)
+    gains = type(gains)(
+        Gi=gains.Gi, Gx=gains.Gx, Gp=jnp.where(jnp.arange(p.n_preview) < horizon, gains.Gp, 0.0)
+    )
+    states, jerk = preview_reference(gains, pattern.zmp, p.com_height, T, p.gravity)
+    _, _, C = cart_table_matrices(p.com_height, T, p.gravity)
+    end_gen = jnp.round(pattern.end / T).astype(jnp.int32)
+    valid_gen = jnp.arange(p.n_samples) <= end_gen
+    planned_error = jnp.max(jnp.where(valid_gen, jnp.abs(states @ C - pattern.zmp), 0.0)) / r
+
+    # simulation grid: exact jerk-input reference between generator samples
+    if sub == 1:
+        ref, sim_pattern = states, pattern
+    else:
+        s = jnp.arange(sub) * h
+        A_s, B_s, _ = jax.vmap(lambda tau: cart_table_matrices(p.com_height, tau, p.gravity))(s)
+        ref = (jnp.einsum("sij,kj->ksi", A_s, states) + jnp.einsum("si,k->ksi", B_s, jerk)).reshape(
+            -1, 3
+        )
+        sim_pattern = walking_pattern(h, p.n_samples * sub, **gait)
+
+    Kp, Kd = lqr_gains(p.mass, (p.lqr_Q_pos, p.lqr_Q_vel), p.lqr_R)
+    ctrl = CombinedController(p.mass, p.com_height, Kp, Kd, (1.0 - p.lqr_margin) * r)
+    impulse = p.impulse_scale * max_single_support_impulse(p.com_height, -r, r, p.mass)
+    i = jnp.arange(p.n_impulses)
+    t_kick = i * p.impulse_every
+    kick_valid = t_kick <= pattern.walk_end + 1e-9
+    kick_index = jnp.round(t_kick / h).astype(jnp.int32)
+    end_index = jnp.round(pattern.end / h).astype(jnp.int32)
+    # runs: +impulse at every time, −impulse at every time, one unpushed run
+    dv = impulse / p.mass
+    kick = jnp.concatenate([jnp.full(p.n_impulses, dv), jnp.full(p.n_impulses, -dv), jnp.zeros(1)])
+    kick_at = jnp.concatenate([kick_index, kick_index, jnp.full(1, -1, jnp.int32)])
+    out = simulate_pushes(
+        ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index
+    )
+
+    zmp_exit = out.min_margin < -ZMP_TOLERANCE
+    not_recovered = jnp.abs(out.x_end - pattern.final_foothold) > r
+    failed = zmp_exit | not_recovered
+    pushed_valid = jnp.concatenate([kick_valid, kick_valid])
+    pushed_failed = failed[:-1] & pushed_valid
+    nominal_failed = failed[-1]
+    valid = jnp.concatenate([pushed_valid, jnp.ones(1, bool)])
+    sign = jnp.concatenate([jnp.ones(p.n_impulses), -jnp.ones(p.n_impulses)])
+    t_runs = jnp.concatenate([t_kick, t_kick])
+    # earliest failing impulse; the positive push first at equal times
+    order_key = jnp.where(pushed_failed, t_runs * 2 + (sign < 0), jnp.inf)
+    first = jnp.argmin(order_key)
+    any_pushed_failure = jnp.any(pushed_failed)
+    mode = jnp.where(zmp_exit[:-1][first], 1, 2)
+    cp = capture_point(out.x_end, out.x_dot_end, p.com_height, p.gravity) - pattern.final_foothold
+    cp_worst = cp[jnp.argmax(jnp.where(valid, jnp.abs(cp), -1.0))]
+    stable = ~(any_pushed_failure | nominal_failed)
+    return dict(
+        stable=stable,
+        n_impulses=jnp.sum(pushed_valid).astype(jnp.int32),
+        n_failed=jnp.sum(pushed_failed).astype(jnp.int32),
+        worst_zmp_margin=jnp.min(jnp.where(valid, out.min_margin, jnp.inf)),
+        first_failure_time=jnp.where(any_pushed_failure, t_runs[first], jnp.nan),
+        first_failure_sign=jnp.where(any_pushed_failure, sign[first], 0.0).astype(jnp.int32),
+        failure_mode=jnp.where(
+            any_pushed_failure, mode, jnp.where(nominal_failed, jnp.where(zmp_exit[-1], 1, 2), 0)
+        ).astype(jnp.int32),
+        zmp_limit_time=jnp.max(jnp.where(valid, out.limit_time, 0.0)),
+        final_capture_point=cp_worst,
+        nominal_stable=~nominal_failed,
+        planned_zmp_error=planned_error,
+        impulse=impulse,
+    )
+
+
+METRICS = {
+    "stable": "bool",
+    "n_impulses": "int",
+    "n_failed": "int",
+    "worst_zmp_margin": "float",
+    "first_failure_time": "float",
+    "first_failure_sign": "int",
+    "failure_mode": "category",
+    "zmp_limit_time": "float",
+    "final_capture_point": "float",
+    "nominal_stable": "bool",
+    "planned_zmp_error": "float",
+    "impulse": "float",
+}
+
+SCENARIO = register(
+    Scenario(
+        name="cart_walking",
+        doc=__doc__.splitlines()[0],
+        params=PARAMS,
+        metrics=METRICS,
+        run=cart_walking,
+        make_params=make_params,
+        static_sizes=static_sizes,
+        check=check,
+        metric_choices={"failure_mode": FAILURE_MODES},
+    )
+)
