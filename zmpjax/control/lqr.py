@@ -39,7 +39,7 @@ def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> t
     return Kp, Kd
 
 
-def lqr_zmp_peak(
+def lqr_zmp_extremes(
     e: Array,
     e_dot: Array,
     com_height: Array = 0.8,
@@ -47,9 +47,11 @@ def lqr_zmp_peak(
     Kp: Array | None = None,
     Kd: Array | None = None,
     gravity: float = GRAVITY,
-) -> Array:
-    """max_{t ≥ 0} |ξ_e(t)| [m] of the LQR-controlled error from (e [m], ė [m/s]).
+) -> tuple[Array, Array]:
+    """(min, max) over t ≥ 0 of the LQR-controlled ZMP error ξ_e(t) [m] from (e [m], ė [m/s]).
 
+    The extremes lie among ξ_e(0) and the first two extrema t*, t* + π/ω_d
+    (which have opposite signs; later ones shrink by e^{−σπ/ω_d} each).
     Broadcasts over array inputs. Gains default to :func:`lqr_gains` (mass).
     Assumes an under-damped closed loop (ζ < 1), true for eq. 2.9.
     """
@@ -73,8 +75,25 @@ def lqr_zmp_peak(
     phase = jnp.mod(psi + jnp.pi / 2, jnp.pi)
     phase = jnp.where(phase <= 0.0, jnp.pi, phase)
     t_star = phase / wd
-    peak = jnp.exp(-sigma * t_star) * (a * jnp.cos(wd * t_star) + b * jnp.sin(wd * t_star))
-    return jnp.maximum(jnp.abs(a), jnp.abs(peak))
+    first = jnp.exp(-sigma * t_star) * (a * jnp.cos(wd * t_star) + b * jnp.sin(wd * t_star))
+    second = -jnp.exp(-sigma * jnp.pi / wd) * first
+    lo = jnp.minimum(a, jnp.minimum(first, second))
+    hi = jnp.maximum(a, jnp.maximum(first, second))
+    return lo, hi
+
+
+def lqr_zmp_peak(
+    e: Array,
+    e_dot: Array,
+    com_height: Array = 0.8,
+    mass: Array = 88.02,
+    Kp: Array | None = None,
+    Kd: Array | None = None,
+    gravity: float = GRAVITY,
+) -> Array:
+    """max_{t ≥ 0} |ξ_e(t)| [m] of the LQR-controlled error from (e [m], ė [m/s]) (broadcasts)."""
+    lo, hi = lqr_zmp_extremes(e, e_dot, com_height, mass, Kp, Kd, gravity)
+    return jnp.maximum(-lo, hi)
 
 
 def in_lqr_basin(

@@ -29,6 +29,7 @@ controller:                # thesis eq. 2.5, 2.9; §2.3.2
   lqr_Q_pos: 1.0
   lqr_Q_vel: 1.0e-5
   lqr_R: 1.0e-6
+  lqr_basin: region        # region | symmetric (the thesis's; zmpjax/control/combined.py)
   lqr_margin: 0.2          # RoT reduction for the LQR basin (Fig. 2.6b)
   zmp_limit_region: support  # support | desired | stance (SPEC §2.4a)
 test:                      # walking push test, SPEC §2.4

@@ -66,7 +66,7 @@ def simulate_pushes(
         k, r, lo, hi = inputs
         v = v + jnp.where(kick_index == k, kick, 0.0)
         force, limit = combined_force(ctrl, x, v, r[0], r[1], r[2], lo, hi)
-        zmp = cart_zmp(x, force, ctrl.com_height, ctrl.mass)
+        zmp = cart_zmp(x, force, ctrl.com_height, ctrl.mass, ctrl.gravity)
         valid = k <= end_index
         margin = jnp.where(valid, jnp.minimum(margin, jnp.minimum(zmp - lo, hi - zmp)), margin)
         limit_steps = limit_steps + (valid & limit)

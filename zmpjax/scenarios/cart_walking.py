@@ -30,7 +30,7 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.combined import CombinedController
+from zmpjax.control.combined import LQR_BASINS, CombinedController
 from zmpjax.control.lqr import lqr_gains
 from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
@@ -66,6 +66,7 @@ class CartWalkingParams:
     lqr_Q_pos: Array
     lqr_Q_vel: Array
     lqr_R: Array
+    lqr_basin: Array  # code into combined.LQR_BASINS
     impulse_scale: Array
     impulse_every: Array
     accel_step_time: Array
@@ -123,6 +124,9 @@ def _params() -> tuple[Param, ...]:
         Param("lqr_Q_pos", "float", d["lqr_Q_pos"], "", "LQR position weight", **pos),
         Param("lqr_Q_vel", "float", d["lqr_Q_vel"], "", "LQR velocity weight", low=0.0),
         Param("lqr_R", "float", d["lqr_R"], "", "LQR force weight", **pos),
+        Param(
+            "lqr_basin", "category", d["lqr_basin"], "", "LQR basin definition", choices=LQR_BASINS
+        ),
         Param(
             "impulse_scale",
             "float",
@@ -327,7 +331,16 @@ def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
         sim_pattern = walking_pattern(h, p.n_samples * sub, **gait)
 
     Kp, Kd = lqr_gains(p.mass, (p.lqr_Q_pos, p.lqr_Q_vel), p.lqr_R)
-    ctrl = CombinedController(p.mass, p.com_height, Kp, Kd, (1.0 - p.lqr_margin) * r)
+    ctrl = CombinedController(
+        p.mass,
+        p.com_height,
+        Kp,
+        Kd,
+        (1.0 - p.lqr_margin) * r,
+        p.lqr_margin * r,
+        p.lqr_basin == 0,
+        p.gravity,
+    )
     impulse = p.impulse_scale * max_single_support_impulse(p.com_height, -r, r, p.mass)
     i = jnp.arange(p.n_impulses)
     t_kick = i * p.impulse_every
