@@ -1,12 +1,58 @@
 """zmpjax: JAX-accelerated robustness sweeps of ZMP preview-control walking.
 
 Importing zmpjax enables float64 in JAX (``jax_enable_x64``): the preview
-gains and reference results need it (SPEC §1); the float32 throughput mode
-casts explicitly.
+gains and reference results need it (SPEC §1).
+
+Public names (SPEC §6, issue 2): :func:`dare`, :func:`preview_gains`,
+:func:`lqr_gains`, :func:`in_lqr_basin`, :func:`in_zmp_limit_basin`,
+:func:`max_single_support_impulse`, :func:`walking_pattern`,
+:func:`cart_walking` (with :func:`cart_walking_params`),
+:func:`cart_single_support`, :func:`load`.
 """
 
 import jax
 
 jax.config.update("jax_enable_x64", True)
 
+from zmpjax.control.basins import in_lqr_basin_explicit  # noqa: E402
+from zmpjax.control.dare import dare  # noqa: E402
+from zmpjax.control.lqr import in_lqr_basin, lqr_gains, lqr_zmp_peak  # noqa: E402
+from zmpjax.control.preview import PreviewGains, preview_gains, preview_reference  # noqa: E402
+from zmpjax.control.zmp_limit import (  # noqa: E402
+    capture_point,
+    in_zmp_limit_basin,
+    max_single_support_impulse,
+)
+from zmpjax.gait import walking_pattern  # noqa: E402
+from zmpjax.scenarios import get_scenario, scenario_names  # noqa: E402
+from zmpjax.scenarios.cart_single_support import cart_single_support  # noqa: E402
+from zmpjax.scenarios.cart_walking import (  # noqa: E402
+    CartWalkingParams,
+    cart_walking,
+    cart_walking_params,
+)
+from zmpjax.sweep.storage import load  # noqa: E402
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "CartWalkingParams",
+    "PreviewGains",
+    "capture_point",
+    "cart_single_support",
+    "cart_walking",
+    "cart_walking_params",
+    "dare",
+    "get_scenario",
+    "in_lqr_basin",
+    "in_lqr_basin_explicit",
+    "in_zmp_limit_basin",
+    "load",
+    "lqr_gains",
+    "lqr_zmp_peak",
+    "max_single_support_impulse",
+    "preview_gains",
+    "preview_reference",
+    "scenario_names",
+    "walking_pattern",
+]

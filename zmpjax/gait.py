@@ -81,8 +81,8 @@ def step_table(
 
 
 def walking_pattern(
-    dt: Array,
-    n_samples: int,
+    dt: Array = 0.005,
+    n_samples: int | None = None,
     step_size: Array = 0.3,
     step_time: Array = 1.0,
     double_support: Array = 0.5,
@@ -98,13 +98,17 @@ def walking_pattern(
 ) -> WalkingPattern:
     """Desired ZMP and RoT timeline on ``n_samples`` samples of ``dt`` [s].
 
-    Args: gait variables of SPEC §2.2 (SI units; fractions in (0, 1)),
-      ``max_steps`` the static number of regular-step slots (default
+    Args: gait variables of SPEC §2.2 (SI units; fractions in (0, 1); a
+      negative step size walks backwards), ``n_samples`` the static grid
+      length (default: the whole pattern, for concrete arguments), ``max_steps`` the static number of regular-step slots (default
       ``n_steps``, which must then be a Python int), ``region`` one of
       :data:`REGIONS` or its integer code.
     """
     if max_steps is None:
         max_steps = int(n_steps)
+    if n_samples is None:  # concrete arguments: the whole pattern
+        duration = pattern_duration(step_time, n_steps, accel_step_time, stop_step_time, settle_time)
+        n_samples = int(round(float(duration) / float(dt))) + 1
     if isinstance(region, str):
         region = REGIONS.index(region)
     durations, fractions, footholds = step_table(
@@ -138,8 +142,9 @@ def walking_pattern(
         Fa, Fb = footholds[j], footholds[j + 1]
         p = jnp.where(transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
         zmp = jnp.where(in_step, p, zmp)
-        lo_support = jnp.where(in_step, Fa - r, lo_support)
-        hi_support = jnp.where(in_step, jnp.where(transfer, Fb, Fa) + r, hi_support)
+        # support hull: both feet in a transfer (either walking direction)
+        lo_support = jnp.where(in_step, jnp.where(transfer, jnp.minimum(Fa, Fb), Fa) - r, lo_support)
+        hi_support = jnp.where(in_step, jnp.where(transfer, jnp.maximum(Fa, Fb), Fa) + r, hi_support)
         stance = jnp.where(in_step, jnp.where(transfer & (s >= 0.5), Fb, Fa), stance)
         in_ds = in_ds | transfer
     lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], stance - r)

@@ -96,7 +96,7 @@ def _params() -> tuple[Param, ...]:
     frac = dict(low=0.0, high=1.0, low_open=True, high_open=True)
     return (
         Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
-        Param("step_size", "float", d["step_size"], "m", "step size d_S", low=0.0, high=1.0),
+        Param("step_size", "float", d["step_size"], "m", "step size d_S (negative: backwards)", low=-1.0, high=1.0),
         Param("step_time", "float", d["step_time"], "s", "step time T_S", low=0.1, high=10.0),
         Param(
             "double_support",
@@ -245,7 +245,7 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
     walk, end = _durations(c)
     T = np.asarray(c["preview_T"], float)
     return dict(
-        n_samples=math.ceil(np.max(end / T) + 1e-9) + 1,
+        n_samples=math.ceil(np.max(end / T) - 1e-9) + 1,
         n_preview=int(np.max(np.round(np.asarray(c["preview_horizon"]) / T))),
         n_impulses=int(np.max(np.floor(walk / np.asarray(c["impulse_every"]) + 1e-9))) + 1,
         max_steps=max(int(np.max(c["n_steps"])), 1),
