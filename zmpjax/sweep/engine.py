@@ -370,6 +370,7 @@ class Dataset:
             "batch": batch_size(sweep.chunk),
             "n_chunks": len(grid.chunks),
             "n_static_groups": grid.n_blocks,
+            "static_sizes": list(self.plan.statics),
             "chunks_done": len(self.done),
             "rows_done": sum(self.chunk_info[i]["rows"] for i in self.done),
             "compile_count": run["compile_count"],
