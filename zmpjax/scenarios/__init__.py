@@ -4,5 +4,5 @@ from zmpjax.scenarios.base import Param, Scenario, get_scenario, register, scena
 
 __all__ = ["Param", "Scenario", "get_scenario", "register", "scenario_names"]
 
-from zmpjax.scenarios import cart_walking as _cart_walking  # noqa: E402,F401  (registers)
-from zmpjax.scenarios import cart_single_support as _cart_single_support  # noqa: E402,F401
+from zmpjax.scenarios import cart_single_support as _cart_single_support  # noqa: F401
+from zmpjax.scenarios import cart_walking as _cart_walking  # noqa: F401  (registers)

@@ -36,6 +36,7 @@ class PushOutcome:
     limit_time: Array
     x_end: Array
     x_dot_end: Array
+    trajectory: dict | None = None  # with record=True: (n, n_runs) "x", "x_dot", "zmp", "limit"
 
 
 def simulate_pushes(
@@ -47,6 +48,7 @@ def simulate_pushes(
     kick: Array,
     kick_index: Array,
     end_index: Array,
+    record: bool = False,
 ) -> PushOutcome:
     """Simulate n_runs pushed runs tracking one reference.
 
@@ -56,6 +58,7 @@ def simulate_pushes(
       lower, upper: (n,) RoT bounds [m] at the samples.
       kick: (n_runs,) velocity jumps [m/s].  kick_index: (n_runs,) their samples.
       end_index: () last sample checked (the end of the settle phase).
+      record: static; also return the (n, n_runs) trajectories (for plots).
     """
     n_runs = kick.shape[0]
     x0 = jnp.full(n_runs, ref[0, 0])
@@ -73,12 +76,19 @@ def simulate_pushes(
         at_end = k == end_index
         x_end = jnp.where(at_end, x, x_end)
         v_end = jnp.where(at_end, v, v_end)
+        trace = dict(x=x, x_dot=v, zmp=zmp, limit=limit) if record else None
         x, v = zoh_step(x, v, force, ctrl.mass, h)
-        return (x, v, margin, limit_steps, x_end, v_end), None
+        return (x, v, margin, limit_steps, x_end, v_end), trace
 
     n = ref.shape[0]
     init = (x0, v0, jnp.full(n_runs, jnp.inf), jnp.zeros(n_runs, jnp.int32), x0, v0)
-    (_, _, margin, limit_steps, x_end, v_end), _ = jax.lax.scan(
+    (_, _, margin, limit_steps, x_end, v_end), trace = jax.lax.scan(
         step, init, (jnp.arange(n), ref, lower, upper)
     )
-    return PushOutcome(min_margin=margin, limit_time=limit_steps * h, x_end=x_end, x_dot_end=v_end)
+    return PushOutcome(
+        min_margin=margin,
+        limit_time=limit_steps * h,
+        x_end=x_end,
+        x_dot_end=v_end,
+        trajectory=trace,
+    )

@@ -36,7 +36,7 @@ from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_r
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import REGIONS, walking_pattern
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.cart_common import simulate_pushes
+from zmpjax.scenarios.cart_common import PushOutcome, simulate_pushes
 
 ZMP_TOLERANCE = 1e-6  # m
 FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
@@ -96,7 +96,15 @@ def _params() -> tuple[Param, ...]:
     frac = dict(low=0.0, high=1.0, low_open=True, high_open=True)
     return (
         Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
-        Param("step_size", "float", d["step_size"], "m", "step size d_S (negative: backwards)", low=-1.0, high=1.0),
+        Param(
+            "step_size",
+            "float",
+            d["step_size"],
+            "m",
+            "step size d_S (negative: backwards)",
+            low=-1.0,
+            high=1.0,
+        ),
         Param("step_time", "float", d["step_time"], "s", "step time T_S", low=0.1, high=10.0),
         Param(
             "double_support",
@@ -275,15 +283,28 @@ def cart_walking_params(**overrides) -> CartWalkingParams:
     return make_params({k: v[0] for k, v in cols.items()}, static_sizes(cols))
 
 
-def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
-    """Walking push test of one configuration (SPEC §2.4); returns scalar metrics.
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class WalkingSetup:
+    """Everything of one configuration's push test before the runs are judged."""
 
-    Metrics: stable, n_impulses, n_failed, worst_zmp_margin [m],
-    first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
-    failure_mode (code into FAILURE_MODES), zmp_limit_time [s] (longest in
-    one run), final_capture_point [m] (largest deviation from the final
-    foothold at the end, signed), nominal_stable, planned_zmp_error
-    (max |planned − desired ZMP| / RoT half-width), impulse [kg m/s].
+    pattern: object  # WalkingPattern on the generator grid
+    sim_pattern: object  # WalkingPattern on the simulation grid
+    reference: Array  # (n_sim, 3) reference CoM [x, ẋ, ẍ]
+    planned_zmp: Array  # (n_gen,) the reference's own ZMP C x
+    planned_error: Array  # () max |planned − desired ZMP| / r
+    t_kick: Array  # (n_impulses,) impulse times [s]
+    kick_valid: Array  # (n_impulses,) inside the walking part
+    impulse: Array  # () magnitude [kg m/s]
+    rot_half_width: Array
+    outcome: PushOutcome
+
+
+def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSetup:
+    """Pattern, preview reference and the pushed closed-loop runs of one configuration.
+
+    Runs: +impulse at every impulse time, −impulse at every impulse time, then
+    one unpushed run (n_runs = 2 n_impulses + 1).
     """
     p = params
     T = p.preview_T
@@ -355,6 +376,39 @@ def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
         ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index
     )
 
+    return WalkingSetup(
+        pattern=pattern,
+        sim_pattern=sim_pattern,
+        reference=ref,
+        planned_zmp=states @ C,
+        planned_error=planned_error,
+        t_kick=t_kick,
+        kick_valid=kick_valid,
+        impulse=impulse,
+        rot_half_width=r,
+        outcome=out,
+    )
+
+
+def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
+    """Walking push test of one configuration (SPEC §2.4); returns scalar metrics.
+
+    Metrics: stable, n_impulses, n_failed, worst_zmp_margin [m],
+    first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
+    failure_mode (code into FAILURE_MODES), zmp_limit_time [s] (longest in
+    one run), final_capture_point [m] (largest deviation from the final
+    foothold at the end, signed), nominal_stable, planned_zmp_error
+    (max |planned − desired ZMP| / RoT half-width), impulse [kg m/s].
+    """
+    p = params
+    setup = walking_setup(p)
+    out, pattern, r = setup.outcome, setup.pattern, setup.rot_half_width
+    t_kick, kick_valid, planned_error, impulse = (
+        setup.t_kick,
+        setup.kick_valid,
+        setup.planned_error,
+        setup.impulse,
+    )
     zmp_exit = out.min_margin < -ZMP_TOLERANCE
     not_recovered = jnp.abs(out.x_end - pattern.final_foothold) > r
     failed = zmp_exit | not_recovered
