@@ -33,6 +33,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from zmpjax.analysis.plotting import save_figure
 from zmpjax.control.basins import lqr_basin_boundary
 from zmpjax.control.combined import CombinedController, combined_force
 from zmpjax.control.lqr import lqr_gains
@@ -117,16 +118,6 @@ def simulated_max_impulse(
     return mass * 0.5 * (lo + hi)
 
 
-def _save(fig, out_dir, name) -> list[Path]:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
-    fig.savefig(paths[0], dpi=150, bbox_inches="tight")
-    fig.savefig(paths[1], bbox_inches="tight")
-    plt.close(fig)
-    return paths
-
-
 def _rot_lines(ax, xi_lim, orientation="v"):
     line = ax.axvline if orientation == "v" else ax.axhline
     line(-xi_lim, color="tab:red", ls="--", lw=1.2, label=f"RoT ±{xi_lim:.3f} m")
@@ -184,7 +175,7 @@ def fig_2_2(
     ax_a.set_title(f"(a) LQR basin of attraction (z_c = {com_height} m)")
     ax_a.legend(loc="upper right", fontsize=8)
     _time_panel(ax_b, t, x, zmp, xi_lim, rf"(b) LQR response to $\dot x_0$ = {v0} m/s")
-    return _save(fig, out_dir, "fig_2_2_lqr")
+    return save_figure(fig, out_dir, "fig_2_2_lqr")
 
 
 def fig_2_3(out_dir, mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, v0=0.33) -> list[Path]:
@@ -231,7 +222,7 @@ def fig_2_3(out_dir, mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, v0=0.33) -
             textcoords="offset points",
             fontsize=8,
         )
-    return _save(fig, out_dir, "fig_2_3_zmp_limit")
+    return save_figure(fig, out_dir, "fig_2_3_zmp_limit")
 
 
 def _combined_stable_grid(ctrl, xi_lim, xs, vs, h=5e-3, n=800):
@@ -290,7 +281,7 @@ def fig_2_4(
     _time_panel(
         ax_b, t, x, zmp, xi_lim, rf"(b) combined controller, $\dot x_0$ = {v0} m/s", limit=limit
     )
-    return _save(fig, out_dir, "fig_2_4_combined")
+    return save_figure(fig, out_dir, "fig_2_4_combined")
 
 
 def fig_2_5(
@@ -344,7 +335,7 @@ def fig_2_5(
     ax_b.set_ylabel(r"largest admissible impulse $p_{x,\max}$ [kg m/s]")
     ax_b.set_title(f"(b) vs support polygon size (z_c = {com_height} m)")
     ax_b.legend()
-    return _save(fig, out_dir, "fig_2_5_impulse")
+    return save_figure(fig, out_dir, "fig_2_5_impulse")
 
 
 def single_support_figures(out_dir) -> list[Path]:

@@ -373,7 +373,7 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
     kick = jnp.concatenate([jnp.full(p.n_impulses, dv), jnp.full(p.n_impulses, -dv), jnp.zeros(1)])
     kick_at = jnp.concatenate([kick_index, kick_index, jnp.full(1, -1, jnp.int32)])
     out = simulate_pushes(
-        ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index
+        ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index, record
     )
 
     return WalkingSetup(

@@ -1,0 +1,63 @@
+"""CLI verbs of the analysis layer: ``zmpjax simulate`` and ``zmpjax figures``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import yaml
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    s = sub.add_parser("simulate", help="one walking push test in the time domain, with its plot")
+    s.add_argument("config", type=Path, help="config YAML (e.g. configs/atlas_cart.yaml)")
+    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter")
+    s.add_argument("--out", type=Path, default=Path("results/simulate"), help="output folder")
+    s.set_defaults(func=_simulate)
+
+    f = sub.add_parser("figures", help="thesis chapter-2 figures 2.2-2.6a and 2.9 (single support, reference, pushes)")
+    f.add_argument("--out", type=Path, default=Path("results/figures"), help="output folder")
+    f.set_defaults(func=_figures)
+
+
+def _overrides(config: Path, sets: list[str]) -> dict:
+    from zmpjax.config import load_config
+    from zmpjax.scenarios import get_scenario
+
+    scenario = get_scenario("cart_walking")
+    values = load_config(config)
+    for item in sets:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
+        key, raw = item.split("=", 1)
+        values[key.strip()] = yaml.safe_load(raw)
+    for key in values:
+        try:
+            scenario.param(key)
+        except KeyError as err:
+            raise ValueError(f"{config}: {err.args[0]}") from None
+    return values
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from zmpjax.analysis.walking_figures import plot_walking
+
+    values = _overrides(args.config, args.set)
+    paths, metrics = plot_walking(args.out, args.config.stem, **values)
+    (args.out / f"{args.config.stem}_metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
+    for key, value in metrics.items():
+        print(f"{key:>22}: {value}")
+    print(f"figure: {paths[0]}")
+    return 0
+
+
+def _figures(args: argparse.Namespace) -> int:
+    from zmpjax.analysis.cart_figures import single_support_figures
+    from zmpjax.analysis.walking_figures import walking_figures
+
+    paths = single_support_figures(args.out) + walking_figures(args.out)
+    for p in paths:
+        if p.suffix == ".png":
+            print(p)
+    return 0
