@@ -12,7 +12,11 @@ import argparse
 import importlib
 import sys
 
-COMMAND_MODULES = ("zmpjax.sweep.commands", "zmpjax.analysis.commands")
+COMMAND_MODULES = (
+    "zmpjax.sweep.commands",
+    "zmpjax.analysis.commands",
+    "zmpjax.analysis.dataset_commands",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
