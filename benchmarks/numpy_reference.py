@@ -1,0 +1,465 @@
+"""Independent NumPy/SciPy implementation of the walking push test (SPEC §2.4).
+
+Written from SPEC §2.1–2.4a and the documented conventions, not from the JAX
+code, to serve as the test reference of ``zmpjax.scenarios.cart_walking`` and
+as the baseline of ``benchmarks/bench_cart_walking.py``:
+
+* preview gains from ``scipy.linalg.solve_discrete_are`` on the augmented
+  system of SPEC §2.1; the feed-forward Σ_j G_p(j) p_ref[k+j] by direct sums
+  (no FFT); the preview loop u_k = −G_i Σe − G_x x_k − f_k from rest at p_ref[0];
+* the gait of SPEC §2.2 (zero-duration steps left out, footholds i·d_S over
+  the steps present, half-cosine transfer, regions support/desired/stance);
+* LQR gains from ``scipy.linalg.solve_continuous_are`` (eq. 2.9);
+* the LQR basin test from the extremes of the damped ZMP-error sinusoid in
+  amplitude/phase form, ξ(t) = A e^{−σt} cos(ω_d t − φ): its extrema lie at
+  ω_d t_n = φ − β + nπ (sin β = ζ) and alternate in sign, so over t ≥ 0 its
+  max and min are among ξ(0), ξ(t_1) and ξ(t_2) = −ξ(t_1) e^{−σπ/ω_d}.
+  Basin ``symmetric`` (thesis): |ξ(t)| ≤ (1 − margin)·r; ``region``: the
+  predicted ZMP p_plan + ξ(t), p_plan = x_ref − (z_c/g) ẍ_ref, stays inside
+  the current RoT shrunk by margin·r on each side;
+* the cart under the combined controller, exact ZOH, ZMP at the samples,
+  impulses as velocity jumps at sample round(t_i/h) before that sample's
+  control, every 0.05 s (both signs) up to the end of the stopping step, plus
+  one unpushed run.
+
+Two simulators: :func:`simulate_vectorised` advances all (configs, runs)
+lanes together with NumPy array operations (one Python loop over time);
+:func:`simulate_loop` is the thesis's MATLAB style — scalar Python loops over
+runs and time, one configuration at a time.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import scipy.linalg
+
+ZMP_TOL = 1e-6  # m
+REGION_CODES = {"support": 0, "desired": 1, "stance": 2}
+BASINS = ("region", "symmetric")
+
+
+# --------------------------------------------------------------------------- config
+def config_rows(cols: Mapping[str, np.ndarray]) -> list[dict]:
+    """Columns ((n,) arrays, e.g. ``SCENARIO.columns(...)``) -> list of per-config dicts."""
+    n = len(next(iter(cols.values())))
+    rows = []
+    for i in range(n):
+        row = {}
+        for k, v in cols.items():
+            x = np.asarray(v)[i]
+            row[k] = x.item() if hasattr(x, "item") else x
+        rows.append(row)
+    return rows
+
+
+# --------------------------------------------------------------------------- gait
+def gait(cfg: Mapping, dt: float, n: int) -> dict:
+    """Desired ZMP and RoT bounds on t_k = k·dt, k < n (SPEC §2.2)."""
+    steps = [(cfg["accel_step_time"], cfg["accel_double_support"])]
+    steps += [(cfg["step_time"], cfg["double_support"])] * int(cfg["n_steps"])
+    steps += [(cfg["stop_step_time"], cfg["stop_double_support"])]
+    steps = [(d, f) for d, f in steps if d > 0]
+    d_s = cfg["step_size"]
+    r = cfg["support_polygon"] / 2 - cfg["safety_margin"]
+    region = cfg["zmp_limit_region"]
+    region = REGION_CODES[region] if isinstance(region, str) else int(region)
+    final = d_s * len(steps)
+    t = np.arange(n) * dt
+    zmp = np.full(n, final)
+    lo_sup, hi_sup, stance = zmp - r, zmp + r, zmp.copy()
+    start = 0.0
+    for j, (dur, frac) in enumerate(steps):
+        fa, fb = j * d_s, (j + 1) * d_s
+        tau = t - start
+        inside = (tau >= 0) & (tau < dur)
+        ss = (1 - frac) * dur
+        tr = inside & (tau >= ss)
+        s = np.clip((tau - ss) / (frac * dur), 0.0, 1.0)
+        zmp[inside] = fa
+        zmp[tr] = fa + (fb - fa) * 0.5 * (1 - np.cos(np.pi * s[tr]))
+        lo_sup[inside] = fa - r
+        hi_sup[inside] = fa + r
+        lo_sup[tr] = min(fa, fb) - r  # hull of both feet (either walking direction)
+        hi_sup[tr] = max(fa, fb) + r
+        stance[inside] = fa
+        stance[tr & (s >= 0.5)] = fb
+        start += dur
+    if region == 0:
+        lower, upper = lo_sup, hi_sup
+    elif region == 1:
+        lower, upper = zmp - r, zmp + r
+    else:
+        lower, upper = stance - r, stance + r
+    walk_end = start
+    return dict(
+        zmp=zmp,
+        lower=lower,
+        upper=upper,
+        walk_end=walk_end,
+        end=walk_end + cfg["settle_time"],
+        final=final,
+        r=r,
+    )
+
+
+# --------------------------------------------------------------------------- preview
+def cart_table(zc: float, T: float, g: float):
+    A = np.array([[1.0, T, T * T / 2], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+    B = np.array([T**3 / 6, T**2 / 2, T])
+    C = np.array([1.0, 0.0, -zc / g])
+    return A, B, C
+
+
+def preview_gains(zc, T, Qe, Qx, R, n_preview, g):
+    """(Gi, Gx (3,), Gp (n_preview,)) via scipy's DARE on the augmented system."""
+    A, B, C = cart_table(zc, T, g)
+    At = np.zeros((4, 4))
+    At[0, 0] = 1.0
+    At[0, 1:] = C @ A
+    At[1:, 1:] = A
+    Bt = np.concatenate([[C @ B], B])[:, None]
+    Qt = np.diag([Qe, Qx, Qx, Qx])
+    Rm = np.array([[R]])
+    P = scipy.linalg.solve_discrete_are(At, Bt, Qt, Rm)
+    S = float(R + (Bt.T @ P @ Bt)[0, 0])
+    K = (Bt.T @ P @ At).ravel() / S
+    Ac = At - Bt @ K[None, :]
+    X = -Ac.T @ P @ np.array([1.0, 0.0, 0.0, 0.0])
+    Gp = np.empty(n_preview)
+    Gp[0] = -K[0]
+    for j in range(1, n_preview):
+        Gp[j] = float(Bt[:, 0] @ X) / S
+        X = Ac.T @ X
+    return K[0], K[1:], Gp
+
+
+def preview_batch(rows: Sequence[Mapping]) -> list[dict]:
+    """Gait, gains and the preview reference of every configuration.
+
+    The preview loop is vectorised over configurations (padded to the longest
+    pattern with the final foothold, i.e. the reference held past its end).
+    Returns per configuration: pattern dict plus states (n, 3), jerk (n,), T.
+    """
+    out = []
+    for cfg in rows:
+        T = cfg["preview_T"]
+        walk = cfg["accel_step_time"] + cfg["n_steps"] * cfg["step_time"] + cfg["stop_step_time"]
+        n = round((walk + cfg["settle_time"]) / T) + 1
+        pat = gait(cfg, T, n)
+        NL = round(cfg["preview_horizon"] / T)
+        Gi, Gx, Gp = preview_gains(
+            cfg["com_height"],
+            T,
+            cfg["preview_Qe"],
+            cfg["preview_Qx"],
+            cfg["preview_R"],
+            NL,
+            cfg["gravity"],
+        )
+        out.append(dict(pattern=pat, Gi=Gi, Gx=Gx, Gp=Gp, T=T, n=n))
+    nc = len(out)
+    nmax = max(o["n"] for o in out)
+    lmax = max(len(o["Gp"]) for o in out)
+    pref = np.empty((nc, nmax + lmax + 1))
+    Gp = np.zeros((nc, lmax))
+    A = np.empty((nc, 3, 3))
+    B = np.empty((nc, 3))
+    C = np.empty((nc, 3))
+    for c, (o, cfg) in enumerate(zip(out, rows)):
+        z = o["pattern"]["zmp"]
+        pref[c, : o["n"]] = z
+        pref[c, o["n"] :] = z[-1]
+        Gp[c, : len(o["Gp"])] = o["Gp"]
+        A[c], B[c], C[c] = cart_table(cfg["com_height"], o["T"], cfg["gravity"])
+    ff = np.zeros((nc, nmax))
+    for j in range(lmax):  # f_k = Σ_j G_p(j+1) p_ref[k+1+j]
+        ff += Gp[:, j : j + 1] * pref[:, 1 + j : 1 + j + nmax]
+    Gi = np.array([o["Gi"] for o in out])
+    Gx = np.array([o["Gx"] for o in out])
+    x = np.zeros((nc, 3))
+    x[:, 0] = pref[:, 0]
+    esum = np.zeros(nc)
+    states = np.empty((nc, nmax, 3))
+    jerk = np.empty((nc, nmax))
+    for k in range(nmax):
+        states[:, k] = x
+        esum += np.einsum("ci,ci->c", C, x) - pref[:, k]
+        u = -Gi * esum - np.einsum("ci,ci->c", Gx, x) - ff[:, k]
+        jerk[:, k] = u
+        x = np.einsum("cij,cj->ci", A, x) + B * u[:, None]
+    for c, o in enumerate(out):
+        o["states"] = states[c, : o["n"]]
+        o["jerk"] = jerk[c, : o["n"]]
+    return out
+
+
+# --------------------------------------------------------------------------- runs
+def lqr_gains(mass, q_pos, q_vel, R):
+    """(Kp, Kd) of eq. 2.9 by scipy's continuous-time ARE."""
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0 / mass]])
+    P = scipy.linalg.solve_continuous_are(A, B, np.diag([q_pos, q_vel]), np.array([[R]]))
+    K = (B.T @ P / R).ravel()
+    return K[0], K[1]
+
+
+def run_setup(cfg: Mapping, pre: Mapping) -> dict:
+    """Simulation-grid reference, bounds and impulse schedule of one configuration."""
+    sub = int(cfg.get("sim_substeps", 1))
+    T = pre["T"]
+    h = T / sub
+    pat = pre["pattern"]
+    if sub == 1:
+        ref, lower, upper = pre["states"], pat["lower"], pat["upper"]
+    else:
+        # exact jerk-input trajectory between generator samples
+        zc, g = cfg["com_height"], cfg["gravity"]
+        parts = []
+        for s in range(sub):
+            As, Bs, _ = cart_table(zc, s * h, g)
+            parts.append(pre["states"] @ As.T + np.outer(pre["jerk"], Bs))
+        ref = np.stack(parts, axis=1).reshape(-1, 3)
+        fine = gait(cfg, h, pre["n"] * sub)
+        lower, upper = fine["lower"], fine["upper"]
+    r = pat["r"]
+    zc, m, g = cfg["com_height"], cfg["mass"], cfg["gravity"]
+    w = math.sqrt(g / zc)
+    dv = cfg["impulse_scale"] * w * r  # impulse m ω r / m
+    every = cfg["impulse_every"]
+    n_imp = math.floor(pat["walk_end"] / every + 1e-9) + 1
+    t_imp = np.arange(n_imp) * every
+    t_imp = t_imp[t_imp <= pat["walk_end"] + 1e-9]
+    idx = np.round(t_imp / h).astype(int)
+    Kp, Kd = lqr_gains(m, cfg["lqr_Q_pos"], cfg["lqr_Q_vel"], cfg["lqr_R"])
+    return dict(
+        ref=ref,
+        lower=lower,
+        upper=upper,
+        h=h,
+        end=round(pat["end"] / h),
+        final=pat["final"],
+        r=r,
+        t_imp=t_imp,
+        kick_at=np.concatenate([idx, idx, [-1]]),
+        kick=np.concatenate([np.full(len(idx), dv), np.full(len(idx), -dv), [0.0]]),
+        Kp=Kp,
+        Kd=Kd,
+        zc=zc,
+        m=m,
+        g=g,
+        w=w,
+        lim=(1 - cfg["lqr_margin"]) * r,
+        shrink=cfg["lqr_margin"] * r,
+        region_basin=float(cfg.get("lqr_basin", "region") == "region"),
+    )
+
+
+def _peak_consts(Kp, Kd, m):
+    wn = np.sqrt(Kp / m)
+    zeta = Kd / (2 * np.sqrt(Kp * m))
+    sigma, wd = zeta * wn, wn * np.sqrt(1 - zeta**2)
+    return sigma, wd, np.arcsin(zeta), np.exp(-sigma * np.pi / wd)
+
+
+def lqr_extremes(e, ed, Kp, Kd, m, zc, g):
+    """(min, max) over t ≥ 0 of the LQR ZMP error ξ_e(t) from (e, ė) (broadcasts)."""
+    sigma, wd, beta, decay = _peak_consts(Kp, Kd, m)
+    c = zc / g
+    edd = -(Kp * e + Kd * ed) / m
+    eddd = -(Kp * ed + Kd * edd) / m
+    a = e - c * edd  # ξ(0)
+    b = (ed - c * eddd + sigma * a) / wd  # ξ = e^{-σt}(a cos ω_d t + b sin ω_d t)
+    t1 = np.mod(np.arctan2(b, a) - beta, np.pi) / wd  # first extremum at t ≥ 0
+    v1 = np.exp(-sigma * t1) * (a * np.cos(wd * t1) + b * np.sin(wd * t1))
+    v2 = -v1 * decay  # the next one, opposite sign
+    return np.minimum(a, np.minimum(v1, v2)), np.maximum(a, np.maximum(v1, v2))
+
+
+def lqr_peak(e, ed, Kp, Kd, m, zc, g):
+    """max_{t≥0} |ξ_e(t)| (broadcasts)."""
+    lo, hi = lqr_extremes(e, ed, Kp, Kd, m, zc, g)
+    return np.maximum(hi, -lo)
+
+
+def _metrics(setup, margin, limit_steps, x_end, v_end) -> dict:
+    n = len(setup["t_imp"])
+    failed_zmp = margin < -ZMP_TOL
+    failed_end = np.abs(x_end - setup["final"]) > setup["r"]
+    failed = failed_zmp | failed_end
+    pushed = failed[:-1]
+    t_runs = np.concatenate([setup["t_imp"], setup["t_imp"]])
+    sign = np.concatenate([np.ones(n), -np.ones(n)])
+    if pushed.any():
+        # earliest time, the positive push first at equal times
+        cand = [(t_runs[i], -sign[i], i) for i in np.flatnonzero(pushed)]
+        i = min(cand)[2]
+        first_t, first_sign, mode = t_runs[i], int(sign[i]), 1 if failed_zmp[i] else 2
+    else:
+        first_t, first_sign = math.nan, 0
+        mode = 0 if not failed[-1] else (1 if failed_zmp[-1] else 2)
+    cp = x_end + v_end / setup["w"] - setup["final"]
+    return dict(
+        stable=not failed.any(),
+        n_impulses=2 * n,
+        n_failed=int(pushed.sum()),
+        worst_zmp_margin=float(margin.min()),
+        first_failure_time=float(first_t),
+        first_failure_sign=first_sign,
+        failure_mode=mode,
+        zmp_limit_time=float(limit_steps.max() * setup["h"]),
+        final_capture_point=float(cp[np.argmax(np.abs(cp))]),
+        nominal_stable=not failed[-1],
+    )
+
+
+def simulate_vectorised(setups: Sequence[Mapping], zmp_on_bound: bool = False) -> list[dict]:
+    """All runs of all configurations at once: arrays shaped (configs, runs).
+
+    zmp_on_bound: diagnostic; in ZMP-limit mode take the ZMP as the bound itself
+    instead of x − z_c F/(m g), which cancels catastrophically once a failed
+    run has diverged to |x| ~ 1e10 m (round-off ~ eps·|x| > the 1e-6 m tolerance).
+    """
+    nc = len(setups)
+    nr = max(len(s["kick"]) for s in setups)
+    K = max(s["end"] for s in setups) + 1
+
+    def col(key):
+        return np.array([s[key] for s in setups])[:, None]
+
+    kick = np.zeros((nc, nr))
+    kick_at = np.full((nc, nr), -1)
+    used = np.zeros((nc, nr), bool)
+    ref = np.empty((nc, K, 3))
+    lower = np.empty((nc, K))
+    upper = np.empty((nc, K))
+    for c, s in enumerate(setups):
+        nk = len(s["kick"])
+        kick[c, :nk], kick_at[c, :nk], used[c, :nk] = s["kick"], s["kick_at"], True
+        k = min(K, len(s["lower"]))
+        ref[c, :k], lower[c, :k], upper[c, :k] = s["ref"][:k], s["lower"][:k], s["upper"][:k]
+        ref[c, k:], lower[c, k:], upper[c, k:] = ref[c, k - 1], lower[c, k - 1], upper[c, k - 1]
+    Kp, Kd, m, zc, g, w, h, lim, shrink, region, end = (
+        col(k)
+        for k in ("Kp", "Kd", "m", "zc", "g", "w", "h", "lim", "shrink", "region_basin", "end")
+    )
+    region = region > 0
+    sigma, wd, beta, decay = _peak_consts(Kp, Kd, m)
+    c_ = zc / g
+    x = np.repeat(ref[:, 0, 0:1], nr, axis=1)
+    v = np.repeat(ref[:, 0, 1:2], nr, axis=1)
+    margin = np.full((nc, nr), np.inf)
+    limit_steps = np.zeros((nc, nr), int)
+    x_end, v_end = x.copy(), v.copy()
+    for k in range(K):
+        v = v + np.where(kick_at == k, kick, 0.0)
+        xr, vr, ar = ref[:, k, 0:1], ref[:, k, 1:2], ref[:, k, 2:3]
+        lo, hi = lower[:, k : k + 1], upper[:, k : k + 1]
+        e, ed = x - xr, v - vr
+        # LQR basin (lqr_extremes inlined with per-config constants)
+        edd = -(Kp * e + Kd * ed) / m
+        a = e - c_ * edd
+        b = (ed + c_ * (Kp * ed + Kd * edd) / m + sigma * a) / wd
+        t1 = np.mod(np.arctan2(b, a) - beta, np.pi) / wd
+        v1 = np.exp(-sigma * t1) * (a * np.cos(wd * t1) + b * np.sin(wd * t1))
+        v2 = -v1 * decay
+        p_plan = xr - c_ * ar
+        allow_hi = np.where(region, hi - p_plan - shrink, lim)
+        allow_lo = np.where(region, lo - p_plan + shrink, -lim)
+        limit = (np.maximum(a, np.maximum(v1, v2)) > allow_hi) | (
+            np.minimum(a, np.minimum(v1, v2)) < allow_lo
+        )
+        xi_lim = np.where(e + ed / w > 0, hi, lo)
+        force = np.where(limit, m * g * (x - xi_lim) / zc, -Kp * e - Kd * ed + m * ar)
+        zmp = x - zc * force / (m * g)
+        if zmp_on_bound:
+            zmp = np.where(limit, xi_lim, zmp)
+        live = k <= end
+        margin = np.where(live, np.minimum(margin, np.minimum(zmp - lo, hi - zmp)), margin)
+        limit_steps += live & limit
+        at_end = k == end
+        x_end = np.where(at_end, x, x_end)
+        v_end = np.where(at_end, v, v_end)
+        acc = force / m
+        x = x + v * h + 0.5 * acc * h * h
+        v = v + acc * h
+    results = []
+    for c, s in enumerate(setups):
+        u = used[c]
+        results.append(_metrics(s, margin[c, u], limit_steps[c, u], x_end[c, u], v_end[c, u]))
+    return results
+
+
+def simulate_loop(s: Mapping) -> dict:
+    """One configuration, scalar Python loops over runs and time (MATLAB style)."""
+    Kp, Kd, m, zc, g, w, h, lim, shrink = (
+        float(s[k]) for k in ("Kp", "Kd", "m", "zc", "g", "w", "h", "lim", "shrink")
+    )
+    region = bool(s["region_basin"])
+    sigma, wd, beta, decay = (float(v) for v in _peak_consts(Kp, Kd, m))
+    c_ = zc / g
+    ref = s["ref"].tolist()
+    lower = s["lower"].tolist()
+    upper = s["upper"].tolist()
+    end = s["end"]
+    nr = len(s["kick"])
+    margin = np.empty(nr)
+    limit_steps = np.empty(nr, int)
+    x_end = np.empty(nr)
+    v_end = np.empty(nr)
+    for run in range(nr):
+        kick_at, kick = int(s["kick_at"][run]), float(s["kick"][run])
+        x, v = ref[0][0], ref[0][1]
+        worst, nlim = math.inf, 0
+        for k in range(end + 1):
+            if k == kick_at:
+                v += kick
+            xr, vr, ar = ref[k]
+            lo, hi = lower[k], upper[k]
+            e, ed = x - xr, v - vr
+            edd = -(Kp * e + Kd * ed) / m
+            a = e - c_ * edd
+            b = (ed + c_ * (Kp * ed + Kd * edd) / m + sigma * a) / wd
+            t1 = math.fmod(math.atan2(b, a) - beta + 2 * math.pi, math.pi) / wd
+            v1 = math.exp(-sigma * t1) * (a * math.cos(wd * t1) + b * math.sin(wd * t1))
+            v2 = -v1 * decay
+            if region:
+                p_plan = xr - c_ * ar
+                allow_hi, allow_lo = hi - p_plan - shrink, lo - p_plan + shrink
+            else:
+                allow_hi, allow_lo = lim, -lim
+            if max(a, v1, v2) > allow_hi or min(a, v1, v2) < allow_lo:
+                xi_lim = hi if e + ed / w > 0 else lo
+                force = m * g * (x - xi_lim) / zc
+                nlim += 1
+            else:
+                force = -Kp * e - Kd * ed + m * ar
+            zmp = x - zc * force / (m * g)
+            worst = min(worst, zmp - lo, hi - zmp)
+            if k == end:
+                x_end[run], v_end[run] = x, v
+            acc = force / m
+            x += v * h + 0.5 * acc * h * h
+            v += acc * h
+        margin[run], limit_steps[run] = worst, nlim
+    return _metrics(s, margin, limit_steps, x_end, v_end)
+
+
+# --------------------------------------------------------------------------- drivers
+def cart_walking_vectorised(cols: Mapping[str, np.ndarray]) -> list[dict]:
+    """Walking push test of every configuration of the columns, NumPy-vectorised."""
+    rows = config_rows(cols)
+    pre = preview_batch(rows)
+    return simulate_vectorised([run_setup(c, p) for c, p in zip(rows, pre)])
+
+
+def cart_walking_loop(cols: Mapping[str, np.ndarray]) -> list[dict]:
+    """Same, simulated configuration by configuration with scalar Python loops."""
+    rows = config_rows(cols)
+    out = []
+    for cfg in rows:
+        (pre,) = preview_batch([cfg])
+        out.append(simulate_loop(run_setup(cfg, pre)))
+    return out
