@@ -1,0 +1,11 @@
+# Thesis Fig. 2.8: stability over double support x step time at d_S 0.3 m,
+# CoM heights 0.5 and 0.9 m.
+name: fig_2_8
+scenario: cart_walking
+config: ../configs/atlas_cart.yaml
+fixed: {step_size: 0.3}
+grid:
+  com_height: {values: [0.5, 0.9]}
+  double_support: {linspace: [0.1, 0.9, 17]}
+  step_time: {range: [0.4, 2.0, 0.2]}
+chunk: 64
