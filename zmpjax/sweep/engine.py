@@ -26,6 +26,7 @@ import math
 import platform
 import sys
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -103,7 +104,7 @@ def _place(params: Any, batch: int) -> tuple[Any, int]:
     """Put the batch on the local devices, sharded along axis 0 when there are several."""
     devices = jax.local_devices()
     if len(devices) == 1:
-        return jax.device_put(params, devices[0]), 1
+        return params, 1  # the compiled call transfers host arrays itself
     mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
     split = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("batch"))
     whole = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec())
@@ -466,24 +467,38 @@ def run_sweep(
 
 
 def _run_local(p: Plan, ds: Dataset, todo: list[Chunk], bar: Progress) -> None:
-    """In-process loop; chunk k+1 is dispatched before chunk k is written (overlaps I/O)."""
+    """In-process loop, pipelined: while the device computes chunk k+1, chunk k's
+    metrics are fetched and handed to one writer thread (parquet + manifest), so
+    host work overlaps device work. At most two parts wait for the writer, which
+    bounds memory; the writer's errors are raised here."""
     scenario = p.sweep.scenario
     traces0 = TRACE_COUNT[scenario.name]
     pending: Dispatched | None = None
+    writes: collections.deque[Future[None]] = collections.deque()
 
-    def finish(d: Dispatched) -> None:
-        metrics = metric_arrays(scenario, d.outputs, len(d.config_ids))
+    def write(d: Dispatched, metrics: dict[str, np.ndarray]) -> None:
         seconds = time.perf_counter() - d.t0 - d.compile_s
         ds.write_part(d.chunk, d.config_ids, d.columns, metrics, seconds)
         bar.update(len(d.config_ids))
 
-    for c in todo:
-        d = dispatch(p, c)
-        if d.compile_s:
-            ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + d.compile_s, 6)
-        ds.run["compile_count"] = TRACE_COUNT[scenario.name] - traces0
-        if pending is not None:
-            finish(pending)
-        pending = d
-    if pending is not None:
-        finish(pending)
+    def finish(d: Dispatched, writer: ThreadPoolExecutor) -> None:
+        metrics = metric_arrays(scenario, d.outputs, len(d.config_ids))
+        while len(writes) >= 2:
+            writes.popleft().result()
+        writes.append(writer.submit(write, d, metrics))
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="zmpjax-writer") as writer:
+        try:
+            for c in todo:
+                d = dispatch(p, c)
+                if d.compile_s:
+                    ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + d.compile_s, 6)
+                ds.run["compile_count"] = TRACE_COUNT[scenario.name] - traces0
+                if pending is not None:
+                    finish(pending, writer)
+                pending = d
+            if pending is not None:
+                finish(pending, writer)
+        finally:
+            while writes:
+                writes.popleft().result()

@@ -103,7 +103,8 @@ def arrow_column(values: np.ndarray, kind: str, choices: tuple[str, ...] | None)
             codes = values.astype(np.int32)
         else:
             lookup = {c: i for i, c in enumerate(choices)}
-            codes = np.asarray([lookup[v] for v in values], dtype=np.int32)
+            uniq, inverse = np.unique(values, return_inverse=True)
+            codes = np.asarray([lookup[v] for v in uniq], dtype=np.int32)[inverse.reshape(-1)]
         return pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(list(choices), pa.string()))
     dtype = {"float": np.float64, "int": np.int64, "bool": np.bool_}[kind]
     return pa.array(np.asarray(values).astype(dtype))
