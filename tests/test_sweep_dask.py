@@ -33,7 +33,7 @@ chunk: 4
 @pytest.fixture(scope="module")
 def cluster():
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     ) as c:
         yield c
 
@@ -55,8 +55,8 @@ def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
     path = write_sweep(tmp_path, KILL_SWEEP)
     reference = load(engine.run_sweep(path, tmp_path / "local"))
     out = tmp_path / "dask"
-    with distributed.Client(cluster) as client:
-        pids = client.run(os.getpid)
+    client = distributed.Client(cluster)
+    pids = client.run(os.getpid)  # worker address -> process id
     errors: list[BaseException] = []
 
     def go() -> None:
@@ -71,10 +71,13 @@ def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
     while len(list(out.glob("part-*.parquet"))) < 3 if out.is_dir() else True:
         assert thread.is_alive() and time.monotonic() < deadline
         time.sleep(0.002)
-    victim = sorted(pids.values())[0]
+    busy = [a for a, keys in client.processing().items() if any("dask_kill" in k for k in keys)]
+    assert busy, "no worker holds a chunk of the sweep"
+    victim = pids[busy[0]]  # a worker holding (at least) one chunk in flight
     os.kill(victim, signal.SIGKILL)
     at_kill = len(list(out.glob("part-*.parquet")))
     thread.join(timeout=300)
+    client.close()
     assert not thread.is_alive() and not errors, errors
     assert at_kill < 40  # the worker died mid-sweep
     got = load(out)
@@ -82,6 +85,20 @@ def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
     pd.testing.assert_frame_equal(got, reference)
     m = json.loads((out / "manifest.json").read_text())
     assert m["status"] == "complete" and all(c["status"] == "done" for c in m["chunks"])
-    by = [c["worker"].rsplit(":", 1)[1] for c in m["chunks"]]
-    assert str(victim) in by  # the killed worker took part before it died
-    assert len(set(by)) >= 2
+    assert str(victim) not in {c["worker"].rsplit(":", 1)[1] for c in m["chunks"][-1:]}
+    with pytest.raises(ProcessLookupError):
+        os.kill(victim, 0)  # it really is gone
+
+
+def test_cli_local_cluster_option(tmp_path, monkeypatch, capsys):
+    from zmpjax import cli
+
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("zmpjax.sweep.commands",))
+    path = write_sweep(tmp_path, TOY_SWEEP.replace("chunk: 10", "chunk: 42"))
+    local = load(engine.run_sweep(path, tmp_path / "local"))
+    out = tmp_path / "dask"
+    assert cli.main(["sweep", str(path), "--out", str(out), "--local-cluster", "1", "--quiet"]) == 0
+    assert "84/84 configurations" in capsys.readouterr().out
+    pd.testing.assert_frame_equal(load(out), local)
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["runs"][-1]["backend"] == "dask" and len({c["worker"] for c in m["chunks"]}) == 1

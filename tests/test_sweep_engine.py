@@ -211,3 +211,14 @@ def test_two_devices_shard_the_batch(toy_dataset, tmp_path):
     pd.testing.assert_frame_equal(
         got.drop(columns=["x_end", "v_end"]), df.drop(columns=["x_end", "v_end"])
     )
+
+
+def test_no_resume_recomputes_every_chunk(toy_dataset, tmp_path):
+    tmp, _, df = toy_dataset
+    out = tmp_path / "out"
+    engine.run_sweep(tmp / "toy.yaml", out)
+    (out / "part-000002.parquet").unlink()
+    engine.run_sweep(tmp / "toy.yaml", out, resume=False)
+    m = json.loads((out / "manifest.json").read_text())
+    assert len(m["runs"]) == 1 and m["runs"][0]["chunks_at_start"] == 0
+    pd.testing.assert_frame_equal(load(out), df)

@@ -28,6 +28,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--force", action="store_true", help="delete a different sweep's results in --out"
     )
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="skip chunks already in --out (default); --no-resume recomputes them",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_sweep)
 
@@ -47,6 +53,7 @@ def _sweep(args: argparse.Namespace) -> int:
         args.out,
         chunk=args.chunk,
         force=args.force,
+        resume=args.resume,
         quiet=args.quiet,
         scheduler=args.scheduler,
         local_cluster=args.local_cluster,

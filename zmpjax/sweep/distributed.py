@@ -78,7 +78,7 @@ def run_on_dask(
                 n_workers=int(local_cluster or 1),
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",
             )
             client = Client(cluster)
     try:

@@ -196,14 +196,14 @@ def column_specs(sweep: Sweep) -> dict[str, dict[str, Any]]:
 
 
 def part_columns(
-    sweep: Sweep,
+    specs: dict[str, dict[str, Any]],
     config_ids: np.ndarray,
     cols: dict[str, np.ndarray],
     metrics: dict[str, np.ndarray],
 ) -> dict[str, pa.Array]:
     """Arrow columns of one part: config_id, swept and fixed parameters, metrics."""
     out: dict[str, pa.Array] = {}
-    for name, spec in column_specs(sweep).items():
+    for name, spec in specs.items():
         values = config_ids if name == "config_id" else metrics.get(name, cols.get(name))
         out[name] = storage.arrow_column(np.asarray(values), spec["kind"], spec.get("choices"))
     return out
@@ -241,11 +241,13 @@ def device_info() -> dict[str, Any]:
 class Dataset:
     """Writer of one sweep's dataset folder: identity checks, parts, manifest."""
 
-    def __init__(self, p: Plan, folder: Path, force: bool) -> None:
+    def __init__(self, p: Plan, folder: Path, force: bool, resume: bool = True) -> None:
         self.plan = p
         self.folder = folder
         sweep = p.sweep
         self._check_folder(force)
+        if not resume and folder.is_dir():
+            storage.remove_dataset(folder)
         folder.mkdir(parents=True, exist_ok=True)
         storage.clean_temporaries(folder)
         old = storage.read_manifest(folder) or {}
@@ -327,8 +329,7 @@ class Dataset:
         seconds: float,
         worker: str = "local",
     ) -> None:
-        sweep = self.plan.sweep
-        columns = part_columns(sweep, config_ids, cols, metrics)
+        columns = part_columns(self.columns, config_ids, cols, metrics)
         storage.write_part(
             self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
         )
@@ -418,6 +419,7 @@ def run_sweep(
     *,
     chunk: int | None = None,
     force: bool = False,
+    resume: bool = True,
     quiet: bool = True,
     scheduler: str | None = None,
     local_cluster: int | None = None,
@@ -428,7 +430,9 @@ def run_sweep(
     ``sweep``: a sweep YAML path or a :class:`Sweep`; ``out``: dataset folder
     (default ``results/<name>``); ``chunk`` overrides the file's chunk size;
     ``force`` deletes a dataset of a different sweep in ``out`` instead of
-    refusing; ``scheduler`` (a Dask scheduler address), ``local_cluster`` (N
+    refusing; ``resume=False`` recomputes every chunk of the same sweep
+    instead of skipping finished ones; ``quiet`` hides the progress bar (it
+    is shown only when stderr is a terminal anyway); ``scheduler`` (a Dask scheduler address), ``local_cluster`` (N
     local worker processes) or ``client`` (a ``distributed.Client``) run the
     chunks on Dask, otherwise they run in this process. Finished chunks are
     skipped. Raises :class:`ConfigError` (one line) for invalid input before
@@ -440,7 +444,7 @@ def run_sweep(
         sweep = sweep.with_chunk(chunk)
     p = plan(sweep)
     folder = Path(out) if out is not None else default_out(sweep)
-    ds = Dataset(p, folder, force)
+    ds = Dataset(p, folder, force, resume)
     todo = [c for c in p.grid.chunks if c.index not in ds.done]
     bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
     t0 = time.perf_counter()
