@@ -435,6 +435,8 @@ def to_frame(bounds: Bounds, thesis: bool = True) -> pd.DataFrame:
             row[f"{side}_limit"] = pd.NA if lim is None else lim
         rows.append(row)
     out = pd.DataFrame(rows)
+    numeric = ["lower", "upper", "lower_resolution", "upper_resolution", "grid_min", "grid_max"]
+    out[numeric] = out[numeric].astype(float).round(9)  # drop float noise of s/t and unit scaling
     for side in ("lower", "upper"):
         out[f"{side}_limit"] = out[f"{side}_limit"].astype("Int64")
     return out
