@@ -197,17 +197,19 @@ def main() -> None:
     info = machine()
     print(info, flush=True)
     rows = []
-    for n, steps in ((1_000, 2000), (10_000, 2000), (100_000, 2000), (10_000, 200), (100_000, 200)):
-        r = overhead(toy_sweep(n, steps=steps), args.repeats)
-        r["scenario"] = f"toy_oscillator (RK4, {steps} steps), chunk {CHUNK}"
-        r["ms_per_chunk"] = 1e3 * CHUNK * (1 / r["engine_cfg_s"] - 1 / r["direct_cfg_s"])
+    cases = [(1_000, 2000, CHUNK), (10_000, 2000, CHUNK), (100_000, 2000, CHUNK)]
+    cases += [(10_000, 2000, 4096), (100_000, 2000, 4096), (100_000, 200, CHUNK)]
+    for n, steps, chunk in cases:
+        r = overhead(toy_sweep(n, chunk=chunk, steps=steps), args.repeats)
+        r["scenario"] = f"toy_oscillator (RK4, {steps} steps), chunk {chunk}"
+        r["ms_per_chunk"] = 1e3 * chunk * (1 / r["engine_cfg_s"] - 1 / r["direct_cfg_s"])
         rows.append(r)
         print(r, flush=True)
     try:
         from zmpjax.scenarios import get_scenario
 
         get_scenario("cart_single_support")
-        r = overhead(single_support_sweep(10_000, 1000), 2)
+        r = overhead(single_support_sweep(10_000, 1000), 1)
         r["scenario"] = "cart_single_support (sim_time 0.5 s), chunk 1000"
         r["ms_per_chunk"] = 1e3 * 1000 * (1 / r["engine_cfg_s"] - 1 / r["direct_cfg_s"])
         rows.append(r)

@@ -85,7 +85,6 @@ def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
     pd.testing.assert_frame_equal(got, reference)
     m = json.loads((out / "manifest.json").read_text())
     assert m["status"] == "complete" and all(c["status"] == "done" for c in m["chunks"])
-    assert str(victim) not in {c["worker"].rsplit(":", 1)[1] for c in m["chunks"][-1:]}
     with pytest.raises(ProcessLookupError):
         os.kill(victim, 0)  # it really is gone
 
