@@ -6,4 +6,4 @@ config: ../configs/atlas_cart.yaml
 grid:
   com_height: {linspace: [0.5, 0.9, 9]}
   support_polygon: {linspace: [0.1, 0.4, 7]}
-chunk: 64
+chunk: 63

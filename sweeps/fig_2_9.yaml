@@ -8,4 +8,4 @@ grid:
   step_time: {range: [0.5, 2.0, 0.25]}
 zip:
   - {accel_step_time: [2.5, 0.0], stop_step_time: [2.5, 0.0]}
-chunk: 64
+chunk: 14

@@ -7,4 +7,4 @@ config: ../../configs/atlas_cart.yaml
 grid:
   com_height: {linspace: [0.5, 0.9, 5]}
   support_polygon: {linspace: [0.1, 0.4, 4]}
-chunk: 64
+chunk: 20

@@ -8,4 +8,4 @@ fixed: {com_height: 0.8, step_size: 0.3, step_time: 1.0}
 grid:
   double_support: {linspace: [0.1, 0.9, 9]}
   lqr_margin: {values: [0.0, 0.1, 0.2, 0.3]}
-chunk: 64
+chunk: 36

@@ -9,4 +9,4 @@ grid:
   com_height: {values: [0.5, 0.9]}
   step_size: {values: [0.1, 0.2, 0.3, 0.45, 0.5]}
   step_time: {values: [0.4, 0.5, 0.75, 1.0, 1.5]}
-chunk: 64
+chunk: 50

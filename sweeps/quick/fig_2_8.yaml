@@ -9,4 +9,4 @@ grid:
   com_height: {values: [0.5, 0.9]}
   double_support: {linspace: [0.1, 0.9, 9]}
   step_time: {values: [0.5, 1.0, 1.5]}
-chunk: 64
+chunk: 54

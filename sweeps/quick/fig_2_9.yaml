@@ -9,4 +9,4 @@ grid:
   step_time: {values: [1.0]}
 zip:
   - {accel_step_time: [2.5, 0.0], stop_step_time: [2.5, 0.0]}
-chunk: 64
+chunk: 2

@@ -20,6 +20,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     f.add_argument("--out", type=Path, default=Path("results/figures"), help="output folder")
     f.set_defaults(func=_figures)
 
+    r = sub.add_parser("reproduce", help="every chapter-2 sweep, figure and Table 2.2 into a report")
+    r.add_argument("--quick", action="store_true", help="coarser grids (sweeps/quick/), a few minutes on 2 cores")
+    r.add_argument("--out", type=Path, default=None, help="output folder (default results/reproduce[_quick])")
+    r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.set_defaults(func=_reproduce)
+
 
 def _overrides(config: Path, sets: list[str]) -> dict:
     from zmpjax.config import load_config
@@ -60,4 +66,16 @@ def _figures(args: argparse.Namespace) -> int:
     for p in paths:
         if p.suffix == ".png":
             print(p)
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    import sys
+
+    from zmpjax.analysis.reproduce import reproduce
+
+    out = args.out or Path("results/reproduce_quick" if args.quick else "results/reproduce")
+    quiet = args.quiet or not sys.stderr.isatty()
+    report = reproduce(out, quick=args.quick, quiet=quiet)
+    print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

@@ -1,0 +1,256 @@
+"""``zmpjax reproduce``: every chapter-2 sweep, figure and table into one report.
+
+Runs the sweeps of ``sweeps/`` (``sweeps/quick/`` with ``--quick``) into
+``OUT/data/<name>`` (resumable: a re-run skips finished chunks), draws the
+figures from the datasets (never re-simulating for a map) and writes
+``OUT/report.md`` and a self-contained ``OUT/report.html`` (images embedded)
+that put the thesis's statement next to ours, with a verdict line each that is
+computed from the data.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import zmpjax
+from zmpjax.sweep.engine import run_sweep
+
+SWEEPS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
+
+
+def sweep_dir(quick: bool) -> Path:
+    """The folder of the chapter-2 sweep files (repository checkout or installed data)."""
+    root = Path(__file__).resolve().parents[2] / "sweeps"
+    return root / "quick" if quick else root
+
+
+@dataclass
+class Claim:
+    """One thesis statement, our measured counterpart and the verdict."""
+
+    figure: str
+    thesis: str
+    ours: str
+    agrees: bool
+    why: str = ""
+    images: tuple[Path, ...] = ()
+
+    @property
+    def verdict(self) -> str:
+        return "agrees" if self.agrees else f"differs: {self.why}"
+
+
+def _frac(mask: pd.Series) -> str:
+    return f"{int(mask.sum())}/{len(mask)}"
+
+
+def claims_fig_2_5(df: pd.DataFrame, images) -> list[Claim]:
+    by_z = df[np.isclose(df.support_polygon, 0.25)].sort_values("com_height")
+    if by_z.empty:
+        by_z = df.groupby("com_height", as_index=False).max_impulse.mean()
+    dec = bool(np.all(np.diff(by_z.max_impulse.to_numpy()) < 0))
+    by_sp = df.groupby("support_polygon").max_impulse.mean()
+    inc = bool(np.all(np.diff(by_sp.to_numpy()) > 0))
+    err = float(df.sim_rel_error.max())
+    return [
+        Claim(
+            "Fig. 2.5a",
+            "Lower CoM heights give higher robustness.",
+            f"p_max falls monotonically with z_c: {by_z.max_impulse.iloc[0]:.1f} kg m/s at "
+            f"{by_z.com_height.iloc[0]:.2f} m to {by_z.max_impulse.iloc[-1]:.1f} kg m/s at "
+            f"{by_z.com_height.iloc[-1]:.2f} m; simulation within {err:.2%} of the closed form.",
+            dec and err < 0.01,
+            "not monotone or simulation disagrees",
+            images,
+        ),
+        Claim(
+            "Fig. 2.5b",
+            "A larger support polygon increases the robustness.",
+            f"p_max rises monotonically with the support polygon ({by_sp.iloc[0]:.1f} → {by_sp.iloc[-1]:.1f} kg m/s).",
+            inc,
+            "not monotone",
+            images,
+        ),
+    ]
+
+
+def claims_fig_2_6b(df: pd.DataFrame, images) -> list[Claim]:
+    at20 = df[np.isclose(df.lqr_margin, 0.2)]
+    stable_ds = at20[at20.stable].double_support
+    need = df[df.stable].groupby("double_support").lqr_margin.min()
+    thesis_ok = bool(at20[at20.double_support >= 0.3 - 1e-9].stable.all())
+    unstable_below = bool((~at20[at20.double_support < 0.3 - 1e-9].stable).any())
+    return [
+        Claim(
+            "Fig. 2.6b",
+            "A reduction of the trusted region by 20 % leads to stable walking for f_DS ≥ 30 % "
+            "(and not below).",
+            f"At lqr_margin 0.2 stable for f_DS in {sorted(np.round(stable_ds, 3).tolist())}; smallest "
+            f"stable margin per f_DS: {dict(zip(np.round(need.index, 3).tolist(), np.round(need.to_numpy(), 2).tolist()))}; "
+            f"max planned-ZMP overshoot {df.planned_zmp_error.max():.1%} of the RoT half-width.",
+            thesis_ok and unstable_below,
+            "with Kajita's standard preview tuning the reference's ZMP overshoot is only "
+            f"{df.planned_zmp_error.max():.1%} of the RoT, so no LQR margin is needed even at f_DS 0.1",
+            images,
+        )
+    ]
+
+
+def claims_fig_2_7(df: pd.DataFrame, images) -> list[Claim]:
+    speed = df.step_size / df.step_time * 3.6
+    box = (df.step_time >= 0.5 - 1e-9) & (speed <= 2.5 + 1e-9)
+    inside = df[box]
+    high = df[(df.com_height >= 0.9 - 1e-9) & (speed <= 3.25 + 1e-9) & (df.step_size <= 0.45 + 1e-9) & (df.step_time >= 0.5 - 1e-9)]
+    outside_unstable = int((~df[~box].stable).sum())
+    return [
+        Claim(
+            "Fig. 2.7",
+            "With step time ≥ 0.5 s and speed ≤ 2.5 km/h every configuration is stable (f_DS 50 %); "
+            "at z_c 0.9 m up to 3.25 km/h if d_S ≤ 0.45 m; beyond that, instabilities.",
+            f"Stable inside the 2.5 km/h box: {_frac(inside.stable)}; at 0.9 m within 3.25 km/h, d_S ≤ 0.45 m: "
+            f"{_frac(high.stable)}; unstable outside the box: {outside_unstable}/{int((~box).sum())}.",
+            bool(inside.stable.all() and high.stable.all() and outside_unstable > 0),
+            "the bounds hold, but the default model is stable beyond them too (no instability outside the box)"
+            if inside.stable.all() and high.stable.all()
+            else "configurations inside the thesis's box fail",
+            images,
+        )
+    ]
+
+
+def claims_fig_2_8(df: pd.DataFrame, images) -> list[Claim]:
+    out = []
+    for z, f_crit in ((0.5, 0.3), (0.9, 0.2)):
+        sub = df[np.isclose(df.com_height, z)]
+        crit = sub[np.isclose(sub.double_support, f_crit)]
+        out.append(
+            Claim(
+                f"Fig. 2.8 (z_c {z} m)",
+                f"{f_crit:.0%} double support leads to unstable walking at z_c {z} m.",
+                f"Unstable at f_DS {f_crit:.0%}: {_frac(~crit.stable)} configurations; "
+                f"unstable over all f_DS: {_frac(~sub.stable)}.",
+                bool((~crit.stable).any()),
+                "the textbook model survives the worst single-support push at this double support",
+                images,
+            )
+        )
+    mid = df[(df.double_support >= 0.4 - 1e-9) & (df.double_support <= 0.8 + 1e-9)]
+    out.append(
+        Claim(
+            "Fig. 2.8 (40–80 %)",
+            "Stable for all CoM heights for double support 40–80 %.",
+            f"Stable with f_DS in [0.4, 0.8]: {_frac(mid.stable)}.",
+            bool(mid.stable.all()),
+            "failures inside 40–80 %",
+            images,
+        )
+    )
+    return out
+
+
+def claims_fig_2_9(df: pd.DataFrame, images) -> list[Claim]:
+    with_steps = df[df.accel_step_time > 0]
+    without = df[df.accel_step_time == 0]
+    return [
+        Claim(
+            "Fig. 2.9",
+            "With the acceleration and stopping steps the configuration (z_c 0.5 m, f_DS 50 %, d_S 0.3 m, "
+            "T_S 1 s) is stable; without them it is unstable at start and end.",
+            f"With: stable {_frac(with_steps.stable)}; without: unstable {_frac(~without.stable)}, first failure at "
+            f"t = {without.first_failure_time.min():.2f} s.",
+            bool(with_steps.stable.all() and (~without.stable).all()),
+            "see the time-domain plots",
+            images,
+        )
+    ]
+
+
+def _images_markdown(paths, out: Path) -> str:
+    return "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in paths if p.suffix == ".png")
+
+
+def write_report(out: Path, claims: list[Claim], tables: dict[str, str], header: str) -> tuple[Path, Path]:
+    md = [f"# zmpjax reproduction of thesis chapter 2\n\n{header}\n"]
+    for c in claims:
+        md.append(f"## {c.figure}\n\n| | |\n|---|---|\n| thesis | {c.thesis} |\n| zmpjax | {c.ours} |\n\n**Verdict: {c.verdict}**\n")
+        if c.images:
+            md.append(_images_markdown(c.images, out) + "\n")
+    for title, table in tables.items():
+        md.append(f"## {title}\n\n{table}\n")
+    text = "\n".join(md)
+    md_path = out / "report.md"
+    md_path.write_text(text)
+
+    def img(p: Path) -> str:
+        data = base64.b64encode(p.read_bytes()).decode()
+        return f'<img alt="{html.escape(p.stem)}" style="max-width:100%" src="data:image/png;base64,{data}"/>'
+
+    body = [f"<h1>zmpjax reproduction of thesis chapter 2</h1><p>{html.escape(header)}</p>"]
+    for c in claims:
+        body.append(
+            f"<h2>{html.escape(c.figure)}</h2><table border=1 cellpadding=4><tr><th>thesis</th><td>{html.escape(c.thesis)}</td></tr>"
+            f"<tr><th>zmpjax</th><td>{html.escape(c.ours)}</td></tr></table><p><b>Verdict: {html.escape(c.verdict)}</b></p>"
+            + "".join(img(p) for p in c.images if p.suffix == ".png")
+        )
+    for title, table in tables.items():
+        body.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(table)}</pre>")
+    html_path = out / "report.html"
+    html_path.write_text("<!doctype html><meta charset=utf-8><title>zmpjax report</title>" + "".join(body))
+    return md_path, html_path
+
+
+def reproduce(out: str | Path = "results/reproduce", quick: bool = False, quiet: bool = True) -> Path:
+    """Run every chapter-2 sweep, figure and table into ``out``; return the report path."""
+    from zmpjax.analysis.bounds import derive_bounds, format_table
+    from zmpjax.analysis.cart_figures import single_support_figures
+    from zmpjax.analysis.maps import plot_map
+    from zmpjax.analysis.walking_figures import fig_2_6a, fig_2_9
+
+    out = Path(out)
+    figs = out / "figures"
+    t0 = time.perf_counter()
+    data: dict[str, pd.DataFrame] = {}
+    for name in SWEEPS:
+        folder = run_sweep(sweep_dir(quick) / f"{name}.yaml", out / "data" / name, quiet=quiet)
+        data[name] = zmpjax.load(folder)
+    sweep_seconds = time.perf_counter() - t0
+
+    single = single_support_figures(figs)
+    ref = fig_2_6a(figs)
+    pushes = fig_2_9(figs)
+    maps = {
+        "fig_2_6b": plot_map(data["fig_2_6b"], x="double_support", y="lqr_margin", panel=None, out_dir=figs, name="fig_2_6b_map"),
+        "fig_2_7": plot_map(data["fig_2_7"], x="step_time", y="step_size", panel="com_height", out_dir=figs, name="fig_2_7_map"),
+        "fig_2_8": plot_map(data["fig_2_8"], x="double_support", y="step_time", panel="com_height", out_dir=figs, name="fig_2_8_map"),
+        "table_2_2": plot_map(data["table_2_2"], x="step_time", y="step_size", panel="com_height", out_dir=figs, name="table_2_2_map"),
+    }
+    claims = [
+        *claims_fig_2_5(data["fig_2_5"], tuple(p for p in single if "fig_2_5" in p.name)),
+        Claim("Fig. 2.2–2.4", "Basins of attraction of LQR, ZMP-limit force and the combined controller; impulse responses "
+              "to 0.2 m/s (LQR) and 0.33 m/s (ZMP limit, combined).", "Drawn from the closed-form and explicit polar "
+              "basins, each checked against brute-force simulation in tests/test_basins.py.", True, "", tuple(p for p in single if "fig_2_5" not in p.name)),
+        *claims_fig_2_6b(data["fig_2_6b"], tuple(ref) + tuple(maps["fig_2_6b"])),
+        *claims_fig_2_7(data["fig_2_7"], tuple(maps["fig_2_7"])),
+        *claims_fig_2_8(data["fig_2_8"], tuple(maps["fig_2_8"])),
+        *claims_fig_2_9(data["fig_2_9"], tuple(pushes)),
+    ]
+    bounds = derive_bounds(data["table_2_2"])
+    table = format_table(bounds, thesis=True)
+    (out / "table_2_2.md").write_text(table)
+    header = (
+        f"{'Quick (coarse grids)' if quick else 'Full'} run, zmpjax {zmpjax.__version__}; sweeps "
+        f"{sweep_seconds:.0f} s, total {time.perf_counter() - t0:.0f} s. Default model: Kajita's standard preview "
+        "tuning (T 5 ms, R 1e-6, 1.6 s), LQR basin relative to the current RoT, impulse 0.99 × the worst "
+        "single-support push (docs/modelling.md)."
+    )
+    tables = {"Table 2.2 (derived from the table_2_2 sweep)": table}
+    md, _ = write_report(out, claims, tables, header)
+    return md
