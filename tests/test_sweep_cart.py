@@ -20,18 +20,13 @@ from zmpjax.sweep.storage import load
 
 ROOT = Path(__file__).parents[1]
 SWEEP = ROOT / "sweeps" / "engine_check.yaml"
-CLI = (
-    "import sys; from zmpjax import cli;"
-    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
-    "sys.exit(cli.main(sys.argv[1:]))"
-)
 
 
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory):
     out = tmp_path_factory.mktemp("engine_check") / "out"
     proc = subprocess.run(
-        [sys.executable, "-c", CLI, "sweep", str(SWEEP), "--out", str(out)],
+        [sys.executable, "-m", "zmpjax.cli", "sweep", str(SWEEP), "--out", str(out)],
         capture_output=True,
         text=True,
         timeout=900,

@@ -21,9 +21,7 @@ of the device count) is sharded along its leading axis.
 from __future__ import annotations
 
 import collections
-import datetime as dt
 import math
-import platform
 import sys
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -33,18 +31,16 @@ from typing import Any
 
 import jax
 import numpy as np
-import pyarrow as pa
 
 from zmpjax.config import ConfigError
 from zmpjax.scenarios.base import Scenario
-from zmpjax.sweep import storage
+from zmpjax.sweep.dataset import Dataset
 from zmpjax.sweep.grid import Chunk, Grid
 from zmpjax.sweep.schema import Sweep, load_sweep
 
 TRACE_COUNT: collections.Counter[str] = collections.Counter()
 _COMPILED: dict[Any, tuple[Any, float]] = {}
 _CHECK_BLOCK = 65_536
-MANIFEST_EVERY_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -182,210 +178,6 @@ def metric_arrays(scenario: Scenario, outputs: Any, rows: int) -> dict[str, np.n
     return out
 
 
-def column_specs(sweep: Sweep) -> dict[str, dict[str, Any]]:
-    """Name -> {kind, role, unit, choices} of every dataset column (config_id first)."""
-    scenario = sweep.scenario
-    specs: dict[str, dict[str, Any]] = {"config_id": {"kind": "int", "role": "index"}}
-    for name in (*sweep.swept, *sweep.fixed):
-        p = scenario.param(name)
-        role = "swept" if name in sweep.swept else "fixed"
-        specs[name] = {"kind": p.kind, "role": role, "unit": p.unit, "choices": p.choices}
-    for name, kind in scenario.metrics.items():
-        specs[name] = {"kind": kind, "role": "metric", "choices": scenario.metric_choices.get(name)}
-    return specs
-
-
-def part_columns(
-    specs: dict[str, dict[str, Any]],
-    config_ids: np.ndarray,
-    cols: dict[str, np.ndarray],
-    metrics: dict[str, np.ndarray],
-) -> dict[str, pa.Array]:
-    """Arrow columns of one part: config_id, swept and fixed parameters, metrics."""
-    out: dict[str, pa.Array] = {}
-    for name, spec in specs.items():
-        values = config_ids if name == "config_id" else metrics.get(name, cols.get(name))
-        out[name] = storage.arrow_column(np.asarray(values), spec["kind"], spec.get("choices"))
-    return out
-
-
-def versions() -> dict[str, str]:
-    import pandas
-    import pydantic
-
-    import zmpjax
-
-    return {
-        "zmpjax": zmpjax.__version__,
-        "jax": jax.__version__,
-        "jaxlib": getattr(jax.lib, "__version__", jax.__version__),
-        "numpy": np.__version__,
-        "pandas": pandas.__version__,
-        "pyarrow": pa.__version__,
-        "pydantic": pydantic.__version__,
-        "python": platform.python_version(),
-    }
-
-
-def device_info() -> dict[str, Any]:
-    devices = jax.local_devices()
-    return {
-        "platform": devices[0].platform,
-        "kind": devices[0].device_kind,
-        "count": len(devices),
-        "host": platform.node(),
-        "machine": platform.machine(),
-    }
-
-
-class Dataset:
-    """Writer of one sweep's dataset folder: identity checks, parts, manifest."""
-
-    def __init__(self, p: Plan, folder: Path, force: bool, resume: bool = True) -> None:
-        self.plan = p
-        self.folder = folder
-        sweep = p.sweep
-        self._check_folder(force)
-        if not resume and folder.is_dir():
-            storage.remove_dataset(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        storage.clean_temporaries(folder)
-        old = storage.read_manifest(folder) or {}
-        self.done = storage.done_chunks(folder) & {c.index for c in p.grid.chunks}
-        previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
-        self.chunk_info = {
-            c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
-            if c.index in self.done
-            else {"index": c.index, "rows": c.rows, "status": "pending"}
-            for c in p.grid.chunks
-        }
-        self.runs = old.get("runs", [])
-        self.run = {
-            "started": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-            "backend": "in-process",
-            "chunks_at_start": len(self.done),
-            "rows_at_start": sum(self.chunk_info[i]["rows"] for i in self.done),
-            "compile_count": 0,
-            "compile_seconds": 0.0,
-            "exec_seconds": 0.0,
-        }
-        self.columns = column_specs(sweep)
-        self.part_meta = {
-            "identity": sweep.identity,
-            "sweep_sha256": sweep.sha256,
-            "name": sweep.name,
-            "scenario": sweep.scenario_name,
-            "grid_size": sweep.size,
-            "chunk": sweep.chunk,
-            "constants": sweep.constants,
-            "columns": self.columns,
-            "versions": versions(),
-        }
-        self._last_write = 0.0
-        self.write_manifest(force=True)
-
-    def _check_folder(self, force: bool) -> None:
-        folder, sweep = self.folder, self.plan.sweep
-        if folder.exists() and not folder.is_dir():
-            raise ConfigError(f"{folder}: output exists and is not a folder; choose another --out")
-        if not folder.is_dir():
-            return
-        manifest = storage.read_manifest(folder)
-        identity = manifest.get("identity") if manifest else storage.part_identity(folder)
-        if identity is None:
-            foreign = [f for f in folder.iterdir() if not f.name.startswith(".")]
-            if foreign:
-                raise ConfigError(
-                    f"{folder}: output folder holds files that are not a zmpjax dataset "
-                    f"(e.g. {foreign[0].name}); choose an empty or new --out"
-                )
-            return
-        if identity == sweep.identity:
-            return
-        if force:
-            storage.remove_dataset(folder)
-            return
-        what = "another sweep"
-        if manifest:
-            if manifest.get("name") != sweep.name:
-                what = f"another sweep ({manifest.get('name')!r})"
-            elif manifest.get("sweep_sha256") != sweep.sha256:
-                what = f"results of a different text of sweep {sweep.name!r}"
-            elif manifest.get("chunk") != sweep.chunk:
-                what = f"results with chunk {manifest.get('chunk')} (now {sweep.chunk})"
-            else:
-                what = "results made with different base-config values"
-        raise ConfigError(
-            f"{folder}: output folder holds {what}; refusing to mix results. "
-            "Use --force to start over or --out another folder"
-        )
-
-    def write_part(
-        self,
-        chunk: Chunk,
-        config_ids: np.ndarray,
-        cols: dict[str, np.ndarray],
-        metrics: dict[str, np.ndarray],
-        seconds: float,
-        worker: str = "local",
-    ) -> None:
-        columns = part_columns(self.columns, config_ids, cols, metrics)
-        storage.write_part(
-            self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
-        )
-        self.done.add(chunk.index)
-        self.chunk_info[chunk.index] = {
-            "index": chunk.index,
-            "rows": chunk.rows,
-            "status": "done",
-            "seconds": round(seconds, 6),
-            "worker": worker,
-        }
-        self.write_manifest()
-
-    def write_manifest(self, force: bool = False, finished: bool = False) -> None:
-        now = time.perf_counter()
-        if not force and now - self._last_write < MANIFEST_EVERY_S:
-            return
-        self._last_write = now
-        sweep, grid = self.plan.sweep, self.plan.grid
-        complete = len(self.done) == len(grid.chunks)
-        run = dict(self.run)
-        if finished:
-            run["finished"] = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
-        manifest = {
-            "format": 1,
-            "name": sweep.name,
-            "scenario": sweep.scenario_name,
-            "status": "complete" if complete else "incomplete",
-            "identity": sweep.identity,
-            "sweep_sha256": sweep.sha256,
-            "sweep_path": sweep.path,
-            "sweep_text": sweep.text,
-            "config_path": sweep.config_path,
-            "grid_size": sweep.size,
-            "grid_shape": list(grid.shape),
-            "axes": {g.source: {n: g.columns[n].tolist() for n in g.names} for g in sweep.groups},
-            "fixed": sweep.fixed,
-            "constants": sweep.constants,
-            "chunk": sweep.chunk,
-            "batch": batch_size(sweep.chunk),
-            "n_chunks": len(grid.chunks),
-            "n_static_groups": grid.n_blocks,
-            "static_sizes": list(self.plan.statics),
-            "chunks_done": len(self.done),
-            "rows_done": sum(self.chunk_info[i]["rows"] for i in self.done),
-            "compile_count": run["compile_count"],
-            "compile_seconds": run["compile_seconds"],
-            "columns": self.columns,
-            "versions": versions(),
-            "device": device_info(),
-            "runs": [*self.runs, run],
-            "chunks": [self.chunk_info[c.index] for c in grid.chunks],
-        }
-        storage.write_json(self.folder / storage.MANIFEST, manifest)
-
-
 class Progress:
     """tqdm bar over chunks with configurations/s; silent off a terminal or when quiet."""
 
@@ -444,7 +236,7 @@ def run_sweep(
         sweep = sweep.with_chunk(chunk)
     p = plan(sweep)
     folder = Path(out) if out is not None else default_out(sweep)
-    ds = Dataset(p, folder, force, resume)
+    ds = Dataset(p, folder, force, resume, batch=batch_size(sweep.chunk))
     todo = [c for c in p.grid.chunks if c.index not in ds.done]
     bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
     t0 = time.perf_counter()
