@@ -60,6 +60,9 @@ def _sweep(args: argparse.Namespace) -> int:
     )
     m = read_manifest(folder) or {}
     run = (m.get("runs") or [{}])[-1]
+    if m.get("status") == "complete" and run.get("chunks_at_start") == m.get("n_chunks"):
+        print(f"{folder}: already complete ({m.get('grid_size')} configurations); nothing to do")
+        return 0
     print(
         f"{folder}: {m.get('rows_done')}/{m.get('grid_size')} configurations "
         f"({m.get('chunks_done')}/{m.get('n_chunks')} chunks), {m.get('status')}; "
