@@ -12,17 +12,30 @@ import yaml
 def register(sub: argparse._SubParsersAction) -> None:
     s = sub.add_parser("simulate", help="one walking push test in the time domain, with its plot")
     s.add_argument("config", type=Path, help="config YAML (e.g. configs/atlas_cart.yaml)")
-    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter")
+    s.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter"
+    )
     s.add_argument("--out", type=Path, default=Path("results/simulate"), help="output folder")
     s.set_defaults(func=_simulate)
 
-    f = sub.add_parser("figures", help="thesis chapter-2 figures 2.2-2.6a and 2.9 (single support, reference, pushes)")
+    f = sub.add_parser(
+        "figures",
+        help="thesis chapter-2 figures 2.2-2.6a and 2.9 (single support, reference, pushes)",
+    )
     f.add_argument("--out", type=Path, default=Path("results/figures"), help="output folder")
     f.set_defaults(func=_figures)
 
-    r = sub.add_parser("reproduce", help="every chapter-2 sweep, figure and Table 2.2 into a report")
-    r.add_argument("--quick", action="store_true", help="coarser grids (sweeps/quick/), a few minutes on 2 cores")
-    r.add_argument("--out", type=Path, default=None, help="output folder (default results/reproduce[_quick])")
+    r = sub.add_parser(
+        "reproduce", help="every chapter-2 sweep, figure and Table 2.2 into a report"
+    )
+    r.add_argument(
+        "--quick",
+        action="store_true",
+        help="coarser grids (sweeps/quick/), a few minutes on 2 cores",
+    )
+    r.add_argument(
+        "--out", type=Path, default=None, help="output folder (default results/reproduce[_quick])"
+    )
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     r.set_defaults(func=_reproduce)
 
@@ -51,7 +64,9 @@ def _simulate(args: argparse.Namespace) -> int:
 
     values = _overrides(args.config, args.set)
     paths, metrics = plot_walking(args.out, args.config.stem, **values)
-    (args.out / f"{args.config.stem}_metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
+    (args.out / f"{args.config.stem}_metrics.json").write_text(
+        json.dumps(metrics, indent=2, default=float)
+    )
     for key, value in metrics.items():
         print(f"{key:>22}: {value}")
     print(f"figure: {paths[0]}")

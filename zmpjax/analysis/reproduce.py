@@ -108,7 +108,12 @@ def claims_fig_2_7(df: pd.DataFrame, images) -> list[Claim]:
     speed = df.step_size / df.step_time * 3.6
     box = (df.step_time >= 0.5 - 1e-9) & (speed <= 2.5 + 1e-9)
     inside = df[box]
-    high = df[(df.com_height >= 0.9 - 1e-9) & (speed <= 3.25 + 1e-9) & (df.step_size <= 0.45 + 1e-9) & (df.step_time >= 0.5 - 1e-9)]
+    high = df[
+        (df.com_height >= 0.9 - 1e-9)
+        & (speed <= 3.25 + 1e-9)
+        & (df.step_size <= 0.45 + 1e-9)
+        & (df.step_time >= 0.5 - 1e-9)
+    ]
     outside_unstable = int((~df[~box].stable).sum())
     return [
         Claim(
@@ -177,10 +182,14 @@ def _images_markdown(paths, out: Path) -> str:
     return "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in paths if p.suffix == ".png")
 
 
-def write_report(out: Path, claims: list[Claim], tables: dict[str, str], header: str) -> tuple[Path, Path]:
+def write_report(
+    out: Path, claims: list[Claim], tables: dict[str, str], header: str
+) -> tuple[Path, Path]:
     md = [f"# zmpjax reproduction of thesis chapter 2\n\n{header}\n"]
     for c in claims:
-        md.append(f"## {c.figure}\n\n| | |\n|---|---|\n| thesis | {c.thesis} |\n| zmpjax | {c.ours} |\n\n**Verdict: {c.verdict}**\n")
+        md.append(
+            f"## {c.figure}\n\n| | |\n|---|---|\n| thesis | {c.thesis} |\n| zmpjax | {c.ours} |\n\n**Verdict: {c.verdict}**\n"
+        )
         if c.images:
             md.append(_images_markdown(c.images, out) + "\n")
     for title, table in tables.items():
@@ -203,12 +212,24 @@ def write_report(out: Path, claims: list[Claim], tables: dict[str, str], header:
     for title, table in tables.items():
         body.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(table)}</pre>")
     html_path = out / "report.html"
-    html_path.write_text("<!doctype html><meta charset=utf-8><title>zmpjax report</title>" + "".join(body))
+    html_path.write_text(
+        "<!doctype html><meta charset=utf-8><title>zmpjax report</title>" + "".join(body)
+    )
     return md_path, html_path
 
 
-def reproduce(out: str | Path = "results/reproduce", quick: bool = False, quiet: bool = True) -> Path:
-    """Run every chapter-2 sweep, figure and table into ``out``; return the report path."""
+def reproduce(
+    out: str | Path = "results/reproduce",
+    quick: bool = False,
+    quiet: bool = True,
+    sweeps: str | Path | None = None,
+) -> Path:
+    """Run every chapter-2 sweep, figure and table into ``out``; return the report path.
+
+    ``sweeps``: a folder holding the sweep files named in :data:`SWEEPS`
+    (default ``sweeps/`` or ``sweeps/quick/``).
+    """
+    folder_of_sweeps = Path(sweeps) if sweeps is not None else sweep_dir(quick)
     from zmpjax.analysis.bounds import derive_bounds, format_table
     from zmpjax.analysis.cart_figures import single_support_figures
     from zmpjax.analysis.maps import plot_map
@@ -219,7 +240,7 @@ def reproduce(out: str | Path = "results/reproduce", quick: bool = False, quiet:
     t0 = time.perf_counter()
     data: dict[str, pd.DataFrame] = {}
     for name in SWEEPS:
-        folder = run_sweep(sweep_dir(quick) / f"{name}.yaml", out / "data" / name, quiet=quiet)
+        folder = run_sweep(folder_of_sweeps / f"{name}.yaml", out / "data" / name, quiet=quiet)
         data[name] = zmpjax.load(folder)
     sweep_seconds = time.perf_counter() - t0
 
@@ -227,16 +248,51 @@ def reproduce(out: str | Path = "results/reproduce", quick: bool = False, quiet:
     ref = fig_2_6a(figs)
     pushes = fig_2_9(figs)
     maps = {
-        "fig_2_6b": plot_map(data["fig_2_6b"], x="double_support", y="lqr_margin", panel=None, out_dir=figs, name="fig_2_6b_map"),
-        "fig_2_7": plot_map(data["fig_2_7"], x="step_time", y="step_size", panel="com_height", out_dir=figs, name="fig_2_7_map"),
-        "fig_2_8": plot_map(data["fig_2_8"], x="double_support", y="step_time", panel="com_height", out_dir=figs, name="fig_2_8_map"),
-        "table_2_2": plot_map(data["table_2_2"], x="step_time", y="step_size", panel="com_height", out_dir=figs, name="table_2_2_map"),
+        "fig_2_6b": plot_map(
+            data["fig_2_6b"],
+            x="double_support",
+            y="lqr_margin",
+            panel=None,
+            out_dir=figs,
+            name="fig_2_6b_map",
+        ),
+        "fig_2_7": plot_map(
+            data["fig_2_7"],
+            x="step_time",
+            y="step_size",
+            panel="com_height",
+            out_dir=figs,
+            name="fig_2_7_map",
+        ),
+        "fig_2_8": plot_map(
+            data["fig_2_8"],
+            x="double_support",
+            y="step_time",
+            panel="com_height",
+            out_dir=figs,
+            name="fig_2_8_map",
+        ),
+        "table_2_2": plot_map(
+            data["table_2_2"],
+            x="step_time",
+            y="step_size",
+            panel="com_height",
+            out_dir=figs,
+            name="table_2_2_map",
+        ),
     }
     claims = [
         *claims_fig_2_5(data["fig_2_5"], tuple(p for p in single if "fig_2_5" in p.name)),
-        Claim("Fig. 2.2–2.4", "Basins of attraction of LQR, ZMP-limit force and the combined controller; impulse responses "
-              "to 0.2 m/s (LQR) and 0.33 m/s (ZMP limit, combined).", "Drawn from the closed-form and explicit polar "
-              "basins, each checked against brute-force simulation in tests/test_basins.py.", True, "", tuple(p for p in single if "fig_2_5" not in p.name)),
+        Claim(
+            "Fig. 2.2–2.4",
+            "Basins of attraction of LQR, ZMP-limit force and the combined controller; impulse responses "
+            "to 0.2 m/s (LQR) and 0.33 m/s (ZMP limit, combined).",
+            "Drawn from the closed-form and explicit polar "
+            "basins, each checked against brute-force simulation in tests/test_basins.py.",
+            True,
+            "",
+            tuple(p for p in single if "fig_2_5" not in p.name),
+        ),
         *claims_fig_2_6b(data["fig_2_6b"], tuple(ref) + tuple(maps["fig_2_6b"])),
         *claims_fig_2_7(data["fig_2_7"], tuple(maps["fig_2_7"])),
         *claims_fig_2_8(data["fig_2_8"], tuple(maps["fig_2_8"])),

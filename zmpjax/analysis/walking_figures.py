@@ -16,7 +16,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.scenarios.cart_walking import FAILURE_MODES, cart_walking, cart_walking_params, walking_setup
+from zmpjax.scenarios.cart_walking import (
+    FAILURE_MODES,
+    cart_walking,
+    cart_walking_params,
+    walking_setup,
+)
 
 FIG_2_6A = dict(com_height=0.8, step_size=0.3, step_time=1.0, double_support=0.3)
 FIG_2_9 = dict(com_height=0.5, step_size=0.3, step_time=1.0, double_support=0.5)
@@ -24,7 +29,15 @@ NO_ACCEL_STOP = dict(accel_step_time=0.0, stop_step_time=0.0)
 
 
 def _rot(ax, t, pattern, label="RoT (support polygon)"):
-    ax.fill_between(t, pattern["lower"], pattern["upper"], color="tab:green", alpha=0.12, step="post", label=label)
+    ax.fill_between(
+        t,
+        pattern["lower"],
+        pattern["upper"],
+        color="tab:green",
+        alpha=0.12,
+        step="post",
+        label=label,
+    )
     ax.plot(t, pattern["lower"], color="tab:green", lw=0.8, drawstyle="steps-post")
     ax.plot(t, pattern["upper"], color="tab:green", lw=0.8, drawstyle="steps-post")
 
@@ -57,7 +70,9 @@ def fig_2_6a(out_dir, **overrides) -> list[Path]:
     return save_figure(fig, out_dir, "fig_2_6a_reference")
 
 
-def plot_walking(out_dir, name: str, title: str | None = None, **overrides) -> tuple[list[Path], dict]:
+def plot_walking(
+    out_dir, name: str, title: str | None = None, **overrides
+) -> tuple[list[Path], dict]:
     """All pushed runs of one configuration's walking test; returns (paths, metrics)."""
     p = cart_walking_params(**overrides)
     s = jax.device_get(jax.jit(lambda q: walking_setup(q, record=True))(p))
@@ -70,7 +85,8 @@ def plot_walking(out_dir, name: str, title: str | None = None, **overrides) -> t
     n_imp = int(p.n_impulses)
     valid = np.concatenate([np.asarray(s.kick_valid)] * 2)
     failed = (np.asarray(s.outcome.min_margin)[:-1] < -1e-6) | (
-        np.abs(np.asarray(s.outcome.x_end)[:-1] - float(s.pattern.final_foothold)) > float(s.rot_half_width)
+        np.abs(np.asarray(s.outcome.x_end)[:-1] - float(s.pattern.final_foothold))
+        > float(s.rot_half_width)
     )
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for ax, key, label in ((axes[0], "x", "CoM"), (axes[1], "zmp", "ZMP")):
@@ -81,7 +97,13 @@ def plot_walking(out_dir, name: str, title: str | None = None, **overrides) -> t
         if np.any(valid & failed):
             ax.plot(t, runs[:, valid & failed], color="tab:red", lw=0.5, alpha=0.6)
         ax.plot([], [], color="tab:blue", lw=1, label=f"{label}, survived pushes ({int(ok.sum())})")
-        ax.plot([], [], color="tab:red", lw=1, label=f"{label}, failed pushes ({int((valid & failed).sum())})")
+        ax.plot(
+            [],
+            [],
+            color="tab:red",
+            lw=1,
+            label=f"{label}, failed pushes ({int((valid & failed).sum())})",
+        )
         ax.plot(t, np.asarray(traj[key])[:end, -1], color="k", lw=1.2, label=f"{label}, no push")
         ax.set_ylabel(f"{label} x [m]")
         lo, hi = pat["lower"].min() - 0.3, pat["upper"].max() + 0.3
@@ -90,7 +112,11 @@ def plot_walking(out_dir, name: str, title: str | None = None, **overrides) -> t
     axes[1].plot(t, pat["zmp"], color="k", ls="--", lw=0.8, label="desired ZMP")
     axes[1].set_xlabel("time t [s]")
     axes[1].set_xlim(t[0], t[-1])
-    verdict = "stable" if metrics["stable"] else f"unstable ({FAILURE_MODES[int(metrics['failure_mode'])]})"
+    verdict = (
+        "stable"
+        if metrics["stable"]
+        else f"unstable ({FAILURE_MODES[int(metrics['failure_mode'])]})"
+    )
     axes[0].set_title(
         (title + "\n" if title else "")
         + f"z_c {float(p.com_height):.2f} m, d_S {float(p.step_size):.2f} m, T_S {float(p.step_time):.2f} s, "
@@ -104,7 +130,12 @@ def plot_walking(out_dir, name: str, title: str | None = None, **overrides) -> t
 
 def fig_2_9(out_dir, **overrides) -> list[Path]:
     """Fig. 2.9a (with acceleration/stopping steps) and 2.9b (without)."""
-    a, _ = plot_walking(out_dir, "fig_2_9a_with_accel_stop", "Fig. 2.9a: with acceleration and stopping steps", **{**FIG_2_9, **overrides})
+    a, _ = plot_walking(
+        out_dir,
+        "fig_2_9a_with_accel_stop",
+        "Fig. 2.9a: with acceleration and stopping steps",
+        **{**FIG_2_9, **overrides},
+    )
     b, _ = plot_walking(
         out_dir,
         "fig_2_9b_without_accel_stop",

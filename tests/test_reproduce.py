@@ -1,0 +1,54 @@
+"""``reproduce`` end to end on tiny grids: every section, a verdict each, embedded images."""
+
+import re
+from pathlib import Path
+
+import yaml
+
+from zmpjax.analysis.reproduce import SWEEPS, reproduce, sweep_dir
+
+SHORT = dict(n_steps=1, settle_time=1.5, impulse_every=0.25)
+
+
+def tiny_sweeps(folder: Path) -> Path:
+    """The quick sweep files with every axis cut to its first two values and short walks."""
+    folder.mkdir()
+    for name in SWEEPS:
+        spec = yaml.safe_load((sweep_dir(quick=True) / f"{name}.yaml").read_text())
+        spec["config"] = str((sweep_dir(quick=True) / spec["config"]).resolve())
+        for axis, rule in spec.get("grid", {}).items():
+            if "values" in rule:
+                rule["values"] = rule["values"][:2] if axis != "double_support" else [0.3, 0.5]
+            elif "linspace" in rule:
+                a, b, _ = rule["linspace"]
+                rule["linspace"] = [a, b, 2]
+        if spec["scenario"] == "cart_walking":
+            spec["fixed"] = {**spec.get("fixed", {}), **SHORT, "accel_step_time": 1.5}
+            if name == "fig_2_9":
+                spec["fixed"].pop("accel_step_time")
+        spec["chunk"] = 8
+        (folder / f"{name}.yaml").write_text(yaml.safe_dump(spec))
+    return folder
+
+
+def test_reproduce_writes_every_section(tmp_path):
+    report = reproduce(tmp_path / "out", quick=True, sweeps=tiny_sweeps(tmp_path / "sweeps"))
+    text = report.read_text()
+    for section in (
+        "Fig. 2.2",
+        "Fig. 2.5a",
+        "Fig. 2.5b",
+        "Fig. 2.6b",
+        "Fig. 2.7",
+        "Fig. 2.8",
+        "Fig. 2.9",
+        "Table 2.2",
+    ):
+        assert f"## {section}" in text, section
+    verdicts = re.findall(r"\*\*Verdict: (agrees|differs: .+)\*\*", text)
+    assert len(verdicts) == text.count("| thesis |") >= 9
+    images = re.findall(r"!\[[^]]*\]\(([^)]+)\)", text)
+    assert images and all((report.parent / i).stat().st_size > 10_000 for i in images)
+    html = report.with_suffix(".html").read_text()
+    assert html.count("data:image/png;base64,") == len(images)
+    assert "| Center of mass height" in (report.parent / "table_2_2.md").read_text()
