@@ -13,7 +13,6 @@ from __future__ import annotations
 import base64
 import html
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 

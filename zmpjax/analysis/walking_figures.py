@@ -46,7 +46,7 @@ def fig_2_6a(out_dir, **overrides) -> list[Path]:
     """Desired vs planned ZMP and CoM reference (thesis Fig. 2.6a)."""
     p = cart_walking_params(**{**FIG_2_6A, **overrides})
     s = jax.device_get(jax.jit(walking_setup)(p))
-    end = int(round(float(s.pattern.end) / float(p.preview_T))) + 1
+    end = round(float(s.pattern.end) / float(p.preview_T)) + 1
     t = np.asarray(s.pattern.t)[:end]
     pat = {k: np.asarray(getattr(s.pattern, k))[:end] for k in ("lower", "upper", "zmp")}
     planned = np.asarray(s.planned_zmp)[:end]
@@ -78,11 +78,10 @@ def plot_walking(
     s = jax.device_get(jax.jit(lambda q: walking_setup(q, record=True))(p))
     metrics = {k: np.asarray(v).item() for k, v in jax.device_get(jax.jit(cart_walking)(p)).items()}
     h = float(p.preview_T) / p.sim_substeps
-    end = int(round(float(s.sim_pattern.end) / h)) + 1
+    end = round(float(s.sim_pattern.end) / h) + 1
     t = np.asarray(s.sim_pattern.t)[:end]
     pat = {k: np.asarray(getattr(s.sim_pattern, k))[:end] for k in ("lower", "upper", "zmp")}
     traj = s.outcome.trajectory
-    n_imp = int(p.n_impulses)
     valid = np.concatenate([np.asarray(s.kick_valid)] * 2)
     failed = (np.asarray(s.outcome.min_margin)[:-1] < -1e-6) | (
         np.abs(np.asarray(s.outcome.x_end)[:-1] - float(s.pattern.final_foothold))
@@ -124,7 +123,6 @@ def plot_walking(
         f"{float(p.impulse_every):.2f} s: {verdict}, {metrics['n_failed']}/{metrics['n_impulses']} failed",
         fontsize=9,
     )
-    del n_imp
     return save_figure(fig, out_dir, name), metrics
 
 

@@ -1,0 +1,139 @@
+"""Four-link figures of thesis ch. 3: Fig. 3.3a/b (mapping, CoM height), 3.5a (MFC tracking), 3.6a/b (ZMP peaks, ankle angular momentum).
+
+Both mapping variants (constant / counter-rotating upper body, :mod:`zmpjax.models.poses`)
+at y_c = 0.7 m; tracking with the default ``four_link_tracking`` configuration.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import matplotlib.pyplot as plt
+import numpy as np
+
+from zmpjax.analysis.plotting import save_figure
+from zmpjax.models import four_link as fl
+from zmpjax.models.poses import make_mapping, map_com
+from zmpjax.scenarios import four_link_tracking as trk
+
+VARIANTS = (("constant", "--"), ("counter", "-"))
+JOINTS = ("θ1 ankle", "θ2 knee", "θ3 hip", "θ4 shoulder")
+
+
+def mapping_figures(out_dir: str | Path, com_height: float = 0.7) -> list[Path]:
+    """Fig. 3.3a (q_ref(x_CoM) per joint) and Fig. 3.3b (resulting CoM height)."""
+    xs = jnp.linspace(fl.ROT[0], fl.ROT[1], 201)
+    fa, axa = plt.subplots(figsize=(6, 4))
+    fb, axb = plt.subplots(figsize=(6, 3.5))
+    for name, ls in VARIANTS:
+        m = make_mapping(com_height, name == "counter")
+        q = jax.vmap(lambda x, m=m: map_com(m, x)[0])(xs)
+        y = jax.vmap(fl.com)(q)[:, 1]
+        for j in range(4):
+            axa.plot(xs, q[:, j], ls, color=f"C{j}", label=f"{JOINTS[j]} ({name})")
+        axa.plot(np.stack([fl.ROT[0], float(m.x0), fl.ROT[1]]), m.poses, "k.", ms=4)
+        axb.plot(xs, (y - com_height) * 1e3, ls, color="k", label=name)
+    axa.set(xlabel="x_CoM [m]", ylabel="relative angle [rad]", title="Fig. 3.3a mapping function")
+    axa.legend(fontsize=6, ncol=2)
+    axb.set(
+        xlabel="x_CoM [m]",
+        ylabel="y_CoM − y_c [mm]",
+        title=f"Fig. 3.3b CoM height (y_c = {com_height} m)",
+    )
+    axb.legend()
+    return save_figure(fa, out_dir, "fig3_3a_mapping") + save_figure(
+        fb, out_dir, "fig3_3b_com_height"
+    )
+
+
+def tracking_runs(overrides: dict | None = None):
+    """Simulated tracking of both variants: {name: (time, trace, ref, metrics)}."""
+    out = {}
+    for name, _ in VARIANTS:
+        cols = trk.SCENARIO.columns({**(overrides or {}), "mapping": name})
+        p = trk.make_params({k: v[0] for k, v in cols.items()})
+        trace, ref, mapping, q_end = jax.jit(trk.simulate)(p)
+        q_target = map_com(mapping, ref[0][-1])[0]
+        metrics = {k: float(v) for k, v in trk.metrics(p, trace, ref, q_end, q_target).items()}
+        t = np.arange(ref[0].shape[0]) * float(p.preview_T) / p.sim_substeps
+        out[name] = (t, trace, ref, metrics)
+    return out
+
+
+def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
+    """Fig. 3.5a (CoM and ZMP tracking), 3.6a (ZMP peaks, enlarged), 3.6b (ankle angular momentum)."""
+    runs = runs or tracking_runs()
+    f5, ax5 = plt.subplots(figsize=(7, 4))
+    f6a, ax6a = plt.subplots(figsize=(6, 3.5))
+    f6b, ax6b = plt.subplots(figsize=(6, 3.5))
+    t, _, ref, _ = runs["counter"]
+    xs, _, _, planned, desired = ref
+    for ax in (ax5, ax6a):
+        ax.plot(t, desired, color="0.6", lw=1, label="desired ZMP")
+        ax.plot(t, planned, "k:", lw=1, label="planned ZMP (cart)")
+    ax5.plot(t, xs, "k", lw=2, alpha=0.3, label="reference CoM")
+    for (name, ls), color in zip(VARIANTS, ("C0", "C3")):
+        t, trace, _, m = runs[name]
+        ax5.plot(
+            t,
+            trace.com[:, 0],
+            ls,
+            color=color,
+            label=f"CoM, {name} (RMS {m['com_rms_error'] * 1e3:.2f} mm)",
+        )
+        ax5.plot(
+            t,
+            trace.zmp,
+            ls,
+            color=color,
+            lw=0.8,
+            alpha=0.7,
+            label=f"ZMP, {name} (max dev {m['zmp_max_dev'] * 1e3:.2f} mm)",
+        )
+        ax6a.plot(t, trace.zmp, ls, color=color, label=f"ZMP, {name}")
+        ax6b.plot(t, trace.ankle_momentum, ls, color=color, label=f"L_ankle, {name}")
+        ax6b.plot(
+            t,
+            trace.centroidal_momentum,
+            ls,
+            color=color,
+            lw=0.8,
+            alpha=0.6,
+            label=f"about CoM, {name}",
+        )
+    for ax in (ax5, ax6a):
+        ax.axhspan(*fl.ROT, color="g", alpha=0.05)
+    ax5.set(xlabel="t [s]", ylabel="x [m]", title="Fig. 3.5a MFC tracking")
+    ax5.legend(fontsize=6)
+    step_at = float(trk.SCENARIO.param("step_at").default)
+    ax6a.set(
+        xlim=(step_at - 0.6, step_at + 0.8),
+        xlabel="t [s]",
+        ylabel="ZMP x [m]",
+        title="Fig. 3.6a ZMP peaks (enlarged)",
+    )
+    ax6a.legend(fontsize=7)
+    ax6b.set(
+        xlabel="t [s]", ylabel="angular momentum [kg m²/s]", title="Fig. 3.6b angular momentum"
+    )
+    ax6b.legend(fontsize=7)
+    return (
+        save_figure(f5, out_dir, "fig3_5a_mfc_tracking")
+        + save_figure(f6a, out_dir, "fig3_6a_zmp_peaks")
+        + save_figure(f6b, out_dir, "fig3_6b_ankle_momentum")
+    )
+
+
+def all_figures(out_dir: str | Path) -> list[Path]:
+    return mapping_figures(out_dir) + tracking_figures(out_dir)
+
+
+if __name__ == "__main__":
+    import sys
+
+    import zmpjax  # noqa: F401  (float64)
+
+    for path in all_figures(sys.argv[1] if len(sys.argv) > 1 else "figures/four_link"):
+        print(path)
