@@ -4,4 +4,4 @@ import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import zmpjax  # noqa: E402,F401  (enables jax_enable_x64)
+import zmpjax  # noqa: F401  (enables jax_enable_x64)

@@ -108,7 +108,7 @@ def walking_pattern(
         max_steps = int(n_steps)
     if n_samples is None:  # concrete arguments: the whole pattern
         duration = pattern_duration(step_time, n_steps, accel_step_time, stop_step_time, settle_time)
-        n_samples = int(round(float(duration) / float(dt))) + 1
+        n_samples = round(float(duration) / float(dt)) + 1
     if isinstance(region, str):
         region = REGIONS.index(region)
     durations, fractions, footholds = step_table(
