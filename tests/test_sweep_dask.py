@@ -101,3 +101,17 @@ def test_cli_local_cluster_option(tmp_path, monkeypatch, capsys):
     pd.testing.assert_frame_equal(load(out), local)
     m = json.loads((out / "manifest.json").read_text())
     assert m["runs"][-1]["backend"] == "dask" and len({c["worker"] for c in m["chunks"]}) == 1
+
+
+def test_unreachable_scheduler_is_one_line_error(tmp_path, monkeypatch, capsys):
+    from zmpjax import cli
+    from zmpjax.sweep import distributed as backend
+
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("zmpjax.sweep.commands",))
+    monkeypatch.setattr(backend, "CONNECT_TIMEOUT_S", 1)
+    path = write_sweep(tmp_path)
+    argv = ["sweep", str(path), "--out", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]
+    assert cli.main(argv) == 2
+    line = capsys.readouterr().err.strip()
+    assert "\n" not in line and "--scheduler tcp://127.0.0.1:9: cannot reach" in line
+    assert not (tmp_path / "out").exists()  # nothing written

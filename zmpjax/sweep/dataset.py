@@ -137,11 +137,18 @@ class Dataset:
         self.write_manifest(force=True)
 
     def _check_folder(self, force: bool) -> None:
-        folder, sweep = self.folder, self.plan.sweep
+        if Dataset.check_folder(self.plan, self.folder, force) == "replace":
+            storage.remove_dataset(self.folder)
+
+    @staticmethod
+    def check_folder(p: Plan, folder: Path, force: bool) -> str:
+        """Whether ``folder`` may take this sweep: "new", "resume" or "replace" (with
+        ``force``); raises ConfigError (one line) otherwise. Writes nothing."""
+        sweep = p.sweep
         if folder.exists() and not folder.is_dir():
             raise ConfigError(f"{folder}: output exists and is not a folder; choose another --out")
         if not folder.is_dir():
-            return
+            return "new"
         manifest = storage.read_manifest(folder)
         identity = manifest.get("identity") if manifest else storage.part_identity(folder)
         if identity is None:
@@ -151,12 +158,11 @@ class Dataset:
                     f"{folder}: output folder holds files that are not a zmpjax dataset "
                     f"(e.g. {foreign[0].name}); choose an empty or new --out"
                 )
-            return
+            return "new"
         if identity == sweep.identity:
-            return
+            return "resume"
         if force:
-            storage.remove_dataset(folder)
-            return
+            return "replace"
         what = "another sweep"
         if manifest:
             if manifest.get("name") != sweep.name:

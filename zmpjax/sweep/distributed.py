@@ -18,16 +18,19 @@ there.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import time
 import uuid
+from collections.abc import Iterator
 from typing import Any
 
 from zmpjax.sweep.grid import Chunk
 from zmpjax.sweep.schema import Sweep
 
 _PLANS: dict[str, Any] = {}
+CONNECT_TIMEOUT_S = 10
 
 
 def compute_chunk(sweep: Sweep, statics: tuple[Any, ...], chunk: Chunk) -> dict[str, Any]:
@@ -55,62 +58,66 @@ def compute_chunk(sweep: Sweep, statics: tuple[Any, ...], chunk: Chunk) -> dict[
     }
 
 
-def run_on_dask(
-    p: Any,
-    ds: Any,
-    todo: list[Chunk],
-    bar: Any,
-    *,
-    scheduler: str | None = None,
-    local_cluster: int | None = None,
-    client: Any = None,
-) -> None:
-    """Run ``todo`` chunks of plan ``p`` on Dask and write them into dataset ``ds``."""
-    from distributed import Client, LocalCluster, as_completed
+@contextlib.contextmanager
+def dask_client(
+    scheduler: str | None = None, local_cluster: int | None = None, client: Any = None
+) -> Iterator[Any]:
+    """A ``distributed.Client``: the one given, one connected to ``scheduler``, or one
+    on a new ``LocalCluster`` of ``local_cluster`` single-threaded worker processes."""
+    from distributed import Client, LocalCluster
 
-    cluster = None
-    own_client = client is None
-    if own_client:
-        if scheduler is not None:
-            client = Client(scheduler)
-        else:
-            cluster = LocalCluster(
-                n_workers=int(local_cluster or 1),
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-            )
-            client = Client(cluster)
-    try:
-        sweep = p.sweep
-        token = uuid.uuid4().hex[:8]
-        [sweep_f] = client.scatter([sweep], broadcast=True, hash=False)
-        futures = {
-            client.submit(
-                compute_chunk,
-                sweep_f,
-                p.statics,
-                c,
-                key=f"zmpjax-{sweep.name}-{token}-{c.index}",
-                retries=2,
-                pure=False,
-            ): c
-            for c in todo
-        }
-        cols_for = p.grid
-        for fut in as_completed(futures):
-            c = futures[fut]
-            res = fut.result()
-            ids, _ = cols_for.chunk_ids(c)
-            ids = ids[: c.rows]
-            cols = cols_for.columns(ids)
-            ds.run["compile_count"] += res["traces"]
-            ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + res["compile_s"], 6)
-            ds.write_part(c, ids, cols, res["metrics"], res["seconds"], worker=res["worker"])
-            bar.update(c.rows)
-            fut.release()
-    finally:
-        if own_client:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    if client is not None:
+        yield client
+        return
+    if scheduler is not None:
+        try:
+            own = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError) as err:
+            raise ValueError(
+                f"--scheduler {scheduler}: cannot reach a Dask scheduler there "
+                f"({type(err).__name__}); give its address as tcp://HOST:PORT"
+            ) from None
+        with own:
+            yield own
+        return
+    n = int(local_cluster or 1)
+    if n < 1:
+        raise ValueError(f"--local-cluster {n}: must be >= 1 workers")
+    with (
+        LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster,
+        Client(cluster) as own,
+    ):
+        yield own
+
+
+def run_on_dask(p: Any, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> None:
+    """Run ``todo`` chunks of plan ``p`` on ``client``'s cluster and write them into ``ds``."""
+    from distributed import as_completed
+
+    sweep = p.sweep
+    token = uuid.uuid4().hex[:8]
+    [sweep_f] = client.scatter([sweep], broadcast=True, hash=False)
+    futures = {
+        client.submit(
+            compute_chunk,
+            sweep_f,
+            p.statics,
+            c,
+            key=f"zmpjax-{sweep.name}-{token}-{c.index}",
+            retries=2,
+            pure=False,
+        ): c
+        for c in todo
+    }
+    for fut in as_completed(futures):
+        c = futures[fut]
+        res = fut.result()
+        ids, _ = p.grid.chunk_ids(c)
+        ids = ids[: c.rows]
+        ds.run["compile_count"] += res["traces"]
+        ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + res["compile_s"], 6)
+        ds.write_part(c, ids, p.grid.columns(ids), res["metrics"], res["seconds"], res["worker"])
+        bar.update(c.rows)
+        fut.release()

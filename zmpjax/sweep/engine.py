@@ -21,6 +21,7 @@ of the device count) is sharded along its leading axis.
 from __future__ import annotations
 
 import collections
+import contextlib
 import math
 import sys
 import time
@@ -236,29 +237,32 @@ def run_sweep(
         sweep = sweep.with_chunk(chunk)
     p = plan(sweep)
     folder = Path(out) if out is not None else default_out(sweep)
-    ds = Dataset(p, folder, force, resume, batch=batch_size(sweep.chunk))
-    todo = [c for c in p.grid.chunks if c.index not in ds.done]
-    bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
-    t0 = time.perf_counter()
-    try:
-        if todo and (scheduler or local_cluster or client is not None):
-            from zmpjax.sweep.distributed import run_on_dask
+    Dataset.check_folder(p, folder, force)  # refuse before connecting or writing anything
+    with contextlib.ExitStack() as stack:
+        if scheduler or local_cluster is not None or client is not None:
+            from zmpjax.sweep.distributed import dask_client, run_on_dask
 
-            ds.run["backend"] = "dask"
-            run_on_dask(
-                p, ds, todo, bar, scheduler=scheduler, local_cluster=local_cluster, client=client
-            )
-        elif todo:
-            _run_local(p, ds, todo, bar)
-    finally:
-        bar.close()
-        wall = time.perf_counter() - t0
-        ds.run["wall_seconds"] = round(wall, 6)
-        ds.run["exec_seconds"] = round(wall - ds.run["compile_seconds"], 6)
-        rows = sum(ds.chunk_info[i]["rows"] for i in ds.done) - ds.run["rows_at_start"]
-        ds.run["configs_per_second"] = round(rows / max(wall - ds.run["compile_seconds"], 1e-9), 1)
-        ds.run["chunks_at_end"] = len(ds.done)
-        ds.write_manifest(force=True, finished=True)
+            client = stack.enter_context(dask_client(scheduler, local_cluster, client))
+        ds = Dataset(p, folder, force, resume, batch=batch_size(sweep.chunk))
+        todo = [c for c in p.grid.chunks if c.index not in ds.done]
+        bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
+        t0 = time.perf_counter()
+        try:
+            if todo and client is not None:
+                ds.run["backend"] = "dask"
+                run_on_dask(p, ds, todo, bar, client)
+            elif todo:
+                _run_local(p, ds, todo, bar)
+        finally:
+            bar.close()
+            wall = time.perf_counter() - t0
+            compile_s = ds.run["compile_seconds"]
+            rows = sum(ds.chunk_info[i]["rows"] for i in ds.done) - ds.run["rows_at_start"]
+            ds.run["wall_seconds"] = round(wall, 6)
+            ds.run["exec_seconds"] = round(wall - compile_s, 6)
+            ds.run["configs_per_second"] = round(rows / max(wall - compile_s, 1e-9), 1)
+            ds.run["chunks_at_end"] = len(ds.done)
+            ds.write_manifest(force=True, finished=True)
     return folder
 
 
