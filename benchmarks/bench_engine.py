@@ -260,6 +260,19 @@ def main() -> None:
     r5 = mem[2]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
     r6 = mem[3]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
     lines += ["", f"Sweep peak RSS ratio 10^5 / 10^3 = {r5:.2f}; 10^6 / 10^3 = {r6:.2f}.", ""]
+    lines += [
+        f"Load average {os.getloadavg()[0]:.1f} at the end (2 cores; other processes skew both"
+        " columns, more so the engine's, whose host work needs a core of its own).",
+        "",
+        "How to read it: the engine's host work per chunk (parameter columns, `make_params`,",
+        "fetching metrics, one parquet part with fsync, manifest bookkeeping) is a few ms and is",
+        "overlapped with the next chunk's compute by a writer thread; the overhead is that",
+        "cost over the compute time of one chunk, so <= 10 % needs chunks that compute for",
+        ">= ~20-30 ms (choose `chunk` accordingly; the physics scenarios take ms per",
+        "configuration, so any chunk >= 64 does). The 200-step toy shows the fixed floor.",
+        "The sweep's own peak RSS does not grow with the grid: columns are built per chunk.",
+        "",
+    ]
     section = "\n".join(lines)
     print(section)
     if not args.no_write:

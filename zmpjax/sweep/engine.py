@@ -225,11 +225,12 @@ def run_sweep(
     ``force`` deletes a dataset of a different sweep in ``out`` instead of
     refusing; ``resume=False`` recomputes every chunk of the same sweep
     instead of skipping finished ones; ``quiet`` hides the progress bar (it
-    is shown only when stderr is a terminal anyway); ``scheduler`` (a Dask scheduler address), ``local_cluster`` (N
-    local worker processes) or ``client`` (a ``distributed.Client``) run the
-    chunks on Dask, otherwise they run in this process. Finished chunks are
-    skipped. Raises :class:`ConfigError` (one line) for invalid input before
-    anything is written.
+    is shown only when stderr is a terminal anyway). ``scheduler`` (a Dask
+    scheduler address), ``local_cluster`` (N local worker processes) or
+    ``client`` (a ``distributed.Client``) run the chunks on Dask; otherwise
+    they run in this process. Finished chunks are skipped. Raises
+    :class:`ConfigError` (one line) for invalid input before anything is
+    written.
     """
     if not isinstance(sweep, Sweep):
         sweep = load_sweep(sweep, chunk=chunk)
