@@ -1,0 +1,407 @@
+"""Four-link robot (issue 5): dynamics vs SymPy and MuJoCo, physics checks, poses, scenarios."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from zmpjax.models import four_link as fl
+from zmpjax.models import poses as ps
+from zmpjax.scenarios import four_link_impulse as imp
+from zmpjax.scenarios import four_link_tracking as trk
+
+P = fl.DEFAULT
+M_ = np.asarray(P.mass)
+J_ = np.asarray(P.inertia)
+L_ = np.asarray(P.length)
+LC = np.asarray(P.com)
+G = 9.81
+reference_pose = jax.jit(ps.reference_pose)
+make_mapping = jax.jit(ps.make_mapping)
+
+
+def _states(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.5, 1.5, (n, 4)), rng.uniform(-3.0, 3.0, (n, 4))
+
+
+def _rel(a, b):
+    return np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(np.asarray(b)))
+
+
+# ----------------------------------------------------------------------------- references
+
+
+@pytest.fixture(scope="module")
+def sympy_dynamics():
+    """M(q), H(q, q̇) from a SymPy Lagrange derivation written from eq. B.6–B.15 (typo fixed)."""
+    sp = pytest.importorskip("sympy")
+    q = sp.symbols("q1:5")
+    qd = sp.symbols("qd1:5")
+    phi = [sum(q[: i + 1]) for i in range(4)]
+    T = 0
+    V = 0
+    for i in range(4):
+        x = sum(-L_[k] * sp.sin(phi[k]) for k in range(i)) - LC[i] * sp.sin(phi[i])
+        y = sum(L_[k] * sp.cos(phi[k]) for k in range(i)) + LC[i] * sp.cos(phi[i])
+        vx = sum(sp.diff(x, q[j]) * qd[j] for j in range(4))
+        vy = sum(sp.diff(y, q[j]) * qd[j] for j in range(4))
+        w = sum(qd[: i + 1])
+        T += sp.Rational(1, 2) * M_[i] * (vx**2 + vy**2) + sp.Rational(1, 2) * J_[i] * w**2
+        V += M_[i] * G * y
+    Lag = T - V
+    dL = [sp.diff(Lag, v) for v in qd]
+    M = sp.Matrix(4, 4, lambda i, j: sp.diff(dL[i], qd[j]))
+    H = sp.Matrix(
+        [sum(sp.diff(dL[i], q[j]) * qd[j] for j in range(4)) - sp.diff(Lag, q[i]) for i in range(4)]
+    )
+    fM = sp.lambdify([q, qd], M, "numpy")
+    fH = sp.lambdify([q, qd], H, "numpy")
+    return lambda a, b: (np.asarray(fM(a, b), float), np.asarray(fH(a, b), float).ravel())
+
+
+MJCF = """
+<mujoco>
+  <option gravity="0 0 -9.81" timestep="0.001" integrator="RK4"/>
+  <worldbody>
+    <body name="shank">
+      <joint name="ankle" type="hinge" axis="0 -1 0"/>
+      <inertial pos="0 0 {lc0}" mass="{m0}" diaginertia="{J0} {J0} {J0}"/>
+      <body name="thigh" pos="0 0 {L0}">
+        <joint name="knee" type="hinge" axis="0 -1 0"/>
+        <inertial pos="0 0 {lc1}" mass="{m1}" diaginertia="{J1} {J1} {J1}"/>
+        <body name="torso" pos="0 0 {L1}">
+          <joint name="hip" type="hinge" axis="0 -1 0"/>
+          <inertial pos="0 0 {lc2}" mass="{m2}" diaginertia="{J2} {J2} {J2}"/>
+          <body name="arms" pos="0 0 {L2}">
+            <joint name="shoulder" type="hinge" axis="0 -1 0"/>
+            <inertial pos="0 0 {lc3}" mass="{m3}" diaginertia="{J3} {J3} {J3}"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor joint="ankle"/><motor joint="knee"/><motor joint="hip"/><motor joint="shoulder"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def mujoco_model():
+    """MuJoCo model of the same robot: hinge axis −y so positive angles tilt z towards −x."""
+    mujoco = pytest.importorskip("mujoco")
+    fmt = {}
+    for i in range(4):
+        fmt.update({f"m{i}": M_[i], f"J{i}": J_[i], f"L{i}": L_[i], f"lc{i}": LC[i]})
+    model = mujoco.MjModel.from_xml_string(MJCF.format(**fmt))
+    return mujoco, model
+
+
+# ----------------------------------------------------------------------------- dynamics
+
+
+def test_mass_matrix_and_bias_match_sympy_and_autodiff(sympy_dynamics):
+    qs, vs = _states(20)
+    Mb = jax.jit(jax.vmap(fl.mass_matrix))(qs)
+    Hb = jax.jit(jax.vmap(fl.bias))(qs, vs)
+    Ma, Ha = jax.jit(jax.vmap(fl.lagrangian_dynamics))(qs, vs)
+    for i, (q, v) in enumerate(zip(qs, vs)):
+        Ms, Hs = sympy_dynamics(q, v)
+        assert _rel(Mb[i], Ms) < 1e-9
+        assert _rel(Hb[i], Hs) < 1e-9
+        assert _rel(Ma[i], Ms) < 1e-9 and _rel(Ha[i], Hs) < 1e-9
+        np.testing.assert_allclose(Mb[i], np.asarray(Mb[i]).T, rtol=0, atol=1e-12)
+        assert np.min(np.linalg.eigvalsh(np.asarray(Mb[i]))) > 0
+
+
+def test_mass_matrix_and_bias_match_mujoco():
+    mujoco, model = mujoco_model()
+    data = mujoco.MjData(model)
+    qs, vs = _states(20, seed=1)
+    for q, v in zip(qs, vs):
+        data.qpos[:] = q
+        data.qvel[:] = v
+        mujoco.mj_forward(model, data)
+        Mm = np.zeros((4, 4))
+        try:  # MuJoCo >= 3.3: mj_fullM(m, d, dst); before: mj_fullM(m, dst, d.qM)
+            mujoco.mj_fullM(model, data, Mm)
+        except TypeError:
+            mujoco.mj_fullM(model, Mm, data.qM)
+        assert _rel(fl.mass_matrix(jnp.asarray(q)), Mm) < 1e-9
+        assert _rel(fl.bias(jnp.asarray(q), jnp.asarray(v)), data.qfrc_bias) < 1e-9
+        # CoM and torso CoM positions ((x, z) in MuJoCo = (x, y) here)
+        np.testing.assert_allclose(fl.com(jnp.asarray(q)), data.subtree_com[1][[0, 2]], atol=1e-12)
+        np.testing.assert_allclose(
+            fl.link_coms(jnp.asarray(q))[2], data.xipos[3][[0, 2]], atol=1e-12
+        )
+
+
+def test_forward_dynamics_and_vmap():
+    qs, vs = _states(8, seed=2)
+    tau = np.random.default_rng(3).normal(0, 50, (8, 4))
+    qdd = jax.vmap(fl.forward_dynamics)(qs, vs, tau)
+    for i in range(8):
+        M = np.asarray(fl.mass_matrix(jnp.asarray(qs[i])))
+        H = np.asarray(fl.bias(jnp.asarray(qs[i]), jnp.asarray(vs[i])))
+        np.testing.assert_allclose(qdd[i], np.linalg.solve(M, tau[i] - H), rtol=1e-10, atol=1e-9)
+
+
+def test_com_kinematics_and_angular_momentum():
+    qs, vs = _states(5, seed=4)
+    rng = np.random.default_rng(5)
+    for q, v in zip(jnp.asarray(qs), jnp.asarray(vs)):
+        a = jnp.asarray(rng.normal(size=4))
+        # velocity and acceleration of q(t) = q + v t + a t²/2 at t = 0 by nested jvp
+        path = lambda t, q=q, v=v, a=a: fl.com(q + v * t + 0.5 * a * t**2)  # noqa: E731
+        vel = jax.jvp(path, (0.0,), (1.0,))[1]
+        acc = jax.jvp(lambda t, f=path: jax.jvp(f, (t,), (1.0,))[1], (0.0,), (1.0,))[1]
+        np.testing.assert_allclose(fl.com_velocity(q, v), vel, atol=1e-12)
+        np.testing.assert_allclose(fl.com_acceleration(q, v, a), acc, atol=1e-10)
+        # angular momentum about the ankle from the link CoM velocities
+        r = fl.link_coms(q)
+        rv = jax.jvp(fl.link_coms, (q,), (v,))[1]
+        L = jnp.sum(P.mass * (r[:, 0] * rv[:, 1] - r[:, 1] * rv[:, 0])) + jnp.sum(
+            P.inertia * jnp.cumsum(v)
+        )
+        np.testing.assert_allclose(fl.ankle_angular_momentum(q, v), L, rtol=1e-12)
+
+
+def test_ankle_momentum_rate_equals_ankle_torque_minus_gravity_moment():
+    """L̇ = τ1 − m g x_CoM: checked by central differences along an RK4 trajectory."""
+    q, v = jnp.asarray(_states(1, seed=6)[0][0]), jnp.asarray(_states(1, seed=6)[1][0])
+    tau = jnp.array([30.0, -20.0, 10.0, 5.0])
+    dt = 1e-4
+    qm, vm = fl.rk4_step(q, v, tau, -dt)
+    qp, vp = fl.rk4_step(q, v, tau, dt)
+    Ldot = (fl.ankle_angular_momentum(qp, vp) - fl.ankle_angular_momentum(qm, vm)) / (2 * dt)
+    expected = tau[0] - fl.total_mass() * G * fl.com(q)[0]
+    np.testing.assert_allclose(Ldot, expected, rtol=1e-6)
+
+
+@jax.jit
+def _energies(q0, v0, params, dt):
+    """Total energy at 2000 unforced RK4 steps of dt (one compilation for every dt)."""
+
+    def body(s, _):
+        return fl.rk4_step(*s, jnp.zeros(4), dt, params), s
+
+    _, traj = jax.lax.scan(body, (q0, v0), None, length=2000)
+    return jax.vmap(lambda qq, vv: sum(fl.energy(qq, vv, params)))(*traj)
+
+
+def _energy_drift(q0, v0, params, dt):
+    """Largest |E(t) − E(0)| / |E(0)| over 2 s of unforced RK4 at step dt (1 or 2 ms)."""
+    e = np.asarray(_energies(q0, v0, params, dt))
+    e = e[: round(2.0 / dt)]
+    return float(np.max(np.abs(e - e[0])) / abs(e[0]))
+
+
+def test_energy_conservation():
+    q0 = jnp.array([0.2, -0.4, 0.3, 0.5])
+    v0 = jnp.array([1.0, -2.0, 1.5, 2.0])
+    no_g = dataclasses.replace(P, gravity=jnp.asarray(0.0))
+    d1 = _energy_drift(q0, v0, no_g, 2e-3)
+    d2 = _energy_drift(q0, v0, no_g, 1e-3)
+    print(f"kinetic energy drift over 2 s (g = 0): {d1:.2e} (2 ms), {d2:.2e} (1 ms)")
+    assert d2 < 1e-9
+    assert d1 / d2 > 8  # RK4: error ~ dt⁴ (ratio 16), not dt or dt²
+    # with gravity: hanging (stable) swing, and the falling inverted robot
+    dh = _energy_drift(jnp.array([np.pi - 0.4, 0.3, -0.2, 0.4]), v0, P, 1e-3)
+    df = _energy_drift(jnp.array([0.05, 0.1, -0.1, 0.2]), jnp.zeros(4), P, 1e-3)
+    print(f"total energy drift over 2 s with gravity (1 ms): hanging {dh:.2e}, falling {df:.2e}")
+    assert dh < 1e-8
+    assert df < 1e-4  # the fall ends in a fast tumble (|q̇| ~ 10 rad/s)
+
+
+def test_static_holding_torque_puts_zmp_at_com():
+    qs, _ = _states(10, seed=7)
+    for q in jnp.asarray(qs * 0.5):
+        tau = fl.gravity_torque(q)
+        xi = fl.zmp(q, jnp.zeros(4), tau)
+        np.testing.assert_allclose(xi, fl.com(q)[0], atol=1e-12)
+        np.testing.assert_allclose(fl.forward_dynamics(q, jnp.zeros(4), tau), 0.0, atol=1e-10)
+
+
+def test_ground_reaction_matches_mujoco_ankle_force():
+    """F_GRF = m (g + ÿ_CoM) equals the vertical world→shank force of MuJoCo (cfrc_int)."""
+    mujoco, model = mujoco_model()
+    data = mujoco.MjData(model)
+    qs, vs = _states(5, seed=8)
+    tau = np.random.default_rng(9).normal(0, 40, (5, 4))
+    for q, v, t in zip(qs, vs, tau):
+        data.qpos[:], data.qvel[:], data.ctrl[:] = q, v, t
+        mujoco.mj_forward(model, data)
+        mujoco.mj_rnePostConstraint(model, data)
+        f_world = data.cfrc_int[1][3:]  # force on the shank from the world [fx, fy, fz]
+        F = fl.ground_reaction(jnp.asarray(q), jnp.asarray(v), jnp.asarray(t))
+        np.testing.assert_allclose(F, f_world[2], rtol=1e-9)
+
+
+def test_impulse_map():
+    q = reference_pose(0.7)
+    p = 20.0
+    dv = fl.impulse_velocity(q, p)
+    # angular momentum about the ankle changes by the moment of the impulse: −y_torso p
+    y3 = fl.link_coms(q)[2, 1]
+    np.testing.assert_allclose(fl.ankle_angular_momentum(q, dv), -y3 * p, rtol=1e-12)
+    # kinetic energy from rest = ½ p (torso velocity)_x
+    T, _ = fl.energy(q, dv)
+    np.testing.assert_allclose(T, 0.5 * p * (fl.torso_jacobian(q) @ dv)[0], rtol=1e-12)
+    # finite-time integration of a short, large force F = p/ε on the torso CoM
+    errors = []
+    for eps in (1e-3, 1e-4):
+        n = 20
+        dt = eps / n
+
+        def body(s, _, dt=dt, eps=eps):
+            qq, vv = s
+            force = fl.torso_jacobian(qq)[0] * (p / eps)
+            return fl.rk4_step(qq, vv, force, dt), None
+
+        (_q1, v1), _ = jax.lax.scan(body, (q, jnp.zeros(4)), None, length=n)
+        errors.append(_rel(v1, dv))
+    print(
+        f"impulse map vs short force: rel. error {errors[0]:.2e} (1 ms), {errors[1]:.2e} (0.1 ms)"
+    )
+    assert errors[1] < 1e-2
+    assert errors[0] / errors[1] > 5  # converges like O(ε)
+
+
+# ----------------------------------------------------------------------------- poses
+
+
+@pytest.mark.parametrize("yc", [0.55, 0.7, 0.85])
+def test_reference_pose_is_constrained_minimum(yc):
+    q = reference_pose(yc)
+    np.testing.assert_allclose(fl.com(q), [fl.ROT_CENTRE, yc], atol=1e-10)
+    # no feasible neighbour on the constraint manifold has lower cost
+    phi = fl.absolute_angles(q)
+    cost0 = float(jnp.sum(fl.gravity_torque(q) ** 2))
+    for d3, d4 in [(1e-3, 0), (-1e-3, 0), (0, 1e-3), (0, -1e-3), (1e-3, 1e-3)]:
+        qn = ps.leg_ik(fl.ROT_CENTRE, yc, phi[2] + d3, phi[3] + d4)
+        np.testing.assert_allclose(fl.com(qn), [fl.ROT_CENTRE, yc], atol=1e-10)
+        assert float(jnp.sum(fl.gravity_torque(qn) ** 2)) >= cost0 - 1e-6
+    assert q[1] > 0  # knee bent forward
+
+
+@pytest.mark.parametrize("yc", [0.55, 0.7, 0.85])
+@pytest.mark.parametrize("counter", [False, True])
+def test_mapping_keeps_com_height(yc, counter):
+    m = make_mapping(yc, jnp.asarray(counter))
+    for x, pose in zip((*fl.ROT, fl.ROT_CENTRE), (m.poses[0], m.poses[2], m.poses[1])):
+        np.testing.assert_allclose(fl.com(pose), [x, yc], atol=1e-9)
+    xs = jnp.linspace(fl.ROT[0], fl.ROT[1], 201)
+    q, dq, _ddq = jax.vmap(lambda x: ps.map_com(m, x, 0.3, -0.7))(xs)
+    c = jax.vmap(fl.com)(q)
+    assert float(jnp.max(jnp.abs(c[:, 1] - yc))) < 0.01
+    assert float(jnp.max(jnp.abs(c[:, 0] - xs))) < 0.005
+    # chain rule derivatives vs autodiff of the mapping
+    dq_ad = jax.vmap(jax.jacfwd(lambda x: ps.map_com(m, x)[0]))(xs)
+    np.testing.assert_allclose(dq, 0.3 * dq_ad, atol=1e-10)
+    if counter:  # counter-rotating: upper body turns against the shank
+        dphi = fl.absolute_angles(m.poses[2]) - fl.absolute_angles(m.poses[0])
+        assert dphi[0] * dphi[2] < 0 and dphi[0] * dphi[3] < 0
+    else:
+        np.testing.assert_allclose(
+            fl.absolute_angles(m.poses)[:, 2:],
+            fl.absolute_angles(m.poses[1])[2:][None].repeat(3, 0),
+            atol=1e-9,
+        )
+
+
+def test_counter_rotation_cancels_centroidal_momentum():
+    q = reference_pose(0.7)
+    kappa = ps.counter_rotation_gain(q)
+    tangent = jax.jacfwd(lambda x: ps.limit_pose(x, q, kappa))(jnp.asarray(fl.ROT_CENTRE))
+    assert abs(float(fl.centroidal_angular_momentum(q, tangent))) < 1e-8
+    tangent0 = jax.jacfwd(lambda x: ps.limit_pose(x, q, 0.0))(jnp.asarray(fl.ROT_CENTRE))
+    assert abs(float(fl.centroidal_angular_momentum(q, tangent0))) > 1.0
+
+
+# ----------------------------------------------------------------------------- scenarios
+
+
+def _batch(scenario_module, overrides, n):
+    cols = scenario_module.SCENARIO.columns(overrides, n=n)
+    static = scenario_module.static_sizes(cols)
+    return cols, scenario_module.make_params(cols, static)
+
+
+def _unbatch(params, i):
+    return jax.tree_util.tree_map(lambda a: a[i], params)
+
+
+@pytest.mark.slow
+def test_impulse_scenario_vmap_and_grads():
+    _cols, batch = _batch(
+        imp,
+        {
+            "impulse": np.array([0.0, 4.0, -6.0, 12.0]),
+            "com_height": np.array([0.7, 0.6, 0.8, 0.7]),
+            "sim_time": 1.0,
+        },
+        4,
+    )
+    run = jax.jit(imp.four_link_impulse)
+    out = jax.jit(jax.vmap(imp.four_link_impulse))(batch)
+    for i in range(4):
+        one = run(_unbatch(batch, i))
+        for k in one:
+            np.testing.assert_allclose(out[k][i], one[k], rtol=1e-10, atol=1e-12, err_msg=k)
+    assert bool(out["stable"][0]) and bool(out["stable"][1]) and not bool(out["stable"][3])
+    assert float(out["failure_time"][3]) < 1.0 and np.isinf(float(out["failure_time"][0]))
+
+    p1 = _unbatch(batch, 1)
+
+    def margin(offset):
+        return imp.four_link_impulse(dataclasses.replace(p1, pose_offset=offset))["zmp_margin"]
+
+    g = jax.jit(jax.grad(margin))(jnp.zeros(4))
+    assert np.all(np.isfinite(g)) and np.any(g != 0)
+    margin = jax.jit(margin)
+    h = 1e-6
+    fd = [(margin(jnp.eye(4)[j] * h) - margin(-jnp.eye(4)[j] * h)) / (2 * h) for j in range(4)]
+    np.testing.assert_allclose(g, fd, rtol=1e-3, atol=1e-6)
+
+
+@pytest.mark.slow
+def test_tracking_scenario_vmap_variants_and_grads():
+    _cols, batch = _batch(
+        trk,
+        {
+            "mapping": np.array(["constant", "counter", "counter"]),
+            "com_height": np.array([0.7, 0.7, 0.8]),
+        },
+        3,
+    )
+    out = jax.jit(jax.vmap(trk.four_link_tracking))(batch)
+    run = jax.jit(trk.four_link_tracking)
+    for i in range(3):
+        one = run(_unbatch(batch, i))
+        for k in one:
+            np.testing.assert_allclose(out[k][i], one[k], rtol=1e-10, atol=1e-12, err_msg=k)
+    c, r = {k: float(v[0]) for k, v in out.items()}, {k: float(v[1]) for k, v in out.items()}
+    print("constant:", c)
+    print("counter:", r)
+    assert c["stable"] and r["stable"]
+    # MFC tracks the Kajita CoM; the ZMP follows the planned ZMP closely
+    assert c["com_rms_error"] < 2e-3 and r["com_rms_error"] < 2e-3
+    assert c["zmp_max_dev"] < 0.01 and r["zmp_max_dev"] < 0.01
+    # thesis Fig. 3.6: counter rotation -> smaller ZMP peaks, larger counter angular momentum
+    assert r["zmp_max_dev"] < c["zmp_max_dev"]
+    assert r["zmp_overshoot"] < c["zmp_overshoot"]
+    assert r["counter_momentum"] > c["counter_momentum"]
+    assert r["peak_ankle_momentum"] < c["peak_ankle_momentum"]
+
+    p1 = _unbatch(batch, 1)
+
+    def dev(offset):
+        return trk.four_link_tracking(dataclasses.replace(p1, pose_offset=offset))["zmp_max_dev"]
+
+    g = jax.jit(jax.grad(dev))(jnp.zeros(4))
+    assert np.all(np.isfinite(g)) and np.any(g != 0)
