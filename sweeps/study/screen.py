@@ -18,7 +18,7 @@ df["mark"] = df.apply(
 idx = factors + ["com_height", "step_time"]
 t = df.pivot_table(index=idx, columns="double_support", values="mark", aggfunc="first")
 t.columns = [f"{c:.1f}" for c in t.columns]
-pd.set_option("display.width", 200, "display.max_rows", 500)
+pd.set_option("display.width", 250, "display.max_columns", 20, "display.max_rows", 500)
 print(t)
 if "planned_zmp_error" in df:
     print(df.groupby(factors + ["double_support"] if factors else ["double_support"])
