@@ -437,3 +437,11 @@ def rollout(
         jnp.concatenate([q_dot0[None], vs]),
         taus,
     )
+
+
+def reference_pose(com_height: Array = 0.7, params: FourLinkParams = DEFAULT) -> Array:
+    """Energy-optimised reference pose q (4,) [rad] at CoM height y_c [m] (see
+    :func:`zmpjax.models.poses.reference_pose`; public name ``zj.four_link.reference_pose``)."""
+    from zmpjax.models.poses import reference_pose as _reference_pose  # poses imports this module
+
+    return _reference_pose(com_height, params)
