@@ -7,7 +7,9 @@ Public names (SPEC §6, issue 2): :func:`dare`, :func:`preview_gains`,
 :func:`lqr_gains`, :func:`in_lqr_basin`, :func:`in_zmp_limit_basin`,
 :func:`max_single_support_impulse`, :func:`walking_pattern`,
 :func:`cart_walking` (with :func:`cart_walking_params`),
-:func:`cart_single_support`, :func:`load`.
+:func:`cart_single_support`, :func:`load`, and the four-link model
+:mod:`zmpjax.four_link` (``mass_matrix``, ``bias``, ``com``, ``zmp``,
+``impulse_velocity``, ``reference_pose``).
 """
 
 import jax
@@ -24,6 +26,7 @@ from zmpjax.control.zmp_limit import (  # noqa: E402
     max_single_support_impulse,
 )
 from zmpjax.gait import walking_pattern  # noqa: E402
+from zmpjax.models import four_link  # noqa: E402
 from zmpjax.scenarios import get_scenario, scenario_names  # noqa: E402
 from zmpjax.scenarios.cart_single_support import cart_single_support  # noqa: E402
 from zmpjax.scenarios.cart_walking import (  # noqa: E402
@@ -43,6 +46,7 @@ __all__ = [
     "cart_walking",
     "cart_walking_params",
     "dare",
+    "four_link",
     "get_scenario",
     "in_lqr_basin",
     "in_lqr_basin_explicit",

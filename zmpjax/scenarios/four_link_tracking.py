@@ -64,7 +64,7 @@ PARAMS = (
     Param("com_height", "float", 0.7, "m", "CoM height y_c", low=0.55, high=0.85),
     Param("zmp_start", "float", 0.04, "m", "desired ZMP before the step", low=ROT[0], high=ROT[1]),
     Param("zmp_end", "float", 0.10, "m", "desired ZMP after the step", low=ROT[0], high=ROT[1]),
-    Param("step_at", "float", 1.0, "s", "time of the ZMP step", low=0.0),
+    Param("step_at", "float", 2.0, "s", "time of the ZMP step", low=0.0),
     Param("mapping", "category", "counter", "", "upper-body mapping variant", choices=MAPPINGS),
     Param("kp", "float", KP, "1/s^2", "MFC position gain", low=0.0, low_open=True),
     Param("kd", "float", KD, "1/s", "MFC velocity gain", low=0.0),
@@ -74,7 +74,7 @@ PARAMS = (
     Param(
         "sim_substeps", "int", 5, "", "RK4 steps per generator sample", low=1, high=100, static=True
     ),
-    Param("sim_time", "float", 3.0, "s", "simulated time", low=0.5, high=30.0),
+    Param("sim_time", "float", 4.0, "s", "simulated time", low=0.5, high=30.0),
     Param(
         "joint_tolerance", "float", 0.5, "rad", "final |q - q_ref| bound", low=0.0, low_open=True
     ),
