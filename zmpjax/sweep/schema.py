@@ -34,7 +34,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
 
 from zmpjax.config import ConfigError, load_config, read_yaml
-from zmpjax.scenarios.base import Param, Scenario, get_scenario
+from zmpjax.scenarios.base import Param, Scenario, get_scenario, scenario_names
 
 MAX_CONFIGS = 5_000_000
 """Largest grid one sweep may hold. At ~100 bytes per row of parameters and
@@ -248,6 +248,11 @@ def load_sweep(path: str | Path, chunk: int | None = None) -> Sweep:
     return resolve(data, str(path), text, base_dir=path.parent, chunk=chunk)
 
 
+def _known_parameters() -> set[str]:
+    """Parameter names of every registered scenario (keys a base config may hold)."""
+    return {p.name for name in scenario_names() for p in get_scenario(name).params}
+
+
 def resolve(
     data: Any, path: str, text: str, base_dir: Path | None = None, chunk: int | None = None
 ) -> Sweep:
@@ -271,10 +276,15 @@ def resolve(
         if not cfg.is_file():
             raise ConfigError(f"{path}: config: file not found: {cfg}")
         config_path = str(cfg)
+        known = _known_parameters()
         for k, v in load_config(cfg).items():
-            if k in values:  # a base config may serve several scenarios: other keys are theirs
+            if k in values:
                 p = scenario.param(k)
                 values[k] = coerce_values(p, [v], f"{cfg}: {k}")[0].item()
+            elif k not in known:  # a base config may serve several scenarios, but not typos
+                close = difflib.get_close_matches(k, sorted(known), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ConfigError(f"{cfg}: {k}: unknown parameter of every scenario{hint}")
 
     swept: dict[str, str] = {}
     groups: list[AxisGroup] = []
