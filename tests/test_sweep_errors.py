@@ -122,12 +122,13 @@ def test_bad_value_in_base_config_names_config_file(tmp_path, capsys):
 
 
 def test_base_config_values_are_used(tmp_path):
-    (tmp_path / "cfg.yaml").write_text("model:\n  t_end: 0.5\n  zeta: 0.3\nother:\n  not_toy: 1\n")
+    # a key of another scenario (step_size: cart_walking) is that scenario's, not an error
+    (tmp_path / "cfg.yaml").write_text("model:\n  t_end: 0.5\n  zeta: 0.3\nother:\n  step_size: 1\n")
     text = "name: c\nscenario: toy_oscillator\nconfig: cfg.yaml\n"
     text += "grid:\n  omega: {values: [1.0, 2.0]}\n"
     sweep = engine.load_sweep(write_sweep(tmp_path, text))
     assert sweep.constants["t_end"] == 0.5 and sweep.constants["zeta"] == 0.3
-    assert "not_toy" not in sweep.constants
+    assert "step_size" not in sweep.constants
 
 
 def test_output_folder_of_another_sweep(tmp_path, capsys):
