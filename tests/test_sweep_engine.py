@@ -93,7 +93,7 @@ def test_types_and_metadata(toy_dataset):
 def test_compiles_once_per_static_group(toy_dataset):
     _, folder, _ = toy_dataset
     m = json.loads((folder / "manifest.json").read_text())
-    # n_steps is static with 2 values: 2 groups of 42 rows, chunks of 10 -> 2 x 5 chunks
+    # n_steps is static with 2 values: 2 groups of 42 rows, chunk 10 -> 2 x 5 chunks of 9,9,9,9,6
     assert m["n_static_groups"] == 2 and m["n_chunks"] == 10
     assert m["compile_count"] == 2
     assert m["status"] == "complete" and m["chunks_done"] == 10
@@ -116,7 +116,7 @@ def test_resume_skips_finished_chunks(toy_dataset, tmp_path):
     for i in (3, 9):
         (out / f"part-00000{i}.parquet").unlink()
     kept = {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")}
-    assert len(load(out)) == 84 - 10 - 2  # chunks 3 and 9 hold 10 and 2 rows
+    assert len(load(out)) == 84 - 9 - 6  # chunks 3 and 9 hold 9 and 6 rows (42 = 4 x 9 + 6)
     engine.run_sweep(tmp / "toy.yaml", out)
     assert {
         p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet") if p.name in kept
@@ -131,7 +131,7 @@ def test_leftover_temporary_is_ignored_and_removed(toy_dataset, tmp_path):
     engine.run_sweep(tmp / "toy.yaml", out)
     (out / "part-000004.parquet").unlink()
     (out / ".part-000004.parquet.tmp-999").write_bytes(b"PAR1 half written")
-    assert len(load(out)) == 82  # chunk 4 is the 2-row end of block 0
+    assert len(load(out)) == 78  # chunk 4 is the 6-row end of block 0
     engine.run_sweep(tmp / "toy.yaml", out)
     assert not list(out.glob(".*tmp*"))
     pd.testing.assert_frame_equal(load(out), df)
@@ -155,11 +155,11 @@ def test_changed_sweep_refuses_then_force_starts_over(toy_dataset, tmp_path):
 
 
 def test_last_chunk_padding_is_masked(tmp_path):
-    text = TOY_SWEEP.replace("chunk: 10", "chunk: 8")  # 42-row blocks: 5 full chunks + 2 rows
-    df = load(engine.run_sweep(write_sweep(tmp_path, text), tmp_path / "out"))
+    # 42-row blocks, chunk 10: 5 chunks evened to 9 rows, the last holds 6 (+3 padded rows)
+    df = load(engine.run_sweep(write_sweep(tmp_path, TOY_SWEEP), tmp_path / "out"))
     assert len(df) == 84 and df["config_id"].is_unique
     m = json.loads((tmp_path / "out" / "manifest.json").read_text())
-    assert [c["rows"] for c in m["chunks"]] == [8, 8, 8, 8, 8, 2] * 2
+    assert [c["rows"] for c in m["chunks"]] == [9, 9, 9, 9, 6] * 2
 
 
 def test_range_axis_is_inclusive_and_int_axes(tmp_path):

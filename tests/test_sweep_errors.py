@@ -123,7 +123,9 @@ def test_bad_value_in_base_config_names_config_file(tmp_path, capsys):
 
 def test_base_config_values_are_used(tmp_path):
     # a key of another scenario (step_size: cart_walking) is that scenario's, not an error
-    (tmp_path / "cfg.yaml").write_text("model:\n  t_end: 0.5\n  zeta: 0.3\nother:\n  step_size: 1\n")
+    (tmp_path / "cfg.yaml").write_text(
+        "model:\n  t_end: 0.5\n  zeta: 0.3\nother:\n  step_size: 1\n"
+    )
     text = "name: c\nscenario: toy_oscillator\nconfig: cfg.yaml\n"
     text += "grid:\n  omega: {values: [1.0, 2.0]}\n"
     sweep = engine.load_sweep(write_sweep(tmp_path, text))
@@ -167,6 +169,6 @@ def test_show_prints_size_progress_and_summary(tmp_path, capsys):
     (out / "part-000000.parquet").unlink()
     assert cli.main(["show", str(out)]) == 0
     shown = capsys.readouterr().out
-    assert "rows: 74/84 (88.1%), incomplete" in shown
+    assert "rows: 75/84 (89.3%), incomplete" in shown  # part 0 held 9 rows (42 = 4 x 9 + 6)
     assert "omega (7 values)" in shown and "x_end: min" in shown and "side: right:" in shown
     assert cli.main(["show", str(tmp_path / "missing")]) == 2

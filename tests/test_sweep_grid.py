@@ -45,9 +45,16 @@ def test_chunks_partition_the_grid(n_omega, n_steps, n_zeta, n_zip, chunk, steps
     assert g.size == len(expected)
 
     seen = []
+    per_block = len(g.chunks) // g.n_blocks
+    assert g.chunk <= chunk and per_block == -(
+        -g.block_size // chunk
+    )  # fewest chunks of <= chunk rows
+    assert (
+        per_block * g.chunk - g.block_size < per_block
+    )  # evened out: padding below one row per chunk
     for c in g.chunks:
         ids, valid = g.chunk_ids(c)
-        assert len(ids) == chunk and valid == c.rows and 1 <= valid <= chunk
+        assert len(ids) == g.chunk and valid == c.rows and 1 <= valid <= g.chunk
         cols = g.columns(ids)
         assert len(set(cols["n_steps"].tolist())) == 1  # one static group per chunk, padding too
         assert np.all(ids[valid:] == ids[valid - 1])  # padding repeats the last valid row

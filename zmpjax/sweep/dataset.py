@@ -94,7 +94,7 @@ class Dataset:
         self, p: Plan, folder: Path, force: bool, resume: bool = True, batch: int | None = None
     ) -> None:
         self.plan = p
-        self.batch = batch or p.sweep.chunk
+        self.batch = batch or p.grid.chunk
         self.folder = folder
         sweep = p.sweep
         self._check_folder(force)

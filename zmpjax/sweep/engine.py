@@ -244,7 +244,7 @@ def run_sweep(
             from zmpjax.sweep.distributed import dask_client, run_on_dask
 
             client = stack.enter_context(dask_client(scheduler, local_cluster, client))
-        ds = Dataset(p, folder, force, resume, batch=batch_size(sweep.chunk))
+        ds = Dataset(p, folder, force, resume, batch=batch_size(p.grid.chunk))
         todo = [c for c in p.grid.chunks if c.index not in ds.done]
         bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
         t0 = time.perf_counter()

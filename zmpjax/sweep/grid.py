@@ -56,8 +56,11 @@ class Grid:
         self.exec_shape = tuple(self.shape[i] for i in self.order)
         self.n_blocks = math.prod(self.shape[i] for i in lead)
         self.block_size = self.size // self.n_blocks
-        self.chunk = sweep.chunk
-        per_block = math.ceil(self.block_size / self.chunk)
+        # the fewest chunks of at most sweep.chunk rows, evened out so the padding of a
+        # block's last chunk stays below the number of chunks (a 20-row grid with chunk
+        # 512 runs as one 20-row call, not 512)
+        per_block = math.ceil(self.block_size / sweep.chunk)
+        self.chunk = math.ceil(self.block_size / per_block)
         self.chunks = tuple(
             Chunk(
                 index=b * per_block + j,
