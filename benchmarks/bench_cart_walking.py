@@ -49,11 +49,14 @@ GRID = dict(
     step_size=np.linspace(0.2, 0.45, 6),
     double_support=np.linspace(0.2, 0.8, 7),
 )
-# hand-counted float64 operations of one cart step (cart_common.simulate_pushes step with
-# combined_force / lqr_zmp_extremes, per lane): arithmetic and comparisons/selects,
-# and transcendentals (atan2, exp ×2, cos, sin) separately
-FLOPS_ARITH = 70
-N_TRANSCENDENTAL = 5
+# hand-counted float64 operations per lane of one cart step (cart_common.simulate_pushes
+# step: kick 1, errors 2, lqr_zmp_extremes 38 incl. 4 min/max, forces 6, divergent
+# component 2, ZMP 3, margin 4, limit count 1, ZOH 9 = 66; per-configuration terms such as
+# p_plan and the allowed band are not per lane and are left out; compares and selects are
+# not counted) plus the transcendentals atan2, exp, cos, sin. XLA's cost_analysis() is
+# printed too but counts the scan body once, not per iteration, so it is not used.
+FLOPS_ARITH = 66
+N_TRANSCENDENTAL = 4
 FLOPS_PER_TRANSCENDENTAL = 20  # a vectorised polynomial evaluation (assumption)
 
 
@@ -173,8 +176,14 @@ def bench(args) -> None:
             t_np, res = time_numpy(cols)
             np_rate = B / t_np
             row.update(np_run=t_np, np_measured=True)
-            agree = np.array_equal(np.asarray(j["out"]["stable"]), [r["stable"] for r in res])
-            row["verdicts_agree"] = bool(agree)
+            jo = {k: np.asarray(v) for k, v in j["out"].items()}
+            agree = np.array_equal(jo["stable"], [r["stable"] for r in res]) and np.array_equal(
+                jo["n_failed"], [r["n_failed"] for r in res]
+            )
+            row["verdicts_agree"] = bool(agree)  # verdicts and failure counts
+            bounded = np.abs([r["final_capture_point"] for r in res]) < 1.0  # no run diverged
+            dm = np.abs(jo["worst_zmp_margin"] - [r["worst_zmp_margin"] for r in res])
+            row["margin_diff"] = float(dm[bounded].max()) if bounded.any() else math.nan
         else:
             row.update(np_run=B / np_rate, np_measured=False)
         row["np_cfg_s"] = B / row["np_run"]
@@ -192,7 +201,8 @@ def bench(args) -> None:
             f"({row['np_steps_s']:.3g} steps/s)  loop ~{row['loop_run']:.0f} s  "
             f"JAX/(a) {row['jax_over_np']:.2f}x  JAX/(b) {row['jax_over_loop']:.0f}x  "
             f"peak {100 * row['peak_fraction']:.3f} %  "
-            f"verdicts agree {row.get('verdicts_agree', 'n/a')}  "
+            f"verdicts+counts agree {row.get('verdicts_agree', 'n/a')} "
+            f"(max |d margin| {row.get('margin_diff', math.nan):.1e} m)  "
             f"XLA cost_analysis flops {row['cost_flops']}",
             flush=True,
         )
