@@ -46,6 +46,15 @@ Interpretations (the thesis leaves them open; each is a choice made here):
   ``basin_horizon`` — the closed loop is linear in e = θ − θ_ref, so its
   trajectory is the constant 2×2 transition matrix applied to (e, ė). This is
   the one-link counterpart of the cart's LQR basin (thesis Appendix A).
+* **PD saturation** (``saturate_pd``, default on): the PD torque is clipped to
+  [τ1(ξ_neg), τ1(ξ_pos)], the exact four-link ZMP-limit torques (ξ is
+  increasing in τ1 while g + a > 0). The basin is computed for the *lumped*
+  pendulum, but right after t_crit joints 2–4 still move, and PD torques
+  the basin admits can put the real ZMP up to ~5 mm outside the RoT
+  (measured at y_c = 0.85 m, 20 kg m/s); without the clip the largest
+  admissible impulse is not monotone in the impulse. The thesis does not say
+  how it handles this; the clip keeps its "ZMP-limit torque when PD would
+  leave the RoT" intent on the real ZMP.
 * **Absorbing**: after the trigger the controller never returns to MFC (the PD
   brings θ_p back to θ_p,ref with joints 2–4 on their references); the
   PD/ZMP-limit choice is made afresh at every step.
@@ -81,7 +90,9 @@ class ATRController:
 
     kp [1/s²], kd [1/s]: MFC gains; kp1 [1/s²], kd1 [1/s]: pendulum PD;
     t_crit [s]; rot_lo, rot_hi [m]: RoT about the ankle; basin_horizon [s]:
-    look-ahead of the PD-basin test; n_basin (static): its sample count.
+    look-ahead of the PD-basin test; saturate_pd (bool): clip the PD torque
+    to the ZMP-limit torques (module docstring); n_basin (static): its sample
+    count.
     """
 
     kp: Array = KP
@@ -92,6 +103,7 @@ class ATRController:
     rot_lo: Array = ROT[0]
     rot_hi: Array = ROT[1]
     basin_horizon: Array = 3.0
+    saturate_pd: Array = True
     params: FourLinkParams = DEFAULT
     n_basin: int = field(default=151, metadata={"static": True})
 
@@ -243,9 +255,11 @@ def atr_step(
     )
     omega_p = jnp.sqrt(p.mass * g * p.lc / p.inertia)
     forward = e + p.theta_dot / omega_p < 0  # θ_p decreasing → CoM moving forward (+x)
-    # 1 nm inside the limit so that round-off never puts ξ outside the RoT in the verdict
-    xi_lim = jnp.where(forward, ctrl.rot_hi - LIMIT_INSET, ctrl.rot_lo + LIMIT_INSET)
-    tau_lim = zmp_limit_torque(q, q_dot, qdd_rest, xi_lim, params)
+    # 1 nm inside the limits so that round-off never puts ξ outside the RoT in the verdict
+    tau_hi = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_hi - LIMIT_INSET, params)
+    tau_lo = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_lo + LIMIT_INSET, params)
+    tau_lim = jnp.where(forward, tau_hi, tau_lo)
+    tau_pd = jnp.where(ctrl.saturate_pd, jnp.clip(tau_pd, tau_lo, tau_hi), tau_pd)
     tau1 = jnp.where(mode == ZERO, 0.0, jnp.where(in_basin, tau_pd, tau_lim))
     tau_col, _ = _collocated(q, q_dot, tau1, qdd_rest, params)
 

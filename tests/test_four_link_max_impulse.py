@@ -1,0 +1,104 @@
+"""four_link_max_impulse: bisection vs a dense scan, vmap vs per-config, the thesis ranking."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from zmpjax.scenarios import four_link_max_impulse as mi
+
+
+def _params(overrides, n):
+    cols = mi.SCENARIO.columns(overrides, n=n)
+    return mi.make_params(cols, mi.static_sizes(cols))
+
+
+def _one(batch, i):
+    return jax.tree_util.tree_map(lambda a: a[i], batch)
+
+
+SCAN = np.arange(0.5, 45.01, 0.5)  # kg m/s
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("controller", "heights", "directions"),
+    [("mfc", [0.7, 0.55], [1, -1]), ("atr", [0.7, 0.85], [-1, 1])],
+)
+def test_bisection_agrees_with_dense_scan(controller, heights, directions):
+    n = len(heights)
+    batch = _params(
+        {
+            "controller": controller,
+            "com_height": np.array(heights),
+            "direction": np.array(directions),
+        },
+        n,
+    )
+    out = jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)
+    # the cart-on-table line: m_tot sqrt(g / y_c) * 0.11 m (pose CoM at the RoT centre)
+    np.testing.assert_allclose(
+        out["cart_max_impulse"], 88.01 * np.sqrt(9.81 / np.array(heights)) * 0.11, rtol=1e-9
+    )
+
+    def scan(p):
+        return jax.vmap(lambda s: mi.survives(p, p.direction * s))(jnp.asarray(SCAN))
+
+    dense = np.asarray(jax.jit(jax.vmap(scan))(batch))  # (n, len(SCAN))
+    for i in range(n):
+        best = float(out["max_impulse"][i])
+        first_fail = SCAN[np.argmin(dense[i])]
+        assert not dense[i].all(), "the scan must reach a failure"
+        print(
+            controller,
+            heights[i],
+            directions[i],
+            "bisection",
+            best,
+            "first scan failure",
+            first_fail,
+        )
+        assert float(out["bracket_width"][i]) <= 0.1
+        # all scanned impulses below the boundary survive, all above fail (monotone here)
+        np.testing.assert_array_equal(dense[i], SCAN <= best, err_msg=f"{controller} case {i}")
+        assert first_fail - 0.5 <= best < first_fail
+
+    best = np.asarray(out["max_impulse"])
+    if controller == "mfc":  # thesis Fig. 3.8b: 35 kg m/s is far beyond MFC
+        assert np.all(best < 10.0)
+    else:  # ATR several times above MFC (thesis: up to ~4.5x)
+        assert np.all(best > 20.0)
+
+
+@pytest.mark.slow
+def test_vmap_equals_per_config():
+    overrides = {
+        "com_height": np.array([0.55, 0.7, 0.85]),
+        "direction": np.array([1, -1, 1]),
+        "sim_time": 1.0,
+        "impulse_max": 64.0,
+        "resolution": 1.0,
+    }
+    batch = _params({**overrides, "controller": "atr"}, 3)
+    out = jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)
+    run = jax.jit(mi.four_link_max_impulse)
+    for i in range(3):
+        one = run(_one(batch, i))
+        for k in one:
+            np.testing.assert_allclose(out[k][i], one[k], rtol=1e-12, err_msg=k)
+    assert batch.n_bisect == 6 and not np.any(out["saturated"])
+    assert len(set(np.asarray(out["max_impulse"]).tolist())) == 3  # the configs differ
+
+
+def test_static_sizes_and_check():
+    cols = mi.SCENARIO.columns({"controller": "atr", "impulse_max": 150.0, "resolution": 0.1}, n=2)
+    assert mi.static_sizes(cols) == dict(controller="atr", n_steps=2000, n_bisect=11)
+    with pytest.raises(ValueError, match="direction"):
+        mi.SCENARIO.columns({"direction": 0})
+    mixed = dict(cols, controller=np.array(["atr", "mfc"]))
+    with pytest.raises(ValueError, match="static"):
+        mi.static_sizes(mixed)
+    p = mi.make_params(cols)
+    assert dataclasses.replace(p, controller="mfc").controller == "mfc"
