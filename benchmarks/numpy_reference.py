@@ -315,10 +315,10 @@ def _metrics(setup, margin, limit_steps, x_end, v_end) -> dict:
     )
 
 
-def simulate_vectorised(setups: Sequence[Mapping], zmp_on_bound: bool = False) -> list[dict]:
+def simulate_vectorised(setups: Sequence[Mapping], zmp_on_bound: bool = True) -> list[dict]:
     """All runs of all configurations at once: arrays shaped (configs, runs).
 
-    zmp_on_bound: diagnostic; in ZMP-limit mode take the ZMP as the bound itself
+    zmp_on_bound: in ZMP-limit mode take the ZMP as the bound itself (the model, as in zmpjax)
     instead of x − z_c F/(m g), which cancels catastrophically once a failed
     run has diverged to |x| ~ 1e10 m (round-off ~ eps·|x| > the 1e-6 m tolerance).
     """
@@ -433,10 +433,11 @@ def simulate_loop(s: Mapping) -> dict:
             if max(a, v1, v2) > allow_hi or min(a, v1, v2) < allow_lo:
                 xi_lim = hi if e + ed / w > 0 else lo
                 force = m * g * (x - xi_lim) / zc
+                zmp = xi_lim  # the limit law puts the ZMP on the bound (eq. 2.18)
                 nlim += 1
             else:
                 force = -Kp * e - Kd * ed + m * ar
-            zmp = x - zc * force / (m * g)
+                zmp = x - zc * force / (m * g)
             worst = min(worst, zmp - lo, hi - zmp)
             if k == end:
                 x_end[run], v_end[run] = x, v

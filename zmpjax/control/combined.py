@@ -56,7 +56,7 @@ class CombinedController:
     gravity: Array = GRAVITY
 
 
-def combined_force(
+def combined_control(
     ctrl: CombinedController,
     x: Array,
     x_dot: Array,
@@ -65,11 +65,14 @@ def combined_force(
     x_ddot_ref: Array,
     lower: Array,
     upper: Array,
-) -> tuple[Array, Array]:
-    """Force [N] and ZMP-limit flag for cart state (x, ẋ) and reference (x, ẋ, ẍ)_ref.
+) -> tuple[Array, Array, Array]:
+    """Force [N], ZMP-limit flag and the resulting ZMP [m] for cart state (x, ẋ).
 
-    lower/upper: RoT bounds [m] the ZMP-limit force pushes the ZMP onto.
-    Broadcasts over arrays of states.
+    Reference (x, ẋ, ẍ)_ref; lower/upper: RoT bounds [m] the ZMP-limit force
+    pushes the ZMP onto. In ZMP-limit mode the ZMP *is* that bound (eq. 2.18
+    by construction); returning it exactly, rather than x − z_c F/(m g),
+    keeps the round-off of a cart that has run far away (|x| ≫ 1 m) out of
+    the ZMP-exit test. Broadcasts over arrays of states.
     """
     e = x - x_ref
     e_dot = x_dot - x_dot_ref
@@ -82,4 +85,23 @@ def combined_force(
     divergent = e + e_dot / omega(ctrl.com_height, ctrl.gravity)
     xi_lim = jnp.where(divergent > 0, upper, lower)
     f_limit = zmp_limit_force(x, xi_lim, ctrl.com_height, ctrl.mass, ctrl.gravity)
-    return jnp.where(limit_mode, f_limit, f_lqr), limit_mode
+    force = jnp.where(limit_mode, f_limit, f_lqr)
+    zmp_lqr = x - ctrl.com_height * f_lqr / (ctrl.mass * ctrl.gravity)
+    return force, limit_mode, jnp.where(limit_mode, xi_lim, zmp_lqr)
+
+
+def combined_force(
+    ctrl: CombinedController,
+    x: Array,
+    x_dot: Array,
+    x_ref: Array,
+    x_dot_ref: Array,
+    x_ddot_ref: Array,
+    lower: Array,
+    upper: Array,
+) -> tuple[Array, Array]:
+    """Force [N] and ZMP-limit flag of :func:`combined_control`."""
+    force, limit_mode, _ = combined_control(
+        ctrl, x, x_dot, x_ref, x_dot_ref, x_ddot_ref, lower, upper
+    )
+    return force, limit_mode

@@ -30,6 +30,51 @@ from jax import Array
 
 GRAVITY = 9.81
 
+# Cephes atan: rational approximation on [0, 0.66] after range reduction, |error| < 2e-16
+_ATAN_P = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_ATAN_Q = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_MOREBITS = 6.123233995736765886130e-17
+_T3P8 = 2.41421356237309504880
+
+
+def _atan_positive(x: Array) -> Array:
+    """atan(x) for x ≥ 0, elementwise arithmetic only (Cephes ``atan.c``)."""
+    big = x > _T3P8
+    mid = (x > 0.66) & ~big
+    xr = jnp.where(big, -1.0 / jnp.where(big, x, 1.0), jnp.where(mid, (x - 1.0) / (x + 1.0), x))
+    y0 = jnp.where(big, jnp.pi / 2, jnp.where(mid, jnp.pi / 4, 0.0))
+    z = xr * xr
+    num = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    den = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
+    r = xr * (z * num / den) + xr
+    r = r + jnp.where(big, _MOREBITS, jnp.where(mid, 0.5 * _MOREBITS, 0.0))
+    return y0 + r
+
+
+def atan2(y: Array, x: Array) -> Array:
+    """Four-quadrant arctangent in (−π, π], same convention as ``jnp.arctan2``, libm-free."""
+    ax, ay = jnp.abs(x), jnp.abs(y)
+    swap = ay > ax
+    num = jnp.where(swap, ax, ay)
+    den = jnp.where(swap, ay, ax)
+    ratio = num / jnp.where(den == 0, 1.0, den)
+    t = _atan_positive(ratio)
+    t = jnp.where(swap, jnp.pi / 2 - t, t)
+    t = jnp.where(x < 0, jnp.pi - t, t)
+    return jnp.where(y < 0, -t, t) * jnp.where((x == 0) & (y == 0), 0.0, 1.0)
+
 
 def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> tuple[Array, Array]:
     """(K_p [N/m], K_d [N s/m]) of the continuous LQR of eq. 2.9, closed form."""
@@ -68,14 +113,17 @@ def lqr_zmp_extremes(
     a = e - c * e_ddot
     a_dot = e_dot - c * e_dddot
     b = (a_dot + sigma * a) / wd
-    # dξ/dt ∝ c1 cos ω_d t + c2 sin ω_d t = ρ cos(ω_d t − ψ)
-    c1 = wd * b - sigma * a
+    # ξ = ρ e^{−σt} cos(ω_d t − φ); at its extrema cos(·) = ±ω_d/ω_n = ±√(1 − ζ²), so the
+    # first extremum is ±ρ √(1 − ζ²) e^{−σ t*}, a maximum iff ξ rises at t = 0. No cos/sin
+    # and a polynomial atan2: XLA on the CPU calls scalar libm for those (~20 ns each).
+    c1 = wd * b - sigma * a  # ∝ ξ̇(0)
     c2 = -(sigma * b + wd * a)
-    psi = jnp.arctan2(c2, c1)
+    psi = atan2(c2, c1)  # dξ/dt ∝ cos(ω_d t − ψ)
     phase = jnp.mod(psi + jnp.pi / 2, jnp.pi)
     phase = jnp.where(phase <= 0.0, jnp.pi, phase)
     t_star = phase / wd
-    first = jnp.exp(-sigma * t_star) * (a * jnp.cos(wd * t_star) + b * jnp.sin(wd * t_star))
+    rho = jnp.sqrt(a * a + b * b)
+    first = jnp.where(c1 >= 0, 1.0, -1.0) * rho * jnp.sqrt(1.0 - zeta**2) * jnp.exp(-sigma * t_star)
     second = -jnp.exp(-sigma * jnp.pi / wd) * first
     lo = jnp.minimum(a, jnp.minimum(first, second))
     hi = jnp.maximum(a, jnp.maximum(first, second))

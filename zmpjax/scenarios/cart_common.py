@@ -5,7 +5,7 @@ Many runs of one configuration advance together (vectorised over runs, one
 own sample ``kick_index``. The control force is recomputed at every sample and
 held over the step (exact ZOH, :mod:`zmpjax.models.cart_table`); the ZMP is
 evaluated at the samples, where the force changes (the discrete-time ZMP of
-Kajita's generator, p_k = C x_k). Only per-run summaries are carried, so
+Kajita's generator, p_k = C x_k); in ZMP-limit mode it is the bound itself. Only per-run summaries are carried, so
 memory does not grow with the time horizon.
 """
 
@@ -17,8 +17,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.combined import CombinedController, combined_force
-from zmpjax.models.cart_table import cart_zmp, zoh_step
+from zmpjax.control.combined import CombinedController, combined_control
+from zmpjax.models.cart_table import zoh_step
 
 
 @jax.tree_util.register_dataclass
@@ -68,8 +68,7 @@ def simulate_pushes(
         x, v, margin, limit_steps, x_end, v_end = carry
         k, r, lo, hi = inputs
         v = v + jnp.where(kick_index == k, kick, 0.0)
-        force, limit = combined_force(ctrl, x, v, r[0], r[1], r[2], lo, hi)
-        zmp = cart_zmp(x, force, ctrl.com_height, ctrl.mass, ctrl.gravity)
+        force, limit, zmp = combined_control(ctrl, x, v, r[0], r[1], r[2], lo, hi)
         valid = k <= end_index
         margin = jnp.where(valid, jnp.minimum(margin, jnp.minimum(zmp - lo, hi - zmp)), margin)
         limit_steps = limit_steps + (valid & limit)
