@@ -6,9 +6,15 @@ Rows, side by side in one run:
 * joint PD + gravity compensation, the same controller in both: zmpjax
   (τ = G(q) + Kp (q* − q) − Kd q̇) and ``mujoco.rollout`` with ``position``
   actuators (kp, kv) and body ``gravcomp`` inside the engine (C speed, threads);
-* MJX (``mujoco.mjx``) vmapped + jitted if it is installed (it is not here).
+* the same PD + gravity compensation in MJX (``mujoco.mjx``, optional ``bench``
+  extra): ``jit(vmap(scan(mjx.step)))`` over a batch of ``mjx.Data``, the PD in
+  JAX around ``mjx.step`` (held over the step, as in zmpjax) and the gravity
+  compensation by body ``gravcomp`` inside MJX's RK4 (as in ``mujoco.rollout``);
+  float64 like zmpjax, compile timed apart.
 
-Usage: python benchmarks/bench_four_link.py [--batches 1 16 256 4096] [--steps 2000]
+Each PD row checks that it ends at the same state as zmpjax PD (max |Δq|).
+
+Usage: python benchmarks/bench_four_link.py [--batches 1 16 256 4096] [--steps 2000] [--no-mjx]
 """
 
 from __future__ import annotations
@@ -55,11 +61,13 @@ MJCF = """
 """
 
 
-def mj_model(pd: bool):
+def mj_model(pd: bool, gravcomp: bool | None = None):
+    """MuJoCo model of the robot: position actuators (kp, kv) if ``pd`` else motors;
+    body gravcomp on if ``gravcomp`` (default: same as ``pd``)."""
     import mujoco
 
     P = fl.DEFAULT
-    fmt = dict(dt=DT, gc=1 if pd else 0)
+    fmt = dict(dt=DT, gc=int(pd if gravcomp is None else gravcomp))
     for i in range(4):
         fmt.update(
             {
@@ -114,7 +122,7 @@ def time_zmpjax(controller, batches, n_steps):
         out = c(q0, v0).block_until_ready()
         t_run = time.perf_counter() - t
         assert np.all(np.isfinite(out))
-        rows.append((f"zmpjax {controller}", n, n * n_steps / t_run, t_compile))
+        rows.append((f"zmpjax {controller}", n, n * n_steps / t_run, t_compile, np.asarray(out)))
     return rows
 
 
@@ -136,7 +144,7 @@ def time_mujoco_python_mfc(n_steps, n_robots=1):
             data.ctrl[:] = Mfull @ a + data.qfrc_bias
             mujoco.mj_step(model, data)
     dt = time.perf_counter() - t
-    return [("MuJoCo mj_step loop (Python MFC)", n_robots, n_robots * n_steps / dt, 0.0)]
+    return [("MuJoCo mj_step loop (Python MFC)", n_robots, n_robots * n_steps / dt, None, None)]
 
 
 def time_mujoco_rollout_pd(batches, n_steps):
@@ -160,7 +168,53 @@ def time_mujoco_rollout_pd(batches, n_steps):
         state, _ = rollout.rollout(model, datas, state0, ctrl)
         dt = time.perf_counter() - t
         assert np.all(np.isfinite(state))
-        rows.append((f"mujoco.rollout PD+gravcomp ({nthread} threads)", n, n * n_steps / dt, 0.0))
+        q_end = state[:, -1, 1:5]  # FULLPHYSICS: time, qpos, qvel, …
+        rows.append(
+            (f"mujoco.rollout PD+gravcomp ({nthread} threads)", n, n * n_steps / dt, None, q_end)
+        )
+    return rows
+
+
+def mjx_rollout(mx, n_steps: int):
+    """jit(vmap) of n_steps ``mjx.step`` under τ = Kp (q* − q) − Kd q̇ (+ gravcomp in MJX)."""
+    from mujoco import mjx
+
+    q_ref = jnp.asarray(reference_pose(0.7))
+
+    def one(d):
+        def body(d, _):
+            ctrl = KP_PD * (q_ref - d.qpos) - KD_PD * d.qvel
+            return mjx.step(mx, d.replace(ctrl=ctrl)), None
+
+        d, _ = jax.lax.scan(body, d, None, length=n_steps)
+        return d.qpos
+
+    return jax.jit(jax.vmap(one))
+
+
+def time_mjx_pd(batches, n_steps):
+    from mujoco import mjx
+
+    _, model = mj_model(pd=False, gravcomp=True)
+    mx = mjx.put_model(model)
+    f = mjx_rollout(mx, n_steps)
+    rows = []
+    for n in batches:
+        _, q0, v0 = initial_states(n)
+        d0 = jax.vmap(lambda q, v: mjx.make_data(mx).replace(qpos=q, qvel=v))(
+            jnp.asarray(q0), jnp.asarray(v0)
+        )
+        assert d0.qpos.dtype == jnp.float64
+        t = time.perf_counter()
+        c = f.lower(d0).compile()
+        t_compile = time.perf_counter() - t
+        if n * n_steps <= 1e6:  # warm-up only where it is cheap (the executable is compiled)
+            c(d0).block_until_ready()
+        t = time.perf_counter()
+        out = np.asarray(c(d0).block_until_ready())
+        t_run = time.perf_counter() - t
+        assert np.all(np.isfinite(out))
+        rows.append(("MJX PD+gravcomp", n, n * n_steps / t_run, t_compile, out))
     return rows
 
 
@@ -168,25 +222,42 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 16, 256, 4096])
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--no-mjx", action="store_true", help="leave out the MJX row")
     args = ap.parse_args()
+    print(f"load average at start: {os.getloadavg()}", flush=True)
     rows = []
     rows += time_zmpjax("mfc", args.batches, args.steps)
     rows += time_zmpjax("pd", args.batches, args.steps)
     rows += time_mujoco_python_mfc(args.steps)
     rows += time_mujoco_rollout_pd(args.batches, args.steps)
-    try:
-        import mujoco.mjx  # noqa: F401
-
-        print("mujoco.mjx is installed but not benchmarked by this script yet")
-    except ImportError:
-        rows.append(("MJX", 0, float("nan"), float("nan")))
-    print("| implementation | batch | robot-steps/s | compile [s] |")
-    print("|---|---:|---:|---:|")
-    for name, n, rate, comp in rows:
+    if not args.no_mjx:
+        try:
+            rows += time_mjx_pd(args.batches, args.steps)
+        except ImportError:
+            rows.append(("MJX", 0, float("nan"), None, None))
+    print(f"load average at end: {os.getloadavg()}")
+    pd_end = {n: out for name, n, _, _, out in rows if name == "zmpjax pd"}
+    print("| implementation | batch | robot-steps/s | compile [s] | max abs dq_end vs zmpjax PD |")
+    print("|---|---:|---:|---:|---:|")
+    for name, n, rate, comp, out in rows:
         if n == 0:
-            print(f"| {name} | – | not installed | – |")
-        else:
-            print(f"| {name} | {n} | {rate:.3g} | {comp:.1f} |")
+            print(f"| {name} | – | not installed | – | – |")
+            continue
+        c = "–" if comp is None else f"{comp:.1f}"
+        dq = "–"
+        if "PD" in name and out is not None and n in pd_end:
+            dq = f"{np.max(np.abs(out - pd_end[n])):.1e}"
+        print(f"| {name} | {n} | {rate:.3g} | {c} | {dq} |")
+    rate = {(name, n): r for name, n, r, _, _ in rows}
+    rollout = {n: r for (name, n), r in rate.items() if name.startswith("mujoco.rollout")}
+    for n in args.batches:
+        z = rate[("zmpjax pd", n)]
+        parts = [f"batch {n}: zmpjax PD / mujoco.rollout = {z / rollout[n]:.2f}"]
+        if ("MJX PD+gravcomp", n) in rate:
+            mjx_rate = rate[("MJX PD+gravcomp", n)]
+            parts.append(f"zmpjax PD / MJX = {z / mjx_rate:.1f}")
+            parts.append(f"zmpjax MFC / MJX PD = {rate[('zmpjax mfc', n)] / mjx_rate:.1f}")
+        print(", ".join(parts))
 
 
 if __name__ == "__main__":
