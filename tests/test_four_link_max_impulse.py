@@ -19,7 +19,7 @@ def _one(batch, i):
     return jax.tree_util.tree_map(lambda a: a[i], batch)
 
 
-SCAN = np.arange(0.5, 45.01, 0.5)  # kg m/s
+SCAN = {"mfc": np.arange(0.5, 12.01, 0.5), "atr": np.arange(0.5, 30.01, 0.5)}  # kg m/s
 
 
 @pytest.mark.slow
@@ -43,13 +43,15 @@ def test_bisection_agrees_with_dense_scan(controller, heights, directions):
         out["cart_max_impulse"], 88.01 * np.sqrt(9.81 / np.array(heights)) * 0.11, rtol=1e-9
     )
 
-    def scan(p):
-        return jax.vmap(lambda s: mi.survives(p, p.direction * s))(jnp.asarray(SCAN))
+    grid = SCAN[controller]
 
-    dense = np.asarray(jax.jit(jax.vmap(scan))(batch))  # (n, len(SCAN))
+    def scan(p):
+        return jax.vmap(lambda s: mi.survives(p, p.direction * s))(jnp.asarray(grid))
+
+    dense = np.asarray(jax.jit(jax.vmap(scan))(batch))  # (n, len(grid))
     for i in range(n):
         best = float(out["max_impulse"][i])
-        first_fail = SCAN[np.argmin(dense[i])]
+        first_fail = grid[np.argmin(dense[i])]
         assert not dense[i].all(), "the scan must reach a failure"
         print(
             controller,
@@ -62,7 +64,7 @@ def test_bisection_agrees_with_dense_scan(controller, heights, directions):
         )
         assert float(out["bracket_width"][i]) <= 0.1
         # all scanned impulses below the boundary survive, all above fail (monotone here)
-        np.testing.assert_array_equal(dense[i], SCAN <= best, err_msg=f"{controller} case {i}")
+        np.testing.assert_array_equal(dense[i], grid <= best, err_msg=f"{controller} case {i}")
         assert first_fail - 0.5 <= best < first_fail
 
     best = np.asarray(out["max_impulse"])
@@ -94,7 +96,9 @@ def test_vmap_equals_per_config():
 
 def test_static_sizes_and_check():
     cols = mi.SCENARIO.columns({"controller": "atr", "impulse_max": 150.0, "resolution": 0.1}, n=2)
-    assert mi.static_sizes(cols) == dict(controller="atr", n_steps=2000, n_bisect=11)
+    assert mi.static_sizes(cols) == dict(
+        controller="atr", n_steps=2000, n_bisect=11, mpc_substeps=20
+    )
     with pytest.raises(ValueError, match="direction"):
         mi.SCENARIO.columns({"direction": 0})
     mixed = dict(cols, controller=np.array(["atr", "mfc"]))

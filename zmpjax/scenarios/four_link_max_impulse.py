@@ -64,11 +64,13 @@ class MaxImpulseParams:
     mpc_q_angle: Array
     mpc_q_rate: Array
     mpc_r: Array
+    mpc_zmp_margin: Array
     sim_dt: Array
     joint_tolerance: Array
     controller: str = field(default="mfc", metadata={"static": True})
     n_steps: int = field(default=2000, metadata={"static": True})
     n_bisect: int = field(default=11, metadata={"static": True})
+    mpc_substeps: int = field(default=20, metadata={"static": True})  # T_s / sim_dt
 
 
 POS = dict(low=0.0, low_open=True)
@@ -91,9 +93,10 @@ PARAMS = (
     Param("kp1", "float", atr.KP1, "1/s^2", "ATR pendulum PD position gain", **POS),
     Param("kd1", "float", atr.KD1, "1/s", "ATR pendulum PD velocity gain", low=0.0),
     Param("t_crit", "float", atr.T_CRIT, "s", "ATR zero-ankle-torque time", low=0.0, high=0.5),
-    Param("mpc_q_angle", "float", 1e4, "", "MPC weight on angle errors", **POS),
+    Param("mpc_q_angle", "float", 1e3, "", "MPC weight on angle errors", **POS),
     Param("mpc_q_rate", "float", 1e2, "", "MPC weight on rate errors", low=0.0),
-    Param("mpc_r", "float", 1e-2, "", "MPC weight on torque deviations", **POS),
+    Param("mpc_r", "float", 1e-3, "", "MPC weight on torque deviations", **POS),
+    Param("mpc_zmp_margin", "float", 1e-3, "m", "MPC RoT inset per side", low=0.0, high=0.05),
     Param("sim_dt", "float", 0.001, "s", "RK4 step", low=1e-4, high=0.005),
     Param("sim_time", "float", 2.0, "s", "simulated time after the impulse", low=0.1, high=20.0),
     Param(
@@ -116,8 +119,12 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
         raise ValueError("controller is static: one value per sweep group")
     n = np.asarray(c["sim_time"], float) / np.asarray(c["sim_dt"], float)
     ratio = np.asarray(c["impulse_max"], float) / np.asarray(c["resolution"], float)
+    subs = np.unique(np.round(0.02 / np.asarray(c["sim_dt"], float)).astype(int))
+    if ctrl[0] == "mpc" and (subs.size != 1 or not np.allclose(subs[0] * c["sim_dt"], 0.02)):
+        raise ValueError("controller 'mpc' needs one sim_dt per sweep group dividing T_s = 0.02 s")
     return dict(
         controller=str(ctrl[0]),
+        mpc_substeps=int(subs[0]),
         n_steps=math.ceil(float(np.max(n)) - 1e-9),
         n_bisect=max(1, math.ceil(math.log2(float(np.max(ratio))) - 1e-9)),
     )
@@ -184,8 +191,10 @@ def _controller(p: MaxImpulseParams, q_pose: Array) -> tuple[Controller, object,
     if p.controller == "mpc":
         from zmpjax.control import mpc
 
-        ctrl = mpc.MPCController(q_angle=p.mpc_q_angle, q_rate=p.mpc_q_rate, r=p.mpc_r)
-        n_sub = round(mpc.TS / 0.001)
+        ctrl = mpc.MPCController(
+            q_angle=p.mpc_q_angle, q_rate=p.mpc_q_rate, r=p.mpc_r, zmp_margin=p.mpc_zmp_margin
+        )
+        n_sub = p.mpc_substeps
 
         def control(cs, q, v):
             tau, cs, info = mpc.mpc_step(ctrl, cs, q, v, q_pose)

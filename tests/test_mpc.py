@@ -1,0 +1,92 @@
+"""MPC (zmpjax.control.mpc) and its QP wrapper (zmpjax.control.qp) against independent references."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from zmpjax.control import mpc, qp
+from zmpjax.models import four_link as fl
+from zmpjax.models.poses import reference_pose
+
+Q0 = reference_pose(0.7)
+
+
+def test_linearisation_and_discretisation():
+    rng = np.random.default_rng(0)
+    q = Q0 + jnp.asarray(rng.normal(0, 0.05, 4))
+    v = jnp.asarray(rng.normal(0, 0.5, 4))
+    A, B, h, S, T, c = jax.jit(mpc.linearise)(q, v)
+    x0, u0 = np.concatenate([q, v]), np.asarray(fl.gravity_torque(q))
+
+    def f(x, u):
+        return np.concatenate([x[4:], fl.forward_dynamics(x[:4], x[4:], u)])
+
+    eps = 1e-6  # central differences, independent of jacfwd
+    A_fd = np.stack([(f(x0 + eps * e, u0) - f(x0 - eps * e, u0)) / (2 * eps) for e in np.eye(8)], 1)
+    B_fd = np.stack([(f(x0, u0 + eps * e) - f(x0, u0 - eps * e)) / (2 * eps) for e in np.eye(4)], 1)
+    np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(B, B_fd, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(A @ x0 + B @ u0 + h, f(x0, u0), atol=1e-9)
+    ydd0 = fl.com_acceleration(q, v, fl.forward_dynamics(q, v, jnp.asarray(u0)))[1]
+    np.testing.assert_allclose(S @ x0 + T @ u0 + c, ydd0, atol=1e-9)
+    # ZOH: x_{k+1} = e^{A Ts} x_k + ∫ e^{A s} ds (B u + h), by SciPy's expm of a bigger block
+    Ad, Bd, hd = mpc.discretise(A, B, h, 0.02)
+    big = np.zeros((9, 9))
+    big[:8, :8], big[:8, 8] = A, B @ u0 + h
+    E = scipy.linalg.expm(big * 0.02)
+    np.testing.assert_allclose(Ad @ x0 + Bd @ u0 + hd, E[:8, :8] @ x0 + E[:8, 8], rtol=1e-10)
+    # one sample of the linear model vs the nonlinear plant (RK4, 1 ms): close for 20 ms
+    qn, vn = q, v
+    for _ in range(20):
+        qn, vn = fl.rk4_step(qn, vn, jnp.asarray(u0), 1e-3)
+    np.testing.assert_allclose(Ad @ x0 + Bd @ u0 + hd, np.concatenate([qn, vn]), atol=2e-3)
+
+
+def _reference_qp(P, q, G, h):
+    """SciPy SLSQP (active-set SQP, exact for a convex QP) on the scaled problem."""
+    s = 1.0 / np.max(np.abs(P))
+    Ps, qs = P * s, q * s
+    x0 = np.linalg.solve(Ps, -qs)
+    res = scipy.optimize.minimize(
+        lambda x: 0.5 * x @ Ps @ x + qs @ x,
+        x0,
+        jac=lambda x: Ps @ x + qs,
+        constraints=[{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}],
+        method="SLSQP",
+        options=dict(ftol=1e-12, maxiter=1000),
+    )
+    assert res.success, res.message
+    return res.x
+
+
+def test_qp_matches_scipy_on_sampled_mpc_problems():
+    rng = np.random.default_rng(1)
+    n = 100
+    heights = rng.uniform(0.55, 0.85, n)
+    poses = jax.vmap(reference_pose)(jnp.asarray(heights))
+    q = poses + rng.normal(0, 0.03, (n, 4))
+    impulses = rng.uniform(-45, 45, n)
+    v = jax.vmap(fl.impulse_velocity)(q, jnp.asarray(impulses)) + rng.normal(0, 0.1, (n, 4))
+    ctrl = mpc.MPCController()
+    data = jax.jit(jax.vmap(lambda a, b, c: mpc.build_qp(ctrl, a, b, c)))(q, v, poses)
+    res = jax.jit(jax.vmap(qp.solve))(data.P, data.q, data.G, data.h)
+    assert np.all(res.converged)
+    n_active = 0
+    for i in range(n):
+        P, qv, G, h = (np.asarray(a[i]) for a in data)
+        ref = _reference_qp(P, qv, G, h)
+        x = np.asarray(res.x[i])
+        scale = 1.0 + np.max(np.abs(ref))
+        assert np.max(np.abs(x - ref)) / scale < 1e-5, (i, np.max(np.abs(x - ref)))
+        n_active += np.max(G @ ref - h) > -1e-6 * (1 + np.max(np.abs(h)))
+    print("problems with an active ZMP constraint:", n_active, "of", n)
+    assert n_active >= 20  # the sample covers the constrained case
+
+
+def test_qp_reports_infeasible_problems():
+    P, q = jnp.eye(2), jnp.zeros(2)
+    G = jnp.array([[1.0, 0.0], [-1.0, 0.0]])
+    h = jnp.array([-1.0, -1.0])  # x ≤ −1 and x ≥ 1
+    assert not bool(jax.jit(qp.solve)(P, q, G, h).converged)

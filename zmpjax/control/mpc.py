@@ -1,0 +1,169 @@
+"""Model predictive control of the four-link robot (thesis §3.2.3, eq. 3.12–3.25; SPEC §3.4).
+
+At every sample (T_s = 0.02 s) about the current state x₀ = (q, q̇) and the
+static torque u₀ = H(q, 0):
+
+* linearised dynamics ẋ = A x + B u + h (eq. 3.12–3.13) and CoM vertical
+  acceleration ÿ = S x + T u + c (eq. 3.14; the offset c, absent in the
+  thesis's notation, is needed because the linearisation point is not an
+  equilibrium), both by ``jax.jacfwd`` of the nonlinear model;
+* exact zero-order-hold discretisation x_{k+1} = A_d x_k + B_d u_k + h_d
+  (matrix exponential of the augmented system);
+* horizon N = 15, cost Σ_{k<N} (x_k − x_ref)ᵀQ(x_k − x_ref) + (u_k − u_ref)ᵀR(u_k − u_ref)
+  + (x_N − x_ref)ᵀQ(x_N − x_ref) (eq. 3.17; the terminal weight Q_N = Q is our
+  choice), Q = diag(q_angle·1₄, q_rate·1₄), R = r·1₄, x_ref = (q_pose, 0),
+  u_ref = H(q_pose, 0);
+* linearised ZMP inequalities for k = 0..N−1 (eq. 3.15–3.16 with the SPEC's
+  F = m_tot (g + ÿ)): τ1,k ≤ ξ_pos m_tot (g + ÿ_k), −τ1,k ≤ −ξ_neg m_tot (g + ÿ_k),
+  with the RoT shrunk by ``zmp_margin`` on each side (default 1 mm: the
+  linearised constraint, when active, let the nonlinear ZMP exceed the RoT by
+  ~1e-4 m at 20 kg m/s with no margin);
+* condensed form: the dynamics equalities (3.21, 3.24) are eliminated,
+  X = Φ x₀ + Γ U + w, leaving a 4N-variable QP with 2N inequalities
+  (:mod:`zmpjax.control.qp`, qpax). No torque limits (the thesis has none).
+
+The first torque u₀* is applied (held) for T_s. A QP that does not converge is
+reported in :class:`MPCInfo` (the scenario counts the run as failed); its
+torque falls back to u_ref so that the rollout stays finite. No warm start:
+qpax's interior point does not take one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.control import qp
+from zmpjax.models import four_link as fl
+from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
+
+TS = 0.02  # s
+HORIZON = 15
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class MPCController:
+    """MPC parameters: weights q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²],
+    rot_lo/rot_hi [m], zmp_margin [m], ts [s]; horizon (static)."""
+
+    q_angle: Array = 1e3
+    q_rate: Array = 1e2
+    r: Array = 1e-3
+    rot_lo: Array = ROT[0]
+    rot_hi: Array = ROT[1]
+    zmp_margin: Array = 1e-3
+    ts: Array = TS
+    params: FourLinkParams = DEFAULT
+    horizon: int = field(default=HORIZON, metadata={"static": True})
+
+
+class MPCState(NamedTuple):
+    """Number of QPs solved so far (the controller is otherwise memoryless)."""
+
+    solves: Array
+
+
+class MPCInfo(NamedTuple):
+    converged: Array
+    iterations: Array
+    max_violation: Array
+
+
+def init_state(ctrl: MPCController | None = None) -> MPCState:
+    return MPCState(solves=jnp.asarray(0))
+
+
+def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
+    """(A (8,8), B (8,4), h (8,), S (8,), T (4,), c ()) about (q, q̇) and u₀ = H(q, 0)."""
+    x0 = jnp.concatenate([q, q_dot])
+    u0 = fl.gravity_torque(q, params)
+
+    def f(x, u):
+        return jnp.concatenate([x[4:], fl.forward_dynamics(x[:4], x[4:], u, params)])
+
+    def ydd(x, u):
+        qdd = fl.forward_dynamics(x[:4], x[4:], u, params)
+        return fl.com_acceleration(x[:4], x[4:], qdd, params)[1]
+
+    A, B = jax.jacfwd(f, argnums=(0, 1))(x0, u0)
+    h = f(x0, u0) - A @ x0 - B @ u0
+    S, T = jax.jacfwd(ydd, argnums=(0, 1))(x0, u0)
+    c = ydd(x0, u0) - S @ x0 - T @ u0
+    return A, B, h, S, T, c
+
+
+def discretise(A: Array, B: Array, h: Array, ts: Array):
+    """Zero-order hold: (A_d, B_d, h_d) from the matrix exponential of [[A, B, h], [0, 0, 0]]."""
+    n, m = B.shape
+    Maug = jnp.zeros((n + m + 1, n + m + 1))
+    Maug = Maug.at[:n, :n].set(A).at[:n, n : n + m].set(B).at[:n, -1].set(h)
+    E = jax.scipy.linalg.expm(Maug * ts)
+    return E[:n, :n], E[:n, n : n + m], E[:n, -1]
+
+
+class QPData(NamedTuple):
+    """Condensed QP ½UᵀPU + qᵀU s.t. GU ≤ h_ineq, U = (u_0..u_{N−1}) (4N,)."""
+
+    P: Array
+    q: Array
+    G: Array
+    h: Array
+
+
+def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
+    """Condensed MPC QP at state (q, q̇) (4,) for the standing reference q_pose (4,)."""
+    params, N = ctrl.params, ctrl.horizon
+    m_tot, g = fl.total_mass(params), params.gravity
+    A, B, h, S, T, c = linearise(q, q_dot, params)
+    Ad, Bd, hd = discretise(A, B, h, ctrl.ts)
+    nx, nu = Bd.shape
+    x0 = jnp.concatenate([q, q_dot])
+    # x_k = Φ_k x0 + Γ_k U + w_k, k = 0..N
+    Phi, Gam, w = [jnp.eye(nx)], [jnp.zeros((nx, nu * N))], [jnp.zeros(nx)]
+    for k in range(N):
+        Gk = Ad @ Gam[-1]
+        Gk = Gk.at[:, k * nu : (k + 1) * nu].add(Bd)
+        Phi.append(Ad @ Phi[-1])
+        Gam.append(Gk)
+        w.append(Ad @ w[-1] + hd)
+    Phi, Gam, w = jnp.stack(Phi), jnp.stack(Gam), jnp.stack(w)  # (N+1, nx, ·)
+    xbar = Phi @ x0 + w  # (N+1, nx): free response
+
+    x_ref = jnp.concatenate([q_pose, jnp.zeros(4)])
+    u_ref = fl.gravity_torque(q_pose, params)
+    Qd = jnp.concatenate([jnp.full(4, ctrl.q_angle), jnp.full(4, ctrl.q_rate)])
+    Gx = Gam[1:]  # (N, nx, nu N), k = 1..N (x_0 is fixed)
+    ex = xbar[1:] - x_ref  # (N, nx)
+    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + ctrl.r * jnp.eye(nu * N))
+    qv = 2 * (jnp.einsum("kia,i,ki->a", Gx, Qd, ex) - ctrl.r * jnp.tile(u_ref, N))
+
+    # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and
+    # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo)
+    sel = jnp.eye(nu * N).reshape(N, nu, nu * N)  # u_k = sel_k U
+    ydd_U = jnp.einsum("i,kia->ka", S, Gam[:N]) + jnp.einsum("j,kja->ka", T, sel)  # (N, nuN)
+    ydd_0 = xbar[:N] @ S + c  # (N,)
+    tau1_U = sel[:, 0, :]  # (N, nuN)
+    hi = ctrl.rot_hi - ctrl.zmp_margin
+    lo = ctrl.rot_lo + ctrl.zmp_margin
+    G_hi = tau1_U - hi * m_tot * ydd_U
+    h_hi = hi * m_tot * (g + ydd_0)
+    G_lo = -tau1_U + lo * m_tot * ydd_U
+    h_lo = -lo * m_tot * (g + ydd_0)
+    G = jnp.concatenate([G_hi, G_lo])
+    hv = jnp.concatenate([h_hi, h_lo])
+    return QPData(P=0.5 * (P + P.T), q=qv, G=G, h=hv)
+
+
+def mpc_step(ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, q_pose: Array):
+    """Torque τ (4,) [N m] to hold for T_s, next state, :class:`MPCInfo`."""
+    data = build_qp(ctrl, q, q_dot, q_pose)
+    res = qp.solve(data.P, data.q, data.G, data.h)
+    u_ref = fl.gravity_torque(q_pose, ctrl.params)
+    tau = jnp.where(res.converged, res.x[:4], u_ref)
+    info = MPCInfo(res.converged, res.iterations, res.max_violation)
+    return tau, MPCState(state.solves + 1), info
