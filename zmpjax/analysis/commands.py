@@ -20,9 +20,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     f = sub.add_parser(
         "figures",
-        help="thesis chapter-2 figures 2.2-2.6a and 2.9 (single support, reference, pushes)",
+        help="thesis figures: ch. 2 (2.2-2.6a, 2.9: cart table) and ch. 3 (3.3a/b, 3.5a, "
+        "3.6a/b: four-link mapping and MFC tracking)",
     )
     f.add_argument("--out", type=Path, default=Path("results/figures"), help="output folder")
+    f.add_argument(
+        "--chapter",
+        choices=("2", "3", "all"),
+        default="all",
+        help="which thesis chapter's figures to draw (default all)",
+    )
     f.set_defaults(func=_figures)
 
     r = sub.add_parser(
@@ -74,10 +81,16 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from zmpjax.analysis.cart_figures import single_support_figures
-    from zmpjax.analysis.walking_figures import walking_figures
+    paths = []
+    if args.chapter in ("2", "all"):
+        from zmpjax.analysis.cart_figures import single_support_figures
+        from zmpjax.analysis.walking_figures import walking_figures
 
-    paths = single_support_figures(args.out) + walking_figures(args.out)
+        paths += single_support_figures(args.out) + walking_figures(args.out)
+    if args.chapter in ("3", "all"):
+        from zmpjax.analysis.four_link_figures import all_figures
+
+        paths += all_figures(args.out)
     for p in paths:
         if p.suffix == ".png":
             print(p)

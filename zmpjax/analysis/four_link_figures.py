@@ -25,7 +25,7 @@ JOINTS = ("θ1 ankle", "θ2 knee", "θ3 hip", "θ4 shoulder")
 def mapping_figures(out_dir: str | Path, com_height: float = 0.7) -> list[Path]:
     """Fig. 3.3a (q_ref(x_CoM) per joint) and Fig. 3.3b (resulting CoM height)."""
     xs = jnp.linspace(fl.ROT[0], fl.ROT[1], 201)
-    fa, axa = plt.subplots(figsize=(6, 4))
+    fa, axa = plt.subplots(figsize=(6.5, 4))
     fb, axb = plt.subplots(figsize=(6, 3.5))
     for name, ls in VARIANTS:
         m = make_mapping(com_height, name == "counter")
@@ -35,8 +35,14 @@ def mapping_figures(out_dir: str | Path, com_height: float = 0.7) -> list[Path]:
             axa.plot(xs, q[:, j], ls, color=f"C{j}", label=f"{JOINTS[j]} ({name})")
         axa.plot(np.stack([fl.ROT[0], float(m.x0), fl.ROT[1]]), m.poses, "k.", ms=4)
         axb.plot(xs, (y - com_height) * 1e3, ls, color="k", label=name)
-    axa.set(xlabel="x_CoM [m]", ylabel="relative angle [rad]", title="Fig. 3.3a mapping function")
-    axa.legend(fontsize=6, ncol=2)
+    for ax in (axa, axb):
+        _rot_edges(ax, vertical=True)
+    axa.set(
+        xlabel="x_CoM [m]",
+        ylabel="joint angle q_ref (relative) [rad]",
+        title=f"Fig. 3.3a mapping function (y_c = {com_height} m; dots: the three poses)",
+    )
+    axa.legend(fontsize=7, ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
     axb.set(
         xlabel="x_CoM [m]",
         ylabel="y_CoM − y_c [mm]",
@@ -46,6 +52,14 @@ def mapping_figures(out_dir: str | Path, com_height: float = 0.7) -> list[Path]:
     return save_figure(fa, out_dir, "fig3_3a_mapping") + save_figure(
         fb, out_dir, "fig3_3b_com_height"
     )
+
+
+def _rot_edges(ax, vertical: bool = False) -> None:
+    """Draw the RoT limits [−0.04, 0.18] m (dashed) and shade the RoT."""
+    span, line = (ax.axvspan, ax.axvline) if vertical else (ax.axhspan, ax.axhline)
+    span(*fl.ROT, color="g", alpha=0.06, lw=0)
+    for i, edge in enumerate(fl.ROT):
+        line(edge, color="g", ls="--", lw=1, label="RoT limits" if i == 0 else None)
 
 
 def tracking_runs(overrides: dict | None = None):
@@ -65,7 +79,7 @@ def tracking_runs(overrides: dict | None = None):
 def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
     """Fig. 3.5a (CoM and ZMP tracking), 3.6a (ZMP peaks, enlarged), 3.6b (ankle angular momentum)."""
     runs = runs or tracking_runs()
-    f5, ax5 = plt.subplots(figsize=(7, 4))
+    f5, ax5 = plt.subplots(figsize=(8, 4))
     f6a, ax6a = plt.subplots(figsize=(6, 3.5))
     f6b, ax6b = plt.subplots(figsize=(6, 3.5))
     t, _, ref, _ = runs["counter"]
@@ -92,33 +106,62 @@ def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
             alpha=0.7,
             label=f"ZMP, {name} (max dev {m['zmp_max_dev'] * 1e3:.2f} mm)",
         )
-        ax6a.plot(t, trace.zmp, ls, color=color, label=f"ZMP, {name}")
-        ax6b.plot(t, trace.ankle_momentum, ls, color=color, label=f"L_ankle, {name}")
+        ax6a.plot(
+            t,
+            trace.zmp,
+            ls,
+            color=color,
+            label=f"ZMP, {name} (overshoot {m['zmp_overshoot'] * 1e3:.1f} mm)",
+        )
+        ax6b.plot(
+            t,
+            trace.ankle_momentum,
+            ls,
+            color=color,
+            label=f"L about ankle, {name} (peak {m['peak_ankle_momentum']:.2f})",
+        )
         ax6b.plot(
             t,
             trace.centroidal_momentum,
-            ls,
+            ":",
             color=color,
-            lw=0.8,
-            alpha=0.6,
-            label=f"about CoM, {name}",
+            lw=1.2,
+            alpha=0.9,
+            label=f"L about CoM, {name}",
         )
-    for ax in (ax5, ax6a):
-        ax.axhspan(*fl.ROT, color="g", alpha=0.05)
-    ax5.set(xlabel="t [s]", ylabel="x [m]", title="Fig. 3.5a MFC tracking")
-    ax5.legend(fontsize=6)
+    _rot_edges(ax5)
+    ax5.set(
+        ylim=(fl.ROT[0] - 0.02, fl.ROT[1] + 0.02),
+        xlabel="t [s]",
+        ylabel="CoM x, ZMP [m]",
+        title="Fig. 3.5a MFC tracking (y_c = 0.7 m)",
+    )
+    ax5.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     step_at = float(trk.SCENARIO.param("step_at").default)
     ax6a.set(
-        xlim=(step_at - 0.6, step_at + 0.8),
+        xlim=(step_at - 0.3, step_at + 0.4),
+        ylim=(0.03, 0.11),
         xlabel="t [s]",
         ylabel="ZMP x [m]",
         title="Fig. 3.6a ZMP peaks (enlarged)",
     )
-    ax6a.legend(fontsize=7)
-    ax6b.set(
-        xlabel="t [s]", ylabel="angular momentum [kg m²/s]", title="Fig. 3.6b angular momentum"
+    ax6a.text(
+        0.99,
+        0.03,
+        f"RoT [{fl.ROT[0]}, {fl.ROT[1]}] m: beyond the enlarged range",
+        transform=ax6a.transAxes,
+        ha="right",
+        fontsize=7,
+        color="g",
     )
-    ax6b.legend(fontsize=7)
+    ax6a.legend(fontsize=7, loc="upper left")
+    ax6b.axhline(0.0, color="0.6", lw=0.5)
+    ax6b.set(
+        xlabel="t [s]",
+        ylabel="angular momentum [kg m²/s]",
+        title="Fig. 3.6b angular momentum (about the ankle, about the CoM)",
+    )
+    ax6b.legend(fontsize=7, loc="lower left")
     return (
         save_figure(f5, out_dir, "fig3_5a_mfc_tracking")
         + save_figure(f6a, out_dir, "fig3_6a_zmp_peaks")
