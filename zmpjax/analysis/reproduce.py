@@ -209,27 +209,28 @@ def variant_sweep(source: Path, config: Path, folder: Path, suffix: str = "_thes
     return target
 
 
+def config_of(df: pd.DataFrame, config_id: int, base: dict) -> dict:
+    """cart_walking parameters of one dataset row (over the base config's values)."""
+    params = set(zmpjax.get_scenario("cart_walking").param_names)
+    row = df[df.config_id == config_id].iloc[0]
+    return {
+        **base,
+        **{k: getattr(row[k], "item", lambda v=row[k]: v)() for k in df.columns if k in params},
+    }
+
+
 def mechanism_plots(
     df: pd.DataFrame, bounds, figs: Path, tag: str, config_values: dict
 ) -> list[tuple[str, Path]]:
     """Time-domain plot of the unstable configuration just beyond each bound (Bound.*_limit)."""
     from zmpjax.analysis.walking_figures import plot_walking
 
-    params = set(zmpjax.get_scenario("cart_walking").param_names)
     out = []
     for key, b in bounds.bounds.items():
         for side, cid in (("lower", b.lower_limit), ("upper", b.upper_limit)):
             if cid is None:
                 continue
-            row = df[df.config_id == cid].iloc[0]
-            values = {
-                **config_values,
-                **{
-                    k: row[k].item() if hasattr(row[k], "item") else row[k]
-                    for k in df.columns
-                    if k in params
-                },
-            }
+            values = config_of(df, cid, config_values)
             name = f"{tag}_{key}_{side}_cfg{cid}"
             paths, _ = plot_walking(
                 figs, name, f"Beyond the {side} bound on {key}: config {cid}", **values
@@ -277,7 +278,6 @@ def table_claim(title, df, bounds, figs, tag, config_values, images, mechanism: 
             "everything fails",
             tuple(images),
         )
-    params = set(zmpjax.get_scenario("cart_walking").param_names)
     lines, differs, plots = [], [], []
     for key, thesis_value in THESIS_TABLE.items():
         ours = bounds.box[key]
@@ -290,15 +290,7 @@ def table_claim(title, df, bounds, figs, tag, config_values, images, mechanism: 
     plots += [p for _, p in mech]
     if bounds.least_margin is not None:
         cid = bounds.least_margin["config_id"]
-        row = df[df.config_id == cid].iloc[0]
-        values = {
-            **config_values,
-            **{
-                k: row[k].item() if hasattr(row[k], "item") else row[k]
-                for k in df.columns
-                if k in params
-            },
-        }
+        values = config_of(df, cid, config_values)
         paths, _ = plot_walking(
             figs,
             f"least_margin_{tag}_cfg{cid}",
@@ -310,10 +302,8 @@ def table_claim(title, df, bounds, figs, tag, config_values, images, mechanism: 
     at_edge = [
         k
         for k in differs
-        if (BOUND_OF[k][1] == "upper"
-        and bounds.bounds[BOUND_OF[k][0]].upper_limit is None)
-        or (BOUND_OF[k][1] == "lower"
-        and bounds.bounds[BOUND_OF[k][0]].lower_limit is None)
+        if (BOUND_OF[k][1] == "upper" and bounds.bounds[BOUND_OF[k][0]].upper_limit is None)
+        or (BOUND_OF[k][1] == "lower" and bounds.bounds[BOUND_OF[k][0]].lower_limit is None)
     ]
     ours = (
         "; ".join(lines)

@@ -17,8 +17,11 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.combined import CombinedController, combined_control
+from zmpjax.config import cart_defaults
+from zmpjax.control.combined import LQR_BASINS, CombinedController, combined_control
+from zmpjax.control.lqr import lqr_gains
 from zmpjax.models.cart_table import zoh_step
+from zmpjax.scenarios.base import Param
 
 
 @jax.tree_util.register_dataclass
@@ -90,4 +93,49 @@ def simulate_pushes(
         x_end=x_end,
         x_dot_end=v_end,
         trajectory=trace,
+    )
+
+
+def cart_model_params() -> tuple[Param, ...]:
+    """Parameters every cart scenario shares: model (Table 2.1) and combined controller."""
+    d = cart_defaults()
+    pos = dict(low=0.0, low_open=True)
+    return (
+        Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
+        Param("mass", "float", d["mass"], "kg", "robot mass", **pos),
+        Param("gravity", "float", d["gravity"], "m/s^2", "gravity", **pos),
+        Param("support_polygon", "float", d["support_polygon"], "m", "foot length", **pos),
+        Param("safety_margin", "float", d["safety_margin"], "m", "RoT safety margin", low=0.0),
+        Param(
+            "lqr_margin",
+            "float",
+            d["lqr_margin"],
+            "",
+            "LQR RoT reduction",
+            low=0.0,
+            high=1.0,
+            high_open=True,
+        ),
+        Param("lqr_Q_pos", "float", d["lqr_Q_pos"], "", "LQR position weight", **pos),
+        Param("lqr_Q_vel", "float", d["lqr_Q_vel"], "", "LQR velocity weight", low=0.0),
+        Param("lqr_R", "float", d["lqr_R"], "", "LQR force weight", **pos),
+        Param(
+            "lqr_basin", "category", d["lqr_basin"], "", "LQR basin definition", choices=LQR_BASINS
+        ),
+    )
+
+
+def cart_controller(p, rot_half_width: Array) -> CombinedController:
+    """Combined controller of a cart scenario's params (fields of :func:`cart_model_params`)."""
+    Kp, Kd = lqr_gains(p.mass, (p.lqr_Q_pos, p.lqr_Q_vel), p.lqr_R)
+    r = rot_half_width
+    return CombinedController(
+        p.mass,
+        p.com_height,
+        Kp,
+        Kd,
+        (1.0 - p.lqr_margin) * r,
+        p.lqr_margin * r,
+        p.lqr_basin == 0,
+        p.gravity,
     )

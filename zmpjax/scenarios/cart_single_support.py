@@ -23,12 +23,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from zmpjax.config import cart_defaults
-from zmpjax.control.combined import LQR_BASINS, CombinedController
-from zmpjax.control.lqr import lqr_gains
 from zmpjax.control.zmp_limit import omega
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.cart_common import simulate_pushes
+from zmpjax.scenarios.cart_common import cart_controller, cart_model_params, simulate_pushes
 
 ZMP_TOLERANCE = 1e-6
 
@@ -57,31 +54,9 @@ TRACED = tuple(f.name for f in fields(SingleSupportParams) if not f.metadata.get
 
 
 def _params() -> tuple[Param, ...]:
-    d = cart_defaults()
-    pos = dict(low=0.0, low_open=True)
     return (
-        Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
-        Param("support_polygon", "float", d["support_polygon"], "m", "foot length", **pos),
-        Param("safety_margin", "float", d["safety_margin"], "m", "RoT safety margin", low=0.0),
-        Param("mass", "float", d["mass"], "kg", "robot mass", **pos),
-        Param("gravity", "float", d["gravity"], "m/s^2", "gravity", **pos),
+        *cart_model_params(),
         Param("x0", "float", 0.0, "m", "CoM position about the foot centre", low=-0.5, high=0.5),
-        Param(
-            "lqr_margin",
-            "float",
-            d["lqr_margin"],
-            "",
-            "LQR RoT reduction",
-            low=0.0,
-            high=1.0,
-            high_open=True,
-        ),
-        Param("lqr_Q_pos", "float", d["lqr_Q_pos"], "", "LQR position weight", **pos),
-        Param("lqr_Q_vel", "float", d["lqr_Q_vel"], "", "LQR velocity weight", low=0.0),
-        Param("lqr_R", "float", d["lqr_R"], "", "LQR force weight", **pos),
-        Param(
-            "lqr_basin", "category", d["lqr_basin"], "", "LQR basin definition", choices=LQR_BASINS
-        ),
         Param("sim_dt", "float", 0.001, "s", "simulation step", low=1e-5, high=0.02),
         Param("sim_time", "float", 4.0, "s", "simulated time after the push", low=0.5, high=30.0),
     )
@@ -154,17 +129,7 @@ def cart_single_support(params: SingleSupportParams) -> dict[str, Array]:
     w = omega(p.com_height, p.gravity)
     p_pos = p.mass * w * (r - p.x0)
     p_neg = p.mass * w * (r + p.x0)
-    Kp, Kd = lqr_gains(p.mass, (p.lqr_Q_pos, p.lqr_Q_vel), p.lqr_R)
-    ctrl = CombinedController(
-        p.mass,
-        p.com_height,
-        Kp,
-        Kd,
-        (1.0 - p.lqr_margin) * r,
-        p.lqr_margin * r,
-        p.lqr_basin == 0,
-        p.gravity,
-    )
+    ctrl = cart_controller(p, r)
     sim_pos = _bisect(p, ctrl, r, 1.0, p_pos)
     sim_neg = _bisect(p, ctrl, r, -1.0, p_neg)
     return dict(

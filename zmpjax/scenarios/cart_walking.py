@@ -30,13 +30,16 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.combined import LQR_BASINS, CombinedController
-from zmpjax.control.lqr import lqr_gains
 from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import REGIONS, walking_pattern
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.cart_common import PushOutcome, simulate_pushes
+from zmpjax.scenarios.cart_common import (
+    PushOutcome,
+    cart_controller,
+    cart_model_params,
+    simulate_pushes,
+)
 
 ZMP_TOLERANCE = 1e-6  # m
 FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
@@ -95,7 +98,7 @@ def _params() -> tuple[Param, ...]:
     pos = dict(low=0.0, low_open=True)
     frac = dict(low=0.0, high=1.0, low_open=True, high_open=True)
     return (
-        Param("com_height", "float", d["com_height"], "m", "CoM height z_c", low=0.3, high=1.5),
+        *cart_model_params(),
         Param(
             "step_size",
             "float",
@@ -115,26 +118,6 @@ def _params() -> tuple[Param, ...]:
             **frac,
         ),
         Param("n_steps", "int", d["n_steps"], "", "regular steps", low=0, high=50),
-        Param("mass", "float", d["mass"], "kg", "robot mass", **pos),
-        Param("gravity", "float", d["gravity"], "m/s^2", "gravity", **pos),
-        Param("support_polygon", "float", d["support_polygon"], "m", "foot length", **pos),
-        Param("safety_margin", "float", d["safety_margin"], "m", "RoT safety margin", low=0.0),
-        Param(
-            "lqr_margin",
-            "float",
-            d["lqr_margin"],
-            "",
-            "LQR RoT reduction",
-            low=0.0,
-            high=1.0,
-            high_open=True,
-        ),
-        Param("lqr_Q_pos", "float", d["lqr_Q_pos"], "", "LQR position weight", **pos),
-        Param("lqr_Q_vel", "float", d["lqr_Q_vel"], "", "LQR velocity weight", low=0.0),
-        Param("lqr_R", "float", d["lqr_R"], "", "LQR force weight", **pos),
-        Param(
-            "lqr_basin", "category", d["lqr_basin"], "", "LQR basin definition", choices=LQR_BASINS
-        ),
         Param(
             "impulse_scale",
             "float",
@@ -351,17 +334,7 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
         )
         sim_pattern = walking_pattern(h, p.n_samples * sub, **gait)
 
-    Kp, Kd = lqr_gains(p.mass, (p.lqr_Q_pos, p.lqr_Q_vel), p.lqr_R)
-    ctrl = CombinedController(
-        p.mass,
-        p.com_height,
-        Kp,
-        Kd,
-        (1.0 - p.lqr_margin) * r,
-        p.lqr_margin * r,
-        p.lqr_basin == 0,
-        p.gravity,
-    )
+    ctrl = cart_controller(p, r)
     impulse = p.impulse_scale * max_single_support_impulse(p.com_height, -r, r, p.mass)
     i = jnp.arange(p.n_impulses)
     t_kick = i * p.impulse_every
