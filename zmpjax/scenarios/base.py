@@ -71,7 +71,9 @@ class Param:
         if self.kind == "category":
             bad = [v for v in np.unique(values) if v not in (self.choices or ())]
             if bad:
-                raise ValueError(f"{where}: {bad[0]!r} is not allowed; {self.name} must be {self.allowed()}")
+                raise ValueError(
+                    f"{where}: {bad[0]!r} is not allowed; {self.name} must be {self.allowed()}"
+                )
             return
         if self.kind == "bool":
             if values.dtype != np.bool_:
@@ -91,7 +93,9 @@ class Param:
         )
         if lo_bad or hi_bad:
             v = values[np.argmin(values)] if lo_bad else values[np.argmax(values)]
-            raise ValueError(f"{where}: {self.name} = {v:g} is out of range; allowed: {self.allowed()}")
+            raise ValueError(
+                f"{where}: {self.name} = {v:g} is out of range; allowed: {self.allowed()}"
+            )
 
     def to_array(self, values: np.ndarray) -> np.ndarray:
         """NumPy column -> array for the traced pytree (categories -> codes)."""
@@ -135,7 +139,9 @@ class Scenario:
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.params}
 
-    def columns(self, overrides: Mapping[str, Any] | None = None, n: int = 1) -> dict[str, np.ndarray]:
+    def columns(
+        self, overrides: Mapping[str, Any] | None = None, n: int = 1
+    ) -> dict[str, np.ndarray]:
         """Full columns (defaults + overrides broadcast to n rows), validated."""
         values = self.defaults()
         for k, v in (overrides or {}).items():
