@@ -123,7 +123,10 @@ def test_mass_matrix_and_bias_match_mujoco():
     mujoco, model = mujoco_model()
     data = mujoco.MjData(model)
     qs, vs = _states(20, seed=1)
-    for q, v in zip(qs, vs):
+    Mb, Hb, cb, rb = jax.jit(
+        jax.vmap(lambda q, v: (fl.mass_matrix(q), fl.bias(q, v), fl.com(q), fl.link_coms(q)))
+    )(qs, vs)
+    for i, (q, v) in enumerate(zip(qs, vs)):
         data.qpos[:] = q
         data.qvel[:] = v
         mujoco.mj_forward(model, data)
@@ -132,13 +135,11 @@ def test_mass_matrix_and_bias_match_mujoco():
             mujoco.mj_fullM(model, data, Mm)
         except TypeError:
             mujoco.mj_fullM(model, Mm, data.qM)
-        assert _rel(fl.mass_matrix(jnp.asarray(q)), Mm) < 1e-9
-        assert _rel(fl.bias(jnp.asarray(q), jnp.asarray(v)), data.qfrc_bias) < 1e-9
+        assert _rel(Mb[i], Mm) < 1e-9
+        assert _rel(Hb[i], data.qfrc_bias) < 1e-9
         # CoM and torso CoM positions ((x, z) in MuJoCo = (x, y) here)
-        np.testing.assert_allclose(fl.com(jnp.asarray(q)), data.subtree_com[1][[0, 2]], atol=1e-12)
-        np.testing.assert_allclose(
-            fl.link_coms(jnp.asarray(q))[2], data.xipos[3][[0, 2]], atol=1e-12
-        )
+        np.testing.assert_allclose(cb[i], data.subtree_com[1][[0, 2]], atol=1e-12)
+        np.testing.assert_allclose(rb[i][2], data.xipos[3][[0, 2]], atol=1e-12)
 
 
 def test_forward_dynamics_and_vmap():
@@ -151,24 +152,35 @@ def test_forward_dynamics_and_vmap():
         np.testing.assert_allclose(qdd[i], np.linalg.solve(M, tau[i] - H), rtol=1e-10, atol=1e-9)
 
 
+@jax.jit
+def _com_kinematics(q, v, a):
+    """(model, nested-jvp reference) pairs for CoM velocity, acceleration and ankle momentum."""
+    # velocity and acceleration of q(t) = q + v t + a t²/2 at t = 0 by nested jvp
+    path = lambda t: fl.com(q + v * t + 0.5 * a * t**2)  # noqa: E731
+    vel = jax.jvp(path, (0.0,), (1.0,))[1]
+    acc = jax.jvp(lambda t: jax.jvp(path, (t,), (1.0,))[1], (0.0,), (1.0,))[1]
+    # angular momentum about the ankle from the link CoM velocities
+    r = fl.link_coms(q)
+    rv = jax.jvp(fl.link_coms, (q,), (v,))[1]
+    L = jnp.sum(P.mass * (r[:, 0] * rv[:, 1] - r[:, 1] * rv[:, 0])) + jnp.sum(
+        P.inertia * jnp.cumsum(v)
+    )
+    return (
+        (fl.com_velocity(q, v), vel),
+        (fl.com_acceleration(q, v, a), acc),
+        (fl.ankle_angular_momentum(q, v), L),
+    )
+
+
 def test_com_kinematics_and_angular_momentum():
     qs, vs = _states(5, seed=4)
     rng = np.random.default_rng(5)
     for q, v in zip(jnp.asarray(qs), jnp.asarray(vs)):
         a = jnp.asarray(rng.normal(size=4))
-        # velocity and acceleration of q(t) = q + v t + a t²/2 at t = 0 by nested jvp
-        path = lambda t, q=q, v=v, a=a: fl.com(q + v * t + 0.5 * a * t**2)  # noqa: E731
-        vel = jax.jvp(path, (0.0,), (1.0,))[1]
-        acc = jax.jvp(lambda t, f=path: jax.jvp(f, (t,), (1.0,))[1], (0.0,), (1.0,))[1]
-        np.testing.assert_allclose(fl.com_velocity(q, v), vel, atol=1e-12)
-        np.testing.assert_allclose(fl.com_acceleration(q, v, a), acc, atol=1e-10)
-        # angular momentum about the ankle from the link CoM velocities
-        r = fl.link_coms(q)
-        rv = jax.jvp(fl.link_coms, (q,), (v,))[1]
-        L = jnp.sum(P.mass * (r[:, 0] * rv[:, 1] - r[:, 1] * rv[:, 0])) + jnp.sum(
-            P.inertia * jnp.cumsum(v)
-        )
-        np.testing.assert_allclose(fl.ankle_angular_momentum(q, v), L, rtol=1e-12)
+        (v_model, v_ref), (a_model, a_ref), (L_model, L_ref) = _com_kinematics(q, v, a)
+        np.testing.assert_allclose(v_model, v_ref, atol=1e-12)
+        np.testing.assert_allclose(a_model, a_ref, atol=1e-10)
+        np.testing.assert_allclose(L_model, L_ref, rtol=1e-12)
 
 
 def test_ankle_momentum_rate_equals_ankle_torque_minus_gravity_moment():
@@ -242,6 +254,20 @@ def test_ground_reaction_matches_mujoco_ankle_force():
         np.testing.assert_allclose(F, f_world[2], rtol=1e-9)
 
 
+@jax.jit
+def _short_force(q, p, eps):
+    """q̇ after a force p/ε on the torso CoM for ε [s], 20 RK4 steps (one compilation for all ε)."""
+    dt = eps / 20
+
+    def body(s, _):
+        qq, vv = s
+        force = fl.torso_jacobian(qq)[0] * (p / eps)
+        return fl.rk4_step(qq, vv, force, dt), None
+
+    (_q1, v1), _ = jax.lax.scan(body, (q, jnp.zeros(4)), None, length=20)
+    return v1
+
+
 def test_impulse_map():
     q = reference_pose(0.7)
     p = 20.0
@@ -253,18 +279,7 @@ def test_impulse_map():
     T, _ = fl.energy(q, dv)
     np.testing.assert_allclose(T, 0.5 * p * (fl.torso_jacobian(q) @ dv)[0], rtol=1e-12)
     # finite-time integration of a short, large force F = p/ε on the torso CoM
-    errors = []
-    for eps in (1e-3, 1e-4):
-        n = 20
-        dt = eps / n
-
-        def body(s, _, dt=dt, eps=eps):
-            qq, vv = s
-            force = fl.torso_jacobian(qq)[0] * (p / eps)
-            return fl.rk4_step(qq, vv, force, dt), None
-
-        (_q1, v1), _ = jax.lax.scan(body, (q, jnp.zeros(4)), None, length=n)
-        errors.append(_rel(v1, dv))
+    errors = [_rel(_short_force(q, p, eps), dv) for eps in (1e-3, 1e-4)]
     print(
         f"impulse map vs short force: rel. error {errors[0]:.2e} (1 ms), {errors[1]:.2e} (0.1 ms)"
     )
@@ -317,10 +332,13 @@ def test_mapping_keeps_com_height(yc, counter):
 def test_counter_rotation_cancels_centroidal_momentum():
     q = reference_pose(0.7)
     kappa = ps.counter_rotation_gain(q)
-    tangent = jax.jacfwd(lambda x: ps.limit_pose(x, q, kappa))(jnp.asarray(fl.ROT_CENTRE))
-    assert abs(float(fl.centroidal_angular_momentum(q, tangent))) < 1e-8
-    tangent0 = jax.jacfwd(lambda x: ps.limit_pose(x, q, 0.0))(jnp.asarray(fl.ROT_CENTRE))
-    assert abs(float(fl.centroidal_angular_momentum(q, tangent0))) > 1.0
+    # one compilation for both κ: the pose family's tangent d q / d x_CoM at the centre
+    tangent = jax.jit(jax.jacfwd(ps.limit_pose))
+    x = jnp.asarray(fl.ROT_CENTRE)
+    k_counter = fl.centroidal_angular_momentum(q, tangent(x, q, kappa))
+    assert abs(float(k_counter)) < 1e-8
+    k_constant = fl.centroidal_angular_momentum(q, tangent(x, q, jnp.zeros_like(kappa)))
+    assert abs(float(k_constant)) > 1.0
 
 
 # ----------------------------------------------------------------------------- scenarios
@@ -336,55 +354,95 @@ def _unbatch(params, i):
     return jax.tree_util.tree_map(lambda a: a[i], params)
 
 
-@pytest.mark.slow
-def test_impulse_scenario_vmap_and_grads():
-    _cols, batch = _batch(
-        imp,
-        {
-            "impulse": np.array([0.0, 4.0, -6.0, 12.0]),
-            "com_height": np.array([0.7, 0.6, 0.8, 0.7]),
-            "sim_time": 1.0,
-        },
-        4,
-    )
-    run = jax.jit(imp.four_link_impulse)
-    out = jax.jit(jax.vmap(imp.four_link_impulse))(batch)
-    for i in range(4):
-        one = run(_unbatch(batch, i))
+def _value_and_grad(run, metric):
+    """(p, pose_offset) → ((metric, all metrics), ∂metric/∂pose_offset), all metrics from
+    the same forward pass: one compiled function per scenario serves the per-configuration
+    runs, the gradient and the finite differences."""
+
+    def f(p, offset):
+        out = run(dataclasses.replace(p, pose_offset=offset))
+        return out[metric], out
+
+    return jax.jit(jax.value_and_grad(f, argnums=1, has_aux=True))
+
+
+IMPULSE_BATCH = {
+    "impulse": np.array([0.0, 4.0, -6.0, 12.0]),
+    "com_height": np.array([0.7, 0.6, 0.8, 0.7]),
+    "sim_time": 1.0,
+}
+TRACKING_BATCH = {
+    "mapping": np.array(["constant", "counter", "counter"]),
+    "com_height": np.array([0.7, 0.7, 0.8]),
+}
+
+
+@pytest.fixture(scope="module")
+def scenarios():
+    """Per scenario: (batch, compiled jit(vmap(run)), compiled value-and-grad of one config).
+
+    The four compilations dominate this module's time and XLA compiles each on one thread
+    without holding the GIL, so they are traced here and compiled in two threads. (Starting
+    them in the background while the other tests run was slower on 2 shared cores: the
+    eager tests starve.)"""
+    from concurrent.futures import ThreadPoolExecutor
+
+    specs = {
+        "impulse": (imp, IMPULSE_BATCH, 4, imp.four_link_impulse, "zmp_margin"),
+        "tracking": (trk, TRACKING_BATCH, 3, trk.four_link_tracking, "zmp_max_dev"),
+    }
+    lowered, batches = {}, {}
+    for name, (module, overrides, n, run, metric) in specs.items():
+        _cols, batch = _batch(module, overrides, n)
+        p1 = _unbatch(batch, 1)
+        batches[name] = batch
+        lowered[name, "vmap"] = jax.jit(jax.vmap(run)).lower(batch)
+        lowered[name, "single"] = _value_and_grad(run, metric).lower(p1, p1.pose_offset)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = {k: pool.submit(low.compile) for k, low in lowered.items()}
+        compiled = {k: f.result() for k, f in futures.items()}
+    return {
+        name: (batches[name], compiled[name, "vmap"], compiled[name, "single"]) for name in specs
+    }
+
+
+def _check_vmap_equals_single(out, single, batch, n):
+    """vmap(run)(batch)[i] == run(batch[i]) for every metric; returns the single runs."""
+    ones = []
+    for i in range(n):
+        p = _unbatch(batch, i)
+        (_, one), _ = single(p, p.pose_offset)
         for k in one:
             np.testing.assert_allclose(out[k][i], one[k], rtol=1e-10, atol=1e-12, err_msg=k)
+        ones.append(one)
+    return ones
+
+
+@pytest.mark.slow
+def test_impulse_scenario_vmap_and_grads(scenarios):
+    batch, vmapped, single = scenarios["impulse"]
+    out = vmapped(batch)
+    _check_vmap_equals_single(out, single, batch, 4)
     assert bool(out["stable"][0]) and bool(out["stable"][1]) and not bool(out["stable"][3])
     assert float(out["failure_time"][3]) < 1.0 and np.isinf(float(out["failure_time"][0]))
 
     p1 = _unbatch(batch, 1)
+    (_, _), g = single(p1, jnp.zeros(4))
+    assert np.all(np.isfinite(g)) and np.any(g != 0)
+    h = 1e-6
 
     def margin(offset):
-        return imp.four_link_impulse(dataclasses.replace(p1, pose_offset=offset))["zmp_margin"]
+        return single(p1, offset)[0][0]
 
-    g = jax.jit(jax.grad(margin))(jnp.zeros(4))
-    assert np.all(np.isfinite(g)) and np.any(g != 0)
-    margin = jax.jit(margin)
-    h = 1e-6
     fd = [(margin(jnp.eye(4)[j] * h) - margin(-jnp.eye(4)[j] * h)) / (2 * h) for j in range(4)]
     np.testing.assert_allclose(g, fd, rtol=1e-3, atol=1e-6)
 
 
 @pytest.mark.slow
-def test_tracking_scenario_vmap_variants_and_grads():
-    _cols, batch = _batch(
-        trk,
-        {
-            "mapping": np.array(["constant", "counter", "counter"]),
-            "com_height": np.array([0.7, 0.7, 0.8]),
-        },
-        3,
-    )
-    out = jax.jit(jax.vmap(trk.four_link_tracking))(batch)
-    run = jax.jit(trk.four_link_tracking)
-    for i in range(3):
-        one = run(_unbatch(batch, i))
-        for k in one:
-            np.testing.assert_allclose(out[k][i], one[k], rtol=1e-10, atol=1e-12, err_msg=k)
+def test_tracking_scenario_vmap_variants_and_grads(scenarios):
+    batch, vmapped, single = scenarios["tracking"]
+    out = vmapped(batch)
+    _check_vmap_equals_single(out, single, batch, 3)
     c, r = {k: float(v[0]) for k, v in out.items()}, {k: float(v[1]) for k, v in out.items()}
     print("constant:", c)
     print("counter:", r)
@@ -398,10 +456,5 @@ def test_tracking_scenario_vmap_variants_and_grads():
     assert r["counter_momentum"] > c["counter_momentum"]
     assert r["peak_ankle_momentum"] < c["peak_ankle_momentum"]
 
-    p1 = _unbatch(batch, 1)
-
-    def dev(offset):
-        return trk.four_link_tracking(dataclasses.replace(p1, pose_offset=offset))["zmp_max_dev"]
-
-    g = jax.jit(jax.grad(dev))(jnp.zeros(4))
+    (_, _), g = single(_unbatch(batch, 1), jnp.zeros(4))
     assert np.all(np.isfinite(g)) and np.any(g != 0)
