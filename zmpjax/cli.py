@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 COMMAND_MODULES = (
@@ -30,7 +31,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def use_all_cpu_cores() -> None:
+    """Expose every CPU core as a JAX CPU device, so the engine shards chunks across them.
+
+    XLA runs one computation's elementwise loops on one core; the engine
+    splits each chunk over the local devices (cart_walking: ~2x on 2 cores).
+    Skipped if the user chose a count (``JAX_NUM_CPU_DEVICES`` or XLA_FLAGS)
+    or JAX's backend has already started; accelerators are unaffected.
+    """
+    import jax
+
+    if os.environ.get("JAX_NUM_CPU_DEVICES") or "host_platform_device_count" in os.environ.get(
+        "XLA_FLAGS", ""
+    ):
+        return
+    cores = (
+        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    )
+    if cores > 1:
+        try:
+            jax.config.update("jax_num_cpu_devices", cores)
+        except RuntimeError:  # backend already initialised (e.g. main() called in a test process)
+            pass
+
+
 def main(argv: list[str] | None = None) -> int:
+    use_all_cpu_cores()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -40,7 +66,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"zmpjax {args.command}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"zmpjax {args.command}: interrupted; re-run the same command to resume", file=sys.stderr)
+        print(
+            f"zmpjax {args.command}: interrupted; re-run the same command to resume",
+            file=sys.stderr,
+        )
         return 130
 
 

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 GRAVITY = 9.81
@@ -73,12 +74,14 @@ class FourLinkParams:
     gravity: Array
 
 
+# NumPy leaves: importing zmpjax must not start a JAX backend (the CLI sets the
+# host device count first); jit/vmap treat them as constants like any array.
 DEFAULT = FourLinkParams(
-    mass=jnp.array([8.93, 17.09, 42.03, 19.96]),
-    inertia=jnp.array([0.163, 0.311, 3.542, 0.5935]),
-    length=jnp.array([0.422, 0.424, 0.752, 0.645]),
-    com=jnp.array([0.2297, 0.1984, 0.2536, 0.3717]),
-    gravity=jnp.asarray(GRAVITY),
+    mass=np.array([8.93, 17.09, 42.03, 19.96]),
+    inertia=np.array([0.163, 0.311, 3.542, 0.5935]),
+    length=np.array([0.422, 0.424, 0.752, 0.645]),
+    com=np.array([0.2297, 0.1984, 0.2536, 0.3717]),
+    gravity=np.asarray(GRAVITY),
 )
 
 # RoT about the ankle (thesis §3.1: foot with 1 cm heel / 2 cm toe margin)
