@@ -7,4 +7,4 @@ fixed: {com_height: 0.8, step_size: 0.3, step_time: 1.0}
 grid:
   double_support: {linspace: [0.1, 0.9, 17]}
   lqr_margin: {linspace: [0.0, 0.5, 11]}
-chunk: 187
+chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)

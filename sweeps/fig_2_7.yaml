@@ -8,4 +8,4 @@ grid:
   com_height: {values: [0.5, 0.9]}
   step_size: {linspace: [0.05, 0.5, 10]}
   step_time: {range: [0.4, 2.0, 0.1]}
-chunk: 170
+chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)

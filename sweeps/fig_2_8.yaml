@@ -8,4 +8,4 @@ grid:
   com_height: {values: [0.5, 0.9]}
   double_support: {linspace: [0.1, 0.9, 17]}
   step_time: {range: [0.4, 2.0, 0.2]}
-chunk: 153
+chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)

@@ -8,4 +8,4 @@ grid:
   step_size: {range: [0.1, 0.5, 0.05]}
   step_time: {range: [0.4, 2.0, 0.2]}
   double_support: {linspace: [0.1, 0.9, 9]}
-chunk: 243
+chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)

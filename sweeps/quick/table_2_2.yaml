@@ -9,4 +9,4 @@ grid:
   step_size: {values: [0.2, 0.3, 0.45, 0.5]}
   step_time: {values: [0.4, 0.5, 0.75, 1.0, 1.5]}
   double_support: {values: [0.1, 0.2, 0.3, 0.4, 0.5, 0.8, 0.9]}
-chunk: 140
+chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)
