@@ -112,7 +112,11 @@ def useful_steps(cols: dict) -> np.ndarray:
 
 
 def time_jax(cols: dict, reps: int) -> dict:
-    params = make_params(cols, static_sizes(cols))
+    """jit(vmap(cart_walking)) with the batch sharded over the local devices (as the engine does)."""
+    from zmpjax.sweep.engine import _place
+
+    n = len(next(iter(cols.values())))
+    params, _ = _place(make_params(cols, static_sizes(cols)), n)
     f = jax.jit(jax.vmap(cart_walking))
     t0 = time.perf_counter()
     compiled = f.lower(params).compile()
@@ -144,6 +148,7 @@ def bench(args) -> None:
     peak, peak_note = peak_flops(m)
     flops_step = FLOPS_ARITH + N_TRANSCENDENTAL * FLOPS_PER_TRANSCENDENTAL
     print(f"machine: {m}")
+    print(f"JAX devices: {jax.device_count()} ({jax.devices()[0].platform}), batch sharded over them")
     print(f"peak: {peak / 1e9:.1f} GFLOP/s = {peak_note}")
     print(
         f"FLOPs per cart step (hand count): {FLOPS_ARITH} arithmetic + {N_TRANSCENDENTAL} "
@@ -262,7 +267,20 @@ def main() -> None:
         "--variants", nargs="+", default=list(STEP_CHECK_VARIANTS), choices=STEP_CHECK_VARIANTS
     )
     ap.add_argument("--show", type=int, default=5, help="step check: changed configs to print")
+    ap.add_argument(
+        "--devices",
+        type=int,
+        default=0,
+        help="JAX CPU devices the batch is sharded over (0: one per core, as the zmpjax CLI)",
+    )
     args = ap.parse_args()
+    if args.devices != 1:
+        from zmpjax.cli import use_all_cpu_cores
+
+        if args.devices > 1:
+            jax.config.update("jax_num_cpu_devices", args.devices)
+        else:
+            use_all_cpu_cores()
     if args.batches is None:
         args.batches = [64, 256] if args.quick else [64, 256, 1024, 4096]
     if args.reps is None:
