@@ -6,6 +6,6 @@ config: ../configs/atlas_cart.yaml
 grid:
   com_height: {linspace: [0.5, 0.9, 5]}
   step_size: {range: [0.1, 0.5, 0.05]}
-  step_time: {range: [0.4, 2.0, 0.2]}
+  step_time: {range: [0.4, 2.0, 0.1]}
   double_support: {linspace: [0.1, 0.9, 9]}
 chunk: 64   # ~1 MB of per-run state per core: stays in cache (benchmarks/RESULTS.md)
