@@ -498,22 +498,18 @@ def reproduce(
             *claims_fig_2_8(variant["fig_2_8"], tuple(maps["fig_2_8"]) + tuple(v_maps["fig_2_8"])),
         ]
     ]
-    mech = mechanism_plots(
-        variant["table_2_2"], v_bounds, figs, "mechanism_thesis_match", load_config(THESIS_MATCH)
-    )
     v_claims.append(
-        Claim(
+        table_claim(
             "Table 2.2 — thesis-matching variant",
-            "z_c 0.5–0.9 m, speed ≤ 2.5 km/h, step ≤ 0.45 m, step time ≥ 0.5 s, double support 40–80 %.",
-            "See the derived table below; each plot shows the unstable configuration just beyond one of "
-            "its bounds (the push that fails is drawn in red): "
-            + "; ".join(f"{label}: {p.name}" for label, p in mech)
-            + ". The mechanism (docs/thesis_match.md): with preview_R 3e-3 the reference's capture point lags "
-            "the stance foot at the end of short transfers, so a push of 0.99 × the single-support limit "
-            "against the lag leaves the capture point behind the RoT.",
-            True,
-            "",
-            tuple(maps["table_2_2"]) + tuple(v_maps["table_2_2"]) + tuple(p for _, p in mech),
+            variant["table_2_2"],
+            v_bounds,
+            figs,
+            "thesis_match",
+            load_config(THESIS_MATCH),
+            tuple(maps["table_2_2"]) + tuple(v_maps["table_2_2"]),
+            mechanism="with preview_R 3e-3 the reference's capture point lags the stance foot at the end "
+            "of short transfers, so a push of 0.99 × the single-support limit against the lag leaves the "
+            "capture point behind the RoT (docs/thesis_match.md)",
         )
     )
     claims += v_claims
