@@ -52,7 +52,7 @@ def use_all_cpu_cores() -> None:
         try:
             jax.config.update("jax_num_cpu_devices", cores)
         except RuntimeError:  # backend already initialised (e.g. main() called in a test process)
-            pass
+            return
 
 
 def main(argv: list[str] | None = None) -> int:
