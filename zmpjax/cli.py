@@ -65,6 +65,9 @@ def main(argv: list[str] | None = None) -> int:
         message = err.args[0] if isinstance(err, KeyError) and err.args else str(err)
         print(f"zmpjax {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into head & co.: not an error
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(
             f"zmpjax {args.command}: interrupted; re-run the same command to resume",
