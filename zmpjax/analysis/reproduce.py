@@ -25,7 +25,12 @@ from zmpjax.sweep.engine import run_sweep
 SWEEPS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
 VARIANT_SWEEPS = ("fig_2_6b", "fig_2_8", "table_2_2")  # rerun with the thesis-matching config
 THESIS_MATCH = Path(__file__).resolve().parents[2] / "configs" / "thesis_match.yaml"
-WALKING_KEYS = ("com_height", "step_size", "step_time", "double_support")
+MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
+    "fig_2_6b": ("double_support", "lqr_margin", None),
+    "fig_2_7": ("step_time", "step_size", "com_height"),
+    "fig_2_8": ("double_support", "step_time", "com_height"),
+    "table_2_2": ("step_time", "step_size", "com_height"),
+}
 
 
 def sweep_dir(quick: bool) -> Path:
@@ -400,38 +405,8 @@ def reproduce(
     ref = fig_2_6a(figs)
     pushes = fig_2_9(figs)
     maps = {
-        "fig_2_6b": plot_map(
-            data["fig_2_6b"],
-            x="double_support",
-            y="lqr_margin",
-            panel=None,
-            out_dir=figs,
-            name="fig_2_6b_map",
-        ),
-        "fig_2_7": plot_map(
-            data["fig_2_7"],
-            x="step_time",
-            y="step_size",
-            panel="com_height",
-            out_dir=figs,
-            name="fig_2_7_map",
-        ),
-        "fig_2_8": plot_map(
-            data["fig_2_8"],
-            x="double_support",
-            y="step_time",
-            panel="com_height",
-            out_dir=figs,
-            name="fig_2_8_map",
-        ),
-        "table_2_2": plot_map(
-            data["table_2_2"],
-            x="step_time",
-            y="step_size",
-            panel="com_height",
-            out_dir=figs,
-            name="table_2_2_map",
-        ),
+        name: plot_map(data[name], x=x, y=y, panel=panel, out_dir=figs, name=f"{name}_map")
+        for name, (x, y, panel) in MAP_AXES.items()
     }
     claims = [
         *claims_fig_2_5(data["fig_2_5"], tuple(p for p in single if "fig_2_5" in p.name)),
@@ -469,24 +444,16 @@ def reproduce(
             run_sweep(path, out / "data" / f"{name}_thesis_match", quiet=quiet)
         )
     v_maps = {
-        "fig_2_8": plot_map(
-            variant["fig_2_8"],
-            x="double_support",
-            y="step_time",
-            panel="com_height",
+        name: plot_map(
+            variant[name],
+            x=MAP_AXES[name][0],
+            y=MAP_AXES[name][1],
+            panel=MAP_AXES[name][2],
             out_dir=figs,
-            name="fig_2_8_map_thesis_match",
+            name=f"{name}_map_thesis_match",
             note="thesis-matching variant: preview_R 3e-3",
-        ),
-        "table_2_2": plot_map(
-            variant["table_2_2"],
-            x="step_time",
-            y="step_size",
-            panel="com_height",
-            out_dir=figs,
-            name="table_2_2_map_thesis_match",
-            note="thesis-matching variant: preview_R 3e-3",
-        ),
+        )
+        for name in ("fig_2_8", "table_2_2")
     }
     v_bounds = derive_bounds(variant["table_2_2"])
     v_table = format_table(v_bounds, thesis=True)
