@@ -167,12 +167,20 @@ def claims_fig_2_8(df: pd.DataFrame, images) -> list[Claim]:
                 images,
             )
         )
-    mid = df[(df.double_support >= 0.4 - 1e-9) & (df.double_support <= 0.8 + 1e-9)]
+    band = (df.double_support >= 0.4 - 1e-9) & (df.double_support <= 0.8 + 1e-9)
+    # the thesis's statement holds inside its own domain, step time >= 0.5 s (Table 2.2)
+    mid = df[band & (df.step_time >= 0.5 - 1e-9)]
+    short = df[band & (df.step_time < 0.5 - 1e-9)]
+    extra = (
+        f"; at step times below 0.5 s (outside Table 2.2): unstable {_frac(~short.stable)}"
+        if len(short)
+        else ""
+    )
     out.append(
         Claim(
             "Fig. 2.8 (40–80 %)",
-            "Stable for all CoM heights for double support 40–80 %.",
-            f"Stable with f_DS in [0.4, 0.8]: {_frac(mid.stable)}.",
+            "Stable for all CoM heights for double support 40–80 % (step time ≥ 0.5 s, Table 2.2).",
+            f"Stable with f_DS in [0.4, 0.8] and T_S ≥ 0.5 s: {_frac(mid.stable)}{extra}.",
             bool(mid.stable.all()),
             "failures inside 40–80 %",
             images,
@@ -182,15 +190,24 @@ def claims_fig_2_8(df: pd.DataFrame, images) -> list[Claim]:
 
 
 def claims_fig_2_9(df: pd.DataFrame, images) -> list[Claim]:
-    with_steps = df[df.accel_step_time > 0]
-    without = df[df.accel_step_time == 0]
+    fig = df[np.isclose(df.step_time, 1.0)] if np.isclose(df.step_time, 1.0).any() else df
+    with_steps = fig[fig.accel_step_time > 0]
+    without = fig[fig.accel_step_time == 0]
+    others = df[(df.accel_step_time == 0) & ~np.isclose(df.step_time, 1.0)]
+    trend = (
+        "; without them at other step times: unstable at T_S "
+        f"{sorted(np.round(others[~others.stable].step_time, 2).tolist())}, stable at "
+        f"{sorted(np.round(others[others.stable].step_time, 2).tolist())}"
+        if len(others)
+        else ""
+    )
     return [
         Claim(
             "Fig. 2.9",
             "With the acceleration and stopping steps the configuration (z_c 0.5 m, f_DS 50 %, d_S 0.3 m, "
             "T_S 1 s) is stable; without them it is unstable at start and end.",
-            f"With: stable {_frac(with_steps.stable)}; without: unstable {_frac(~without.stable)}, first failure at "
-            f"t = {without.first_failure_time.min():.2f} s.",
+            f"T_S 1 s with: stable {_frac(with_steps.stable)}; without: unstable {_frac(~without.stable)}, first "
+            f"failure at t = {without.first_failure_time.min():.2f} s{trend}.",
             bool(with_steps.stable.all() and (~without.stable).all()),
             "see the time-domain plots",
             images,
