@@ -18,6 +18,7 @@ from jax import Array
 from zmpjax.control.mfc import mfc_torque
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
+from zmpjax.scenarios.base import Param
 
 
 class Trace(NamedTuple):
@@ -83,3 +84,25 @@ def verdict(trace: Trace, q_end: Array, q_target: Array, com_end_x: Array, joint
     joints_ok = jnp.all(jnp.abs(q_end - q_target) <= joint_tolerance)
     stable = finite & (margin >= 0) & com_back & joints_ok
     return stable, margin, first
+
+
+POSE_OFFSET_PARAMS = tuple(
+    Param(
+        f"pose_offset_{i}",
+        "float",
+        0.0,
+        "rad",
+        f"offset of θ{i} from the reference pose",
+        low=-0.5,
+        high=0.5,
+    )
+    for i in range(1, 5)
+)
+"""Sweepable offsets of the reference pose's joint angles (for pose optimisation)."""
+
+
+def pose_offset(columns) -> Array:
+    """(..., 4) pose offsets [rad] stacked from the ``pose_offset_1..4`` columns."""
+    return jnp.stack(
+        [jnp.asarray(columns[f"pose_offset_{i}"], float) for i in range(1, 5)], axis=-1
+    )

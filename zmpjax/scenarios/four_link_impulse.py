@@ -25,7 +25,7 @@ from zmpjax.control.mfc import KD, KP
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import simulate_mfc, verdict
+from zmpjax.scenarios.four_link_common import POSE_OFFSET_PARAMS, pose_offset, simulate_mfc, verdict
 
 
 @jax.tree_util.register_dataclass
@@ -53,18 +53,7 @@ PARAMS = (
     Param(
         "joint_tolerance", "float", 0.5, "rad", "final |q - q_pose| bound", low=0.0, low_open=True
     ),
-    *(
-        Param(
-            f"pose_offset_{i}",
-            "float",
-            0.0,
-            "rad",
-            f"offset of θ{i} from the reference pose",
-            low=-0.5,
-            high=0.5,
-        )
-        for i in range(1, 5)
-    ),
+    *POSE_OFFSET_PARAMS,
 )
 _BY_NAME = {p.name: p for p in PARAMS}
 TRACED = tuple(
@@ -85,7 +74,7 @@ def make_params(
     full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
     static = dict(static or static_sizes(full))
     traced = {k: jnp.asarray(_BY_NAME[k].to_array(full[k])) for k in TRACED}
-    offset = jnp.stack([jnp.asarray(full[f"pose_offset_{i}"], float) for i in range(1, 5)], axis=-1)
+    offset = pose_offset(full)
     return FourLinkImpulseParams(**traced, pose_offset=offset, **static)
 
 

@@ -36,7 +36,13 @@ from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import make_mapping, map_com
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import Trace, simulate_mfc, verdict
+from zmpjax.scenarios.four_link_common import (
+    POSE_OFFSET_PARAMS,
+    Trace,
+    pose_offset,
+    simulate_mfc,
+    verdict,
+)
 
 MAPPINGS = ("constant", "counter")
 
@@ -78,18 +84,7 @@ PARAMS = (
     Param(
         "joint_tolerance", "float", 0.5, "rad", "final |q - q_ref| bound", low=0.0, low_open=True
     ),
-    *(
-        Param(
-            f"pose_offset_{i}",
-            "float",
-            0.0,
-            "rad",
-            f"offset of θ{i} in the reference pose",
-            low=-0.5,
-            high=0.5,
-        )
-        for i in range(1, 5)
-    ),
+    *POSE_OFFSET_PARAMS,
 )
 _BY_NAME = {p.name: p for p in PARAMS}
 TRACED = tuple(
@@ -125,7 +120,7 @@ def make_params(
         k: jnp.asarray(_BY_NAME[k].to_array(np.atleast_1d(full[k])).reshape(np.shape(full[k])))
         for k in TRACED
     }
-    offset = jnp.stack([jnp.asarray(full[f"pose_offset_{i}"], float) for i in range(1, 5)], axis=-1)
+    offset = pose_offset(full)
     return FourLinkTrackingParams(**traced, pose_offset=offset, **static)
 
 
