@@ -5,7 +5,7 @@ from pathlib import Path
 
 import yaml
 
-from zmpjax.analysis.reproduce import SWEEPS, reproduce, sweep_dir
+from zmpjax.analysis.reproduce import SWEEPS, Claim, Section, reproduce, sweep_dir, write_report
 
 SHORT = dict(n_steps=1, settle_time=1.5, impulse_every=0.25)
 
@@ -32,7 +32,9 @@ def tiny_sweeps(folder: Path) -> Path:
 
 
 def test_reproduce_writes_every_section(tmp_path):
-    report = reproduce(tmp_path / "out", quick=True, sweeps=tiny_sweeps(tmp_path / "sweeps"))
+    report = reproduce(
+        tmp_path / "out", quick=True, sweeps=tiny_sweeps(tmp_path / "sweeps"), sections=()
+    )
     text = report.read_text()
     for section in (
         "Fig. 2.2",
@@ -52,3 +54,13 @@ def test_reproduce_writes_every_section(tmp_path):
     html = report.with_suffix(".html").read_text()
     assert html.count("data:image/png;base64,") == len(images)
     assert "| Center of mass height" in (report.parent / "table_2_2.md").read_text()
+
+
+def test_later_sections_follow_chapter_2(tmp_path):
+    ch2 = [Claim("Fig. 2.2", "a", "b", True)]
+    later = [Section("Beyond the thesis", [Claim("Fig. X", "c", "d", False, "why not")], {"T": "| x |"})]
+    md, html = write_report(tmp_path, ch2, {}, "header", later)
+    text = md.read_text()
+    assert text.index("# Thesis chapter 2") < text.index("## Fig. 2.2") < text.index("# Beyond the thesis")
+    assert "**Verdict: differs: why not**" in text and "## T\n\n| x |" in text
+    assert html.read_text().count("<h1>") == 3

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import base64
 import html
+import importlib
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,12 @@ MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
     "fig_2_8": ("double_support", "step_time", "com_height"),
     "table_2_2": ("step_time", "step_size", "com_height"),
 }
+
+
+# Sections beyond chapter 2, one module each, imported lazily. A module exposes
+# ``section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section``;
+# ``tiny`` is for tests (seconds, not minutes). Their order is the report's order.
+SECTIONS: tuple[str, ...] = ()
 
 
 def sweep_dir(quick: bool) -> Path:
@@ -53,6 +60,26 @@ class Claim:
     @property
     def verdict(self) -> str:
         return "agrees" if self.agrees else f"differs: {self.why}"
+
+
+@dataclass
+class Section:
+    """A part of the report: a heading, its claims and its tables (title -> markdown)."""
+
+    title: str
+    claims: list[Claim]
+    tables: dict[str, str] = field(default_factory=dict)
+    intro: str = ""
+
+
+def run_sections(
+    out: Path, names, *, quick: bool, quiet: bool, tiny: bool = False
+) -> list[Section]:
+    """Import and run the named section modules (see :data:`SECTIONS`)."""
+    return [
+        importlib.import_module(name).section(out, quick=quick, quiet=quiet, tiny=tiny)
+        for name in names
+    ]
 
 
 def _frac(mask: pd.Series) -> str:
@@ -357,17 +384,24 @@ def _images_markdown(paths, out: Path) -> str:
 
 
 def write_report(
-    out: Path, claims: list[Claim], tables: dict[str, str], header: str
+    out: Path,
+    claims: list[Claim],
+    tables: dict[str, str],
+    header: str,
+    sections: list[Section] = (),
 ) -> tuple[Path, Path]:
-    md = [f"# zmpjax reproduction of thesis chapter 2\n\n{header}\n"]
-    for c in claims:
-        md.append(
-            f"## {c.figure}\n\n| | |\n|---|---|\n| thesis | {c.thesis} |\n| zmpjax | {c.ours} |\n\n**Verdict: {c.verdict}**\n"
-        )
-        if c.images:
-            md.append(_images_markdown(c.images, out) + "\n")
-    for title, table in tables.items():
-        md.append(f"## {title}\n\n{table}\n")
+    parts = [Section("Thesis chapter 2: the cart-on-table walker", claims, tables), *sections]
+    md = [f"# zmpjax reproduction report\n\n{header}\n"]
+    for part in parts:
+        md.append(f"# {part.title}\n" + (f"\n{part.intro}\n" if part.intro else ""))
+        for c in part.claims:
+            md.append(
+                f"## {c.figure}\n\n| | |\n|---|---|\n| thesis | {c.thesis} |\n| zmpjax | {c.ours} |\n\n**Verdict: {c.verdict}**\n"
+            )
+            if c.images:
+                md.append(_images_markdown(c.images, out) + "\n")
+        for title, table in part.tables.items():
+            md.append(f"## {title}\n\n{table}\n")
     text = "\n".join(md)
     md_path = out / "report.md"
     md_path.write_text(text)
@@ -376,15 +410,19 @@ def write_report(
         data = base64.b64encode(p.read_bytes()).decode()
         return f'<img alt="{html.escape(p.stem)}" style="max-width:100%" src="data:image/png;base64,{data}"/>'
 
-    body = [f"<h1>zmpjax reproduction of thesis chapter 2</h1><p>{html.escape(header)}</p>"]
-    for c in claims:
-        body.append(
-            f"<h2>{html.escape(c.figure)}</h2><table border=1 cellpadding=4><tr><th>thesis</th><td>{html.escape(c.thesis)}</td></tr>"
-            f"<tr><th>zmpjax</th><td>{html.escape(c.ours)}</td></tr></table><p><b>Verdict: {html.escape(c.verdict)}</b></p>"
-            + "".join(img(p) for p in c.images if p.suffix == ".png")
-        )
-    for title, table in tables.items():
-        body.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(table)}</pre>")
+    body = [f"<h1>zmpjax reproduction report</h1><p>{html.escape(header)}</p>"]
+    for part in parts:
+        body.append(f"<h1>{html.escape(part.title)}</h1>")
+        if part.intro:
+            body.append(f"<p>{html.escape(part.intro)}</p>")
+        for c in part.claims:
+            body.append(
+                f"<h2>{html.escape(c.figure)}</h2><table border=1 cellpadding=4><tr><th>thesis</th><td>{html.escape(c.thesis)}</td></tr>"
+                f"<tr><th>zmpjax</th><td>{html.escape(c.ours)}</td></tr></table><p><b>Verdict: {html.escape(c.verdict)}</b></p>"
+                + "".join(img(p) for p in c.images if p.suffix == ".png")
+            )
+        for title, table in part.tables.items():
+            body.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(table)}</pre>")
     html_path = out / "report.html"
     html_path.write_text(
         "<!doctype html><meta charset=utf-8><title>zmpjax report</title>" + "".join(body)
@@ -397,11 +435,13 @@ def reproduce(
     quick: bool = False,
     quiet: bool = True,
     sweeps: str | Path | None = None,
+    sections=None,
 ) -> Path:
     """Run every chapter-2 sweep, figure and table into ``out``; return the report path.
 
     ``sweeps``: a folder holding the sweep files named in :data:`SWEEPS`
-    (default ``sweeps/`` or ``sweeps/quick/``).
+    (default ``sweeps/`` or ``sweeps/quick/``). ``sections``: the modules of the
+    later parts of the report (default :data:`SECTIONS`, all of them).
     """
     folder_of_sweeps = Path(sweeps) if sweeps is not None else sweep_dir(quick)
     from zmpjax.analysis.bounds import derive_bounds, format_table
@@ -508,5 +548,7 @@ def reproduce(
         "Table 2.2, default model (derived from the table_2_2 sweep)": table,
         "Table 2.2, thesis-matching variant (preview_R 3e-3)": v_table,
     }
-    md, _ = write_report(out, claims, tables, header)
+    later = run_sections(out, SECTIONS if sections is None else sections, quick=quick, quiet=quiet)
+    header += f" Whole run {time.perf_counter() - t0:.0f} s."
+    md, _ = write_report(out, claims, tables, header, later)
     return md
