@@ -204,10 +204,15 @@ def _controller(p: MaxImpulseParams, q_pose: Array) -> tuple[Controller, object,
     raise ValueError(f"unknown controller {p.controller!r}; allowed: {CONTROLLERS}")
 
 
-def survives(p: MaxImpulseParams, impulse: Array) -> Array:
-    """Stable () after a signed impulse [kg m/s] on the torso CoM (SPEC §3.4 verdict)."""
+def survives(p: MaxImpulseParams, impulse: Array, q_pose: Array | None = None) -> Array:
+    """Stable () after a signed impulse [kg m/s] on the torso CoM (SPEC §3.4 verdict).
+
+    q_pose: (4,) standing pose [rad] held by the controller; default the
+    energy-optimised pose of ``p.com_height`` (pose optimisation passes its own).
+    """
     model = fl.DEFAULT
-    q_pose = reference_pose(p.com_height, model)
+    if q_pose is None:
+        q_pose = reference_pose(p.com_height, model)
     v0 = fl.impulse_velocity(q_pose, impulse, model)
     control, cs0, n_sub = _controller(p, q_pose)
     xi, q_end, _, ok = rollout(control, cs0, q_pose, v0, p.n_steps // n_sub, n_sub, p.sim_dt)
@@ -216,19 +221,26 @@ def survives(p: MaxImpulseParams, impulse: Array) -> Array:
     return stable & ok
 
 
-def four_link_max_impulse(params: MaxImpulseParams) -> dict[str, Array]:
-    """Largest admissible impulse [kg m/s] (bisection) and the cart-on-table value."""
+def four_link_max_impulse(
+    params: MaxImpulseParams, q_pose: Array | None = None
+) -> dict[str, Array]:
+    """Largest admissible impulse [kg m/s] (bisection) and the cart-on-table value.
+
+    q_pose: optional (4,) standing pose [rad] (default: energy-optimised at ``com_height``).
+    """
     p = params
+    if q_pose is None:
+        q_pose = reference_pose(p.com_height, fl.DEFAULT)
 
     def bisect(_, bracket):
         lo, hi = bracket
         mid = 0.5 * (lo + hi)
-        ok = survives(p, p.direction * mid)
+        ok = survives(p, p.direction * mid, q_pose)
         return jnp.where(ok, mid, lo), jnp.where(ok, hi, mid)
 
     zero = jnp.zeros_like(p.impulse_max)
     lo, hi = jax.lax.fori_loop(0, p.n_bisect, bisect, (zero, p.impulse_max))
-    x0 = fl.com(reference_pose(p.com_height, fl.DEFAULT), fl.DEFAULT)[0]
+    x0 = fl.com(q_pose, fl.DEFAULT)[0]
     cart = max_single_support_impulse(p.com_height, ROT[0], ROT[1], fl.total_mass(fl.DEFAULT), x0)
     return dict(
         max_impulse=lo,
