@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     "zmpjax.sweep.commands",
     "zmpjax.analysis.commands",
     "zmpjax.analysis.dataset_commands",
+    "zmpjax.optimize.commands",
 )
 
 

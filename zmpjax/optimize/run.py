@@ -1,0 +1,304 @@
+"""The pose-optimisation pipeline behind ``zmpjax optimize-pose`` and the report section.
+
+For each controller and CoM height: Adam on the controller's surrogate from
+``n_starts`` starting poses (the energy-optimised pose and random admissible
+ones), all (start, height) lanes in one vmapped call; the best admissible
+end pose per height (largest surrogate) is verified with the exact bisection
+in both push directions, against the energy-optimised pose. Robustness is the
+worst case over the two directions (``max_impulse_*``, kg m/s).
+
+Outputs in ``out``: ``summary.json`` (one record per (controller, com_height)),
+``poses.json`` (every optimised pose), ``correlation.json`` (Spearman ρ of each
+surrogate vs the exact values over random poses), figures ``loss_trace``,
+``poses_before_after`` and ``correlation`` (PNG + PDF).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.stats import spearmanr
+
+from zmpjax.analysis.plotting import save_figure
+from zmpjax.models import four_link as fl
+from zmpjax.models.four_link import ROT
+from zmpjax.models.poses import reference_pose
+from zmpjax.optimize import constraints as cons
+from zmpjax.optimize import pose_opt as po
+from zmpjax.optimize import surrogate as sur
+from zmpjax.optimize.config import PoseOptConfig
+
+
+def _log(quiet: bool, msg: str) -> None:
+    if not quiet:
+        print(msg, flush=True)
+
+
+def starting_poses(cfg: PoseOptConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(u0 (B, 2), heights (B,), reference poses (H, 4)): per height the energy-optimised
+    pose then n_starts − 1 random admissible ones (seeded)."""
+    us, hs, refs = [], [], []
+    key = jax.random.PRNGKey(cfg.seed)
+    for h in cfg.com_heights:
+        q_ref = np.asarray(reference_pose(h))
+        refs.append(q_ref)
+        us.append(np.asarray(cons.upper_body(jnp.asarray(q_ref))))
+        if cfg.n_starts > 1:
+            key, sub = jax.random.split(key)
+            us.extend(cons.random_admissible(sub, cfg.n_starts - 1, h, cfg.limits))
+        hs.extend([h] * cfg.n_starts)
+    return np.array(us), np.array(hs), np.array(refs)
+
+
+def correlation_study(cfg: PoseOptConfig, quiet: bool = True) -> dict:
+    """Spearman ρ between each surrogate and the exact worst-case impulse per controller."""
+    c = cfg.correlation
+    us = cons.random_admissible(
+        jax.random.PRNGKey(cfg.seed + 1), c.n_poses, c.com_height, cfg.limits
+    )
+    qs = jax.vmap(lambda u: cons.pose(u, c.com_height))(jnp.asarray(us))
+    cp = po.single(po.controller_params("mfc"))
+    values = {
+        s: np.asarray(
+            jax.jit(jax.vmap(lambda q, s=s: sur.capacity(s, q, cp, cfg.rollout_impulse)))(qs)
+        )
+        for s in c.surrogates
+    }
+    exact = {}
+    for ctrl in cfg.controllers:
+        ex = po.exact_max_impulse(
+            np.asarray(qs),
+            np.full(c.n_poses, c.com_height),
+            ctrl,
+            cfg.verify.impulse_max[ctrl],
+            cfg.verify.resolution,
+            cfg.verify.sim_time,
+        )
+        exact[ctrl] = ex["min"]
+    rho = {
+        ctrl: {s: float(spearmanr(values[s], exact[ctrl]).statistic) for s in c.surrogates}
+        for ctrl in cfg.controllers
+    }
+    _log(quiet, f"correlation over {c.n_poses} poses at {c.com_height} m: {rho}")
+    return dict(
+        com_height=c.com_height,
+        n_poses=c.n_poses,
+        spearman=rho,
+        surrogate={s: v.tolist() for s, v in values.items()},
+        exact={k: v.tolist() for k, v in exact.items()},
+        q=np.asarray(qs).tolist(),
+    )
+
+
+def optimise_controller(cfg: PoseOptConfig, controller: str, quiet: bool = True) -> dict:
+    """Optimise, select and verify the poses of one controller at every configured height."""
+    u0, hs, refs = starting_poses(cfg)
+    surrogate = cfg.surrogate[controller]
+    cp = po.single(po.controller_params(controller if surrogate == "rollout" else "mfc"))
+    t0 = time.perf_counter()
+    res = po.optimise(
+        u0,
+        hs,
+        surrogate,
+        cfg.n_iter,
+        cfg.learning_rate,
+        cfg.penalty_weight,
+        cfg.limits,
+        cp,
+        cfg.rollout_impulse,
+    )
+    jax.block_until_ready(res.q)
+    seconds = time.perf_counter() - t0
+    adm = np.asarray(
+        jax.vmap(lambda q, u, h: cons.admissible(q, u, h, cfg.limits))(
+            res.q, res.u, jnp.asarray(hs)
+        )
+    )
+    cap_end = np.asarray(res.capacity)[-1]
+    q_end = np.asarray(res.q)
+    best = []
+    for k, _ in enumerate(cfg.com_heights):
+        lanes = np.arange(k * cfg.n_starts, (k + 1) * cfg.n_starts)
+        ok = lanes[adm[lanes]]
+        best.append(int(ok[np.argmax(cap_end[ok])]) if ok.size else int(lanes[0]))
+    best = np.array(best)
+    heights = np.array(cfg.com_heights)
+    ex = po.exact_max_impulse(
+        np.concatenate([refs, q_end[best]]),
+        np.concatenate([heights, heights]),
+        controller,
+        cfg.verify.impulse_max[controller],
+        cfg.verify.resolution,
+        cfg.verify.sim_time,
+    )
+    n = len(heights)
+    cap_ref = np.asarray(
+        jax.vmap(lambda q: sur.capacity(surrogate, q, cp, cfg.rollout_impulse))(jnp.asarray(refs))
+    )
+    records = []
+    for k, h in enumerate(heights):
+        q_after = q_end[best[k]]
+        com = np.asarray(fl.com(jnp.asarray(q_after)))
+        records.append(
+            dict(
+                controller=controller,
+                com_height=float(h),
+                surrogate=surrogate,
+                q_before=refs[k].tolist(),
+                q_after=q_after.tolist(),
+                max_impulse_before=float(ex["min"][k]),
+                max_impulse_after=float(ex["min"][n + k]),
+                max_impulse_before_fwd_bwd=[float(ex["forward"][k]), float(ex["backward"][k])],
+                max_impulse_after_fwd_bwd=[
+                    float(ex["forward"][n + k]),
+                    float(ex["backward"][n + k]),
+                ],
+                improvement=float(ex["min"][n + k] / ex["min"][k] - 1.0),
+                surrogate_before=float(cap_ref[k]),
+                surrogate_after=float(cap_end[best[k]]),
+                com_error_m=float(np.max(np.abs(com - [fl.ROT_CENTRE, h]))),
+                within_joint_limits=bool(
+                    np.all((q_after >= cfg.limits[0]) & (q_after <= cfg.limits[1]))
+                ),
+                saturated=bool(ex["saturated"][k] or ex["saturated"][n + k]),
+                best_start=int(best[k] - k * cfg.n_starts),
+            )
+        )
+        _log(
+            quiet,
+            f"{controller} y_c {h:.2f} m: {records[-1]['max_impulse_before']:.2f} -> "
+            f"{records[-1]['max_impulse_after']:.2f} kg m/s",
+        )
+    return dict(
+        records=records,
+        loss=np.asarray(res.loss),
+        lanes=best,
+        heights=hs,
+        q_all=q_end,
+        admissible=adm,
+        seconds=seconds,
+    )
+
+
+def _draw(ax, q, style):
+    pts = np.asarray(fl.joint_positions(jnp.asarray(q)))
+    ax.plot(pts[:, 0], pts[:, 1], "-o", ms=3, **style)
+    c = np.asarray(fl.com(jnp.asarray(q)))
+    ax.plot(c[0], c[1], "x", ms=7, color=style.get("color", "k"))
+
+
+def plot_poses(results: dict, out: Path) -> list[Path]:
+    """One figure: stick figures before (grey) and after (colour) per controller and height."""
+    ctrls = list(results)
+    heights = [r["com_height"] for r in results[ctrls[0]]["records"]]
+    fig, axes = plt.subplots(
+        len(ctrls),
+        len(heights),
+        figsize=(3.2 * len(heights), 3.6 * len(ctrls)),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
+    )
+    for i, ctrl in enumerate(ctrls):
+        for j, rec in enumerate(results[ctrl]["records"]):
+            ax = axes[i, j]
+            ax.axvspan(ROT[0], ROT[1], ymax=0.03, color="tab:green", alpha=0.6)
+            _draw(ax, rec["q_before"], dict(color="0.55", ls="--", label="energy-optimised"))
+            _draw(
+                ax,
+                rec["q_after"],
+                dict(
+                    color="tab:red" if ctrl == "mfc" else "tab:blue",
+                    label=f"optimised for {ctrl.upper()}",
+                ),
+            )
+            ax.set_title(
+                f"{ctrl.upper()}, $y_c$ = {rec['com_height']:.2f} m\n"
+                f"{rec['max_impulse_before']:.1f} → {rec['max_impulse_after']:.1f} kg m/s",
+                fontsize=9,
+            )
+            ax.set_aspect("equal")
+            ax.grid(alpha=0.3)
+            if i == len(ctrls) - 1:
+                ax.set_xlabel("x [m]")
+            if j == 0:
+                ax.set_ylabel("y [m]")
+            if j == len(heights) - 1:
+                ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle(
+        "Standing pose before/after optimisation (× CoM, green bar: RoT; "
+        "worst-direction largest admissible impulse)",
+        fontsize=9,
+    )
+    return save_figure(fig, out, "poses_before_after")
+
+
+def plot_loss(results: dict, out: Path) -> list[Path]:
+    """Loss per iteration of every lane (thin) and of the selected lane per height (thick)."""
+    fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 3.6), squeeze=False)
+    for ax, (ctrl, res) in zip(axes[0], results.items(), strict=True):
+        loss = res["loss"]
+        for lane in range(loss.shape[1]):
+            ax.plot(loss[:, lane], color="0.8", lw=0.6)
+        for k, lane in enumerate(res["lanes"]):
+            h = res["records"][k]["com_height"]
+            ax.plot(loss[:, lane], lw=1.6, label=f"$y_c$ = {h:.2f} m (selected)")
+        ax.set_xlabel("Adam iteration")
+        ax.set_ylabel("loss −log p̂ + w·penalty  [−]")
+        ax.set_title(f"{ctrl.upper()}: surrogate '{res['records'][0]['surrogate']}'", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return save_figure(fig, out, "loss_trace")
+
+
+def plot_correlation(corr: dict, out: Path) -> list[Path]:
+    """Scatter of each surrogate against the exact worst-case impulse, ρ in the legend."""
+    ctrls = list(corr["exact"])
+    fig, axes = plt.subplots(1, len(ctrls), figsize=(4.6 * len(ctrls), 3.8), squeeze=False)
+    for ax, ctrl in zip(axes[0], ctrls, strict=True):
+        ex = np.asarray(corr["exact"][ctrl])
+        for s, vals in corr["surrogate"].items():
+            ax.plot(vals, ex, "o", ms=4, label=f"{s}: ρ = {corr['spearman'][ctrl][s]:.3f}")
+        ax.set_xlabel("surrogate: predicted admissible impulse [kg m/s]")
+        ax.set_ylabel(f"exact {ctrl.upper()} largest impulse [kg m/s]")
+        ax.set_title(f"{corr['n_poses']} random poses, $y_c$ = {corr['com_height']} m", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return save_figure(fig, out, "correlation")
+
+
+def run_optimisation(cfg: PoseOptConfig, out: Path, quiet: bool = True) -> dict:
+    """Run the whole pipeline into ``out``; returns the summary (also ``summary.json``)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = {c: optimise_controller(cfg, c, quiet) for c in cfg.controllers}
+    records = [r for c in cfg.controllers for r in results[c]["records"]]
+    summary = dict(
+        records=records,
+        config=cfg.model_dump(),
+        seconds={c: results[c]["seconds"] for c in cfg.controllers},
+    )
+    figures = plot_poses(results, out)[:1] + plot_loss(results, out)[:1]
+    if cfg.correlation is not None:
+        corr = correlation_study(cfg, quiet)
+        (out / "correlation.json").write_text(json.dumps(corr, indent=1))
+        summary["spearman"] = corr["spearman"]
+        figures += plot_correlation(corr, out)[:1]
+    summary["figures"] = [str(p) for p in figures]
+    poses = {
+        c: dict(
+            com_height=results[c]["heights"].tolist(),
+            q=results[c]["q_all"].tolist(),
+            admissible=results[c]["admissible"].tolist(),
+        )
+        for c in cfg.controllers
+    }
+    (out / "poses.json").write_text(json.dumps(poses, indent=1))
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
