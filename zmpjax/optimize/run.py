@@ -188,7 +188,7 @@ def optimise_controller(cfg: PoseOptConfig, controller: str, quiet: bool = True)
 
 def _draw(ax, q, style):
     pts = np.asarray(fl.joint_positions(jnp.asarray(q)))
-    ax.plot(pts[:, 0], pts[:, 1], "-o", ms=3, **style)
+    ax.plot(pts[:, 0], pts[:, 1], marker="o", ms=3, **{"ls": "-", **style})
     c = np.asarray(fl.com(jnp.asarray(q)))
     ax.plot(c[0], c[1], "x", ms=7, color=style.get("color", "k"))
 
@@ -229,8 +229,17 @@ def plot_poses(results: dict, out: Path) -> list[Path]:
                 ax.set_xlabel("x [m]")
             if j == 0:
                 ax.set_ylabel("y [m]")
-            if j == len(heights) - 1:
-                ax.legend(fontsize=7, loc="lower right")
+    handles = {
+        h.get_label(): h for ax in axes[:, 0] for h in ax.get_lines() if h.get_label()[0] != "_"
+    }
+    handles = list(handles.values())
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncol=len(handles),
+        fontsize=8,
+        bbox_to_anchor=(0.5, -0.02),
+    )
     fig.suptitle(
         "Standing pose before/after optimisation (× CoM, green bar: RoT; "
         "worst-direction largest admissible impulse)",
@@ -264,8 +273,16 @@ def plot_correlation(corr: dict, out: Path) -> list[Path]:
     for ax, ctrl in zip(axes[0], ctrls, strict=True):
         ex = np.asarray(corr["exact"][ctrl])
         for s, vals in corr["surrogate"].items():
-            ax.plot(vals, ex, "o", ms=4, label=f"{s}: ρ = {corr['spearman'][ctrl][s]:.3f}")
-        ax.set_xlabel("surrogate: predicted admissible impulse [kg m/s]")
+            vals = np.asarray(vals)
+            ax.plot(
+                vals / np.median(vals),
+                ex,
+                "o",
+                ms=4,
+                alpha=0.8,
+                label=f"{s} (median {np.median(vals):.1f} kg m/s): ρ = {corr['spearman'][ctrl][s]:.3f}",
+            )
+        ax.set_xlabel("surrogate's predicted admissible impulse / its median [−]")
         ax.set_ylabel(f"exact {ctrl.upper()} largest impulse [kg m/s]")
         ax.set_title(f"{corr['n_poses']} random poses, $y_c$ = {corr['com_height']} m", fontsize=10)
         ax.grid(alpha=0.3)
