@@ -3,7 +3,7 @@
     python benchmarks/bench_cart_walking.py [--quick] [--batches 64 256 ...]
     python benchmarks/bench_cart_walking.py --step-check [--quick]
 
-Default mode: ``jax.jit(jax.vmap(cart_walking))`` for batches of gait
+Default mode: ``jax.jit(tiled_vmap(cart_walking, 64))`` (zmpjax.batching) for batches of gait
 configurations (compile time by ``.lower().compile()``, kept apart from the
 execution, timed with ``block_until_ready``), side by side in the same
 process with (a) the NumPy implementation vectorised over (configs, runs)
@@ -38,6 +38,7 @@ import jax
 import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
+from zmpjax.batching import tiled_vmap
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params, static_sizes
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -50,13 +51,16 @@ GRID = dict(
     double_support=np.linspace(0.2, 0.8, 7),
 )
 # hand-counted float64 operations per lane of one cart step (cart_common.simulate_pushes
-# step: kick 1, errors 2, lqr_zmp_extremes 38 incl. 4 min/max, forces 6, divergent
-# component 2, ZMP 3, margin 4, limit count 1, ZOH 9 = 66; per-configuration terms such as
-# p_plan and the allowed band are not per lane and are left out; compares and selects are
-# not counted) plus the transcendentals atan2, exp, cos, sin. XLA's cost_analysis() is
+# step with the precomputed CombinedLaw: kick 1, errors 2, a/b/c1/c2 linear in (e, ė) 12,
+# atan(c2/c1) 31 (reduction 4, 2 divisions, the two Cephes polynomials 17, assembly 8),
+# phase 1, ρ 3 + sqrt 1, exponent 1, extrema 3, min/max 4, LQR force 5, divergent
+# component 2, limit force 2, ZMP 2, margin 4, limit count 1, ZOH 6 = 80; per-configuration
+# and per-sample terms (the allowed band, p_plan) are computed outside the lane loop and
+# left out; compares and selects are not counted) plus one exp. XLA's cost_analysis() is
 # printed too but counts the scan body once, not per iteration, so it is not used.
-FLOPS_ARITH = 66
-N_TRANSCENDENTAL = 4
+TILE = 64  # configurations per vmap inside one call (zmpjax.batching.tiled_vmap)
+FLOPS_ARITH = 80
+N_TRANSCENDENTAL = 1
 FLOPS_PER_TRANSCENDENTAL = 20  # a vectorised polynomial evaluation (assumption)
 
 
@@ -111,13 +115,14 @@ def useful_steps(cols: dict) -> np.ndarray:
     return (2 * n_imp + 1) * samples
 
 
-def time_jax(cols: dict, reps: int) -> dict:
-    """jit(vmap(cart_walking)) with the batch sharded over the local devices (as the engine does)."""
+def time_jax(cols: dict, reps: int, tile: int | None = TILE) -> dict:
+    """jit(tiled vmap(cart_walking)) with the batch sharded over the local devices (as the
+    engine does); ``tile`` configurations per vmap (zmpjax.batching), None: one vmap."""
     from zmpjax.sweep.engine import _place
 
     n = len(next(iter(cols.values())))
-    params, _ = _place(make_params(cols, static_sizes(cols)), n)
-    f = jax.jit(jax.vmap(cart_walking))
+    params, shards = _place(make_params(cols, static_sizes(cols)), n)
+    f = jax.jit(tiled_vmap(cart_walking, tile, shards))
     t0 = time.perf_counter()
     compiled = f.lower(params).compile()
     t_compile = time.perf_counter() - t0

@@ -28,8 +28,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.lqr import lqr_zmp_extremes
-from zmpjax.control.zmp_limit import omega, zmp_limit_force
+from zmpjax.control.lqr import ExtremesCoeffs, extremes_coeffs, extremes_from
+from zmpjax.control.zmp_limit import omega
 
 GRAVITY = 9.81
 LQR_BASINS = ("region", "symmetric")
@@ -56,6 +56,86 @@ class CombinedController:
     gravity: Array = GRAVITY
 
 
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class CombinedLaw:
+    """:class:`CombinedController` folded into the constants of the control law.
+
+    Computed once per configuration outside the time loop (:func:`combined_law`),
+    so the per-sample work is multiply-adds, one exp, one sqrt and two divisions
+    (:func:`zmpjax.control.lqr.extremes_from`). c = z_c/g; zmp_gain = z_c/(m g);
+    limit_gain = m g/z_c (eq. 2.18); inv_omega = 1/ω.
+    """
+
+    extremes: ExtremesCoeffs
+    Kp: Array
+    Kd: Array
+    mass: Array
+    c: Array
+    zmp_gain: Array
+    limit_gain: Array
+    inv_omega: Array
+    lqr_xi_lim: Array
+    lqr_shrink: Array
+    region_basin: Array
+
+
+def combined_law(ctrl: CombinedController) -> CombinedLaw:
+    """The constants of :func:`combined_control` for ``ctrl``."""
+    mg = ctrl.mass * ctrl.gravity
+    return CombinedLaw(
+        extremes=extremes_coeffs(ctrl.com_height, ctrl.mass, ctrl.Kp, ctrl.Kd, ctrl.gravity),
+        Kp=ctrl.Kp,
+        Kd=ctrl.Kd,
+        mass=ctrl.mass,
+        c=ctrl.com_height / ctrl.gravity,
+        zmp_gain=ctrl.com_height / mg,
+        limit_gain=mg / ctrl.com_height,
+        inv_omega=1.0 / omega(ctrl.com_height, ctrl.gravity),
+        lqr_xi_lim=ctrl.lqr_xi_lim,
+        lqr_shrink=ctrl.lqr_shrink,
+        region_basin=ctrl.region_basin,
+    )
+
+
+def allowed_band(
+    law: CombinedLaw, x_ref: Array, x_ddot_ref: Array, lower: Array, upper: Array
+) -> tuple[Array, Array]:
+    """(low, high) bounds on the ZMP error ξ_e the LQR may reach (module docstring).
+
+    Depends on the reference and the RoT only, so a simulation computes it for
+    every sample ahead of the time loop.
+    """
+    p_plan = x_ref - law.c * x_ddot_ref
+    hi = jnp.where(law.region_basin, upper - p_plan - law.lqr_shrink, law.lqr_xi_lim)
+    lo = jnp.where(law.region_basin, lower - p_plan + law.lqr_shrink, -law.lqr_xi_lim)
+    return lo, hi
+
+
+def limit_mode(law: CombinedLaw, e: Array, e_dot: Array, band: tuple[Array, Array]) -> Array:
+    """True where the error (e, ė) lies outside the LQR basin of the allowed ``band``."""
+    err_lo, err_hi = extremes_from(law.extremes, e, e_dot)
+    return (err_hi > band[1]) | (err_lo < band[0])
+
+
+def apply_law(
+    law: CombinedLaw,
+    mode: Array,
+    x: Array,
+    e: Array,
+    e_dot: Array,
+    x_ddot_ref: Array,
+    lower: Array,
+    upper: Array,
+) -> tuple[Array, Array]:
+    """Force [N] and ZMP [m] in the given mode (True: ZMP limit), for CoM x and error (e, ė)."""
+    f_lqr = -law.Kp * e - law.Kd * e_dot + law.mass * x_ddot_ref
+    xi_lim = jnp.where(e + e_dot * law.inv_omega > 0, upper, lower)
+    f_limit = law.limit_gain * (x - xi_lim)
+    force = jnp.where(mode, f_limit, f_lqr)
+    return force, jnp.where(mode, xi_lim, x - law.zmp_gain * f_lqr)
+
+
 def combined_control(
     ctrl: CombinedController,
     x: Array,
@@ -72,22 +152,16 @@ def combined_control(
     pushes the ZMP onto. In ZMP-limit mode the ZMP *is* that bound (eq. 2.18
     by construction); returning it exactly, rather than x − z_c F/(m g),
     keeps the round-off of a cart that has run far away (|x| ≫ 1 m) out of
-    the ZMP-exit test. Broadcasts over arrays of states.
+    the ZMP-exit test. Broadcasts over arrays of states. A time loop should
+    build :func:`combined_law` once and call :func:`limit_mode` and
+    :func:`apply_law` (as :func:`zmpjax.scenarios.cart_common.simulate_pushes` does).
     """
+    law = combined_law(ctrl)
     e = x - x_ref
     e_dot = x_dot - x_dot_ref
-    err_lo, err_hi = lqr_zmp_extremes(e, e_dot, ctrl.com_height, ctrl.mass, ctrl.Kp, ctrl.Kd)
-    p_plan = x_ref - ctrl.com_height / ctrl.gravity * x_ddot_ref
-    allowed_hi = jnp.where(ctrl.region_basin, upper - p_plan - ctrl.lqr_shrink, ctrl.lqr_xi_lim)
-    allowed_lo = jnp.where(ctrl.region_basin, lower - p_plan + ctrl.lqr_shrink, -ctrl.lqr_xi_lim)
-    limit_mode = (err_hi > allowed_hi) | (err_lo < allowed_lo)
-    f_lqr = -ctrl.Kp * e - ctrl.Kd * e_dot + ctrl.mass * x_ddot_ref
-    divergent = e + e_dot / omega(ctrl.com_height, ctrl.gravity)
-    xi_lim = jnp.where(divergent > 0, upper, lower)
-    f_limit = zmp_limit_force(x, xi_lim, ctrl.com_height, ctrl.mass, ctrl.gravity)
-    force = jnp.where(limit_mode, f_limit, f_lqr)
-    zmp_lqr = x - ctrl.com_height * f_lqr / (ctrl.mass * ctrl.gravity)
-    return force, limit_mode, jnp.where(limit_mode, xi_lim, zmp_lqr)
+    mode = limit_mode(law, e, e_dot, allowed_band(law, x_ref, x_ddot_ref, lower, upper))
+    force, zmp = apply_law(law, mode, x, e, e_dot, x_ddot_ref, lower, upper)
+    return force, mode, zmp
 
 
 def combined_force(

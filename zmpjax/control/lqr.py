@@ -25,6 +25,9 @@ polar construction is in :mod:`zmpjax.control.basins`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import jax
 import jax.numpy as jnp
 from jax import Array
 
@@ -49,31 +52,38 @@ _MOREBITS = 6.123233995736765886130e-17
 _T3P8 = 2.41421356237309504880
 
 
-def _atan_positive(x: Array) -> Array:
-    """atan(x) for x ≥ 0, elementwise arithmetic only (Cephes ``atan.c``)."""
-    big = x > _T3P8
-    mid = (x > 0.66) & ~big
-    xr = jnp.where(big, -1.0 / jnp.where(big, x, 1.0), jnp.where(mid, (x - 1.0) / (x + 1.0), x))
+def _atan_abs(ay: Array, ax: Array) -> Array:
+    """atan(ay/ax) ∈ [0, π/2] for ay, ax ≥ 0 (ax = 0 allowed), Cephes ``atan.c``.
+
+    The range reduction (ratio > tan 3π/8: π/2 − atan(ax/ay); ratio > 0.66:
+    π/4 + atan((ay − ax)/(ay + ax))) is applied to the numerator and denominator
+    before the one division, so the whole costs two divisions and no libm call.
+    """
+    big = ay > _T3P8 * ax
+    mid = (ay > 0.66 * ax) & ~big
+    num = jnp.where(big, -ax, jnp.where(mid, ay - ax, ay))
+    den = jnp.where(big, ay, jnp.where(mid, ay + ax, ax))
+    xr = num / jnp.where(den == 0, 1.0, den)
     y0 = jnp.where(big, jnp.pi / 2, jnp.where(mid, jnp.pi / 4, 0.0))
     z = xr * xr
-    num = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
-    den = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
-    r = xr * (z * num / den) + xr
+    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
+    r = xr * (z * p / q) + xr
     r = r + jnp.where(big, _MOREBITS, jnp.where(mid, 0.5 * _MOREBITS, 0.0))
     return y0 + r
 
 
 def atan2(y: Array, x: Array) -> Array:
     """Four-quadrant arctangent in (−π, π], same convention as ``jnp.arctan2``, libm-free."""
-    ax, ay = jnp.abs(x), jnp.abs(y)
-    swap = ay > ax
-    num = jnp.where(swap, ax, ay)
-    den = jnp.where(swap, ay, ax)
-    ratio = num / jnp.where(den == 0, 1.0, den)
-    t = _atan_positive(ratio)
-    t = jnp.where(swap, jnp.pi / 2 - t, t)
+    t = _atan_abs(jnp.abs(y), jnp.abs(x))
     t = jnp.where(x < 0, jnp.pi - t, t)
-    return jnp.where(y < 0, -t, t) * jnp.where((x == 0) & (y == 0), 0.0, 1.0)
+    return jnp.where(y < 0, -t, t)
+
+
+def atan_ratio(y: Array, x: Array) -> Array:
+    """atan(y/x) ∈ [−π/2, π/2] without forming y/x (x = 0 gives ±π/2), libm-free."""
+    t = _atan_abs(jnp.abs(y), jnp.abs(x))
+    return jnp.where((y < 0) != (x < 0), -t, t)
 
 
 def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> tuple[Array, Array]:
@@ -82,6 +92,81 @@ def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> t
     Kp = jnp.sqrt(qx / R)
     Kd = jnp.sqrt((qv + 2.0 * mass * jnp.sqrt(qx * R)) / R)
     return Kp, Kd
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class ExtremesCoeffs:
+    """Constants of :func:`lqr_zmp_extremes` for one closed loop, computed once.
+
+    ξ_e(0) = a, and b and the phase components c1 = ξ̇_e(0), c2 = −(σ b + ω_d a)
+    are linear in (e, ė): x = x_e e + x_ed ė. amp = √(1 − ζ²), decay = e^{−σπ/ω_d}
+    (the ratio of consecutive extrema), rate = σ/ω_d.
+    """
+
+    a_e: Array
+    a_ed: Array
+    b_e: Array
+    b_ed: Array
+    c1_e: Array
+    c1_ed: Array
+    c2_e: Array
+    c2_ed: Array
+    amp: Array
+    decay: Array
+    rate: Array
+
+
+def extremes_coeffs(
+    com_height: Array, mass: Array, Kp: Array, Kd: Array, gravity: float = GRAVITY
+) -> ExtremesCoeffs:
+    """:class:`ExtremesCoeffs` of the closed loop ë = −(K_p e + K_d ė)/m."""
+    wn = jnp.sqrt(Kp / mass)
+    zeta = Kd / (2.0 * jnp.sqrt(Kp * mass))
+    sigma = zeta * wn
+    wd = wn * jnp.sqrt(1.0 - zeta**2)
+    c = com_height / gravity
+    # ë = −(Kp e + Kd ė)/m,  d⃛e = −(Kp ė + Kd ë)/m;  a = e − c ë,  ȧ = ė − c d⃛e
+    a_e, a_ed = 1.0 + c * Kp / mass, c * Kd / mass
+    ad_e = -c * Kd * Kp / mass**2
+    ad_ed = 1.0 - c * (Kd**2 / mass**2 - Kp / mass)
+    b_e, b_ed = (ad_e + sigma * a_e) / wd, (ad_ed + sigma * a_ed) / wd
+    return ExtremesCoeffs(
+        a_e=a_e,
+        a_ed=a_ed,
+        b_e=b_e,
+        b_ed=b_ed,
+        c1_e=ad_e,
+        c1_ed=ad_ed,
+        c2_e=-(sigma * b_e + wd * a_e),
+        c2_ed=-(sigma * b_ed + wd * a_ed),
+        amp=jnp.sqrt(1.0 - zeta**2),
+        decay=jnp.exp(-sigma * jnp.pi / wd),
+        rate=sigma / wd,
+    )
+
+
+def extremes_from(co: ExtremesCoeffs, e: Array, e_dot: Array) -> tuple[Array, Array]:
+    """(min, max) over t ≥ 0 of ξ_e(t) from (e, ė) with precomputed :class:`ExtremesCoeffs`.
+
+    ξ_e = ρ e^{−σt} cos(ω_d t − φ) has its extrema where cos(·) = ±√(1 − ζ²), the
+    first at t* = phase/ω_d with phase ∈ (0, π] the angle of dξ/dt ∝ cos(ω_d t − ψ),
+    ψ = atan2(c2, c1), crossing zero: phase = (ψ + π/2) mod π = π/2 + atan(c2/c1).
+    No mod, one exp, one sqrt, two divisions: XLA on the CPU calls scalar libm
+    for cos/sin/atan2/fmod (~20 ns each).
+    """
+    a = co.a_e * e + co.a_ed * e_dot
+    b = co.b_e * e + co.b_ed * e_dot
+    c1 = co.c1_e * e + co.c1_ed * e_dot
+    c2 = co.c2_e * e + co.c2_ed * e_dot
+    phase = jnp.pi / 2 + atan_ratio(c2, c1)
+    phase = jnp.where(phase <= 0.0, jnp.pi, phase)
+    rho = jnp.sqrt(a * a + b * b)
+    first = jnp.where(c1 >= 0, co.amp, -co.amp) * rho * jnp.exp(-co.rate * phase)
+    second = -co.decay * first
+    lo = jnp.minimum(a, jnp.minimum(first, second))
+    hi = jnp.maximum(a, jnp.maximum(first, second))
+    return lo, hi
 
 
 def lqr_zmp_extremes(
@@ -102,32 +187,7 @@ def lqr_zmp_extremes(
     """
     if Kp is None or Kd is None:
         Kp, Kd = lqr_gains(mass)
-    wn = jnp.sqrt(Kp / mass)
-    zeta = Kd / (2.0 * jnp.sqrt(Kp * mass))
-    sigma = zeta * wn
-    wd = wn * jnp.sqrt(1.0 - zeta**2)
-    c = com_height / gravity
-    # ξ_e = e − c ë with ë = −(Kp e + Kd ė)/m ;  ξ̇_e = ė − c d⃛e, d⃛e = −(Kp ė + Kd ë)/m
-    e_ddot = -(Kp * e + Kd * e_dot) / mass
-    e_dddot = -(Kp * e_dot + Kd * e_ddot) / mass
-    a = e - c * e_ddot
-    a_dot = e_dot - c * e_dddot
-    b = (a_dot + sigma * a) / wd
-    # ξ = ρ e^{−σt} cos(ω_d t − φ); at its extrema cos(·) = ±ω_d/ω_n = ±√(1 − ζ²), so the
-    # first extremum is ±ρ √(1 − ζ²) e^{−σ t*}, a maximum iff ξ rises at t = 0. No cos/sin
-    # and a polynomial atan2: XLA on the CPU calls scalar libm for those (~20 ns each).
-    c1 = wd * b - sigma * a  # ∝ ξ̇(0)
-    c2 = -(sigma * b + wd * a)
-    psi = atan2(c2, c1)  # dξ/dt ∝ cos(ω_d t − ψ)
-    phase = jnp.mod(psi + jnp.pi / 2, jnp.pi)
-    phase = jnp.where(phase <= 0.0, jnp.pi, phase)
-    t_star = phase / wd
-    rho = jnp.sqrt(a * a + b * b)
-    first = jnp.where(c1 >= 0, 1.0, -1.0) * rho * jnp.sqrt(1.0 - zeta**2) * jnp.exp(-sigma * t_star)
-    second = -jnp.exp(-sigma * jnp.pi / wd) * first
-    lo = jnp.minimum(a, jnp.minimum(first, second))
-    hi = jnp.maximum(a, jnp.maximum(first, second))
-    return lo, hi
+    return extremes_from(extremes_coeffs(com_height, mass, Kp, Kd, gravity), e, e_dot)
 
 
 def lqr_zmp_peak(

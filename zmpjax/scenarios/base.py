@@ -123,6 +123,8 @@ class Scenario:
     static_sizes: Callable[[Mapping[str, np.ndarray]], Any]
     check: Callable[[Mapping[str, np.ndarray]], None] = field(default=lambda cols: None)
     metric_choices: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    # batch tile of the engine's vmap (zmpjax.batching.tiled_vmap); None: the whole chunk at once
+    tile: int | None = None
 
     def param(self, name: str) -> Param:
         for p in self.params:

@@ -18,9 +18,15 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.combined import LQR_BASINS, CombinedController, combined_control
+from zmpjax.control.combined import (
+    LQR_BASINS,
+    CombinedController,
+    allowed_band,
+    apply_law,
+    combined_law,
+    limit_mode,
+)
 from zmpjax.control.lqr import lqr_gains
-from zmpjax.models.cart_table import zoh_step
 from zmpjax.scenarios.base import Param
 
 
@@ -40,6 +46,18 @@ class PushOutcome:
     x_end: Array
     x_dot_end: Array
     trajectory: dict | None = None  # with record=True: (n, n_runs) "x", "x_dot", "zmp", "limit"
+
+
+def _materialise(mode: Array) -> Array:
+    """``mode`` unchanged, computed once per sample.
+
+    XLA:CPU copies a cheap producer into each of its consumers' loops; the
+    ZMP-limit mode has four (position, velocity, margin, limit time), so its
+    ~100-op computation ran four times per sample. A square root (exact on
+    0/1) counts as expensive, which XLA does not duplicate: the mode is then
+    stored once (cart_walking: 913 → 622 HLO ops per lane and sample, measured).
+    """
+    return jnp.sqrt(mode.astype(jnp.float64)) > 0.5
 
 
 def simulate_pushes(
@@ -66,26 +84,31 @@ def simulate_pushes(
     n_runs = kick.shape[0]
     x0 = jnp.full(n_runs, ref[0, 0])
     v0 = jnp.full(n_runs, ref[0, 1])
+    law = combined_law(ctrl)
+    band_lo, band_hi = allowed_band(law, ref[:, 0], ref[:, 2], lower, upper)
+    gain_x, gain_v = 0.5 * h * h / ctrl.mass, h / ctrl.mass  # exact ZOH (cart_table.zoh_step)
 
     def step(carry, inputs):
         x, v, margin, limit_steps, x_end, v_end = carry
-        k, r, lo, hi = inputs
+        k, r, lo, hi, b_lo, b_hi = inputs
         v = v + jnp.where(kick_index == k, kick, 0.0)
-        force, limit, zmp = combined_control(ctrl, x, v, r[0], r[1], r[2], lo, hi)
+        e, e_dot = x - r[0], v - r[1]
+        mode = _materialise(limit_mode(law, e, e_dot, (b_lo, b_hi)))
+        force, zmp = apply_law(law, mode, x, e, e_dot, r[2], lo, hi)
         valid = k <= end_index
         margin = jnp.where(valid, jnp.minimum(margin, jnp.minimum(zmp - lo, hi - zmp)), margin)
-        limit_steps = limit_steps + (valid & limit)
+        limit_steps = limit_steps + (valid & mode)
         at_end = k == end_index
         x_end = jnp.where(at_end, x, x_end)
         v_end = jnp.where(at_end, v, v_end)
-        trace = dict(x=x, x_dot=v, zmp=zmp, limit=limit) if record else None
-        x, v = zoh_step(x, v, force, ctrl.mass, h)
+        trace = dict(x=x, x_dot=v, zmp=zmp, limit=mode) if record else None
+        x, v = x + v * h + gain_x * force, v + gain_v * force
         return (x, v, margin, limit_steps, x_end, v_end), trace
 
     n = ref.shape[0]
     init = (x0, v0, jnp.full(n_runs, jnp.inf), jnp.zeros(n_runs, jnp.int32), x0, v0)
     (_, _, margin, limit_steps, x_end, v_end), trace = jax.lax.scan(
-        step, init, (jnp.arange(n), ref, lower, upper)
+        step, init, (jnp.arange(n), ref, lower, upper, band_lo, band_hi)
     )
     return PushOutcome(
         min_margin=margin,

@@ -33,6 +33,7 @@ from typing import Any
 import jax
 import numpy as np
 
+from zmpjax.batching import tiled_vmap
 from zmpjax.config import ConfigError
 from zmpjax.scenarios.base import Scenario
 from zmpjax.sweep.dataset import Dataset
@@ -89,10 +90,13 @@ def clear_cache() -> None:
     _COMPILED.clear()
 
 
-def _batched(scenario: Scenario) -> Any:
+def _batched(scenario: Scenario, shards: int = 1) -> Any:
+    """vmap of the scenario, tile by tile when it names a tile (zmpjax.batching)."""
+    run = tiled_vmap(scenario.run, scenario.tile, shards)
+
     def batched(params: Any) -> dict[str, Any]:
         TRACE_COUNT[scenario.name] += 1
-        return jax.vmap(scenario.run)(params)
+        return run(params)
 
     return batched
 
@@ -119,15 +123,18 @@ def batch_size(chunk: int) -> int:
     return math.ceil(chunk / n) * n
 
 
-def compiled_for(scenario: Scenario, static: Any, params: Any) -> tuple[Any, float]:
-    """The compiled batched function for ``params``' shapes, and its compile time (0 if cached)."""
+def compiled_for(
+    scenario: Scenario, static: Any, params: Any, shards: int = 1
+) -> tuple[Any, float]:
+    """The compiled batched function for ``params``' shapes (sharded over ``shards``
+    devices along the batch), and its compile time (0 if cached)."""
     leaves, treedef = jax.tree.flatten(params)
     shapes = tuple((np.shape(x), str(x.dtype), str(getattr(x, "sharding", ""))) for x in leaves)
     key = (scenario.name, id(scenario.run), _freeze(static), treedef, shapes)
     if key in _COMPILED:
         return _COMPILED[key][0], 0.0
     t0 = time.perf_counter()
-    fn = jax.jit(_batched(scenario)).lower(params).compile()
+    fn = jax.jit(_batched(scenario, shards)).lower(params).compile()
     seconds = time.perf_counter() - t0
     _COMPILED[key] = (fn, seconds)
     return fn, seconds
@@ -152,8 +159,8 @@ def dispatch(p: Plan, chunk: Chunk) -> Dispatched:
     batch = batch_size(p.grid.chunk)
     ids, valid = p.grid.chunk_ids(chunk, batch)
     cols = p.grid.columns(ids)
-    params, _ = _place(scenario.make_params(cols, p.statics[chunk.block]), batch)
-    fn, compile_s = compiled_for(scenario, p.statics[chunk.block], params)
+    params, shards = _place(scenario.make_params(cols, p.statics[chunk.block]), batch)
+    fn, compile_s = compiled_for(scenario, p.statics[chunk.block], params, shards)
     outputs = fn(params)
     return Dispatched(
         chunk, ids[:valid], {k: v[:valid] for k, v in cols.items()}, outputs, compile_s, t0
