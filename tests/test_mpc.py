@@ -45,7 +45,9 @@ def test_linearisation_and_discretisation():
 
 
 def _reference_qp(P, q, G, h):
-    """SciPy SLSQP (active-set SQP, exact for a convex QP) on the scaled problem."""
+    """Independent reference: SciPy SLSQP for the active set, then a primal active-set
+    polish in NumPy (exact KKT solve on the working set; drop the most negative
+    multiplier / add the most violated constraint until the KKT conditions hold)."""
     s = 1.0 / np.max(np.abs(P))
     Ps, qs = P * s, q * s
     x0 = np.linalg.solve(Ps, -qs)
@@ -57,8 +59,24 @@ def _reference_qp(P, q, G, h):
         method="SLSQP",
         options=dict(ftol=1e-12, maxiter=1000),
     )
-    assert res.success, res.message
-    return res.x
+    # SLSQP only proposes the working set (it may stop early on these ill-conditioned
+    # problems); the exact KKT conditions are what the loop below enforces
+    tol = 1e-9 * (1 + np.max(np.abs(h)))
+    work = list(np.flatnonzero(G @ res.x - h > -1e-6 * (1 + np.max(np.abs(h)))))
+    n = P.shape[0]
+    for _ in range(200):
+        Gw = G[work]
+        K = np.block([[Ps, Gw.T], [Gw, np.zeros((len(work), len(work)))]])
+        sol = np.linalg.solve(K, np.concatenate([-qs, h[work]]))
+        x, lam = sol[:n], sol[n:]
+        viol = G @ x - h
+        if lam.size and lam.min() < -1e-12:
+            work.pop(int(np.argmin(lam)))
+        elif viol.max() > tol:
+            work.append(int(np.argmax(viol)))
+        else:
+            return x, len(work)
+    raise AssertionError("active-set polish did not converge")
 
 
 def test_qp_matches_scipy_on_sampled_mpc_problems():
@@ -73,15 +91,16 @@ def test_qp_matches_scipy_on_sampled_mpc_problems():
     data = jax.jit(jax.vmap(lambda a, b, c: mpc.build_qp(ctrl, a, b, c)))(q, v, poses)
     res = jax.jit(jax.vmap(qp.solve))(data.P, data.q, data.G, data.h)
     assert np.all(res.converged)
-    n_active = 0
+    n_active, worst = 0, 0.0
     for i in range(n):
         P, qv, G, h = (np.asarray(a[i]) for a in data)
-        ref = _reference_qp(P, qv, G, h)
+        ref, n_working = _reference_qp(P, qv, G, h)
         x = np.asarray(res.x[i])
         scale = 1.0 + np.max(np.abs(ref))
+        worst = max(worst, np.max(np.abs(x - ref)) / scale)
         assert np.max(np.abs(x - ref)) / scale < 1e-5, (i, np.max(np.abs(x - ref)))
-        n_active += np.max(G @ ref - h) > -1e-6 * (1 + np.max(np.abs(h)))
-    print("problems with an active ZMP constraint:", n_active, "of", n)
+        n_active += n_working > 0
+    print("problems with an active ZMP constraint:", n_active, "of", n, "worst rel. error", worst)
     assert n_active >= 20  # the sample covers the constrained case
 
 

@@ -10,9 +10,20 @@ static torque u₀ = H(q, 0):
 * exact zero-order-hold discretisation x_{k+1} = A_d x_k + B_d u_k + h_d
   (matrix exponential of the augmented system);
 * horizon N = 15, cost Σ_{k<N} (x_k − x_ref)ᵀQ(x_k − x_ref) + (u_k − u_ref)ᵀR(u_k − u_ref)
-  + (x_N − x_ref)ᵀQ(x_N − x_ref) (eq. 3.17; the terminal weight Q_N = Q is our
-  choice), Q = diag(q_angle·1₄, q_rate·1₄), R = r·1₄, x_ref = (q_pose, 0),
-  u_ref = H(q_pose, 0);
+  + (x_N − x_ref)ᵀQ_N(x_N − x_ref) (eq. 3.17, 3.20: H = diag[Q, R, …, Q_N]; the
+  thesis does not give Q_N), Q = diag(q_angle·1₄, q_rate·1₄), R = r·1₄,
+  x_ref = (q_pose, 0), u_ref = H(q_pose, 0);
+* terminal weight Q_N (``terminal_dare``): by default the stabilising solution
+  of the discrete Riccati equation of (A_d, B_d, Q, R) at the current
+  linearisation (:func:`zmpjax.control.dare.dare`), i.e. the infinite-horizon
+  LQR cost-to-go, so that the unconstrained MPC *is* that LQR. With Q_N = Q
+  (``terminal_dare=False``, the earlier choice) the unconstrained closed loop
+  about the standing pose is unstable for y_c ≥ 0.8 m: spectral radius of
+  A_d − B_d K 0.975 / 0.993 / 1.008 / 1.015 at y_c = 0.55 / 0.7 / 0.8 /
+  0.85 m (0.939 at every height with the DARE weight); the 0.3 s horizon is
+  about one time constant √(y_c/g) of the pendulum. The slow drift then
+  carried the CoM out of the RoT within the 2 s after a push (largest
+  admissible impulse 10.8 kg m/s at 0.85 m, benchmarks/RESULTS.md issue 6);
 * linearised ZMP inequalities for k = 0..N−1 (eq. 3.15–3.16 with the SPEC's
   F = m_tot (g + ÿ)): τ1,k ≤ ξ_pos m_tot (g + ÿ_k), −τ1,k ≤ −ξ_neg m_tot (g + ÿ_k),
   with the RoT shrunk by ``zmp_margin`` on each side (default 1 mm: the
@@ -38,18 +49,21 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.control import qp
+from zmpjax.control.dare import dare
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
 
 TS = 0.02  # s
 HORIZON = 15
+DARE_DOUBLINGS = 30  # SDA converges quadratically; ~1e-12 of SciPy here (tests/test_mpc.py)
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class MPCController:
     """MPC parameters: weights q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²],
-    rot_lo/rot_hi [m], zmp_margin [m], ts [s]; horizon (static)."""
+    rot_lo/rot_hi [m], zmp_margin [m], ts [s], terminal_dare (bool: Q_N from the
+    DARE, else Q_N = Q); horizon (static)."""
 
     q_angle: Array = 1e3
     q_rate: Array = 1e2
@@ -58,6 +72,7 @@ class MPCController:
     rot_hi: Array = ROT[1]
     zmp_margin: Array = 1e-3
     ts: Array = TS
+    terminal_dare: Array = True
     params: FourLinkParams = DEFAULT
     horizon: int = field(default=HORIZON, metadata={"static": True})
 
@@ -83,17 +98,16 @@ def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
     x0 = jnp.concatenate([q, q_dot])
     u0 = fl.gravity_torque(q, params)
 
-    def f(x, u):
-        return jnp.concatenate([x[4:], fl.forward_dynamics(x[:4], x[4:], u, params)])
-
-    def ydd(x, u):
+    def f_ydd(x, u):  # (ẋ (8,), ÿ_CoM (1,)): one forward-dynamics trace for both Jacobians
         qdd = fl.forward_dynamics(x[:4], x[4:], u, params)
-        return fl.com_acceleration(x[:4], x[4:], qdd, params)[1]
+        ydd = fl.com_acceleration(x[:4], x[4:], qdd, params)[1]
+        return jnp.concatenate([x[4:], qdd, ydd[None]])
 
-    A, B = jax.jacfwd(f, argnums=(0, 1))(x0, u0)
-    h = f(x0, u0) - A @ x0 - B @ u0
-    S, T = jax.jacfwd(ydd, argnums=(0, 1))(x0, u0)
-    c = ydd(x0, u0) - S @ x0 - T @ u0
+    Jx, Ju = jax.jacfwd(f_ydd, argnums=(0, 1))(x0, u0)
+    f0 = f_ydd(x0, u0)
+    A, B, S, T = Jx[:8], Ju[:8], Jx[8], Ju[8]
+    h = f0[:8] - A @ x0 - B @ u0
+    c = f0[8] - S @ x0 - T @ u0
     return A, B, h, S, T, c
 
 
@@ -104,6 +118,14 @@ def discretise(A: Array, B: Array, h: Array, ts: Array):
     Maug = Maug.at[:n, :n].set(A).at[:n, n : n + m].set(B).at[:n, -1].set(h)
     E = jax.scipy.linalg.expm(Maug * ts)
     return E[:n, :n], E[:n, n : n + m], E[:n, -1]
+
+
+def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
+    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal_dare`` else Q."""
+    Qd = jnp.concatenate([jnp.full(4, ctrl.q_angle), jnp.full(4, ctrl.q_rate)])
+    Q = jnp.diag(Qd)
+    PN = dare(Ad, Bd, Q, ctrl.r * jnp.eye(Bd.shape[1]), n_doublings=DARE_DOUBLINGS)
+    return jnp.where(ctrl.terminal_dare, 0.5 * (PN + PN.T), Q)
 
 
 class QPData(NamedTuple):
@@ -117,6 +139,23 @@ class QPData(NamedTuple):
 
 def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
     """Condensed MPC QP at state (q, q̇) (4,) for the standing reference q_pose (4,)."""
+    N = ctrl.horizon
+    x_ref = jnp.concatenate([q_pose, jnp.zeros(4)])
+    u_ref = fl.gravity_torque(q_pose, ctrl.params)
+    return build_qp_tracking(
+        ctrl, q, q_dot, jnp.broadcast_to(x_ref, (N, 8)), jnp.broadcast_to(u_ref, (N, 4))
+    )
+
+
+def build_qp_tracking(
+    ctrl: MPCController, q: Array, q_dot: Array, x_refs: Array, u_refs: Array
+) -> QPData:
+    """Condensed MPC QP at state (q, q̇) (4,) for a moving reference.
+
+    x_refs: (N, 8) reference states (q_ref, q̇_ref) for k = 1..N (one T_s apart);
+    u_refs: (N, 4) reference torques for k = 0..N−1 (for a standing pose H(q, 0),
+    for a moving one the inverse-dynamics torque M q̈_ref + H).
+    """
     params, N = ctrl.params, ctrl.horizon
     m_tot, g = fl.total_mass(params), params.gravity
     A, B, h, S, T, c = linearise(q, q_dot, params)
@@ -134,13 +173,15 @@ def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPDa
     Phi, Gam, w = jnp.stack(Phi), jnp.stack(Gam), jnp.stack(w)  # (N+1, nx, ·)
     xbar = Phi @ x0 + w  # (N+1, nx): free response
 
-    x_ref = jnp.concatenate([q_pose, jnp.zeros(4)])
-    u_ref = fl.gravity_torque(q_pose, params)
     Qd = jnp.concatenate([jnp.full(4, ctrl.q_angle), jnp.full(4, ctrl.q_rate)])
-    Gx = Gam[1:]  # (N, nx, nu N), k = 1..N (x_0 is fixed)
-    ex = xbar[1:] - x_ref  # (N, nx)
-    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + ctrl.r * jnp.eye(nu * N))
-    qv = 2 * (jnp.einsum("kia,i,ki->a", Gx, Qd, ex) - ctrl.r * jnp.tile(u_ref, N))
+    QN = terminal_weight(ctrl, Ad, Bd)
+    Gx = Gam[1:N]  # (N−1, nx, nu N), k = 1..N−1 (x_0 is fixed)
+    ex = xbar[1:N] - x_refs[: N - 1]  # (N−1, nx)
+    GN, eN = Gam[N], xbar[N] - x_refs[N - 1]
+    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + GN.T @ QN @ GN + ctrl.r * jnp.eye(nu * N))
+    qv = 2 * (
+        jnp.einsum("kia,i,ki->a", Gx, Qd, ex) + GN.T @ (QN @ eN) - ctrl.r * u_refs.reshape(-1)
+    )
 
     # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and
     # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo)
@@ -162,8 +203,19 @@ def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPDa
 def mpc_step(ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, q_pose: Array):
     """Torque τ (4,) [N m] to hold for T_s, next state, :class:`MPCInfo`."""
     data = build_qp(ctrl, q, q_dot, q_pose)
+    return _solve_step(data, state, fl.gravity_torque(q_pose, ctrl.params))
+
+
+def mpc_step_tracking(
+    ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, x_refs: Array, u_refs: Array
+):
+    """:func:`mpc_step` for a moving reference (see :func:`build_qp_tracking`)."""
+    data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
+    return _solve_step(data, state, u_refs[0])
+
+
+def _solve_step(data: QPData, state: MPCState, fallback: Array):
     res = qp.solve(data.P, data.q, data.G, data.h)
-    u_ref = fl.gravity_torque(q_pose, ctrl.params)
-    tau = jnp.where(res.converged, res.x[:4], u_ref)
+    tau = jnp.where(res.converged, res.x[:4], fallback)
     info = MPCInfo(res.converged, res.iterations, res.max_violation)
     return tau, MPCState(state.solves + 1), info

@@ -1,6 +1,7 @@
-"""Shared closed-loop simulation of the four-link robot under MFC (SPEC §3.4).
+"""Shared closed-loop simulation of the four-link robot under MFC or MPC (SPEC §3.4).
 
-RK4 at ``dt`` with the MFC torque held over each step; per step the ZMP
+RK4 at ``dt`` with the MFC torque held over each step (the MPC torque over
+``n_sub`` steps, one T_s); per step the ZMP
 ξ = τ1/F_GRF (F_GRF from the same q̈ as the first RK4 stage), CoM, ankle and
 centroidal angular momentum are recorded. The stability verdict of SPEC §3.4:
 ZMP inside the RoT at every step, CoM x back inside the RoT at the end, and
@@ -64,6 +65,64 @@ def simulate_mfc(
 
     (q_end, v_end), trace = jax.lax.scan(body, (q0, q_dot0), refs)
     return trace, q_end, v_end
+
+
+def simulate_mpc(
+    q0: Array,
+    q_dot0: Array,
+    refs: tuple[Array, Array, Array],
+    ctrl,
+    n_sub: int,
+    dt: Array,
+    params: FourLinkParams,
+) -> tuple[Trace, Array, Array, Array]:
+    """MPC tracking (:func:`zmpjax.control.mpc.mpc_step_tracking`) of refs = (q_ref,
+    q̇_ref, q̈_ref), each (n, 4) on the RK4 grid, n a multiple of n_sub (T_s = n_sub·dt).
+
+    The QP at control sample i sees the reference states at samples i+1..i+N
+    (the last reference held beyond the end) and the inverse-dynamics torques
+    M(q_ref) q̈_ref + H(q_ref, q̇_ref) at samples i..i+N−1 as u_ref. Returns
+    (trace, q_end, q̇_end, all QPs converged ()).
+    """
+    from zmpjax.control import mpc
+
+    n = refs[0].shape[0]
+    n_outer, N = n // n_sub, ctrl.horizon
+    idx = jnp.minimum(jnp.arange(n_outer + N + 1) * n_sub, n - 1)  # control samples
+    qr, vr, ar = (r[idx] for r in refs)
+    x_refs = jnp.concatenate([qr, vr], axis=-1)  # (n_outer + N + 1, 8)
+    u_refs = jax.vmap(lambda q, v, a: fl.mass_matrix_times(q, a, params) + fl.bias(q, v, params))(
+        qr, vr, ar
+    )
+    m, g = fl.total_mass(params), params.gravity
+
+    def fine(state, _):
+        q, v, tau = state
+        qdd = fl.forward_dynamics(q, v, tau, params)
+        ydd = fl.com_acceleration(q, v, qdd, params)[1]
+        rec = Trace(
+            q,
+            v,
+            tau,
+            tau[0] / (m * (g + ydd)),
+            fl.com(q, params),
+            fl.ankle_angular_momentum(q, v, params),
+            fl.centroidal_angular_momentum(q, v, params),
+        )
+        return (*fl.rk4_step(q, v, tau, dt, params), tau), rec
+
+    def outer(carry, i):
+        q, v, cs, ok = carry
+        xr = jax.lax.dynamic_slice_in_dim(x_refs, i + 1, N)
+        ur = jax.lax.dynamic_slice_in_dim(u_refs, i, N)
+        tau, cs, info = mpc.mpc_step_tracking(ctrl, cs, q, v, xr, ur)
+        (q, v, _), rec = jax.lax.scan(fine, (q, v, tau), None, length=n_sub)
+        return (q, v, cs, ok & info.converged), rec
+
+    init = (q0, q_dot0, mpc.init_state(ctrl), jnp.asarray(True))
+    (q, v, _, ok), trace = jax.lax.scan(outer, init, jnp.arange(n_outer))
+    trace = jax.tree_util.tree_map(lambda a: a.reshape(n_outer * n_sub, *a.shape[2:]), trace)
+    return trace, q, v, ok
 
 
 def zmp_margin(zmp: Array, mask: Array | None = None) -> Array:

@@ -48,6 +48,7 @@ from zmpjax.scenarios.base import Param, Scenario, register
 from zmpjax.scenarios.four_link_common import verdict
 
 CONTROLLERS = ("mfc", "atr", "mpc")
+MPC_TERMINALS = ("dare", "q")  # MPC terminal weight Q_N (zmpjax.control.mpc)
 
 
 @jax.tree_util.register_dataclass
@@ -65,6 +66,7 @@ class MaxImpulseParams:
     mpc_q_rate: Array
     mpc_r: Array
     mpc_zmp_margin: Array
+    mpc_terminal: Array  # code into MPC_TERMINALS
     sim_dt: Array
     joint_tolerance: Array
     controller: str = field(default="mfc", metadata={"static": True})
@@ -97,6 +99,14 @@ PARAMS = (
     Param("mpc_q_rate", "float", 1e2, "", "MPC weight on rate errors", low=0.0),
     Param("mpc_r", "float", 1e-3, "", "MPC weight on torque deviations", **POS),
     Param("mpc_zmp_margin", "float", 1e-3, "m", "MPC RoT inset per side", low=0.0, high=0.05),
+    Param(
+        "mpc_terminal",
+        "category",
+        "dare",
+        "",
+        "MPC terminal weight: DARE cost-to-go or Q_N = Q",
+        choices=MPC_TERMINALS,
+    ),
     Param("sim_dt", "float", 0.001, "s", "RK4 step", low=1e-4, high=0.005),
     Param("sim_time", "float", 2.0, "s", "simulated time after the impulse", low=0.1, high=20.0),
     Param(
@@ -191,9 +201,7 @@ def _controller(p: MaxImpulseParams, q_pose: Array) -> tuple[Controller, object,
     if p.controller == "mpc":
         from zmpjax.control import mpc
 
-        ctrl = mpc.MPCController(
-            q_angle=p.mpc_q_angle, q_rate=p.mpc_q_rate, r=p.mpc_r, zmp_margin=p.mpc_zmp_margin
-        )
+        ctrl = mpc_controller(p)
         n_sub = p.mpc_substeps
 
         def control(cs, q, v):
@@ -202,6 +210,19 @@ def _controller(p: MaxImpulseParams, q_pose: Array) -> tuple[Controller, object,
 
         return control, mpc.init_state(ctrl), n_sub
     raise ValueError(f"unknown controller {p.controller!r}; allowed: {CONTROLLERS}")
+
+
+def mpc_controller(p):
+    """MPC controller from a params pytree with the ``mpc_*`` fields of :data:`PARAMS`."""
+    from zmpjax.control import mpc
+
+    return mpc.MPCController(
+        q_angle=p.mpc_q_angle,
+        q_rate=p.mpc_q_rate,
+        r=p.mpc_r,
+        zmp_margin=p.mpc_zmp_margin,
+        terminal_dare=p.mpc_terminal == 0,
+    )
 
 
 def survives(p: MaxImpulseParams, impulse: Array, q_pose: Array | None = None) -> Array:
