@@ -3,7 +3,10 @@
 For one gait configuration:
 
 1. desired ZMP and RoT timeline from :func:`zmpjax.gait.walking_pattern`;
-2. reference CoM by Kajita's preview control (:mod:`zmpjax.control.preview`);
+2. reference CoM by the pattern generator ``generator``
+   (:mod:`zmpjax.scenarios.generators`): Kajita's preview control
+   (:mod:`zmpjax.control.preview`, the default) or the second paper's
+   predictive generator, analytic (its eq. 10) or ZMP-limited (its eq. 12);
 3. for every impulse time t_i = i·impulse_every from the start to the end of
    the stopping step and both signs, one closed-loop run of the combined
    LQR / ZMP-limit controller with one impulse of magnitude
@@ -30,7 +33,7 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
+from zmpjax.control.preview import cart_table_matrices
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import REGIONS, walking_pattern
 from zmpjax.scenarios.base import Param, Scenario, register
@@ -39,6 +42,13 @@ from zmpjax.scenarios.cart_common import (
     cart_controller,
     cart_model_params,
     simulate_pushes,
+)
+from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
+from zmpjax.scenarios.generators import (
+    check_generator,
+    generate_reference,
+    generator_params,
+    generator_static,
 )
 
 ZMP_TOLERANCE = 1e-6  # m
@@ -88,6 +98,13 @@ class CartWalkingParams:
     n_impulses: int = _static()  # impulse time slots
     max_steps: int = _static()  # regular-step slots
     sim_substeps: int = _static(1)
+    generator: str = _static("preview")  # one of generators.GENERATORS
+    n_horizon: int = _static(0)  # predictive horizon slots (≥ predictive_horizon / T)
+    # the predictive generators' tuning (zmpjax.scenarios.generators)
+    predictive_horizon: Array = GENERATOR_DEFAULTS["predictive_horizon"]
+    predictive_Q: Array = GENERATOR_DEFAULTS["predictive_Q"]
+    predictive_R: Array = GENERATOR_DEFAULTS["predictive_R"]
+    zmp_bound_margin: Array = GENERATOR_DEFAULTS["zmp_bound_margin"]
 
 
 TRACED = tuple(f.name for f in fields(CartWalkingParams) if not f.metadata.get("static"))
@@ -189,6 +206,7 @@ def _params() -> tuple[Param, ...]:
             high=16,
             static=True,
         ),
+        *generator_params(),
     )
 
 
@@ -223,6 +241,7 @@ def check(c: Mapping[str, np.ndarray]) -> None:
                 f"{frac_key} x {time_key} = {ds[i]:g} s is too short: double support must last "
                 f">= {MIN_DS_SAMPLES} samples of preview_T ({MIN_DS_SAMPLES * T[i]:g} s)"
             )
+    check_generator(c, rot)
     h = T / np.asarray(c["sim_substeps"])
     ratio = np.asarray(c["impulse_every"]) / h
     if np.any(np.abs(ratio - np.round(ratio)) > 1e-6):
@@ -241,6 +260,7 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
         n_impulses=int(np.max(np.floor(walk / np.asarray(c["impulse_every"]) + 1e-9))) + 1,
         max_steps=max(int(np.max(c["n_steps"])), 1),
         sim_substeps=int(np.max(c["sim_substeps"])),
+        **generator_static(c),
     )
 
 
@@ -276,6 +296,8 @@ class WalkingSetup:
     reference: Array  # (n_sim, 3) reference CoM [x, ẋ, ẍ]
     planned_zmp: Array  # (n_gen,) the reference's own ZMP C x
     planned_error: Array  # () max |planned − desired ZMP| / r
+    planned_margin: Array  # () least distance [m] of the planned ZMP inside the RoT
+    generator_failures: Array  # () non-converged generator QPs up to the pattern's end
     t_kick: Array  # (n_impulses,) impulse times [s]
     kick_valid: Array  # (n_impulses,) inside the walking part
     impulse: Array  # () magnitude [kg m/s]
@@ -294,7 +316,7 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
     sub = p.sim_substeps
     h = T / sub
     r = p.support_polygon / 2 - p.safety_margin
-    # generator: preview control on the generator grid
+    # generator on the generator grid
     gait = dict(
         step_size=p.step_size,
         step_time=p.step_time,
@@ -310,18 +332,14 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
         region=p.zmp_limit_region,
     )
     pattern = walking_pattern(T, p.n_samples, **gait)
-    gains = preview_gains(
-        p.com_height, T, p.preview_Qe, p.preview_Qx, p.preview_R, p.n_preview, p.gravity
-    )
-    horizon = jnp.round(p.preview_horizon / T)
-    gains = type(gains)(
-        Gi=gains.Gi, Gx=gains.Gx, Gp=jnp.where(jnp.arange(p.n_preview) < horizon, gains.Gp, 0.0)
-    )
-    states, jerk = preview_reference(gains, pattern.zmp, p.com_height, T, p.gravity)
-    _, _, C = cart_table_matrices(p.com_height, T, p.gravity)
+    generated = generate_reference(p, pattern.zmp, pattern.lower, pattern.upper)
+    states, jerk, planned = generated.states, generated.jerk, generated.planned_zmp
     end_gen = jnp.round(pattern.end / T).astype(jnp.int32)
     valid_gen = jnp.arange(p.n_samples) <= end_gen
-    planned_error = jnp.max(jnp.where(valid_gen, jnp.abs(states @ C - pattern.zmp), 0.0)) / r
+    planned_error = jnp.max(jnp.where(valid_gen, jnp.abs(planned - pattern.zmp), 0.0)) / r
+    inside = jnp.minimum(planned - pattern.lower, pattern.upper - planned)
+    planned_margin = jnp.min(jnp.where(valid_gen, inside, jnp.inf))
+    generator_failures = jnp.sum(valid_gen & generated.qp_failed).astype(jnp.int32)
 
     # simulation grid: exact jerk-input reference between generator samples
     if sub == 1:
@@ -353,8 +371,10 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
         pattern=pattern,
         sim_pattern=sim_pattern,
         reference=ref,
-        planned_zmp=states @ C,
+        planned_zmp=planned,
         planned_error=planned_error,
+        planned_margin=planned_margin,
+        generator_failures=generator_failures,
         t_kick=t_kick,
         kick_valid=kick_valid,
         impulse=impulse,
@@ -371,7 +391,11 @@ def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
     failure_mode (code into FAILURE_MODES), zmp_limit_time [s] (longest in
     one run), final_capture_point [m] (largest deviation from the final
     foothold at the end, signed), nominal_stable, planned_zmp_error
-    (max |planned − desired ZMP| / RoT half-width), impulse [kg m/s].
+    (max |planned − desired ZMP| / RoT half-width), planned_zmp_margin [m]
+    (least distance of the planned ZMP inside the RoT at the generator samples
+    up to the end, negative outside), generator_failures (non-converged QPs of
+    ``predictive_constrained``; their samples fell back to the analytic input),
+    impulse [kg m/s].
     """
     p = params
     setup = walking_setup(p)
@@ -413,6 +437,8 @@ def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
         final_capture_point=cp_worst,
         nominal_stable=~nominal_failed,
         planned_zmp_error=planned_error,
+        planned_zmp_margin=setup.planned_margin,
+        generator_failures=setup.generator_failures,
         impulse=impulse,
     )
 
@@ -429,6 +455,8 @@ METRICS = {
     "final_capture_point": "float",
     "nominal_stable": "bool",
     "planned_zmp_error": "float",
+    "planned_zmp_margin": "float",
+    "generator_failures": "int",
     "impulse": "float",
 }
 

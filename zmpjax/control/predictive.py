@@ -1,0 +1,214 @@
+"""Finite-horizon predictive ZMP pattern generator (second paper, eq. 9–12).
+
+Same cart-table model as Kajita's preview control (:mod:`zmpjax.control.preview`,
+paper eq. 5–6), state x_k = [x, ẋ, ẍ], jerk input u_k, ZMP y_k = C x_k with
+C = [1, 0, −z_c/g]. Over a horizon of N samples the outputs stack as (eq. 9)
+
+    Y_{k+1} = [y_{k+1}, …, y_{k+N}]ᵀ = F x_k + Φ U_k,
+    F_i = C Aⁱ,   Φ_ij = C A^{i−j} B  (j ≤ i, else 0),   U_k = [u_k, …, u_{k+N−1}]ᵀ.
+
+**Analytic generator** (eq. 7, 10–11): minimise Q |Y_{k+1} − Y_ref|² + R |U_k|²:
+
+    U_k = −(ΦᵀΦ + (R/Q) I)⁻¹ Φᵀ (F x_k − Y_ref),
+
+receding horizon: only u_k is applied. Its gain row k = e₁ᵀ(ΦᵀΦ + (R/Q) I)⁻¹Φᵀ
+does not depend on k, so u_k = Σ_j k_j Y_ref,k+j − (k F) x_k is a state feedback
+plus an FIR preview of the reference (computed for every k at once by
+:func:`zmpjax.control.preview.preview_feedforward`), run as one ``lax.scan``.
+The paper penalises the jerk itself (eq. 7), Kajita its increment and the
+integrated error (thesis eq. 1.19): the two are different laws that agree
+closely for a long horizon and small R/Q (tests/test_predictive.py).
+
+**ZMP-limited generator** (eq. 12): the same objective subject to
+
+    Y_min ≤ F x_k + Φ U_k ≤ Y_max,
+
+with [Y_min, Y_max] the region of trust over the horizon shrunk by a margin on
+each side; one QP per sample through :mod:`zmpjax.control.qp` (qpax). A QP that
+does not converge is reported per sample; its step falls back to the analytic
+input so that the pattern stays finite (never used silently: callers count it).
+
+The horizon is a traced number of samples ``horizon`` ≤ the static size
+``n_horizon``: rows beyond it get zero weight and no constraint, which makes
+the inputs beyond it exactly zero and the first input that of the N = horizon
+problem. The reference and bounds are held at their last value past the end.
+Written for one configuration; jittable and vmappable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.control import qp
+from zmpjax.control.preview import GRAVITY, cart_table_matrices, preview_feedforward
+
+UNCONSTRAINED = 1.0  # m, right-hand side of the inactive constraint rows (0 ≤ 1)
+
+
+def prediction_matrices(
+    com_height: Array, T: Array, n_horizon: int, gravity: float = GRAVITY
+) -> tuple[Array, Array]:
+    """F (N, 3) and Φ (N, N) of eq. 9 for N = ``n_horizon`` samples of T [s]."""
+    A, B, C = cart_table_matrices(com_height, T, gravity)
+
+    def power(M, _):
+        M = M @ A
+        return M, M
+
+    _, powers = jax.lax.scan(power, jnp.eye(3), None, length=n_horizon)  # A¹ … A^N
+    F = jnp.einsum("j,nji->ni", C, powers)
+    # impulse response h_m = C A^m B, m = 0 … N−1 (A⁰ = I)
+    h = jnp.concatenate([jnp.atleast_1d(C @ B), (F @ B)[:-1]])
+    i, j = jnp.meshgrid(jnp.arange(n_horizon), jnp.arange(n_horizon), indexing="ij")
+    Phi = jnp.where(i >= j, h[jnp.clip(i - j, 0)], 0.0)
+    return F, Phi
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PredictiveProblem:
+    """The stacked problem of one configuration.
+
+    A: (3, 3), B: (3,) the sampled cart (eq. 6); F: (N, 3), Phi: (N, N) of eq. 9;
+    weight: (N,) 1 inside the horizon, 0 beyond; H: (N, N) Hessian ΦᵀWΦ + (R/Q) I;
+    gain: (N,) the analytic gain row k.
+    """
+
+    A: Array
+    B: Array
+
+    F: Array
+    Phi: Array
+    weight: Array
+    H: Array
+    gain: Array
+
+
+def predictive_problem(
+    com_height: Array,
+    T: Array,
+    Q: Array = 1.0,
+    R: Array = 1e-6,
+    n_horizon: int = 320,
+    horizon: Array | None = None,
+    gravity: float = GRAVITY,
+) -> PredictiveProblem:
+    """Stacked matrices and the analytic gain row of eq. 10.
+
+    Args:
+      com_height: z_c [m].  T: sampling time [s].  Q, R: weights of eq. 7
+        (ZMP error [1/m²], jerk [s⁶/m²]; only R/Q matters).
+      n_horizon: static size N.  horizon: traced number of samples ≤ N
+        (default N).
+    """
+    A, B, _ = cart_table_matrices(com_height, T, gravity)
+    F, Phi = prediction_matrices(com_height, T, n_horizon, gravity)
+    horizon = n_horizon if horizon is None else horizon
+    weight = (jnp.arange(n_horizon) < horizon).astype(float)
+    WPhi = weight[:, None] * Phi
+    eye = jnp.eye(n_horizon)
+    H = Phi.T @ WPhi + (R / Q) * eye
+    # k = e₁ᵀ H⁻¹ ΦᵀW from the QR factors of the stacked least-squares matrix
+    # M = [WΦ; √(R/Q) I] (H = MᵀM): cond(M) = √cond(H), which keeps small R/Q accurate
+    M = jnp.concatenate([WPhi, jnp.sqrt(R / Q) * eye])
+    Qm, Rm = jnp.linalg.qr(M)
+    gain = jax.scipy.linalg.solve_triangular(Rm, Qm[:n_horizon].T, lower=False)[0]
+    return PredictiveProblem(A=A, B=B, F=F, Phi=Phi, weight=weight, H=H, gain=gain)
+
+
+def closed_loop_radius(problem: PredictiveProblem) -> Array:
+    """Spectral radius of the analytic generator's loop x_{k+1} = (A − B k F) x_k.
+
+    The receding-horizon law of eq. 10 has no terminal cost: with too short a
+    horizon or too small an R/Q it leaves the CoM's divergent mode e^{ωT}
+    uncontrolled (radius > 1) and the generated pattern diverges.
+    """
+    A_cl = problem.A - jnp.outer(problem.B, problem.gain @ problem.F)
+    return jnp.max(jnp.abs(jnp.linalg.eigvals(A_cl)))
+
+
+def predictive_reference(
+    problem: PredictiveProblem, p_ref: Array, x0: Array | None = None
+) -> tuple[Array, Array]:
+    """Run the analytic receding-horizon generator (eq. 10–11) over a desired ZMP.
+
+    Args:
+      problem: from :func:`predictive_problem` (its com_height and T).
+      p_ref: (n,) desired ZMP [m] at t_k = kT.  x0: (3,) initial CoM state
+        (default at rest at p_ref[0]).
+
+    Returns:
+      states (n, 3) CoM [x, ẋ, ẍ] at t_k and jerk (n,) applied on [t_k, t_{k+1}).
+    """
+    A, B = problem.A, problem.B
+    ff = preview_feedforward(problem.gain, p_ref)  # Σ_j k_j p_ref[k+j]
+    Kx = problem.gain @ problem.F
+    x0 = jnp.array([p_ref[0], 0.0, 0.0]) if x0 is None else x0
+
+    def step(x, f):
+        u = f - Kx @ x
+        return A @ x + B * u, (x, u)
+
+    _, (states, jerk) = jax.lax.scan(step, x0, ff)
+    return states, jerk
+
+
+def horizon_window(values: Array, n_horizon: int) -> Array:
+    """(n, N) windows values[k+1 … k+N] for every k, held at the last value past the end."""
+    n = values.shape[0]
+    padded = jnp.concatenate([values[1:], jnp.full(n_horizon, values[-1])])
+    idx = jnp.arange(n)[:, None] + jnp.arange(n_horizon)[None, :]
+    return padded[idx]
+
+
+def constrained_reference(
+    problem: PredictiveProblem,
+    p_ref: Array,
+    lower: Array,
+    upper: Array,
+    margin: Array = 0.0,
+    x0: Array | None = None,
+    tol: float = qp.TOL,
+    max_iter: int = qp.MAX_ITER,
+) -> tuple[Array, Array, Array, Array]:
+    """Run the ZMP-limited receding-horizon generator (eq. 12), one QP per sample.
+
+    Args:
+      problem: from :func:`predictive_problem`.
+      p_ref, lower, upper: (n,) desired ZMP and region-of-trust bounds [m] at t_k.
+      margin: () inset [m] of the bounds on each side: the QP enforces
+        lower + margin ≤ y_{k+j} ≤ upper − margin for j = 1 … horizon.
+      x0: (3,) initial CoM state (default at rest at p_ref[0]).
+
+    Returns:
+      states (n, 3), jerk (n,), converged (n,) bool per QP, violation (n,) the
+      QP's max constraint violation [m] (≤ 0 when strictly feasible).
+    """
+    A, B = problem.A, problem.B
+    N = problem.gain.shape[0]
+    active = problem.weight > 0
+    Y_ref = horizon_window(p_ref, N)
+    Y_max = jnp.where(active, horizon_window(upper, N) - margin, UNCONSTRAINED)
+    Y_min = jnp.where(active, horizon_window(lower, N) + margin, -UNCONSTRAINED)
+    WPhi = problem.weight[:, None] * problem.Phi
+    G = jnp.concatenate([WPhi, -WPhi])
+    x0 = jnp.array([p_ref[0], 0.0, 0.0]) if x0 is None else x0
+
+    def step(x, inputs):
+        y_ref, y_max, y_min = inputs
+        free = problem.F @ x
+        q = WPhi.T @ (free - y_ref)
+        h = jnp.concatenate(
+            [jnp.where(active, y_max - free, y_max), jnp.where(active, free - y_min, -y_min)]
+        )
+        res = qp.solve(problem.H, q, G, h, tol=tol, max_iter=max_iter)
+        u_free = -problem.gain @ (free - y_ref)
+        u = jnp.where(res.converged, res.x[0], u_free)
+        return A @ x + B * u, (x, u, res.converged, res.max_violation)
+
+    _, (states, jerk, converged, violation) = jax.lax.scan(step, x0, (Y_ref, Y_max, Y_min))
+    return states, jerk, converged, violation

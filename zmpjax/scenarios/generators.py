@@ -1,0 +1,186 @@
+"""Pattern generators of the cart scenarios: the reference CoM of a desired-ZMP pattern.
+
+``generator`` (a static category parameter, so that each generator is its own
+compiled code path and a sweep over it is grouped by the engine):
+
+* ``preview``: Kajita's preview control (thesis eq. 1.14–1.20,
+  :mod:`zmpjax.control.preview`), tuned by ``preview_*``;
+* ``predictive``: the second paper's analytic finite-horizon predictive
+  generator (its eq. 9–11, :func:`zmpjax.control.predictive.predictive_reference`),
+  tuned by ``predictive_horizon``, ``predictive_Q``, ``predictive_R``;
+* ``predictive_constrained``: the same with the ZMP limits of its eq. 12, a QP
+  per generator sample (:func:`zmpjax.control.predictive.constrained_reference`)
+  keeping the planned ZMP inside the pattern's region of trust shrunk by
+  ``zmp_bound_margin`` on each side; non-converged QPs are counted.
+
+All three run on the generator grid of sampling time ``preview_T``. The QP one
+costs ~2 ms per sample on this CPU at N = 32 (benchmarks/bench_generators.py),
+so :data:`MAX_QP_HORIZON` bounds its horizon in samples: use a coarse
+generator grid (``configs/predictive.yaml``: preview_T 0.05 s, sim_substeps 10,
+i.e. the same 5 ms simulation step).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from zmpjax.control.predictive import (
+    constrained_reference,
+    predictive_problem,
+    predictive_reference,
+)
+from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
+from zmpjax.scenarios.base import Param
+
+GENERATORS = ("preview", "predictive", "predictive_constrained")
+MAX_QP_HORIZON = 64  # samples: one QP of this many variables per generator sample
+DEFAULTS = dict(
+    generator="preview",
+    predictive_horizon=1.6,  # s, as the preview horizon of SPEC §2.1
+    predictive_Q=1.0,
+    predictive_R=1e-6,
+    zmp_bound_margin=0.0,  # m, inset of the QP's ZMP bounds inside the RoT
+)
+
+
+def generator_params() -> tuple[Param, ...]:
+    """The generator choice and the predictive generators' tuning (all sweepable)."""
+    pos = dict(low=0.0, low_open=True)
+    d = DEFAULTS
+    return (
+        Param(
+            "generator",
+            "category",
+            d["generator"],
+            "",
+            "pattern generator",
+            choices=GENERATORS,
+            static=True,
+        ),
+        Param(
+            "predictive_horizon",
+            "float",
+            d["predictive_horizon"],
+            "s",
+            "predictive generator horizon N T",
+            high=10.0,
+            **pos,
+        ),
+        Param("predictive_Q", "float", d["predictive_Q"], "1/m^2", "ZMP error weight Q", **pos),
+        Param("predictive_R", "float", d["predictive_R"], "s^6/m^2", "jerk weight R", **pos),
+        Param(
+            "zmp_bound_margin",
+            "float",
+            d["zmp_bound_margin"],
+            "m",
+            "QP ZMP bounds inset inside the RoT",
+            low=0.0,
+            high=0.5,
+        ),
+    )
+
+
+def horizon_samples(c: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Predictive horizon in generator samples, round(predictive_horizon / preview_T)."""
+    return np.round(np.asarray(c["predictive_horizon"], float) / np.asarray(c["preview_T"], float))
+
+
+def check_generator(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
+    """Raise ValueError for a horizon under one sample, an unaffordable QP or empty QP bounds."""
+    gen = np.asarray(c.get("generator", DEFAULTS["generator"]))
+    predictive = gen != "preview"
+    if not np.any(predictive):
+        return
+    n = horizon_samples(c)
+    if np.any(predictive & (n < 1)):
+        raise ValueError("predictive_horizon must be at least one sample of preview_T")
+    qp = (gen == "predictive_constrained") & (n > MAX_QP_HORIZON)
+    if np.any(qp):
+        raise ValueError(
+            f"predictive_horizon / preview_T = {int(np.max(n[qp]))} samples is too long for "
+            f"generator 'predictive_constrained' (one QP per sample): allowed 1..{MAX_QP_HORIZON} "
+            "(e.g. preview_T 0.05 with sim_substeps 10)"
+        )
+    margin = np.broadcast_to(np.asarray(c["zmp_bound_margin"], float), np.shape(gen))
+    empty = (gen == "predictive_constrained") & (
+        margin >= np.broadcast_to(rot_half_width, np.shape(gen))
+    )
+    if np.any(empty):
+        raise ValueError(
+            "zmp_bound_margin must be smaller than the RoT half-width "
+            "support_polygon/2 - safety_margin (the QP's ZMP bounds would be empty)"
+        )
+
+
+def generator_static(c: Mapping[str, np.ndarray]) -> dict:
+    """Static fields: the generator of the block and the predictive horizon size N."""
+    gen = np.unique(np.asarray(c.get("generator", DEFAULTS["generator"])))
+    if gen.size != 1:
+        raise ValueError("generator is static: one value per sweep group")
+    gen = str(gen[0])
+    n = 0 if gen == "preview" else int(np.max(horizon_samples(c)))
+    return dict(generator=gen, n_horizon=n)
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class GeneratedReference:
+    """states (n, 3) CoM [x, ẋ, ẍ] at the generator samples, jerk (n,) [m/s³] held
+    over each sample; planned_zmp (n,) = C x; qp_failed (n,) bool (QP not converged)."""
+
+    states: Array
+    jerk: Array
+    planned_zmp: Array
+    qp_failed: Array
+
+
+def generate_reference(p, zmp: Array, lower: Array, upper: Array) -> GeneratedReference:
+    """The reference of one configuration on the generator grid of ``p.preview_T``.
+
+    Args:
+      p: cart-scenario parameters with the ``preview_*`` fields and, for the
+        predictive generators, ``generator``, ``n_horizon`` (static) and the
+        fields of :func:`generator_params`.
+      zmp, lower, upper: (n,) desired ZMP and RoT bounds [m] on that grid.
+    """
+    T = p.preview_T
+    generator = getattr(p, "generator", "preview")
+    _, _, C = cart_table_matrices(p.com_height, T, p.gravity)
+    failed = jnp.zeros(zmp.shape[0], bool)
+    if generator == "preview":
+        gains = preview_gains(
+            p.com_height, T, p.preview_Qe, p.preview_Qx, p.preview_R, p.n_preview, p.gravity
+        )
+        horizon = jnp.round(p.preview_horizon / T)
+        gains = type(gains)(
+            Gi=gains.Gi,
+            Gx=gains.Gx,
+            Gp=jnp.where(jnp.arange(p.n_preview) < horizon, gains.Gp, 0.0),
+        )
+        states, jerk = preview_reference(gains, zmp, p.com_height, T, p.gravity)
+    elif generator in GENERATORS:
+        problem = predictive_problem(
+            p.com_height,
+            T,
+            p.predictive_Q,
+            p.predictive_R,
+            p.n_horizon,
+            jnp.round(p.predictive_horizon / T),
+            p.gravity,
+        )
+        if generator == "predictive":
+            states, jerk = predictive_reference(problem, zmp)
+        else:
+            states, jerk, converged, _ = constrained_reference(
+                problem, zmp, lower, upper, p.zmp_bound_margin
+            )
+            failed = ~converged
+    else:
+        raise ValueError(f"generator must be one of {', '.join(GENERATORS)}, got {generator!r}")
+    return GeneratedReference(states=states, jerk=jerk, planned_zmp=states @ C, qp_failed=failed)
