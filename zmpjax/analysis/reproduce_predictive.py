@@ -1,0 +1,308 @@
+"""Report section: the predictive ZMP generator of the second paper (SPEC §4).
+
+Seed 2 (``seeds/001_4a9980e5208a53dd.txt``) generates the CoM by a finite-horizon
+predictive ZMP controller on the cart-table model: eq. 9 (stacked prediction),
+eq. 10–11 (analytic minimiser, receding horizon), eq. 12 (ZMP limits, a QP per
+sample). This section redraws its Fig. 2–3 (ZMP output and CoM following the
+reference, two scenarios) and Fig. 4 (the ZMP limitation), runs the sweep
+``sweeps/predictive_generators.yaml`` (generator × double support × step size ×
+tuning through the walking push test) and draws a stability map per generator.
+The paper gives no numbers (horizon, weights, T): ours are stated with each figure.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jax
+import numpy as np
+import pandas as pd
+
+import zmpjax
+from zmpjax.analysis.plotting import save_figure
+from zmpjax.analysis.reproduce import Claim, Section, sweep_dir
+from zmpjax.control import predictive as pr
+from zmpjax.control.preview import preview_gains, preview_reference
+from zmpjax.gait import walking_pattern
+from zmpjax.sweep.engine import run_sweep
+
+TITLE = "Beyond the thesis: the predictive ZMP generator of the second paper"
+NAME = "predictive_generators"
+G = 9.81
+R_HALF = 0.105  # m, RoT half-width of Table 2.1
+SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper states none)
+    "Fig. 2": dict(step_size=0.3, step_time=1.0, double_support=0.5),
+    "Fig. 3": dict(step_size=0.4, step_time=0.8, double_support=0.3),
+}
+T_FINE, N_FINE, R_TIGHT = 0.005, 320, 1e-6  # 1.6 s horizon, Kajita's sampling
+N_SAMPLES = 3401  # 17 s: the default pattern (4 steps of 1 s), one compile for both figures
+T_QP, N_QP, R_LOOSE, MARGIN = 0.05, 32, 1e-3, 0.02  # Fig. 4 and the sweep
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], dict]:
+    """Paper Fig. 2/3: desired ZMP, the analytic generator's ZMP and CoM, Kajita's for reference."""
+    zc = 0.8
+    pat = walking_pattern(T_FINE, N_SAMPLES, rot_half_width=R_HALF, max_steps=4, **gait)
+
+    @jax.jit
+    def run(zmp):
+        prob = pr.predictive_problem(zc, T_FINE, 1.0, R_TIGHT, N_FINE)
+        pred, _ = pr.predictive_reference(prob, zmp)
+        kaj, _ = preview_reference(preview_gains(zc, T_FINE, n_preview=N_FINE), zmp, zc, T_FINE)
+        return pred, kaj
+
+    pred, kaj = map(np.asarray, run(pat.zmp))
+    C = np.array([1.0, 0.0, -zc / G])
+    t, ref = np.asarray(pat.t), np.asarray(pat.zmp)
+    stats = dict(
+        zmp_error=float(np.max(np.abs(pred @ C - ref))),
+        vs_kajita_com=float(np.max(np.abs(pred[:, 0] - kaj[:, 0]))),
+        vs_kajita_zmp=float(np.max(np.abs((pred - kaj) @ C))),
+        com_end=float(abs(pred[-1, 0] - ref[-1])),
+    )
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t, ref, "k", lw=2.2, label="ZMP reference $Y_{ref}$")
+    ax.plot(t, pred @ C, "C3", lw=1.2, label="ZMP output (predictive, eq. 10)")
+    ax.plot(t, pred[:, 0], "C0", lw=1.4, label="CoM x (predictive)")
+    ax.plot(t, kaj[:, 0], "C2--", lw=1.0, label="CoM x (Kajita preview)")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("position [m]")
+    ax.set_title(
+        f"Paper {label}: d_S {gait['step_size']} m, T_S {gait['step_time']} s, "
+        f"f_DS {gait['double_support']}; T 5 ms, horizon 1.6 s, R/Q 1e-6"
+    )
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    name = "predictive_" + label.lower().replace(". ", "_")
+    return save_figure(fig, figs, name), stats
+
+
+def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
+    """Paper Fig. 4: the analytic plan overshoots the ZMP bounds, the eq.-12 QP keeps inside."""
+    zc, gait = 0.8, dict(step_size=0.4, step_time=1.0, double_support=0.2)
+    pat = walking_pattern(T_QP, rot_half_width=R_HALF, **gait)
+
+    @jax.jit
+    def run(zmp, lower, upper):
+        prob = pr.predictive_problem(zc, T_QP, 1.0, R_LOOSE, N_QP)
+        free, _ = pr.predictive_reference(prob, zmp)
+        lim, _, conv, _ = pr.constrained_reference(prob, zmp, lower, upper, MARGIN)
+        return free, lim, conv
+
+    free, lim, conv = map(np.asarray, run(pat.zmp, pat.lower, pat.upper))
+    C = np.array([1.0, 0.0, -zc / G])
+    t = np.asarray(pat.t)
+    lo, hi = np.asarray(pat.lower) + MARGIN, np.asarray(pat.upper) - MARGIN
+    z_free, z_lim = free @ C, lim @ C
+    stats = dict(
+        free_excess=float(np.max(np.maximum(lo - z_free, z_free - hi))),
+        lim_excess=float(np.max(np.maximum(lo - z_lim, z_lim - hi))),
+        converged=bool(conv.all()),
+        n_qp=int(conv.size),
+    )
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.fill_between(
+        t, lo, hi, step="mid", color="0.85", label="[$Y_{min}$, $Y_{max}$] (RoT − 2 cm)"
+    )
+    ax.plot(t, np.asarray(pat.zmp), "k", lw=2, label="ZMP reference")
+    ax.plot(t, z_free, "C3", lw=1.2, label="ZMP output, analytic (eq. 10)")
+    ax.plot(t, z_lim, "C0", lw=1.2, label="ZMP output, ZMP-limited QP (eq. 12)")
+    ax.plot(t, lim[:, 0], "C0:", lw=1.0, label="CoM x, ZMP-limited")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("position [m]")
+    ax.set_title("Paper Fig. 4: ZMP limitation (d_S 0.4 m, f_DS 0.2; T 50 ms, 1.6 s, R/Q 1e-3)")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, figs, "predictive_fig_4"), stats
+
+
+def radius_table(horizons=(0.4, 0.8, 1.2, 1.6, 2.4), ratios=(1e-6, 1e-4, 1e-3)) -> pd.DataFrame:
+    """Spectral radius of the analytic generator's loop (eq. 10) at T 50 ms, z_c 0.8 m."""
+    n_max = round(max(horizons) / T_QP)
+
+    @jax.jit
+    def radius(n, ratio):  # one compile: horizon traced inside n_max slots
+        return pr.closed_loop_radius(pr.predictive_problem(0.8, T_QP, 1.0, ratio, n_max, n))
+
+    n, r = np.meshgrid(np.round(np.asarray(horizons) / T_QP), np.asarray(ratios), indexing="ij")
+    values = np.asarray(jax.vmap(radius)(n.ravel(), r.ravel())).reshape(n.shape)
+    return pd.DataFrame(
+        values, index=pd.Index(horizons, name="horizon [s]"), columns=[f"R/Q {x:g}" for x in ratios]
+    )
+
+
+def _tiny_sweep(out: Path) -> Path:
+    """A 6-configuration, short-pattern version of the quick sweep (tests only)."""
+    import yaml
+
+    spec = yaml.safe_load((sweep_dir(True) / f"{NAME}.yaml").read_text())
+    spec["name"] = f"{NAME}_tiny"
+    spec["config"] = str((sweep_dir(True) / spec["config"]).resolve())
+    spec["fixed"].update(
+        n_steps=2, accel_step_time=1.5, stop_step_time=1.5, settle_time=2.0, impulse_every=0.1
+    )
+    spec["grid"]["double_support"] = {"values": [0.2, 0.6]}
+    spec["grid"]["step_size"] = {"values": [0.4]}
+    path = out / "sweeps" / f"{NAME}_tiny.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def markdown(df: pd.DataFrame) -> str:
+    """A DataFrame as a markdown table (index first)."""
+    df = df.reset_index()
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "---|" * len(df.columns)
+    rows = [
+        "| " + " | ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in r) + " |"
+        for r in df.itertuples(index=False)
+    ]
+    return "\n".join([head, rule, *rows])
+
+
+def _summary(df: pd.DataFrame) -> pd.DataFrame:
+    keys = ["generator", "preview_R"] if df["preview_R"].nunique() > 1 else ["generator"]
+    g = df.groupby(keys, observed=True)
+    return pd.DataFrame(
+        {
+            "configs": g.size(),
+            "stable": g["stable"].mean().round(3),
+            "max planned overshoot / r": g["planned_zmp_error"].max().round(3),
+            "min planned ZMP margin [m]": g["planned_zmp_margin"].min().round(4),
+            "plans outside RoT": g["planned_zmp_margin"].apply(lambda s: int((s < -1e-6).sum())),
+            "QP failures": g["generator_failures"].sum(),
+        }
+    )
+
+
+def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
+    out = Path(out)
+    figs = out / "figures"
+    sweep = _tiny_sweep(out) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
+    df = zmpjax.load(run_sweep(sweep, out / "data" / NAME, quiet=quiet))
+    claims = []
+
+    for label, gait in SCENARIOS.items():
+        images, s = following_figure(figs, label, gait)
+        claims.append(
+            Claim(
+                f"Seed 2, {label}",
+                "ZMP output and CoM response follow the proposed ZMP reference; the CoM moves "
+                "before the reference changes (paper Fig. 2–3, conclusion).",
+                f"Analytic generator (eq. 10, T 5 ms, 1.6 s, R/Q 1e-6): max |ZMP − ref| "
+                f"{s['zmp_error'] * 1e3:.1f} mm ({s['zmp_error'] / R_HALF:.1%} of r), CoM ends "
+                f"{s['com_end'] * 1e3:.2f} mm from the last foothold; vs Kajita's preview control: "
+                f"max |Δ CoM| {s['vs_kajita_com'] * 1e3:.2f} mm, |Δ ZMP| {s['vs_kajita_zmp'] * 1e3:.2f} mm.",
+                s["zmp_error"] < 0.1 * R_HALF and s["com_end"] < 1e-3,
+                "the ZMP output misses the reference by more than 10 % of the RoT half-width",
+                tuple(images),
+            )
+        )
+
+    images, s = limitation_figure(figs)
+    claims.append(
+        Claim(
+            "Seed 2, Fig. 4",
+            "With the limits of eq. 12 the ZMP is kept inside [Y_min, Y_max] (the ZMP limitation).",
+            f"d_S 0.4 m, f_DS 0.2, R/Q 1e-3, bounds = RoT − 2 cm: the analytic plan exceeds them by "
+            f"{s['free_excess'] * 1e3:.1f} mm, the QP plan by {max(s['lim_excess'], 0) * 1e3:.4f} mm "
+            f"(≤ 0: inside); {s['n_qp']} QPs, all converged: {s['converged']}.",
+            s["lim_excess"] <= 1e-6 and s["converged"] and s["free_excess"] > 0,
+            "the QP plan leaves its bounds or a QP did not converge",
+            tuple(images),
+        )
+    )
+
+    summary = _summary(df)
+    qp_rows = df[df.generator == "predictive_constrained"]
+    margin = float(qp_rows["zmp_bound_margin"].min())
+    inside = bool((qp_rows["planned_zmp_margin"] >= margin - 1e-6).all())
+    n_fail = int(qp_rows["generator_failures"].sum())
+    free_rows = df[df.generator != "predictive_constrained"]
+    overshoot = int((free_rows["planned_zmp_margin"] < margin - 1e-6).sum())
+    claims.append(
+        Claim(
+            "Seed 2, eq. 12 over the sweep",
+            "The ZMP-limited generator plans the ZMP inside the bounds it is given.",
+            f"{len(qp_rows)} gaits: least planned margin {qp_rows['planned_zmp_margin'].min() * 1e3:.2f} mm "
+            f"for bounds at {margin * 1e3:.0f} mm inside the RoT, {n_fail} non-converged QPs; "
+            f"the unconstrained generators come closer than {margin * 1e3:.0f} mm on "
+            f"{overshoot}/{len(free_rows)} of the same gaits.",
+            inside and n_fail == 0,
+            "a QP plan left its bounds or a QP did not converge",
+        )
+    )
+
+    from zmpjax.analysis.maps import plot_map
+
+    maps = []
+    for r in sorted(df["preview_R"].unique()):
+        rows = df[df.preview_R == r]
+        maps += plot_map(
+            rows,
+            x="double_support",
+            y="step_size",
+            panel="generator",
+            iso_speeds=(),
+            out_dir=figs,
+            name=f"{NAME}_map_R{r:g}",
+            note=f"T 50 ms, R {r:g} (preview_R = predictive_R), bound margin 2 cm",
+        )
+    stable = df.groupby("generator", observed=True)["stable"].mean()
+    best = stable.idxmax()
+    claims.append(
+        Claim(
+            "Seed 2, robustness",
+            "The predictive ZMP generator makes walking smoother and avoids the fall of the robot "
+            "(abstract, conclusion: 'a good performance').",
+            "Stable fraction under the walking push test (worst single-support impulse every "
+            "0.05 s): "
+            + ", ".join(f"{g} {v:.0%}" for g, v in stable.items())
+            + " of the same gaits.",
+            bool(stable["predictive_constrained"] >= stable["preview"] - 1e-12),
+            f"Kajita's preview control is more robust on these gaits (best: {best})",
+            tuple(maps),
+        )
+    )
+
+    radius = radius_table()
+    unstable = {(h, r): v for h, row in radius.iterrows() for r, v in row.items() if v > 1.0}
+    claims.append(
+        Claim(
+            "Seed 2, eq. 10 receding horizon",
+            "The analytic solution (eq. 10–11) applied in receding horizon generates the pattern "
+            "(no condition on horizon or weights is stated).",
+            f"Spectral radius of its closed loop (T 50 ms): > 1 (the pattern diverges) for "
+            f"{len(unstable)}/{radius.size} of the horizon × R/Q pairs in the table below, e.g. "
+            + ", ".join(f"{h:g} s at {r}: {v:.3f}" for (h, r), v in list(unstable.items())[:3])
+            + "; no terminal cost, so the CoM's divergent mode e^{ωT} is left alone when the "
+            "horizon is short or R/Q small.",
+            bool((radius < 1.0).all().all()),
+            "eq. 10 without a terminal cost diverges for short horizons or small R/Q",
+        )
+    )
+
+    tables = {
+        "Seed 2: generators over the sweep (planned ZMP overshoot and robustness)": markdown(
+            summary
+        ),
+        "Seed 2: spectral radius of the analytic generator's loop (T 50 ms, z_c 0.8 m)": markdown(
+            radius.round(4)
+        ),
+    }
+    intro = (
+        "Generators compared on one 50 ms generator grid (5 ms simulation step, the QP generator "
+        "solves a 32-variable QP per sample with qpax), horizon 1.6 s, Q = 1; bounds of the QP = the "
+        "RoT (support polygon, hull in double support) shrunk by 2 cm. `planned_zmp_margin` is the "
+        "least distance of the planned ZMP inside the RoT at the generator samples."
+    )
+    return Section(TITLE, claims, tables, intro)
