@@ -37,7 +37,10 @@ MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
 # Sections beyond chapter 2, one module each, imported lazily. A module exposes
 # ``section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section``;
 # ``tiny`` is for tests (seconds, not minutes). Their order is the report's order.
-SECTIONS: tuple[str, ...] = ("zmpjax.analysis.reproduce_chapter3",)
+SECTIONS: tuple[str, ...] = (
+    "zmpjax.analysis.reproduce_chapter3",
+    "zmpjax.analysis.reproduce_pose",
+)
 
 
 def sweep_dir(quick: bool) -> Path:

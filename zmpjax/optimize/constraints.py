@@ -38,7 +38,7 @@ from jax import Array
 
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT_CENTRE, FourLinkParams
-from zmpjax.models.poses import _knee_cosine, leg_ik
+from zmpjax.models.poses import _knee_cosine, leg_ik, reference_pose
 
 JOINT_LIMITS = (
     np.array([-0.8, 0.0, -2.1, np.pi - 1.05]),
@@ -53,6 +53,12 @@ MARGIN = 0.02  # rad
 def pose(u: Array, com_height: Array, params: FourLinkParams = DEFAULT) -> Array:
     """Pose q (4,) [rad] with CoM at (RoT centre, com_height [m]) and upper body u = (φ3, φ4)."""
     return leg_ik(ROT_CENTRE, com_height, u[0], u[1], params)
+
+
+@jax.jit
+def reference_poses(heights: Array) -> Array:
+    """Energy-optimised poses (n, 4) [rad] at heights (n,) [m] (one jitted, vmapped solve)."""
+    return jax.vmap(reference_pose)(jnp.asarray(heights, float))
 
 
 def upper_body(q: Array) -> Array:

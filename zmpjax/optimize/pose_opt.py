@@ -2,7 +2,7 @@
 
 Decision variable: the upper-body angles u = (φ3, φ4) (2,) [rad]; the pose is
 q(u) = :func:`zmpjax.optimize.constraints.pose` (CoM at the RoT centre and the
-chosen height by construction). Objective, minimised with optax Adam in a
+chosen height by construction). Objective, minimised with optax Adam (cosine-decayed step) in a
 ``lax.scan`` of fixed length, vmapped over (starting pose, CoM height):
 
     J(u) = −log p̂(q(u)) + w · penalty(q(u)),
@@ -112,7 +112,8 @@ def optimise(
     """
     if surrogate not in sur.SURROGATES:
         raise ValueError(f"surrogate must be one of {sur.SURROGATES}, got {surrogate!r}")
-    opt = optax.adam(learning_rate)
+    # cosine-decayed step (to 5 %): Adam settles instead of bouncing off the limit penalty
+    opt = optax.adam(optax.cosine_decay_schedule(learning_rate, n_iter, alpha=0.05))
     limits = tuple(jnp.asarray(x) for x in limits)
 
     def value_grad(u, h):

@@ -28,7 +28,6 @@ from scipy.stats import spearmanr
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
-from zmpjax.models.poses import reference_pose
 from zmpjax.optimize import constraints as cons
 from zmpjax.optimize import pose_opt as po
 from zmpjax.optimize import surrogate as sur
@@ -43,17 +42,16 @@ def _log(quiet: bool, msg: str) -> None:
 def starting_poses(cfg: PoseOptConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(u0 (B, 2), heights (B,), reference poses (H, 4)): per height the energy-optimised
     pose then n_starts − 1 random admissible ones (seeded)."""
-    us, hs, refs = [], [], []
+    us, hs = [], []
+    refs = np.asarray(cons.reference_poses(np.asarray(cfg.com_heights)))
     key = jax.random.PRNGKey(cfg.seed)
-    for h in cfg.com_heights:
-        q_ref = np.asarray(reference_pose(h))
-        refs.append(q_ref)
+    for h, q_ref in zip(cfg.com_heights, refs, strict=True):
         us.append(np.asarray(cons.upper_body(jnp.asarray(q_ref))))
         if cfg.n_starts > 1:
             key, sub = jax.random.split(key)
             us.extend(cons.random_admissible(sub, cfg.n_starts - 1, h, cfg.limits))
         hs.extend([h] * cfg.n_starts)
-    return np.array(us), np.array(hs), np.array(refs)
+    return np.array(us), np.array(hs), refs
 
 
 def correlation_study(cfg: PoseOptConfig, quiet: bool = True) -> dict:
