@@ -40,6 +40,7 @@ MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
 SECTIONS: tuple[str, ...] = (
     "zmpjax.analysis.reproduce_chapter3",
     "zmpjax.analysis.reproduce_pose",
+    "zmpjax.analysis.reproduce_predictive",
 )
 
 

@@ -108,19 +108,27 @@ def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
         n_qp=int(conv.size),
     )
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.fill_between(
-        t, lo, hi, step="mid", color="0.85", label="[$Y_{min}$, $Y_{max}$] (RoT − 2 cm)"
-    )
-    ax.plot(t, np.asarray(pat.zmp), "k", lw=2, label="ZMP reference")
-    ax.plot(t, z_free, "C3", lw=1.2, label="ZMP output, analytic (eq. 10)")
-    ax.plot(t, z_lim, "C0", lw=1.2, label="ZMP output, ZMP-limited QP (eq. 12)")
+    fig, (ax, dev) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, height_ratios=(3, 2))
+    ref = np.asarray(pat.zmp)
+    for a, base in ((ax, 0.0), (dev, ref)):
+        a.fill_between(
+            t,
+            lo - base,
+            hi - base,
+            step="mid",
+            color="0.85",
+            label="[$Y_{min}$, $Y_{max}$] (RoT − 2 cm)",
+        )
+        a.plot(t, ref - base, "k", lw=2, label="ZMP reference")
+        a.plot(t, z_free - base, "C3", lw=1.2, label="ZMP output, analytic (eq. 10)")
+        a.plot(t, z_lim - base, "C0", lw=1.2, label="ZMP output, ZMP-limited QP (eq. 12)")
+        a.grid(alpha=0.3)
     ax.plot(t, lim[:, 0], "C0:", lw=1.0, label="CoM x, ZMP-limited")
-    ax.set_xlabel("time t [s]")
     ax.set_ylabel("position [m]")
+    dev.set_ylabel("relative to the reference [m]")
+    dev.set_xlabel("time t [s]")
     ax.set_title("Paper Fig. 4: ZMP limitation (d_S 0.4 m, f_DS 0.2; T 50 ms, 1.6 s, R/Q 1e-3)")
     ax.legend(loc="upper left", fontsize=8)
-    ax.grid(alpha=0.3)
     return save_figure(fig, figs, "predictive_fig_4"), stats
 
 
