@@ -1,0 +1,108 @@
+"""Cost per configuration of the pattern generators, side by side in one process.
+
+Generators (zmpjax.scenarios.generators): Kajita's preview control (baseline),
+the second paper's analytic predictive generator (eq. 10) and its ZMP-limited
+QP version (eq. 12, one qpax QP per generator sample). Two workloads, each
+``jit(vmap(...))`` over a batch of gaits, compile (``lower().compile()``) timed
+apart from execution (best of ``--reps`` warm runs):
+
+* ``generator``: the reference alone (pattern -> CoM reference) on the 50 ms
+  grid of sweeps/predictive_generators.yaml (horizon 1.6 s = 32 samples);
+* ``push test``: the whole ``cart_walking`` configuration (generator + 363
+  pushed runs at 5 ms), the sweep's cost per configuration.
+
+    python benchmarks/bench_generators.py [--batch 16] [--reps 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import jax
+import numpy as np
+
+import zmpjax  # noqa: F401  (float64)
+from zmpjax.gait import walking_pattern
+from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params
+from zmpjax.scenarios.generators import GENERATORS, generate_reference
+
+SWEEP = dict(preview_T=0.05, sim_substeps=10, predictive_horizon=1.6, zmp_bound_margin=0.02)
+
+
+def columns(generator: str, batch: int) -> dict:
+    rng = np.random.default_rng(0)
+    gait = dict(
+        double_support=rng.uniform(0.2, 0.8, batch),
+        step_size=rng.uniform(0.1, 0.5, batch),
+        preview_R=np.full(batch, 1e-3),
+        predictive_R=np.full(batch, 1e-3),
+    )
+    return SCENARIO.columns({**SWEEP, **gait, "generator": generator}, n=batch)
+
+
+def reference_only(p):
+    pat = walking_pattern(
+        p.preview_T,
+        p.n_samples,
+        p.step_size,
+        p.step_time,
+        p.double_support,
+        p.n_steps,
+        p.max_steps,
+        rot_half_width=p.support_polygon / 2 - p.safety_margin,
+    )
+    g = generate_reference(p, pat.zmp, pat.lower, pat.upper)
+    return g.planned_zmp, g.qp_failed
+
+
+def timed(fn, params, reps: int) -> tuple[float, float]:
+    t0 = time.perf_counter()
+    compiled = jax.jit(jax.vmap(fn)).lower(params).compile()
+    compile_s = time.perf_counter() - t0
+    best = np.inf
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        jax.block_until_ready(compiled(params))
+        best = min(best, time.perf_counter() - t0)
+    return compile_s, best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--reps", type=int, default=2)
+    args = ap.parse_args()
+    load0 = os.getloadavg()
+    rows = []
+    for gen in GENERATORS:
+        params = make_params(columns(gen, args.batch))
+        n_gen = params.n_samples
+        c_ref, t_ref = timed(reference_only, params, args.reps)
+        c_run, t_run = timed(cart_walking, params, args.reps)
+        rows.append((gen, n_gen, c_ref, t_ref / args.batch, c_run, t_run / args.batch))
+    load1 = os.getloadavg()
+    base_ref, base_run = rows[0][3], rows[0][5]
+    print(
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, JAX {jax.__version__} "
+        f"{jax.default_backend()}, batch {args.batch}, best of {args.reps}; load average "
+        f"{load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
+    )
+    print(
+        "| generator | generator samples | compile ref [s] | reference [ms/cfg] | × preview "
+        "| compile push test [s] | push test [ms/cfg] | × preview |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for gen, n, c_ref, t_ref, c_run, t_run in rows:
+        print(
+            f"| {gen} | {n} | {c_ref:.1f} | {t_ref * 1e3:.2f} | {t_ref / base_ref:.1f}× "
+            f"| {c_run:.1f} | {t_run * 1e3:.1f} | {t_run / base_run:.1f}× |"
+        )
+    qp = rows[2]
+    print(f"QP generator: {qp[3] / qp[1] * 1e3:.2f} ms per QP (32 variables, 64 inequalities)")
+
+
+if __name__ == "__main__":
+    main()
