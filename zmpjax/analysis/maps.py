@@ -33,6 +33,7 @@ ISO_SPEEDS = (2.5, 3.25)  # km/h (thesis §2.3.2, Fig. 2.7)
 LABELS = {
     "com_height": ("CoM height $z_c$ [m]", 1.0),
     "step_size": ("step size $d_S$ [m]", 1.0),
+    "step_width": ("lateral step width $w$ [m]", 1.0),
     "step_time": ("step time $T_S$ [s]", 1.0),
     "double_support": ("double support $f_{DS}$ [%]", 100.0),
     "speed": ("walking speed $v$ [km/h]", 1.0),

@@ -41,6 +41,7 @@ SECTIONS: tuple[str, ...] = (
     "zmpjax.analysis.reproduce_chapter3",
     "zmpjax.analysis.reproduce_pose",
     "zmpjax.analysis.reproduce_predictive",
+    "zmpjax.analysis.reproduce_frontal",
 )
 
 
