@@ -16,6 +16,7 @@ directions (:func:`exact_max_impulse`, thesis §3.3.2 / Fig. 3.8a setting).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import NamedTuple
 
 import jax
@@ -87,7 +88,7 @@ class Result(NamedTuple):
     penalty: Array
 
 
-def objective(u: Array, com_height: Array, surrogate: str, weight: float, limits, cparams, p_ref):
+def objective(u: Array, com_height: Array, surrogate: str, weight, limits, cparams, p_ref):
     """(J (), (capacity (), penalty ())) of upper-body angles u (2,) at com_height [m]."""
     q = cons.pose(u, com_height)
     cap = sur.capacity(surrogate, q, cparams, p_ref)
@@ -105,21 +106,56 @@ def optimise(
     limits=cons.JOINT_LIMITS,
     cparams=None,
     p_ref: float = 5.0,
+    fd_step: float | None = None,
 ) -> Result:
     """Adam on J(u) from u0 (B, 2) [rad] at heights (B,) [m]; one jitted, vmapped scan.
 
     cparams: one configuration of the max-impulse parameters (needed by ``rollout``).
+    fd_step: if given, central finite differences of that step [rad] replace
+    the forward-mode gradient (the benchmark's baseline). Compiled once per static setting and shape.
     """
     if surrogate not in sur.SURROGATES:
         raise ValueError(f"surrogate must be one of {sur.SURROGATES}, got {surrogate!r}")
+    limits = tuple(jnp.asarray(x, float) for x in limits)
+    u, q, js, caps, pens = _optimise(
+        jnp.asarray(u0, float),
+        jnp.asarray(heights, float),
+        limits,
+        cparams,
+        jnp.asarray(p_ref, float),
+        jnp.asarray(learning_rate, float),
+        jnp.asarray(weight, float),
+        surrogate=surrogate,
+        n_iter=n_iter,
+        fd_step=fd_step,
+    )
+    return Result(u=u, q=q, loss=js.T, capacity=caps.T, penalty=pens.T)
+
+
+@partial(jax.jit, static_argnames=("surrogate", "n_iter", "fd_step"))
+def _optimise(
+    u0, heights, limits, cparams, p_ref, learning_rate, weight, *, surrogate, n_iter, fd_step
+):
     # cosine-decayed step (to 5 %): Adam settles instead of bouncing off the limit penalty
     opt = optax.adam(optax.cosine_decay_schedule(learning_rate, n_iter, alpha=0.05))
-    limits = tuple(jnp.asarray(x) for x in limits)
 
     def value_grad(u, h):
-        return jax.value_and_grad(objective, has_aux=True)(
-            u, h, surrogate, weight, limits, cparams, p_ref
+        f = partial(
+            objective,
+            com_height=h,
+            surrogate=surrogate,
+            weight=weight,
+            limits=limits,
+            cparams=cparams,
+            p_ref=p_ref,
         )
+        if fd_step is None:  # forward mode: two tangents for the two parameters (cheaper
+            # than reverse mode through the vmapped-over-time linear response, measured)
+            tangents = jax.vmap(lambda e: jax.jvp(lambda x: f(x)[0], (u,), (e,))[1])(jnp.eye(2))
+            return f(u), tangents
+        steps = fd_step * jnp.concatenate([jnp.eye(2), -jnp.eye(2)])
+        vals = jax.vmap(lambda d: f(u + d)[0])(steps)
+        return f(u), (vals[:2] - vals[2:]) / (2 * fd_step)
 
     def one(u, h):
         def step(carry, _):
@@ -133,5 +169,4 @@ def optimise(
         trace = [jnp.append(x, y) for x, y in ((js, j), (caps, cap), (pens, pen))]
         return u_end, cons.pose(u_end, h), *trace
 
-    u, q, js, caps, pens = jax.jit(jax.vmap(one))(jnp.asarray(u0), jnp.asarray(heights))
-    return Result(u=u, q=q, loss=js.T, capacity=caps.T, penalty=pens.T)
+    return jax.vmap(one)(u0, heights)

@@ -1,0 +1,76 @@
+"""Run time of one pose optimisation (issue 7): n_iter Adam iterations x a batch of
+(start, CoM height) lanes, surrogate 'linear' (MFC) and 'capture' (ATR).
+
+Side by side in one process: (a) the jitted, vmapped optimisation with jax.grad;
+(b) the same compiled single-lane optimisation called once per lane (per-start loop);
+(c) (a) with central finite-difference gradients instead of jax.grad.
+Compilation (first call) and execution (best of 3 warm calls) are timed separately.
+
+    python benchmarks/bench_pose_opt.py [--n-iter 400] [--starts 4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+import numpy as np
+
+import zmpjax  # noqa: F401  (float64)
+from zmpjax.optimize import constraints as cons
+from zmpjax.optimize import pose_opt as po
+from zmpjax.optimize.config import PoseOptConfig
+from zmpjax.optimize.run import starting_poses
+
+
+def timed(f, repeats=3):
+    t0 = time.perf_counter()
+    jax.block_until_ready(f().q)
+    first = time.perf_counter() - t0
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(f().q)
+        best = min(best, time.perf_counter() - t0)
+    return first - best, best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n-iter", type=int, default=400)
+    ap.add_argument("--starts", type=int, default=4)
+    args = ap.parse_args()
+    cfg = PoseOptConfig(n_starts=args.starts)
+    u0, hs, _ = starting_poses(cfg)
+    B, n = len(hs), args.n_iter
+    print(
+        f"load {open('/proc/loadavg').read().split()[:3]}, jax {jax.__version__}, "
+        f"{jax.devices()[0].device_kind}, batch {B} lanes x {n} iterations"
+    )
+    for name in ("linear", "capture"):
+        kw = dict(
+            surrogate=name, n_iter=n, learning_rate=cfg.learning_rate, limits=cons.JOINT_LIMITS
+        )
+        comp_v, run_v = timed(lambda kw=kw: po.optimise(u0, hs, **kw))
+        comp_l, run_l1 = timed(lambda kw=kw: po.optimise(u0[:1], hs[:1], **kw))
+        run_l = run_l1 * B  # the per-start loop: B calls of the compiled single-lane function
+        comp_f, run_f = timed(lambda kw=kw: po.optimise(u0, hs, fd_step=1e-5, **kw))
+        evals = B * n
+        print(
+            f"{name}: (a) vmapped grad: compile {comp_v:.1f} s, run {run_v:.3f} s "
+            f"({evals / run_v:.0f} lane-iterations/s)"
+        )
+        print(
+            f"{name}: (b) per-start loop: compile {comp_l:.1f} s, run {run_l:.3f} s "
+            f"-> (a) is {run_l / run_v:.1f}x faster"
+        )
+        print(
+            f"{name}: (c) vmapped FD gradient: compile {comp_f:.1f} s, run {run_f:.3f} s "
+            f"-> grad is {run_f / run_v:.1f}x faster"
+        )
+    print(f"load after {open('/proc/loadavg').read().split()[:3]}")
+
+
+if __name__ == "__main__":
+    main()
