@@ -471,5 +471,6 @@ SCENARIO = register(
         static_sizes=static_sizes,
         check=check,
         metric_choices={"failure_mode": FAILURE_MODES},
+        tile=64,  # 64 configurations x 363 runs per core stay in cache (benchmarks/RESULTS.md)
     )
 )
