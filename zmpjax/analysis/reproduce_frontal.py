@@ -320,7 +320,8 @@ def stability_maps(df: pd.DataFrame, figs: Path) -> list[Path]:
     long = long_table(df)
     several = long["com_height"].nunique() > 1
     if several:
-        long["plane"] = long["plane"] + ", z_c " + long["com_height"].map("{:g} m".format)
+        # one row of panels per CoM height (plot_map sorts the panel labels)
+        long["plane"] = long["com_height"].map("z_c {:g} m: ".format) + long["plane"]
     paths = []
     for r in sorted(long["preview_R"].unique()):
         rows = long[long.preview_R == r][["step_time", "step_width", "plane", "stable"]]
@@ -364,8 +365,10 @@ def boundary_table(df: pd.DataFrame) -> pd.DataFrame:
         longer = d[d.step_time > bad.step_time.max()] if len(bad) else d
         return float(longer.step_time.min()) if len(longer) else np.nan
 
-    rows = df.groupby(["preview_R", "com_height", "step_width"], observed=True).apply(
-        shortest, include_groups=False
+    rows = (
+        df.assign(step_width=df.step_width.round(3))
+        .groupby(["preview_R", "com_height", "step_width"], observed=True)
+        .apply(shortest, include_groups=False)
     )
     return rows.unstack("step_width").round(2)
 
