@@ -19,13 +19,17 @@ def _one(batch, i):
     return jax.tree_util.tree_map(lambda a: a[i], batch)
 
 
-SCAN = {"mfc": np.arange(0.5, 12.01, 0.5), "atr": np.arange(0.5, 40.01, 0.5)}  # kg m/s
+SCAN = {
+    "mfc": np.arange(0.5, 12.01, 0.5),
+    "atr": np.arange(0.5, 40.01, 0.5),
+    "mpc": np.arange(24.0, 36.01, 1.0),  # around the boundary only (MPC runs are costly)
+}  # kg m/s
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("controller", "heights", "directions"),
-    [("mfc", [0.7, 0.55], [1, -1]), ("atr", [0.7, 0.85], [-1, 1])],
+    [("mfc", [0.7, 0.55], [1, -1]), ("atr", [0.7, 0.85], [-1, 1]), ("mpc", [0.85], [1])],
 )
 def test_bisection_agrees_with_dense_scan(controller, heights, directions):
     n = len(heights)
@@ -65,11 +69,14 @@ def test_bisection_agrees_with_dense_scan(controller, heights, directions):
         assert float(out["bracket_width"][i]) <= 0.1
         # all scanned impulses below the boundary survive, all above fail (monotone here)
         np.testing.assert_array_equal(dense[i], grid <= best, err_msg=f"{controller} case {i}")
-        assert first_fail - 0.5 <= best < first_fail
+        step = grid[1] - grid[0]
+        assert first_fail - step <= best < first_fail
 
     best = np.asarray(out["max_impulse"])
     if controller == "mfc":  # thesis Fig. 3.8b: 35 kg m/s is far beyond MFC
         assert np.all(best < 10.0)
+    elif controller == "mpc":  # above ATR (26.1 at 0.85 m); 10.8 with the unstable Q_N = Q
+        assert np.all(best > 27.0)
     else:  # ATR several times above MFC (thesis: up to ~4.5x)
         assert np.all(best > 20.0)
 

@@ -109,3 +109,16 @@ def test_qp_reports_infeasible_problems():
     G = jnp.array([[1.0, 0.0], [-1.0, 0.0]])
     h = jnp.array([-1.0, -1.0])  # x ≤ −1 and x ≥ 1
     assert not bool(jax.jit(qp.solve)(P, q, G, h).converged)
+
+
+def test_failed_mpc_qp_is_reported_and_not_used():
+    # a non-finite state makes the QP data non-finite: the solve must be flagged and the
+    # torque fall back to the reference's, never the solver's output
+    ctrl = mpc.MPCController()
+    q0 = reference_pose(0.7)
+    v = jnp.zeros(4).at[1].set(jnp.nan)
+    tau, _, info = jax.jit(lambda q, v: mpc.mpc_step(ctrl, mpc.init_state(), q, v, q0))(q0, v)
+    assert not bool(info.converged)
+    np.testing.assert_allclose(tau, fl.gravity_torque(q0))
+    # note: an inset larger than the RoT half-width is *not* infeasible for the linearised
+    # rows (they admit m (g + y'') <= 0, a lifted-off foot): the QP has no F_GRF >= 0 row
