@@ -19,8 +19,7 @@ from zmpjax.gait_frontal import frontal_pattern
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.scenarios import cart_walking as cw
 from zmpjax.scenarios import cart_walking_3d as c3
-from zmpjax.scenarios.push_test import METRICS as PUSH_METRICS
-from zmpjax.scenarios.push_test import push_metrics, pushed_runs, run_failures
+from zmpjax.scenarios.push_test import run_failures
 
 G = 9.81
 H = 0.005  # simulation step = preview_T
@@ -369,43 +368,6 @@ def test_second_call_does_not_recompile(batch_3d):
     cols2 = dict(cols, step_width=cols["step_width"] + 0.02, com_height=cols["com_height"] + 0.01)
     jax.block_until_ready(f(c3.make_params(cols2, static)))
     assert len(traces) == 1
-
-
-def test_push_test_module_reproduces_cart_walking(batch_3d):
-    """The generic push test on the sagittal pattern gives cart_walking's metrics exactly."""
-    _, _, params, _, _, out = batch_3d
-
-    def sagittal(p):
-        r = p.support_polygon / 2 - p.safety_margin
-        gait = dict(
-            step_size=p.step_size,
-            step_time=p.step_time,
-            double_support=p.double_support,
-            n_steps=p.n_steps,
-            max_steps=p.max_steps,
-            accel_step_time=p.accel_step_time,
-            accel_double_support=p.accel_double_support,
-            stop_step_time=p.stop_step_time,
-            stop_double_support=p.stop_double_support,
-            settle_time=p.settle_time,
-            rot_half_width=r,
-            region=p.zmp_limit_region,
-        )
-
-        def pattern_on(dt, n):
-            return walking_pattern(dt, n, **gait)
-
-        final = pattern_on(p.preview_T, p.n_samples).final_foothold
-        s = pushed_runs(p, pattern_on, r, (final - r, final + r))
-        return push_metrics(s, p.n_impulses, p.com_height, p.gravity)
-
-    ours = jax.device_get(jax.jit(jax.vmap(sagittal))(params.sagittal))
-    # first_failure_time/sign left out: cart_walking orders failures by t·2 + (sign < 0),
-    # which puts a + push up to 0.5 s later before a − push (push_test orders by slot)
-    common = set(cw.METRICS) & set(PUSH_METRICS)
-    assert {"stable", "n_failed", "worst_zmp_margin", "planned_zmp_margin"} <= common
-    for key in common - {"first_failure_time", "first_failure_sign"}:
-        np.testing.assert_array_equal(ours[key], out[f"sagittal_{key}"], err_msg=key)
 
 
 @pytest.mark.parametrize(

@@ -134,3 +134,54 @@ def test_pattern_and_reference_shapes_are_static():
     assert p.n_samples == int(np.ceil((2.5 + 4 * 0.7 + 2.5 + 3.0) / 0.005 - 1e-9)) + 1
     assert p.n_preview == 320 and p.n_impulses == int((2.5 + 2.8 + 2.5) / 0.05 + 1e-9) + 1
     assert isinstance(p.com_height, jnp.ndarray)
+
+
+def test_first_failure_is_the_earliest_failing_push(batched):
+    """first_failure_time/sign against the runs themselves: the earliest failing impulse
+    time, the positive push first at equal times (regression: a + push up to 0.5 s later
+    used to be reported before an earlier − push)."""
+    from zmpjax.scenarios.cart_walking import walking_setup
+
+    cols, static, _, _, out = batched
+    setups = jax.device_get(jax.jit(jax.vmap(walking_setup))(make_params(cols, static)))
+    o = setups.outcome
+    zmp_exit = np.asarray(o.min_margin) < -1e-6
+    x_end = np.asarray(o.x_end)
+    not_recovered = (x_end < np.asarray(setups.final_lower)[:, None]) | (
+        x_end > np.asarray(setups.final_upper)[:, None]
+    )
+    n = static["n_impulses"]
+    checked = 0
+    for i in range(len(cols["com_height"])):
+        failed = (zmp_exit[i] | not_recovered[i])[:-1] & np.tile(np.asarray(setups.kick_valid[i]), 2)
+        t = np.tile(np.asarray(setups.t_kick[i]), 2)
+        if not failed.any():
+            assert np.isnan(out["first_failure_time"][i]) and out["first_failure_sign"][i] == 0
+            continue
+        t_first = t[failed].min()
+        plus_fails = failed[:n][np.isclose(t[:n], t_first)].any()
+        assert out["first_failure_time"][i] == pytest.approx(t_first, abs=1e-12)
+        assert out["first_failure_sign"][i] == (1 if plus_fails else -1)
+        checked += 1
+    assert checked >= 2
+
+
+def test_first_failure_orders_by_impulse_time_not_by_sign():
+    """Synthetic outcome: the − push fails at slot 21, the + push only at slot 25 (0.4 s later)."""
+    import dataclasses
+
+    from zmpjax.scenarios.cart_walking import cart_walking_params, walking_setup
+    from zmpjax.scenarios.push_test import push_metrics
+
+    p = cart_walking_params(**FAST)
+    s = jax.device_get(jax.jit(walking_setup)(p))
+    n = p.n_impulses
+    margin = np.full(2 * n + 1, 0.01)
+    margin[n + 21] = margin[25] = -0.01  # − at t 2.1 s, + at t 2.5 s
+    foothold = 0.5 * (float(s.final_lower) + float(s.final_upper))
+    outcome = dataclasses.replace(
+        s.outcome, min_margin=jnp.asarray(margin), x_end=jnp.full(2 * n + 1, foothold)
+    )
+    m = push_metrics(dataclasses.replace(s, outcome=outcome), n, p.com_height, p.gravity)
+    assert float(m["first_failure_time"]) == pytest.approx(21 * float(p.impulse_every))
+    assert int(m["first_failure_sign"]) == -1 and int(m["n_failed"]) == 2

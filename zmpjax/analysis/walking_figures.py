@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from zmpjax.analysis.plotting import save_figure
+from zmpjax.scenarios.push_test import run_failures
 from zmpjax.scenarios.cart_walking import (
     FAILURE_MODES,
     cart_walking,
@@ -83,10 +84,8 @@ def plot_walking(
     pat = {k: np.asarray(getattr(s.sim_pattern, k))[:end] for k in ("lower", "upper", "zmp")}
     traj = s.outcome.trajectory
     valid = np.concatenate([np.asarray(s.kick_valid)] * 2)
-    failed = (np.asarray(s.outcome.min_margin)[:-1] < -1e-6) | (
-        np.abs(np.asarray(s.outcome.x_end)[:-1] - float(s.pattern.final_foothold))
-        > float(s.rot_half_width)
-    )
+    zmp_exit, not_recovered = run_failures(s)
+    failed = np.asarray(zmp_exit | not_recovered)[:-1]
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for ax, key, label in ((axes[0], "x", "CoM"), (axes[1], "zmp", "ZMP")):
         _rot(ax, t, pat)

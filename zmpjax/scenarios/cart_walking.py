@@ -33,26 +33,20 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.preview import cart_table_matrices
-from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import REGIONS, walking_pattern
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.cart_common import (
-    PushOutcome,
-    cart_controller,
-    cart_model_params,
-    simulate_pushes,
-)
+from zmpjax.scenarios.cart_common import cart_model_params
 from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
-from zmpjax.scenarios.generators import (
-    check_generator,
-    generate_reference,
-    generator_params,
-    generator_static,
+from zmpjax.scenarios.generators import check_generator, generator_params, generator_static
+from zmpjax.scenarios.push_test import (  # noqa: F401  (ZMP_TOLERANCE: part of this module's API)
+    FAILURE_MODES,
+    METRICS,
+    ZMP_TOLERANCE,
+    PushSetup,
+    push_metrics,
+    pushed_runs,
 )
 
-ZMP_TOLERANCE = 1e-6  # m
-FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
 MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
 
 
@@ -286,37 +280,16 @@ def cart_walking_params(**overrides) -> CartWalkingParams:
     return make_params({k: v[0] for k, v in cols.items()}, static_sizes(cols))
 
 
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True)
-class WalkingSetup:
-    """Everything of one configuration's push test before the runs are judged."""
+def walking_setup(params: CartWalkingParams, record: bool = False) -> PushSetup:
+    """Pattern, reference and the pushed closed-loop runs of one configuration.
 
-    pattern: object  # WalkingPattern on the generator grid
-    sim_pattern: object  # WalkingPattern on the simulation grid
-    reference: Array  # (n_sim, 3) reference CoM [x, ẋ, ẍ]
-    planned_zmp: Array  # (n_gen,) the reference's own ZMP C x
-    planned_error: Array  # () max |planned − desired ZMP| / r
-    planned_margin: Array  # () least distance [m] of the planned ZMP inside the RoT
-    generator_failures: Array  # () non-converged generator QPs up to the pattern's end
-    t_kick: Array  # (n_impulses,) impulse times [s]
-    kick_valid: Array  # (n_impulses,) inside the walking part
-    impulse: Array  # () magnitude [kg m/s]
-    rot_half_width: Array
-    outcome: PushOutcome
-
-
-def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSetup:
-    """Pattern, preview reference and the pushed closed-loop runs of one configuration.
-
-    Runs: +impulse at every impulse time, −impulse at every impulse time, then
-    one unpushed run (n_runs = 2 n_impulses + 1).
+    The sagittal pattern of :func:`zmpjax.gait.walking_pattern` through the
+    push test of :mod:`zmpjax.scenarios.push_test` (which the frontal plane
+    shares). Runs: +impulse at every impulse time, −impulse at every impulse
+    time, then one unpushed run (n_runs = 2 n_impulses + 1).
     """
     p = params
-    T = p.preview_T
-    sub = p.sim_substeps
-    h = T / sub
     r = p.support_polygon / 2 - p.safety_margin
-    # generator on the generator grid
     gait = dict(
         step_size=p.step_size,
         step_time=p.step_time,
@@ -331,134 +304,33 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> WalkingSet
         rot_half_width=r,
         region=p.zmp_limit_region,
     )
-    pattern = walking_pattern(T, p.n_samples, **gait)
-    generated = generate_reference(p, pattern.zmp, pattern.lower, pattern.upper)
-    states, jerk, planned = generated.states, generated.jerk, generated.planned_zmp
-    end_gen = jnp.round(pattern.end / T).astype(jnp.int32)
-    valid_gen = jnp.arange(p.n_samples) <= end_gen
-    planned_error = jnp.max(jnp.where(valid_gen, jnp.abs(planned - pattern.zmp), 0.0)) / r
-    inside = jnp.minimum(planned - pattern.lower, pattern.upper - planned)
-    planned_margin = jnp.min(jnp.where(valid_gen, inside, jnp.inf))
-    generator_failures = jnp.sum(valid_gen & generated.qp_failed).astype(jnp.int32)
 
-    # simulation grid: exact jerk-input reference between generator samples
-    if sub == 1:
-        ref, sim_pattern = states, pattern
-    else:
-        s = jnp.arange(sub) * h
-        A_s, B_s, _ = jax.vmap(lambda tau: cart_table_matrices(p.com_height, tau, p.gravity))(s)
-        ref = (jnp.einsum("sij,kj->ksi", A_s, states) + jnp.einsum("si,k->ksi", B_s, jerk)).reshape(
-            -1, 3
-        )
-        sim_pattern = walking_pattern(h, p.n_samples * sub, **gait)
+    def pattern_on(dt, n):
+        return walking_pattern(dt, n, **gait)
 
-    ctrl = cart_controller(p, r)
-    impulse = p.impulse_scale * max_single_support_impulse(p.com_height, -r, r, p.mass)
-    i = jnp.arange(p.n_impulses)
-    t_kick = i * p.impulse_every
-    kick_valid = t_kick <= pattern.walk_end + 1e-9
-    kick_index = jnp.round(t_kick / h).astype(jnp.int32)
-    end_index = jnp.round(pattern.end / h).astype(jnp.int32)
-    # runs: +impulse at every time, −impulse at every time, one unpushed run
-    dv = impulse / p.mass
-    kick = jnp.concatenate([jnp.full(p.n_impulses, dv), jnp.full(p.n_impulses, -dv), jnp.zeros(1)])
-    kick_at = jnp.concatenate([kick_index, kick_index, jnp.full(1, -1, jnp.int32)])
-    out = simulate_pushes(
-        ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index, record
-    )
-
-    return WalkingSetup(
-        pattern=pattern,
-        sim_pattern=sim_pattern,
-        reference=ref,
-        planned_zmp=planned,
-        planned_error=planned_error,
-        planned_margin=planned_margin,
-        generator_failures=generator_failures,
-        t_kick=t_kick,
-        kick_valid=kick_valid,
-        impulse=impulse,
-        rot_half_width=r,
-        outcome=out,
-    )
+    foothold = pattern_on(p.preview_T, p.n_samples).final_foothold
+    return pushed_runs(p, pattern_on, r, (foothold - r, foothold + r), record)
 
 
 def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
     """Walking push test of one configuration (SPEC §2.4); returns scalar metrics.
 
-    Metrics: stable, n_impulses, n_failed, worst_zmp_margin [m],
-    first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
-    failure_mode (code into FAILURE_MODES), zmp_limit_time [s] (longest in
-    one run), final_capture_point [m] (largest deviation from the final
-    foothold at the end, signed), nominal_stable, planned_zmp_error
-    (max |planned − desired ZMP| / RoT half-width), planned_zmp_margin [m]
-    (least distance of the planned ZMP inside the RoT at the generator samples
-    up to the end, negative outside), generator_failures (non-converged QPs of
-    ``predictive_constrained``; their samples fell back to the analytic input),
-    impulse [kg m/s].
+    Metrics (:func:`zmpjax.scenarios.push_test.push_metrics`): stable,
+    n_impulses, n_failed, worst_zmp_margin [m], first_failure_time [s] (NaN if
+    none; the earliest failing impulse, the positive push first at equal
+    times), first_failure_sign (±1, 0 if none), failure_mode (code into
+    FAILURE_MODES), zmp_limit_time [s] (longest in one run),
+    final_capture_point [m] (largest deviation from the final foothold at the
+    end, signed), nominal_stable, planned_zmp_error (max |planned − desired
+    ZMP| / RoT half-width), planned_zmp_margin [m] (least distance of the
+    planned ZMP inside the RoT at the generator samples up to the end,
+    negative outside), generator_failures (non-converged QPs of
+    ``predictive_constrained``; their samples fell back to the analytic
+    input), impulse [kg m/s].
     """
     p = params
-    setup = walking_setup(p)
-    out, pattern, r = setup.outcome, setup.pattern, setup.rot_half_width
-    t_kick, kick_valid, planned_error, impulse = (
-        setup.t_kick,
-        setup.kick_valid,
-        setup.planned_error,
-        setup.impulse,
-    )
-    zmp_exit = out.min_margin < -ZMP_TOLERANCE
-    not_recovered = jnp.abs(out.x_end - pattern.final_foothold) > r
-    failed = zmp_exit | not_recovered
-    pushed_valid = jnp.concatenate([kick_valid, kick_valid])
-    pushed_failed = failed[:-1] & pushed_valid
-    nominal_failed = failed[-1]
-    valid = jnp.concatenate([pushed_valid, jnp.ones(1, bool)])
-    sign = jnp.concatenate([jnp.ones(p.n_impulses), -jnp.ones(p.n_impulses)])
-    t_runs = jnp.concatenate([t_kick, t_kick])
-    # earliest failing impulse; the positive push first at equal times
-    order_key = jnp.where(pushed_failed, t_runs * 2 + (sign < 0), jnp.inf)
-    first = jnp.argmin(order_key)
-    any_pushed_failure = jnp.any(pushed_failed)
-    mode = jnp.where(zmp_exit[:-1][first], 1, 2)
-    cp = capture_point(out.x_end, out.x_dot_end, p.com_height, p.gravity) - pattern.final_foothold
-    cp_worst = cp[jnp.argmax(jnp.where(valid, jnp.abs(cp), -1.0))]
-    stable = ~(any_pushed_failure | nominal_failed)
-    return dict(
-        stable=stable,
-        n_impulses=jnp.sum(pushed_valid).astype(jnp.int32),
-        n_failed=jnp.sum(pushed_failed).astype(jnp.int32),
-        worst_zmp_margin=jnp.min(jnp.where(valid, out.min_margin, jnp.inf)),
-        first_failure_time=jnp.where(any_pushed_failure, t_runs[first], jnp.nan),
-        first_failure_sign=jnp.where(any_pushed_failure, sign[first], 0.0).astype(jnp.int32),
-        failure_mode=jnp.where(
-            any_pushed_failure, mode, jnp.where(nominal_failed, jnp.where(zmp_exit[-1], 1, 2), 0)
-        ).astype(jnp.int32),
-        zmp_limit_time=jnp.max(jnp.where(valid, out.limit_time, 0.0)),
-        final_capture_point=cp_worst,
-        nominal_stable=~nominal_failed,
-        planned_zmp_error=planned_error,
-        planned_zmp_margin=setup.planned_margin,
-        generator_failures=setup.generator_failures,
-        impulse=impulse,
-    )
+    return push_metrics(walking_setup(p), p.n_impulses, p.com_height, p.gravity)
 
-
-METRICS = {
-    "stable": "bool",
-    "n_impulses": "int",
-    "n_failed": "int",
-    "worst_zmp_margin": "float",
-    "first_failure_time": "float",
-    "first_failure_sign": "int",
-    "failure_mode": "category",
-    "zmp_limit_time": "float",
-    "final_capture_point": "float",
-    "nominal_stable": "bool",
-    "planned_zmp_error": "float",
-    "planned_zmp_margin": "float",
-    "generator_failures": "int",
-    "impulse": "float",
-}
 
 SCENARIO = register(
     Scenario(
