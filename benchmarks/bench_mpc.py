@@ -12,12 +12,19 @@ QP share: the 100 condensed QPs of one run are built and solved apart
 (``vmap(build_qp)`` and ``vmap(qp.solve)`` on the batch's states along its
 trajectory), so that execution = linearisation/condensing + QP + plant.
 
-Usage: python benchmarks/bench_mpc.py [--batches 1 8 64] [--repeats 2]
+Batch 1 runs one scenario without vmap (as a user would), once per
+``--single-impulses`` value; there the QP's unconstrained-first shortcut
+(:func:`zmpjax.control.qp.solve`) skips the interior point whenever the ZMP
+limits are inactive. Under vmap both branches run.
+
+Usage: python benchmarks/bench_mpc.py [--batches 1 8 64] [--repeats 2] [--single-impulses 5 30]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import functools
 import os
 import time
 
@@ -26,6 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
+from zmpjax.batching import tiled_vmap
 from zmpjax.control import mpc, qp
 from zmpjax.control.mfc import KD, KP
 from zmpjax.models import four_link as fl
@@ -34,11 +42,12 @@ from zmpjax.scenarios.four_link_common import simulate_mfc, simulate_mpc
 
 DT, N_SUB, N = 1e-3, 20, 2000
 CTRL = mpc.MPCController()
+TILE = 32
 
 
-def _inputs(batch: int):
+def _inputs(batch: int, single_impulse: float = 5.0):
     q_pose = reference_pose(0.7)
-    imp = jnp.linspace(5.0, 30.0, batch)
+    imp = jnp.linspace(5.0, 30.0, batch) if batch > 1 else jnp.array([single_impulse])
     v0 = jax.vmap(lambda p: fl.impulse_velocity(q_pose, p))(imp)
     refs = (jnp.broadcast_to(q_pose, (N, 4)), jnp.zeros((N, 4)), jnp.zeros((N, 4)))
     return q_pose, v0, refs
@@ -57,29 +66,57 @@ def _time(f, args, repeats):
     return out, compile_s, float(np.median(ts))
 
 
-def run(batch: int, repeats: int) -> dict:
-    q_pose, v0, refs = _inputs(batch)
+def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = True) -> dict:
+    q_pose, v0, refs = _inputs(batch, single_impulse)
+
+    ctrl = dataclasses.replace(CTRL, qp_shortcut=batch == 1)
 
     def one_mpc(v):
-        tr, _q, _, ok = simulate_mpc(q_pose, v, refs, CTRL, N_SUB, DT, fl.DEFAULT)
+        tr, _q, _, ok = simulate_mpc(q_pose, v, refs, ctrl, N_SUB, DT, fl.DEFAULT)
         return tr.q[::N_SUB], tr.q_dot[::N_SUB], ok
 
     def one_mfc(v):
         _tr, q, _ = simulate_mfc(q_pose, v, refs, KP, KD, DT, fl.DEFAULT)
         return q
 
-    (qs, vs, ok), c_mpc, t_mpc = _time(jax.vmap(one_mpc), (v0,), repeats)
-    _, c_mfc, t_mfc = _time(jax.vmap(one_mfc), (v0,), repeats)
+    # batch 1 is one scenario as a user runs it: no vmap, so the QP's unconstrained-first
+    # shortcut (zmpjax.control.qp.solve) is a real branch; under vmap both branches run
+    # batches run as tiles of TILE lanes (zmpjax.batching): a plain vmap of the MPC rollout
+    # over 1024 lanes hung at 0 % CPU (XLA:CPU, jax 0.10.2); 64 lanes ran
+    lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE)
+    args = (v0[0],) if batch == 1 else (v0,)
+    (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
+    _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
+    if batch == 1:
+        qs, vs, ok = qs[None], vs[None], ok[None]
+    if not shares:
+        nan = float("nan")
+        return dict(
+            batch=batch,
+            compile_mpc=c_mpc,
+            mpc_s=t_mpc,
+            mpc_per_run=t_mpc / batch,
+            compile_mfc=c_mfc,
+            mfc_per_run=t_mfc / batch,
+            build_share=nan,
+            qp_share=nan,
+            converged=nan,
+            all_ok=bool(np.all(ok)),
+            shortcut=nan,
+        )
     # the run's QPs apart, with the rollout's structure: 100 sequential samples, each a
     # vmapped call over the batch (every lane iterates until the batch's slowest converges)
     qf, vf = jnp.swapaxes(qs, 0, 1), jnp.swapaxes(vs, 0, 1)  # (100, batch, 4)
-    one = jax.vmap(lambda a, b: mpc.build_qp(CTRL, a, b, q_pose))
+    if batch == 1:
+        qf, vf = qf[:, 0], vf[:, 0]
+    one = lanes(lambda a, b: mpc.build_qp(CTRL, a, b, q_pose))
 
     def build(a, b):
         return jax.lax.map(lambda ab: one(*ab), (a, b))
 
     def solve(P, q, G, h):
-        return jax.lax.map(lambda d: jax.vmap(qp.solve)(*d), (P, q, G, h))
+        solve_one = functools.partial(qp.solve, unconstrained_first=batch == 1)
+        return jax.lax.map(lambda d: lanes(solve_one)(*d), (P, q, G, h))
 
     data, _, t_build = _time(build, (qf, vf), repeats)
     res, _, t_qp = _time(solve, tuple(data), repeats)
@@ -94,6 +131,7 @@ def run(batch: int, repeats: int) -> dict:
         qp_share=t_qp / t_mpc,
         converged=float(np.mean(res.converged)),
         all_ok=bool(np.all(ok)),
+        shortcut=float(np.mean(np.asarray(res.iterations) == 0)),
     )
 
 
@@ -101,20 +139,34 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument(
+        "--single-impulses",
+        type=float,
+        nargs="+",
+        default=[5.0, 30.0],
+        help="impulses [kg m/s] of the batch-1 rows (one scenario each)",
+    )
+    ap.add_argument(
+        "--share-max-batch", type=int, default=64, help="measure the QP share up to this batch"
+    )
     a = ap.parse_args()
     print(
         f"jax {jax.__version__}, {os.cpu_count()} CPUs, load {open('/proc/loadavg').read().split()[:3]}"
     )
     print(
         "batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | MFC per run [ms] | "
-        "condensing share | QP share | QPs converged | all runs' QPs ok"
+        "condensing share | QP share | QPs converged | all runs' QPs ok | QPs by the shortcut"
     )
-    for b in a.batches:
-        r = run(b, a.repeats)
+    cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
+    for b, imp in cases:
+        r = run(
+            b, a.repeats if b <= 64 else 1, imp if imp is not None else 5.0, b <= a.share_max_batch
+        )
+        label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
         print(
-            f"{b} | {r['compile_mpc']:.1f} | {r['mpc_s']:.2f} | {r['mpc_per_run']:.3f} | "
+            f"{label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.2f} | {r['mpc_per_run']:.3f} | "
             f"{10.3 / r['mpc_per_run']:.0f}x | {r['mfc_per_run'] * 1e3:.2f} | {r['build_share']:.0%} | "
-            f"{r['qp_share']:.0%} | {r['converged']:.3f} | {r['all_ok']}",
+            f"{r['qp_share']:.0%} | {r['converged']:.3f} | {r['all_ok']} | {r['shortcut']:.0%}",
             flush=True,
         )
     print(f"load after {open('/proc/loadavg').read().split()[:3]}")

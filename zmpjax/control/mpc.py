@@ -63,7 +63,7 @@ DARE_DOUBLINGS = 30  # SDA converges quadratically; ~1e-12 of SciPy here (tests/
 class MPCController:
     """MPC parameters: weights q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²],
     rot_lo/rot_hi [m], zmp_margin [m], ts [s], terminal_dare (bool: Q_N from the
-    DARE, else Q_N = Q); horizon (static)."""
+    DARE, else Q_N = Q); horizon and qp_shortcut (static)."""
 
     q_angle: Array = 1e3
     q_rate: Array = 1e2
@@ -75,6 +75,9 @@ class MPCController:
     terminal_dare: Array = True
     params: FourLinkParams = DEFAULT
     horizon: int = field(default=HORIZON, metadata={"static": True})
+    # static: try the unconstrained minimiser before the interior point (zmpjax.control.qp);
+    # for single, unbatched rollouts only
+    qp_shortcut: bool = field(default=False, metadata={"static": True})
 
 
 class MPCState(NamedTuple):
@@ -203,7 +206,7 @@ def build_qp_tracking(
 def mpc_step(ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, q_pose: Array):
     """Torque τ (4,) [N m] to hold for T_s, next state, :class:`MPCInfo`."""
     data = build_qp(ctrl, q, q_dot, q_pose)
-    return _solve_step(data, state, fl.gravity_torque(q_pose, ctrl.params))
+    return _solve_step(data, state, fl.gravity_torque(q_pose, ctrl.params), ctrl.qp_shortcut)
 
 
 def mpc_step_tracking(
@@ -211,11 +214,11 @@ def mpc_step_tracking(
 ):
     """:func:`mpc_step` for a moving reference (see :func:`build_qp_tracking`)."""
     data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
-    return _solve_step(data, state, u_refs[0])
+    return _solve_step(data, state, u_refs[0], ctrl.qp_shortcut)
 
 
-def _solve_step(data: QPData, state: MPCState, fallback: Array):
-    res = qp.solve(data.P, data.q, data.G, data.h)
+def _solve_step(data: QPData, state: MPCState, fallback: Array, shortcut: bool = False):
+    res = qp.solve(data.P, data.q, data.G, data.h, unconstrained_first=shortcut)
     tau = jnp.where(res.converged, res.x[:4], fallback)
     info = MPCInfo(res.converged, res.iterations, res.max_violation)
     return tau, MPCState(state.solves + 1), info

@@ -225,5 +225,6 @@ SCENARIO = register(
         run=four_link_basin,
         make_params=make_params,
         static_sizes=static_sizes,
+        tile=32,  # vmapped MPC rollouts over >= 1024 lanes hung (XLA:CPU); tiles of 32 run
     )
 )

@@ -286,5 +286,6 @@ SCENARIO = register(
         make_params=make_params,
         static_sizes=static_sizes,
         check=check,
+        tile=32,  # vmapped MPC rollouts over >= 1024 lanes hung (XLA:CPU); tiles of 32 run
     )
 )
