@@ -190,9 +190,10 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
     assert capsys.readouterr().err == ""
 
 
-@pytest.mark.parametrize("tile", [None, 2])
-def test_two_devices_shard_the_batch(toy_dataset, tmp_path, tile):
-    """Sharded over 2 devices, whole or in tiles of 2 (5 rows per device: padded to 6)."""
+@pytest.mark.parametrize("tile, max_devices", [(None, None), (2, None), (None, 1)])
+def test_two_devices_shard_the_batch(toy_dataset, tmp_path, tile, max_devices):
+    """Sharded over 2 devices, whole or in tiles of 2 (5 rows per device: padded to 6), or
+    kept on one device by the scenario's max_devices."""
     _, _, df = toy_dataset
     text = TOY_SWEEP.replace("chunk: 10", "chunk: 9")  # batch rounded up to 10 on 2 devices
     path = write_sweep(tmp_path, text)
@@ -202,7 +203,8 @@ def test_two_devices_shard_the_batch(toy_dataset, tmp_path, tile):
         "import sys, dataclasses, toy_scenario, jax; from zmpjax.sweep import engine;"
         "from zmpjax.scenarios import base;"
         "assert jax.local_device_count() == 2;"
-        f"base.register(dataclasses.replace(toy_scenario.SCENARIO, tile={tile}));"
+        f"base.register(dataclasses.replace(toy_scenario.SCENARIO, tile={tile}, "
+        f"max_devices={max_devices}));"
         "engine.run_sweep(sys.argv[1], sys.argv[2])"
     )
     subprocess.run(

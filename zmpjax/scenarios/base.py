@@ -125,6 +125,14 @@ class Scenario:
     metric_choices: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     # batch tile of the engine's vmap (zmpjax.batching.tiled_vmap); None: the whole chunk at once
     tile: int | None = None
+    # most local devices a batch is sharded over (None: all), or a function of the static
+    # sizes giving it. 1 where a qpax QP runs inside the loop: sharded over 2 CPU devices
+    # those while loops hung at 0 % CPU (XLA:CPU, jax 0.10.2)
+    max_devices: int | Callable[[Any], int | None] | None = None
+
+    def devices_for(self, static: Any) -> int | None:
+        """:attr:`max_devices` for one static group."""
+        return self.max_devices(static) if callable(self.max_devices) else self.max_devices
 
     def param(self, name: str) -> Param:
         for p in self.params:

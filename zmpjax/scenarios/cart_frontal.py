@@ -36,7 +36,12 @@ from zmpjax.gait_frontal import FEET, frontal_pattern
 from zmpjax.scenarios import cart_walking
 from zmpjax.scenarios.base import Param, Scenario, register
 from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
-from zmpjax.scenarios.generators import check_generator, generator_params, generator_static
+from zmpjax.scenarios.generators import (
+    check_generator,
+    devices_for_generator,
+    generator_params,
+    generator_static,
+)
 from zmpjax.scenarios.push_test import FAILURE_MODES, METRICS, PushSetup, push_metrics, pushed_runs
 
 MIN_DS_SAMPLES = cart_walking.MIN_DS_SAMPLES
@@ -319,5 +324,6 @@ SCENARIO = register(
         static_sizes=static_sizes,
         check=check,
         metric_choices={"failure_mode": FAILURE_MODES},
+        max_devices=devices_for_generator,
     )
 )

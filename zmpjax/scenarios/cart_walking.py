@@ -37,7 +37,12 @@ from zmpjax.gait import REGIONS, walking_pattern
 from zmpjax.scenarios.base import Param, Scenario, register
 from zmpjax.scenarios.cart_common import cart_model_params
 from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
-from zmpjax.scenarios.generators import check_generator, generator_params, generator_static
+from zmpjax.scenarios.generators import (
+    check_generator,
+    devices_for_generator,
+    generator_params,
+    generator_static,
+)
 from zmpjax.scenarios.push_test import (  # noqa: F401  (ZMP_TOLERANCE: part of this module's API)
     FAILURE_MODES,
     METRICS,
@@ -344,5 +349,6 @@ SCENARIO = register(
         check=check,
         metric_choices={"failure_mode": FAILURE_MODES},
         tile=64,  # 64 configurations x 363 runs per core stay in cache (benchmarks/RESULTS.md)
+        max_devices=devices_for_generator,
     )
 )

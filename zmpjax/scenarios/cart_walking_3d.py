@@ -26,6 +26,7 @@ from jax import Array
 
 from zmpjax.scenarios import cart_frontal, cart_walking
 from zmpjax.scenarios.base import Scenario, register
+from zmpjax.scenarios.generators import devices_for_generator
 
 PLANES = ("none", "sagittal", "frontal", "both")
 
@@ -100,5 +101,6 @@ SCENARIO = register(
             **{f"sagittal_{k}": v for k, v in cart_walking.SCENARIO.metric_choices.items()},
             **{f"frontal_{k}": v for k, v in cart_frontal.SCENARIO.metric_choices.items()},
         },
+        max_devices=devices_for_generator,
     )
 )

@@ -226,5 +226,6 @@ SCENARIO = register(
         make_params=make_params,
         static_sizes=static_sizes,
         tile=32,  # vmapped MPC rollouts over >= 1024 lanes hung (XLA:CPU); tiles of 32 run
+        max_devices=1,  # sharded over 2 CPU devices the MPC's qpax loops hung (XLA:CPU)
     )
 )

@@ -119,5 +119,6 @@ SCENARIO = register(
         run=four_link_impulse,
         make_params=make_params,
         static_sizes=static_sizes,
+        max_devices=1,  # not checked sharded over CPU devices (the MPC scenarios hung)
     )
 )

@@ -203,5 +203,6 @@ SCENARIO = register(
         make_params=make_params,
         static_sizes=static_sizes,
         check=check,
+        max_devices=1,  # not checked sharded over CPU devices (the MPC scenarios hung)
     )
 )

@@ -118,6 +118,13 @@ def check_generator(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> 
         )
 
 
+def devices_for_generator(static: Mapping) -> int | None:
+    """Scenario.max_devices of a cart scenario: all devices for preview control, one for
+    the predictive generators (sharded over 2 CPU devices their sweeps hung at 0 % CPU,
+    XLA:CPU, jax 0.10.2; on one device they run)."""
+    return None if static.get("generator", "preview") == "preview" else 1
+
+
 def generator_static(c: Mapping[str, np.ndarray]) -> dict:
     """Static fields: the generator of the block and the predictive horizon size N."""
     gen = np.unique(np.asarray(c.get("generator", DEFAULTS["generator"])))

@@ -101,9 +101,10 @@ def _batched(scenario: Scenario, shards: int = 1) -> Any:
     return batched
 
 
-def _place(params: Any, batch: int) -> tuple[Any, int]:
-    """Put the batch on the local devices, sharded along axis 0 when there are several."""
-    devices = jax.local_devices()
+def _place(params: Any, batch: int, max_devices: int | None = None) -> tuple[Any, int]:
+    """Put the batch on the local devices (at most ``max_devices``), sharded along axis 0
+    when there are several."""
+    devices = jax.local_devices()[:max_devices]
     if len(devices) == 1:
         return params, 1  # the compiled call transfers host arrays itself
     mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
@@ -159,7 +160,8 @@ def dispatch(p: Plan, chunk: Chunk) -> Dispatched:
     batch = batch_size(p.grid.chunk)
     ids, valid = p.grid.chunk_ids(chunk, batch)
     cols = p.grid.columns(ids)
-    params, shards = _place(scenario.make_params(cols, p.statics[chunk.block]), batch)
+    static = p.statics[chunk.block]
+    params, shards = _place(scenario.make_params(cols, static), batch, scenario.devices_for(static))
     fn, compile_s = compiled_for(scenario, p.statics[chunk.block], params, shards)
     outputs = fn(params)
     return Dispatched(
