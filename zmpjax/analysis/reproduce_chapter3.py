@@ -78,8 +78,11 @@ def _amortised(manifest: dict) -> tuple[float, int]:
 
 # ----------------------------------------------------------------------------- simulations
 
+# one unbatched scenario at a time: the QP's unconstrained-first shortcut applies (mpc.py)
 _MPC_TRACE = jax.jit(
-    lambda q0, v0, refs: simulate_mpc(q0, v0, refs, mpc.MPCController(), N_SUB, DT, fl.DEFAULT)
+    lambda q0, v0, refs: simulate_mpc(
+        q0, v0, refs, mpc.MPCController(qp_shortcut=True), N_SUB, DT, fl.DEFAULT
+    )
 )
 _MFC_TRACE = jax.jit(lambda q0, v0, refs: simulate_mfc(q0, v0, refs, KP, KD, DT, fl.DEFAULT))
 
@@ -492,16 +495,17 @@ def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, 
         f"| basin run, amortised in a sweep batch (batch {amort['mfc'][1]} / {amort['mpc'][1]}) | {amort['mfc'][0]:.4f} | {amort['mpc'][0]:.3f} |",
     ]
     single = max(track["times"]["mpc"], push["times"]["mpc"])
-    speedup = 10.3 / track["times"]["mpc"]
+    speedup = min(10.3 / track["times"]["mpc"], 14.6 / push["times"]["mpc"])
     claim = Claim(
         "Table 3.2",
         "MATLAB: MFC 0.45 / 0.46 s, MPC 10.3 / 14.6 s per scenario (MPC's applicability questionable).",
-        f"One {T_SIM:.0f} s MPC run {single:.2f} s ({speedup:.0f}× faster than 10.3 s; target ≥ 100×), amortised "
+        f"One {T_SIM:.0f} s MPC run at most {single:.3f} s (≥ {speedup:.0f}× faster than the thesis's 10.3 / 14.6 s; "
+        f"target ≥ 100×), amortised "
         f"{amort['mpc'][0]:.2f} s per run in a batch of {amort['mpc'][1]}; MFC {track['times']['mfc'] * 1e3:.1f} ms "
         f"single, {amort['mfc'][0] * 1e3:.2f} ms amortised (CPU, this machine; benchmarks/bench_mpc.py).",
         speedup >= 100,
-        "the MPC is faster than the thesis's but below the 100× target on this CPU: the interior-point QP "
-        "(qpax, ~20 iterations per sample, 100 samples per run) dominates (benchmarks/RESULTS.md)",
+        f"the MPC is {speedup:.0f}× faster than the thesis's, below the 100× target on this machine now: the "
+        "interior-point QP (qpax) dominates where the ZMP limits are active (benchmarks/RESULTS.md)",
     )
     return claim, "\n".join(rows)
 
