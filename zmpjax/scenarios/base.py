@@ -20,11 +20,13 @@ A *scenario* is one sweepable experiment. It declares
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import jax.numpy as jnp
 import numpy as np
 
 ParamKind = Literal["float", "int", "bool", "category"]
@@ -165,6 +167,23 @@ class Scenario:
             p.check_values(cols[p.name], f"{self.name}.{p.name}")
         self.check(cols)
         return cols
+
+
+def traced_params(
+    cls: type, params: tuple[Param, ...], c: Mapping[str, Any], static: Mapping[str, Any]
+) -> Any:
+    """A params dataclass from columns (scalars or (n,) arrays; defaults fill the rest):
+    every non-static field through its :class:`Param`'s ``to_array``, plus ``static``."""
+    by_name = {p.name: p for p in params}
+    traced = {}
+    for f in dataclasses.fields(cls):
+        if f.metadata.get("static"):
+            continue
+        v = np.asarray(c.get(f.name, by_name[f.name].default))
+        traced[f.name] = jnp.asarray(
+            by_name[f.name].to_array(np.atleast_1d(v)).reshape(np.shape(v))
+        )
+    return cls(**traced, **static)
 
 
 _REGISTRY: dict[str, Scenario] = {}

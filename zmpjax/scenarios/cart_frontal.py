@@ -23,9 +23,8 @@ control or the second paper's predictive generators); the frontal ones are
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import jax
 import jax.numpy as jnp
@@ -34,13 +33,12 @@ from jax import Array
 
 from zmpjax.gait_frontal import FEET, frontal_pattern
 from zmpjax.scenarios import cart_walking
-from zmpjax.scenarios.base import Param, Scenario, register
+from zmpjax.scenarios.base import Param, Scenario, register, traced_params
 from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
 from zmpjax.scenarios.generators import (
     check_generator,
     devices_for_generator,
     generator_params,
-    generator_static,
 )
 from zmpjax.scenarios.push_test import FAILURE_MODES, METRICS, PushSetup, push_metrics, pushed_runs
 
@@ -131,7 +129,6 @@ class CartFrontalParams:
     zmp_bound_margin: Array = GENERATOR_DEFAULTS["zmp_bound_margin"]
 
 
-TRACED = tuple(f.name for f in fields(CartFrontalParams) if not f.metadata.get("static"))
 
 
 def frontal_only_params() -> tuple[Param, ...]:
@@ -174,7 +171,6 @@ def _params() -> tuple[Param, ...]:
 
 
 PARAMS = _params()
-_BY_NAME = {p.name: p for p in PARAMS}
 
 
 def check_frontal(c: Mapping[str, np.ndarray]) -> None:
@@ -231,18 +227,8 @@ def check(c: Mapping[str, np.ndarray]) -> None:
 
 
 def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
-    """Static sizes covering every configuration of the columns (one compile per sweep)."""
-    walk = c["accel_step_time"] + c["n_steps"] * c["step_time"] + c["stop_step_time"]
-    end = walk + c["settle_time"]
-    T = np.asarray(c["preview_T"], float)
-    return dict(
-        n_samples=math.ceil(np.max(end / T) - 1e-9) + 1,
-        n_preview=int(np.max(np.round(np.asarray(c["preview_horizon"]) / T))),
-        n_impulses=int(np.max(np.floor(walk / np.asarray(c["impulse_every"]) + 1e-9))) + 1,
-        max_steps=max(int(np.max(c["n_steps"])), 1),
-        sim_substeps=int(np.max(c["sim_substeps"])),
-        **generator_static(c),
-    )
+    """Static sizes covering every configuration (the gait timing is cart_walking's)."""
+    return cart_walking.static_sizes(c)
 
 
 def make_params(
@@ -250,14 +236,7 @@ def make_params(
 ) -> CartFrontalParams:
     """Columns (scalars or (n,) arrays) -> CartFrontalParams (batched if arrays)."""
     full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
-    static = dict(static or static_sizes(full))
-    traced = {
-        name: jnp.asarray(
-            _BY_NAME[name].to_array(np.atleast_1d(full[name])).reshape(np.shape(full[name]))
-        )
-        for name in TRACED
-    }
-    return CartFrontalParams(**traced, **static)
+    return traced_params(CartFrontalParams, PARAMS, full, dict(static or static_sizes(full)))
 
 
 def cart_frontal_params(**overrides) -> CartFrontalParams:

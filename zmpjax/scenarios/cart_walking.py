@@ -25,16 +25,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
 from zmpjax.gait import REGIONS, walking_pattern
-from zmpjax.scenarios.base import Param, Scenario, register
+from zmpjax.scenarios.base import Param, Scenario, register, traced_params
 from zmpjax.scenarios.cart_common import cart_model_params
 from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
 from zmpjax.scenarios.generators import (
@@ -106,7 +105,6 @@ class CartWalkingParams:
     zmp_bound_margin: Array = GENERATOR_DEFAULTS["zmp_bound_margin"]
 
 
-TRACED = tuple(f.name for f in fields(CartWalkingParams) if not f.metadata.get("static"))
 
 
 def _params() -> tuple[Param, ...]:
@@ -210,7 +208,6 @@ def _params() -> tuple[Param, ...]:
 
 
 PARAMS = _params()
-_BY_NAME = {p.name: p for p in PARAMS}
 
 
 def _durations(c: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -269,14 +266,7 @@ def make_params(
     """Columns (scalars or (n,) arrays) -> CartWalkingParams (batched if arrays)."""
     c = {k: np.asarray(v) for k, v in c.items()}
     full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
-    static = dict(static or static_sizes(full))
-    traced = {
-        name: jnp.asarray(
-            _BY_NAME[name].to_array(np.atleast_1d(full[name])).reshape(np.shape(full[name]))
-        )
-        for name in TRACED
-    }
-    return CartWalkingParams(**traced, **static)
+    return traced_params(CartWalkingParams, PARAMS, full, dict(static or static_sizes(full)))
 
 
 def cart_walking_params(**overrides) -> CartWalkingParams:
