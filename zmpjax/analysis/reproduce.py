@@ -384,6 +384,18 @@ def table_claim(title, df, bounds, figs, tag, config_values, images, mechanism: 
     )
 
 
+def markdown(df: pd.DataFrame) -> str:
+    """A DataFrame as a markdown table (index first)."""
+    df = df.reset_index()
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "---|" * len(df.columns)
+    rows = [
+        "| " + " | ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in r) + " |"
+        for r in df.itertuples(index=False)
+    ]
+    return "\n".join([head, rule, *rows])
+
+
 def _images_markdown(paths, out: Path) -> str:
     return "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in paths if p.suffix == ".png")
 

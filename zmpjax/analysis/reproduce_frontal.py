@@ -25,7 +25,7 @@ import pandas as pd
 
 import zmpjax
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.analysis.reproduce import Claim, Section, sweep_dir
+from zmpjax.analysis.reproduce import Claim, Section, markdown, sweep_dir
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.scenarios.push_test import FAILURE_MODES, run_failures
 from zmpjax.sweep.engine import run_sweep
@@ -67,18 +67,6 @@ def _columns(configs: list[dict]) -> dict[str, np.ndarray]:
     keys = sorted({k for c in configs for k in c})
     values = {k: np.array([c.get(k, defaults[k]) for c in configs]) for k in keys}
     return cf.SCENARIO.columns(values, n=len(configs))
-
-
-def markdown(df: pd.DataFrame) -> str:
-    """A DataFrame as a markdown table (index first)."""
-    df = df.reset_index()
-    head = "| " + " | ".join(map(str, df.columns)) + " |"
-    rule = "|" + "---|" * len(df.columns)
-    rows = [
-        "| " + " | ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in r) + " |"
-        for r in df.itertuples(index=False)
-    ]
-    return "\n".join([head, rule, *rows])
 
 
 # --- time-domain figures ---------------------------------------------------------------------

@@ -20,7 +20,7 @@ import pandas as pd
 
 import zmpjax
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.analysis.reproduce import Claim, Section, sweep_dir
+from zmpjax.analysis.reproduce import Claim, Section, markdown, sweep_dir
 from zmpjax.control import predictive as pr
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.gait import walking_pattern
@@ -163,18 +163,6 @@ def _tiny_sweep(out: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(spec))
     return path
-
-
-def markdown(df: pd.DataFrame) -> str:
-    """A DataFrame as a markdown table (index first)."""
-    df = df.reset_index()
-    head = "| " + " | ".join(map(str, df.columns)) + " |"
-    rule = "|" + "---|" * len(df.columns)
-    rows = [
-        "| " + " | ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in r) + " |"
-        for r in df.itertuples(index=False)
-    ]
-    return "\n".join([head, rule, *rows])
 
 
 def _summary(df: pd.DataFrame) -> pd.DataFrame:
