@@ -1,6 +1,6 @@
 """Cost per configuration of the pattern generators, side by side in one process.
 
-Generators (zmpjax.scenarios.generators): Kajita's preview control (baseline),
+Generators (zmpjax.control.generators): Kajita's preview control (baseline),
 the second paper's analytic predictive generator (eq. 10) and its ZMP-limited
 QP version (eq. 12, one qpax QP per generator sample). Two workloads, each
 ``jit(vmap(...))`` over a batch of gaits, compile (``lower().compile()``) timed
@@ -25,9 +25,9 @@ import jax
 import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
+from zmpjax.control.generators import GENERATORS, generate_reference
 from zmpjax.gait import walking_pattern
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params
-from zmpjax.scenarios.generators import GENERATORS, generate_reference
 
 SWEEP = dict(preview_T=0.05, sim_substeps=10, predictive_horizon=1.6, zmp_bound_margin=0.02)
 

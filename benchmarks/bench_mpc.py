@@ -3,7 +3,7 @@
 Scenario: the robot at y_c = 0.7 m pushed on the centre of body (impulses
 spread over 5–30 kg m/s across the batch), MPC (N = 15, T_s = 0.02 s, DARE
 terminal weight, qpax) for 2 s with RK4 at 1 ms
-(:func:`zmpjax.scenarios.four_link_common.simulate_mpc`), jit(vmap) per batch;
+(:func:`zmpjax.sim.four_link.simulate_mpc`), jit(vmap) per batch;
 compile and execution timed apart. Baseline: the thesis's MATLAB 10.3 s
 (tracking) / 14.6 s (disturbance rejection) per scenario, and MFC on the same
 scenario in the same process.
@@ -38,7 +38,7 @@ from zmpjax.control import mpc, qp
 from zmpjax.control.mfc import KD, KP
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
-from zmpjax.scenarios.four_link_common import simulate_mfc, simulate_mpc
+from zmpjax.sim.four_link import simulate_mfc, simulate_mpc
 
 DT, N_SUB, N = 1e-3, 20, 2000
 CTRL = mpc.MPCController()

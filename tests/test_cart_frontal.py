@@ -15,11 +15,11 @@ import pytest
 
 import zmpjax as zj
 from zmpjax.gait import walking_pattern
-from zmpjax.gait_frontal import frontal_pattern
+from zmpjax.gait.frontal import frontal_pattern
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.scenarios import cart_walking as cw
 from zmpjax.scenarios import cart_walking_3d as c3
-from zmpjax.scenarios.push_test import run_failures
+from zmpjax.sim.push_test import run_failures
 
 G = 9.81
 H = 0.005  # simulation step = preview_T

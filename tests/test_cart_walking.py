@@ -171,7 +171,7 @@ def test_first_failure_orders_by_impulse_time_not_by_sign():
     import dataclasses
 
     from zmpjax.scenarios.cart_walking import cart_walking_params, walking_setup
-    from zmpjax.scenarios.push_test import push_metrics
+    from zmpjax.sim.push_test import push_metrics
 
     p = cart_walking_params(**FAST)
     s = jax.device_get(jax.jit(walking_setup)(p))

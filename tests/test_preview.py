@@ -8,8 +8,9 @@ import scipy.linalg as sl
 
 import zmpjax as zj
 from zmpjax.control.dare import dare_residual
-from zmpjax.control.preview import cart_table_matrices, preview_reference
+from zmpjax.control.preview import preview_reference
 from zmpjax.gait import walking_pattern
+from zmpjax.models.cart_table import cart_table_matrices
 
 
 def scipy_preview_gains(zc, T, Qe=1.0, Qx=0.0, R=1e-6, n_preview=320, g=9.81):

@@ -16,6 +16,8 @@ import jax
 
 jax.config.update("jax_enable_x64", True)
 
+from zmpjax import four_link  # noqa: E402
+from zmpjax._version import __version__  # noqa: E402
 from zmpjax.control.basins import in_lqr_basin_explicit  # noqa: E402
 from zmpjax.control.dare import dare  # noqa: E402
 from zmpjax.control.lqr import in_lqr_basin, lqr_gains, lqr_zmp_peak  # noqa: E402
@@ -26,7 +28,6 @@ from zmpjax.control.zmp_limit import (  # noqa: E402
     max_single_support_impulse,
 )
 from zmpjax.gait import walking_pattern  # noqa: E402
-from zmpjax.models import four_link  # noqa: E402
 from zmpjax.scenarios import get_scenario, scenario_names  # noqa: E402
 from zmpjax.scenarios.cart_single_support import cart_single_support  # noqa: E402
 from zmpjax.scenarios.cart_walking import (  # noqa: E402
@@ -35,8 +36,6 @@ from zmpjax.scenarios.cart_walking import (  # noqa: E402
     cart_walking_params,
 )
 from zmpjax.sweep.storage import load  # noqa: E402
-
-__version__ = "0.1.0"
 
 __all__ = [
     "CartWalkingParams",

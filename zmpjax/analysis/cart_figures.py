@@ -15,7 +15,7 @@ the error leaves the LQR basin of the RoT reduced by 20 %).
   0.33 m/s.
 * Fig. 2.5: largest admissible impulse p_max = m √(g/z_c) ξ_lim vs CoM
   height and vs support-polygon size, closed form and bisection over
-  closed-loop runs of :func:`zmpjax.scenarios.cart_common.simulate_pushes`.
+  closed-loop runs of :func:`zmpjax.sim.cart.simulate_pushes`.
 
 Each ``fig_*`` writes PNG and PDF into ``out_dir`` and returns their paths.
 """
@@ -43,7 +43,7 @@ from zmpjax.control.zmp_limit import (
     zmp_limit_force,
 )
 from zmpjax.models.cart_table import cart_zmp, zoh_step
-from zmpjax.scenarios.cart_common import simulate_pushes
+from zmpjax.sim.cart import simulate_pushes
 
 MASS = 88.02
 COM_HEIGHT = 0.8

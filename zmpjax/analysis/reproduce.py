@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-import zmpjax
+from zmpjax._version import __version__
 from zmpjax.sweep.engine import run_sweep
 
 SWEEPS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
@@ -555,7 +555,7 @@ def reproduce(
     )
     claims += v_claims
     header = (
-        f"{'Quick (coarse grids)' if quick else 'Full'} run, zmpjax {zmpjax.__version__}; total "
+        f"{'Quick (coarse grids)' if quick else 'Full'} run, zmpjax {__version__}; total "
         f"{time.perf_counter() - t0:.0f} s (sweeps {sweep_seconds:.0f} s). Default model: Kajita's standard preview "
         "tuning (T 5 ms, R 1e-6, 1.6 s), LQR basin relative to the current RoT, impulse 0.99 × the worst "
         "single-support push (docs/modelling.md). The thesis-matching variant changes one value, "

@@ -5,7 +5,7 @@ Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
 (``sweeps/quick/`` with ``quick``; ``tiny`` writes smaller grids under
 ``out/sweeps_chapter3``). Time-domain figures (Fig. 3.5b, 3.7a, 3.8b) are
 single simulations; every MPC trace goes through one compiled function of
-2 s (:func:`zmpjax.scenarios.four_link_common.simulate_mpc`), which also
+2 s (:func:`zmpjax.sim.four_link.simulate_mpc`), which also
 gives Table 3.2's single-run times. The amortised batch times come from the
 sweeps' own chunk timings (manifest).
 """
@@ -33,7 +33,7 @@ from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import make_mapping, map_com, reference_pose
 from zmpjax.scenarios import four_link_basin as fb
 from zmpjax.scenarios import four_link_tracking as trk
-from zmpjax.scenarios.four_link_common import Trace, simulate_mfc, simulate_mpc, verdict
+from zmpjax.sim.four_link import Trace, simulate_mfc, simulate_mpc, verdict
 from zmpjax.sweep.engine import run_sweep
 
 TITLE = "Thesis chapter 3: the four-link robot"

@@ -27,7 +27,7 @@ import zmpjax
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.reproduce import Claim, Section, markdown, sweep_dir
 from zmpjax.scenarios import cart_frontal as cf
-from zmpjax.scenarios.push_test import FAILURE_MODES, run_failures
+from zmpjax.sim.push_test import FAILURE_MODES, run_failures
 from zmpjax.sweep.engine import run_sweep
 
 TITLE = "Beyond the thesis: the frontal plane"

@@ -22,7 +22,7 @@ from zmpjax.scenarios.cart_walking import (
     cart_walking_params,
     walking_setup,
 )
-from zmpjax.scenarios.push_test import run_failures
+from zmpjax.sim.push_test import run_failures
 
 FIG_2_6A = dict(com_height=0.8, step_size=0.3, step_time=1.0, double_support=0.3)
 FIG_2_9 = dict(com_height=0.5, step_size=0.3, step_time=1.0, double_support=0.5)

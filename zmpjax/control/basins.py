@@ -79,9 +79,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.constants import GRAVITY
 from zmpjax.control.lqr import lqr_gains
-
-GRAVITY = 9.81
 
 
 @jax.tree_util.register_dataclass

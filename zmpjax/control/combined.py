@@ -28,10 +28,10 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.constants import GRAVITY
 from zmpjax.control.lqr import ExtremesCoeffs, extremes_coeffs, extremes_from
 from zmpjax.control.zmp_limit import omega
 
-GRAVITY = 9.81
 LQR_BASINS = ("region", "symmetric")
 
 
@@ -154,7 +154,7 @@ def combined_control(
     keeps the round-off of a cart that has run far away (|x| ≫ 1 m) out of
     the ZMP-exit test. Broadcasts over arrays of states. A time loop should
     build :func:`combined_law` once and call :func:`limit_mode` and
-    :func:`apply_law` (as :func:`zmpjax.scenarios.cart_common.simulate_pushes` does).
+    :func:`apply_law` (as :func:`zmpjax.sim.cart.simulate_pushes` does).
     """
     law = combined_law(ctrl)
     e = x - x_ref

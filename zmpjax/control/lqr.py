@@ -31,7 +31,7 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-GRAVITY = 9.81
+from zmpjax.constants import GRAVITY
 
 # Cephes atan: rational approximation on [0, 0.66] after range reduction, |error| < 2e-16
 _ATAN_P = (

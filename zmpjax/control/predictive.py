@@ -43,8 +43,10 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.constants import GRAVITY
 from zmpjax.control import qp
-from zmpjax.control.preview import GRAVITY, cart_table_matrices, preview_feedforward
+from zmpjax.control.preview import preview_feedforward
+from zmpjax.models.cart_table import cart_table_matrices
 
 UNCONSTRAINED = 1.0  # m, right-hand side of the inactive constraint rows (0 ≤ 1)
 

@@ -28,9 +28,9 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.constants import GRAVITY
 from zmpjax.control.dare import dare
-
-GRAVITY = 9.81
+from zmpjax.models.cart_table import cart_table_matrices
 
 
 @jax.tree_util.register_dataclass
@@ -45,16 +45,6 @@ class PreviewGains:
     Gi: Array
     Gx: Array
     Gp: Array
-
-
-def cart_table_matrices(com_height: Array, T: Array, gravity: float = GRAVITY):
-    """Discrete cart-table model (A (3,3), B (3,), C (3,)) at sampling time T [s]."""
-    T = jnp.asarray(T, dtype=float)
-    one, zero = jnp.ones_like(T), jnp.zeros_like(T)
-    A = jnp.array([[one, T, T**2 / 2], [zero, one, T], [zero, zero, one]])
-    B = jnp.array([T**3 / 6, T**2 / 2, T])
-    C = jnp.array([one, zero, -jnp.asarray(com_height, dtype=float) / gravity])
-    return A, B, C
 
 
 def preview_gains(

@@ -21,7 +21,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 from jax import Array
 
-GRAVITY = 9.81
+from zmpjax.constants import GRAVITY
 
 
 def omega(com_height: Array, gravity: float = GRAVITY) -> Array:

@@ -11,9 +11,10 @@ An impulse p is a velocity jump Δẋ = p/m (eq. 2.3–2.4).
 
 from __future__ import annotations
 
+import jax.numpy as jnp
 from jax import Array
 
-GRAVITY = 9.81
+from zmpjax.constants import GRAVITY
 
 
 def zoh_step(x: Array, x_dot: Array, force: Array, mass: Array, h: Array) -> tuple[Array, Array]:
@@ -32,3 +33,13 @@ def cart_zmp(
 def impulse_velocity(impulse: Array, mass: Array) -> Array:
     """Velocity jump Δẋ = p/m [m/s] of an impulse p [kg m/s] (eq. 2.4)."""
     return impulse / mass
+
+
+def cart_table_matrices(com_height: Array, T: Array, gravity: float = GRAVITY):
+    """Discrete cart-table model (A (3,3), B (3,), C (3,)) at sampling time T [s]."""
+    T = jnp.asarray(T, dtype=float)
+    one, zero = jnp.ones_like(T), jnp.zeros_like(T)
+    A = jnp.array([[one, T, T**2 / 2], [zero, one, T], [zero, zero, one]])
+    B = jnp.array([T**3 / 6, T**2 / 2, T])
+    C = jnp.array([one, zero, -jnp.asarray(com_height, dtype=float) / gravity])
+    return A, B, C

@@ -53,7 +53,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-GRAVITY = 9.81
+from zmpjax.constants import GRAVITY
+
 N_LINKS = 4
 
 
@@ -440,11 +441,3 @@ def rollout(
         jnp.concatenate([q_dot0[None], vs]),
         taus,
     )
-
-
-def reference_pose(com_height: Array = 0.7, params: FourLinkParams = DEFAULT) -> Array:
-    """Energy-optimised reference pose q (4,) [rad] at CoM height y_c [m] (see
-    :func:`zmpjax.models.poses.reference_pose`; public name ``zj.four_link.reference_pose``)."""
-    from zmpjax.models.poses import reference_pose as _reference_pose  # poses imports this module
-
-    return _reference_pose(com_height, params)

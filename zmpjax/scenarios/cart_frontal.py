@@ -4,13 +4,13 @@ The thesis treats the sagittal plane only and notes that the frontal plane,
 decoupled from it (§1.3), "can be treated the same way" (its outlook). This
 scenario does so: the lateral cart y (same mass, CoM height, controller) under
 Kajita's preview-control reference for the lateral desired ZMP of
-:func:`zmpjax.gait_frontal.frontal_pattern` (the ZMP alternating between the
+:func:`zmpjax.gait.frontal.frontal_pattern` (the ZMP alternating between the
 left and right feet at ±step_width/2, double-support transfers, start and
 stop in the middle), pushed from the side — every ``impulse_every`` from the
 start to the end of the stopping step, both signs, with impulse_scale × the
 worst admissible *lateral* single-support impulse m √(g/z_c) r_y,
 r_y = foot_width/2 − safety_margin (eq. 2.25 with the foot's lateral RoT) —
-and judged by the rules of the sagittal test (:mod:`zmpjax.scenarios.push_test`):
+and judged by the rules of the sagittal test (:mod:`zmpjax.sim.push_test`):
 a run fails if its ZMP leaves the current lateral RoT or its CoM does not end
 inside the final support (both feet, [−w/2 − r_y, w/2 + r_y]).
 
@@ -31,23 +31,23 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from zmpjax.gait_frontal import FEET, frontal_pattern
-from zmpjax.scenarios import cart_walking
-from zmpjax.scenarios.base import Param, Scenario, register, traced_params
-from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
-from zmpjax.scenarios.generators import (
+from zmpjax.control.generators import DEFAULTS as GENERATOR_DEFAULTS
+from zmpjax.control.generators import (
     check_generator,
     devices_for_generator,
     generator_params,
 )
-from zmpjax.scenarios.push_test import FAILURE_MODES, METRICS, PushSetup, push_metrics, pushed_runs
+from zmpjax.gait.frontal import FEET, frontal_pattern
+from zmpjax.scenarios import cart_walking
+from zmpjax.scenarios.base import Param, Scenario, register, traced_params
+from zmpjax.sim.push_test import FAILURE_MODES, METRICS, PushSetup, push_metrics, pushed_runs
 
 MIN_DS_SAMPLES = cart_walking.MIN_DS_SAMPLES
 DEFAULT_STEP_WIDTH = 0.2  # m, lateral foot-centre distance (ATLAS-like; not in the thesis)
 DEFAULT_FOOT_WIDTH = 0.14  # m, lateral RoT ±0.05 m with the 0.02 m safety margin
 
 # cart_walking parameters the frontal plane shares (same names, ranges and defaults; the
-# generator choice and tuning come from zmpjax.scenarios.generators); the sagittal step
+# generator choice and tuning come from zmpjax.control.generators); the sagittal step
 # size and foot length stay sagittal
 SHARED = (
     "com_height",
@@ -127,8 +127,6 @@ class CartFrontalParams:
     predictive_Q: Array = GENERATOR_DEFAULTS["predictive_Q"]
     predictive_R: Array = GENERATOR_DEFAULTS["predictive_R"]
     zmp_bound_margin: Array = GENERATOR_DEFAULTS["zmp_bound_margin"]
-
-
 
 
 def frontal_only_params() -> tuple[Param, ...]:

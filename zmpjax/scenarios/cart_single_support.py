@@ -25,7 +25,7 @@ from jax import Array
 
 from zmpjax.control.zmp_limit import omega
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.cart_common import cart_controller, cart_model_params, simulate_pushes
+from zmpjax.sim.cart import cart_controller, cart_model_params, simulate_pushes
 
 ZMP_TOLERANCE = 1e-6
 

@@ -4,7 +4,7 @@ For one gait configuration:
 
 1. desired ZMP and RoT timeline from :func:`zmpjax.gait.walking_pattern`;
 2. reference CoM by the pattern generator ``generator``
-   (:mod:`zmpjax.scenarios.generators`): Kajita's preview control
+   (:mod:`zmpjax.control.generators`): Kajita's preview control
    (:mod:`zmpjax.control.preview`, the default) or the second paper's
    predictive generator, analytic (its eq. 10) or ZMP-limited (its eq. 12);
 3. for every impulse time t_i = i·impulse_every from the start to the end of
@@ -32,17 +32,17 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.gait import REGIONS, walking_pattern
-from zmpjax.scenarios.base import Param, Scenario, register, traced_params
-from zmpjax.scenarios.cart_common import cart_model_params
-from zmpjax.scenarios.generators import DEFAULTS as GENERATOR_DEFAULTS
-from zmpjax.scenarios.generators import (
+from zmpjax.control.generators import DEFAULTS as GENERATOR_DEFAULTS
+from zmpjax.control.generators import (
     check_generator,
     devices_for_generator,
     generator_params,
     generator_static,
 )
-from zmpjax.scenarios.push_test import (  # noqa: F401  (ZMP_TOLERANCE: part of this module's API)
+from zmpjax.gait import REGIONS, walking_pattern
+from zmpjax.scenarios.base import Param, Scenario, register, traced_params
+from zmpjax.sim.cart import cart_model_params
+from zmpjax.sim.push_test import (  # noqa: F401  (ZMP_TOLERANCE: part of this module's API)
     FAILURE_MODES,
     METRICS,
     ZMP_TOLERANCE,
@@ -98,13 +98,11 @@ class CartWalkingParams:
     sim_substeps: int = _static(1)
     generator: str = _static("preview")  # one of generators.GENERATORS
     n_horizon: int = _static(0)  # predictive horizon slots (≥ predictive_horizon / T)
-    # the predictive generators' tuning (zmpjax.scenarios.generators)
+    # the predictive generators' tuning (zmpjax.control.generators)
     predictive_horizon: Array = GENERATOR_DEFAULTS["predictive_horizon"]
     predictive_Q: Array = GENERATOR_DEFAULTS["predictive_Q"]
     predictive_R: Array = GENERATOR_DEFAULTS["predictive_R"]
     zmp_bound_margin: Array = GENERATOR_DEFAULTS["zmp_bound_margin"]
-
-
 
 
 def _params() -> tuple[Param, ...]:
@@ -279,7 +277,7 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> PushSetup:
     """Pattern, reference and the pushed closed-loop runs of one configuration.
 
     The sagittal pattern of :func:`zmpjax.gait.walking_pattern` through the
-    push test of :mod:`zmpjax.scenarios.push_test` (which the frontal plane
+    push test of :mod:`zmpjax.sim.push_test` (which the frontal plane
     shares). Runs: +impulse at every impulse time, −impulse at every impulse
     time, then one unpushed run (n_runs = 2 n_impulses + 1).
     """
@@ -310,7 +308,7 @@ def walking_setup(params: CartWalkingParams, record: bool = False) -> PushSetup:
 def cart_walking(params: CartWalkingParams) -> dict[str, Array]:
     """Walking push test of one configuration (SPEC §2.4); returns scalar metrics.
 
-    Metrics (:func:`zmpjax.scenarios.push_test.push_metrics`): stable,
+    Metrics (:func:`zmpjax.sim.push_test.push_metrics`): stable,
     n_impulses, n_failed, worst_zmp_margin [m], first_failure_time [s] (NaN if
     none; the earliest failing impulse, the positive push first at equal
     times), first_failure_sign (±1, 0 if none), failure_mode (code into

@@ -24,9 +24,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from zmpjax.control.generators import devices_for_generator
 from zmpjax.scenarios import cart_frontal, cart_walking
 from zmpjax.scenarios.base import Scenario, register
-from zmpjax.scenarios.generators import devices_for_generator
 
 PLANES = ("none", "sagittal", "frontal", "both")
 

@@ -18,7 +18,7 @@ For an initial CoM state (x0, ẋ0) (x about the ankle, the RoT is [−0.04, 0.1
    mapped CoM initial state"). Outside the RoT the parabolas are
    extrapolated: the thesis's "kinematic constraints induced by the mapping".
 3. **Controller** ``mfc`` (eq. 3.8, RK4 at sim_dt) or ``mpc`` (eq. 3.12–3.25,
-   :func:`zmpjax.scenarios.four_link_common.simulate_mpc`, u_ref the
+   :func:`zmpjax.sim.four_link.simulate_mpc`, u_ref the
    inverse-dynamics torque of the reference).
 
 ``stable``: the SPEC §3.4 verdict (ZMP inside the RoT at every step, CoM back
@@ -52,8 +52,8 @@ from zmpjax.models.four_link import ROT, ROT_CENTRE
 from zmpjax.models.poses import make_mapping, map_com
 from zmpjax.scenarios import four_link_max_impulse as mi
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import simulate_mfc, simulate_mpc, verdict
 from zmpjax.scenarios.four_link_tracking import MAPPINGS
+from zmpjax.sim.four_link import simulate_mfc, simulate_mpc, verdict
 
 CONTROLLERS = ("mfc", "mpc")
 LQR_MARGIN = 0.2  # thesis Fig. 2.6b: LQR on the RoT reduced by 20 %

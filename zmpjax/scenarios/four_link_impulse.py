@@ -25,7 +25,7 @@ from zmpjax.control.mfc import KD, KP
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import POSE_OFFSET_PARAMS, pose_offset, simulate_mfc, verdict
+from zmpjax.sim.four_link import POSE_OFFSET_PARAMS, pose_offset, simulate_mfc, verdict
 
 
 @jax.tree_util.register_dataclass

@@ -10,7 +10,7 @@ horizontal impulse ``direction · p`` hits the torso CoM
 * ``atr``: ankle torque reduction (eq. 3.10–3.11, :mod:`zmpjax.control.atr`);
 * ``mpc``: model predictive control (eq. 3.12–3.25, :mod:`zmpjax.control.mpc`).
 
-Stable means the SPEC §3.4 verdict of :func:`zmpjax.scenarios.four_link_common.verdict`
+Stable means the SPEC §3.4 verdict of :func:`zmpjax.sim.four_link.verdict`
 (ZMP inside the RoT at every step, CoM back inside the RoT and every joint
 within ``joint_tolerance`` of the pose at the end, all finite), and for MPC
 additionally every QP converged. ``max_impulse`` is found by bisection on
@@ -45,7 +45,7 @@ from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import reference_pose
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import verdict
+from zmpjax.sim.four_link import verdict
 
 CONTROLLERS = ("mfc", "atr", "mpc")
 MPC_TERMINALS = ("dare", "q")  # MPC terminal weight Q_N (zmpjax.control.mpc)

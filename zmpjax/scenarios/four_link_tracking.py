@@ -36,7 +36,7 @@ from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import make_mapping, map_com
 from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.scenarios.four_link_common import (
+from zmpjax.sim.four_link import (
     POSE_OFFSET_PARAMS,
     Trace,
     pose_offset,

@@ -62,10 +62,10 @@ def versions() -> dict[str, str]:
     import pandas
     import pydantic
 
-    import zmpjax
+    from zmpjax._version import __version__
 
     return {
-        "zmpjax": zmpjax.__version__,
+        "zmpjax": __version__,
         "jax": jax.__version__,
         "jaxlib": getattr(jax.lib, "__version__", jax.__version__),
         "numpy": np.__version__,

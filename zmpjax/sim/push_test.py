@@ -5,7 +5,7 @@ for a pattern given as input so that the frontal plane
 (:mod:`zmpjax.scenarios.cart_frontal`) runs exactly the same test:
 
 1. reference CoM by the pattern generator ``generator``
-   (:func:`zmpjax.scenarios.generators.generate_reference`: Kajita's preview
+   (:func:`zmpjax.control.generators.generate_reference`: Kajita's preview
    control, thesis eq. 1.14–1.20, or the second paper's predictive
    generators) on the generator grid, the exact jerk-input trajectory
    between generator samples on the simulation grid;
@@ -19,7 +19,7 @@ for a pattern given as input so that the frontal plane
    configuration is stable iff no run fails.
 
 ``params`` is any pytree with the fields of the cart scenarios
-(:func:`zmpjax.scenarios.cart_common.cart_model_params`, the generator
+(:func:`zmpjax.sim.cart.cart_model_params`, the generator
 choice and tuning, the impulse settings and the static sizes ``n_samples``,
 ``n_preview``, ``n_impulses``, ``sim_substeps``). Written for one
 configuration; ``cart_walking.walking_setup`` is this with the sagittal
@@ -35,11 +35,11 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.preview import cart_table_matrices
+from zmpjax.control.generators import generate_reference
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import WalkingPattern
-from zmpjax.scenarios.cart_common import PushOutcome, cart_controller, simulate_pushes
-from zmpjax.scenarios.generators import generate_reference
+from zmpjax.models.cart_table import cart_table_matrices
+from zmpjax.sim.cart import PushOutcome, cart_controller, simulate_pushes
 
 ZMP_TOLERANCE = 1e-6  # m
 FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")

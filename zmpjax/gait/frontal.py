@@ -42,7 +42,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.gait import REGIONS, WalkingPattern, pattern_duration, step_table
+from zmpjax.gait.sagittal import REGIONS, WalkingPattern, pattern_duration, step_table
 
 FEET = ("left", "right")  # first support foot
 

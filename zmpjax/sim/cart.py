@@ -27,7 +27,7 @@ from zmpjax.control.combined import (
     limit_mode,
 )
 from zmpjax.control.lqr import lqr_gains
-from zmpjax.scenarios.base import Param
+from zmpjax.params import Param
 
 
 @jax.tree_util.register_dataclass

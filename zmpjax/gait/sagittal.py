@@ -107,7 +107,9 @@ def walking_pattern(
     if max_steps is None:
         max_steps = int(n_steps)
     if n_samples is None:  # concrete arguments: the whole pattern
-        duration = pattern_duration(step_time, n_steps, accel_step_time, stop_step_time, settle_time)
+        duration = pattern_duration(
+            step_time, n_steps, accel_step_time, stop_step_time, settle_time
+        )
         n_samples = round(float(duration) / float(dt)) + 1
     if isinstance(region, str):
         region = REGIONS.index(region)
@@ -143,8 +145,12 @@ def walking_pattern(
         p = jnp.where(transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
         zmp = jnp.where(in_step, p, zmp)
         # support hull: both feet in a transfer (either walking direction)
-        lo_support = jnp.where(in_step, jnp.where(transfer, jnp.minimum(Fa, Fb), Fa) - r, lo_support)
-        hi_support = jnp.where(in_step, jnp.where(transfer, jnp.maximum(Fa, Fb), Fa) + r, hi_support)
+        lo_support = jnp.where(
+            in_step, jnp.where(transfer, jnp.minimum(Fa, Fb), Fa) - r, lo_support
+        )
+        hi_support = jnp.where(
+            in_step, jnp.where(transfer, jnp.maximum(Fa, Fb), Fa) + r, hi_support
+        )
         stance = jnp.where(in_step, jnp.where(transfer & (s >= 0.5), Fb, Fa), stance)
         in_ds = in_ds | transfer
     lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], stance - r)

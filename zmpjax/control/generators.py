@@ -35,8 +35,9 @@ from zmpjax.control.predictive import (
     predictive_problem,
     predictive_reference,
 )
-from zmpjax.control.preview import cart_table_matrices, preview_gains, preview_reference
-from zmpjax.scenarios.base import Param
+from zmpjax.control.preview import preview_gains, preview_reference
+from zmpjax.models.cart_table import cart_table_matrices
+from zmpjax.params import Param
 
 GENERATORS = ("preview", "predictive", "predictive_constrained")
 MAX_QP_HORIZON = 64  # samples: one QP of this many variables per generator sample

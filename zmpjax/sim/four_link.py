@@ -19,7 +19,7 @@ from jax import Array
 from zmpjax.control.mfc import mfc_torque
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
-from zmpjax.scenarios.base import Param
+from zmpjax.params import Param
 
 
 class Trace(NamedTuple):
