@@ -40,6 +40,7 @@ from zmpjax.sweep.storage import load  # noqa: E402
 __all__ = [
     "CartWalkingParams",
     "PreviewGains",
+    "__version__",
     "capture_point",
     "cart_single_support",
     "cart_walking",

@@ -21,7 +21,9 @@ import numpy as np
 import pandas as pd
 
 from zmpjax._version import __version__
+from zmpjax.scenarios import get_scenario
 from zmpjax.sweep.engine import run_sweep
+from zmpjax.sweep.storage import load
 
 SWEEPS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
 VARIANT_SWEEPS = ("fig_2_6b", "fig_2_8", "table_2_2")  # rerun with the thesis-matching config
@@ -265,7 +267,7 @@ def variant_sweep(source: Path, config: Path, folder: Path, suffix: str = "_thes
 
 def config_of(df: pd.DataFrame, config_id: int, base: dict) -> dict:
     """cart_walking parameters of one dataset row (over the base config's values)."""
-    params = set(zmpjax.get_scenario("cart_walking").param_names)
+    params = set(get_scenario("cart_walking").param_names)
     row = df[df.config_id == config_id].iloc[0]
     return {
         **base,
@@ -472,7 +474,7 @@ def reproduce(
     data: dict[str, pd.DataFrame] = {}
     for name in SWEEPS:
         folder = run_sweep(folder_of_sweeps / f"{name}.yaml", out / "data" / name, quiet=quiet)
-        data[name] = zmpjax.load(folder)
+        data[name] = load(folder)
     sweep_seconds = time.perf_counter() - t0
 
     single = single_support_figures(figs)
@@ -514,9 +516,7 @@ def reproduce(
         path = variant_sweep(
             folder_of_sweeps / f"{name}.yaml", THESIS_MATCH, out / "sweeps_thesis_match"
         )
-        variant[name] = zmpjax.load(
-            run_sweep(path, out / "data" / f"{name}_thesis_match", quiet=quiet)
-        )
+        variant[name] = load(run_sweep(path, out / "data" / f"{name}_thesis_match", quiet=quiet))
     v_maps = {
         name: plot_map(
             variant[name],
