@@ -113,3 +113,130 @@ def traced_params(
             by_name[f.name].to_array(np.atleast_1d(v)).reshape(np.shape(v))
         )
     return cls(**traced, **static)
+
+
+# ----------------------------------------------------------------------------- declarations
+# A params dataclass declares each sweepable parameter once, as a field:
+#
+#     @jax.tree_util.register_dataclass
+#     @dataclass(frozen=True)
+#     class LQRTuning:
+#         margin: Array = param(0.2, "", "LQR RoT reduction", low=0.0, high=1.0, high_open=True)
+#
+# and groups are fields holding another params dataclass, shared by scenarios and
+# passed whole (``lqr: LQRTuning = group(LQRTuning, prefix="lqr_")``). The sweep column
+# of a field is its group prefixes + its name (``lqr_margin``); :func:`declared` lists
+# the :class:`Param` of every column, :func:`build` makes the (batched) pytree from
+# columns. Static fields (sizes, code paths) are pytree metadata and come from the
+# ``static`` mapping, keyed by column name.
+
+_PARAM, _GROUP, _STATIC = "param", "group", "static"
+
+
+def _kind_of(default: Any, choices: tuple[str, ...] | None) -> ParamKind:
+    if choices is not None:
+        return "category"
+    if isinstance(default, bool | np.bool_):
+        return "bool"
+    if isinstance(default, int | np.integer):
+        return "int"
+    return "float"
+
+
+def param(
+    default: Any,
+    unit: str = "",
+    doc: str = "",
+    *,
+    kind: ParamKind | None = None,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    choices: tuple[str, ...] | None = None,
+    static: bool = False,
+) -> Any:
+    """A dataclass field declaring one sweepable parameter (its metadata is a :class:`Param`).
+
+    ``default`` is the field's default and the sweep's; a category's default is its
+    name (the traced field holds its code, the index into ``choices``). ``static``
+    parameters change shapes or code paths: the field is pytree metadata and the
+    engine groups a grid by it.
+    """
+    spec = Param(
+        name="",
+        kind=kind or _kind_of(default, choices),
+        default=default,
+        unit=unit,
+        doc=doc,
+        low=low,
+        high=high,
+        low_open=low_open,
+        high_open=high_open,
+        choices=choices,
+        static=static,
+    )
+    return dataclasses.field(default=default, metadata={_PARAM: spec, _STATIC: static})
+
+
+def static_field(default: Any = None) -> Any:
+    """A static (pytree metadata) field that is not a sweep column: a size fitted to a sweep."""
+    return dataclasses.field(default=default, metadata={_STATIC: True})
+
+
+def group(cls: type, prefix: str = "") -> Any:
+    """A field holding the params dataclass ``cls`` whole; its columns are ``prefix + name``."""
+    return dataclasses.field(default_factory=cls, metadata={_GROUP: (cls, prefix)})
+
+
+def declared(cls: type, prefix: str = "") -> tuple[Param, ...]:
+    """Every sweepable parameter of a params dataclass, groups flattened, in field order."""
+    out: list[Param] = []
+    for f in dataclasses.fields(cls):
+        if _GROUP in f.metadata:
+            sub, sub_prefix = f.metadata[_GROUP]
+            out.extend(declared(sub, prefix + sub_prefix))
+        elif _PARAM in f.metadata:
+            out.append(dataclasses.replace(f.metadata[_PARAM], name=prefix + f.name))
+    return tuple(out)
+
+
+def static_names(cls: type, prefix: str = "") -> tuple[str, ...]:
+    """Column names of every static field (swept static parameters and fitted sizes)."""
+    out: list[str] = []
+    for f in dataclasses.fields(cls):
+        if _GROUP in f.metadata:
+            sub, sub_prefix = f.metadata[_GROUP]
+            out.extend(static_names(sub, prefix + sub_prefix))
+        elif f.metadata.get(_STATIC):
+            out.append(prefix + f.name)
+    return tuple(out)
+
+
+def build(
+    cls: type,
+    columns: Mapping[str, Any],
+    static: Mapping[str, Any] | None = None,
+    prefix: str = "",
+) -> Any:
+    """A params dataclass from columns (scalars or (n,) arrays; defaults fill the rest).
+
+    Traced parameters go through their :meth:`Param.to_array` (categories -> codes);
+    static fields take ``static[column]`` where given (else their default); fields
+    that are neither keep their defaults.
+    """
+    static = static or {}
+    kwargs: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        name = prefix + f.name
+        if _GROUP in f.metadata:
+            sub, sub_prefix = f.metadata[_GROUP]
+            kwargs[f.name] = build(sub, columns, static, prefix + sub_prefix)
+        elif f.metadata.get(_STATIC):
+            if name in static:
+                kwargs[f.name] = static[name]
+        elif _PARAM in f.metadata:
+            spec = f.metadata[_PARAM]
+            v = np.asarray(columns.get(name, spec.default))
+            kwargs[f.name] = jnp.asarray(spec.to_array(np.atleast_1d(v)).reshape(np.shape(v)))
+    return cls(**kwargs)

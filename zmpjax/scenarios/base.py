@@ -27,7 +27,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from zmpjax.params import Param, traced_params  # noqa: F401  (re-exported)
+from zmpjax.params import Param, build, declared, traced_params  # noqa: F401  (re-exported)
 
 MetricKind = Literal["float", "int", "bool", "category"]
 
@@ -51,6 +51,31 @@ class Scenario:
     # sizes giving it. 1 where a qpax QP runs inside the loop: sharded over 2 CPU devices
     # those while loops hung at 0 % CPU (XLA:CPU, jax 0.10.2)
     max_devices: int | Callable[[Any], int | None] | None = None
+    # the params dataclass the parameters are declared on (None: declared as a Param tuple)
+    params_type: type | None = None
+
+    @classmethod
+    def from_params(
+        cls,
+        params_type: type,
+        static_sizes: Callable[[Mapping[str, np.ndarray]], Any],
+        **kwargs: Any,
+    ) -> Scenario:
+        """A scenario whose parameters are the fields of ``params_type`` (:mod:`zmpjax.params`):
+        ``params`` and ``make_params`` follow from the dataclass, declared once."""
+
+        def make_params(columns: Mapping[str, np.ndarray], static: Any = None) -> Any:
+            return build(
+                params_type, columns, static if static is not None else static_sizes(columns)
+            )
+
+        return cls(
+            params=declared(params_type),
+            make_params=make_params,
+            static_sizes=static_sizes,
+            params_type=params_type,
+            **kwargs,
+        )
 
     def devices_for(self, static: Any) -> int | None:
         """:attr:`max_devices` for one static group."""
@@ -93,21 +118,6 @@ _REGISTRY: dict[str, Scenario] = {}
 
 
 def register(scenario: Scenario) -> Scenario:
+    """Add a scenario to the registry that :func:`zmpjax.scenarios.get_scenario` reads."""
     _REGISTRY[scenario.name] = scenario
     return scenario
-
-
-def get_scenario(name: str) -> Scenario:
-    from zmpjax import scenarios  # noqa: F401  (registers the built-in scenarios)
-
-    if name not in _REGISTRY:
-        close = difflib.get_close_matches(name, list(_REGISTRY), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise KeyError(f"unknown scenario {name!r}{hint}; known: {', '.join(sorted(_REGISTRY))}")
-    return _REGISTRY[name]
-
-
-def scenario_names() -> list[str]:
-    from zmpjax import scenarios  # noqa: F401
-
-    return sorted(_REGISTRY)

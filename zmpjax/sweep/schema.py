@@ -34,7 +34,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
 
 from zmpjax.config import ConfigError, load_config, read_yaml
-from zmpjax.scenarios.base import Param, Scenario, get_scenario, scenario_names
+from zmpjax.scenarios import get_scenario, scenario_names
+from zmpjax.scenarios.base import Param, Scenario
 
 MAX_CONFIGS = 5_000_000
 """Largest grid one sweep may hold. At ~100 bytes per row of parameters and
