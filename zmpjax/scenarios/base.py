@@ -51,6 +51,9 @@ class Scenario:
     # sizes giving it. 1 where a qpax QP runs inside the loop: sharded over 2 CPU devices
     # those while loops hung at 0 % CPU (XLA:CPU, jax 0.10.2)
     max_devices: int | Callable[[Any], int | None] | None = None
+    # record(params) -> dict of arrays: one configuration's time series (figures read these
+    # through zmpjax.sweep.engine.run_one, never re-simulating in analysis/)
+    record: Callable[[Any], dict[str, Any]] | None = None
     # the params dataclass the parameters are declared on (None: declared as a Param tuple)
     params_type: type | None = None
 

@@ -85,6 +85,29 @@ def _freeze(x: Any) -> Any:
     return x
 
 
+def run_one(
+    scenario: Scenario, overrides: dict[str, Any] | None = None, record: bool = True
+) -> dict[str, Any]:
+    """One configuration of ``scenario`` (defaults + ``overrides``, validated), jitted here.
+
+    ``record=True`` returns ``scenario.record(params)`` (time series for figures),
+    otherwise ``scenario.run(params)`` (the metrics of a sweep row); as NumPy arrays.
+    The compiled function is cached per (scenario, record, static sizes), so
+    figures that read many single runs compile once per shape.
+    """
+    if record and scenario.record is None:
+        raise ValueError(f"scenario {scenario.name!r} has no record mode")
+    cols = scenario.columns(overrides, n=1)
+    static = scenario.static_sizes(cols)
+    params = scenario.make_params({k: v[0] for k, v in cols.items()}, static)
+    key = ("one", scenario.name, record, _freeze(static))
+    if key not in _COMPILED:
+        fn = scenario.record if record else scenario.run
+        t0 = time.perf_counter()
+        _COMPILED[key] = (jax.jit(fn).lower(params).compile(), time.perf_counter() - t0)
+    return jax.tree.map(np.asarray, _COMPILED[key][0](params))
+
+
 def clear_cache() -> None:
     """Forget compiled functions (tests use it to count compilations from scratch)."""
     _COMPILED.clear()
