@@ -16,7 +16,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from zmpjax.analysis.bounds import derive_bounds, format_csv, format_table, to_frame, write_csv
+from zmpjax.analysis.bounds import derive_bounds
+from zmpjax.analysis.bounds_table import format_csv, format_table, to_frame, write_csv
 
 KEYS = ("z_lo", "z_hi", "v_max", "s_max", "t_min", "f_lo", "f_hi")
 

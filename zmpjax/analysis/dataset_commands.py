@@ -104,7 +104,8 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _bounds(args: argparse.Namespace) -> int:
-    from zmpjax.analysis.bounds import derive_bounds, format_table, write_csv
+    from zmpjax.analysis.bounds import derive_bounds
+    from zmpjax.analysis.bounds_table import format_table, write_csv
 
     bounds = derive_bounds(_load(args))
     print(format_table(bounds, thesis=not args.no_thesis), end="")

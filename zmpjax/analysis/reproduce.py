@@ -463,7 +463,8 @@ def reproduce(
     later parts of the report (default :data:`SECTIONS`, all of them).
     """
     folder_of_sweeps = Path(sweeps) if sweeps is not None else sweep_dir(quick)
-    from zmpjax.analysis.bounds import derive_bounds, format_table
+    from zmpjax.analysis.bounds import derive_bounds
+    from zmpjax.analysis.bounds_table import format_table
     from zmpjax.analysis.cart_figures import single_support_figures
     from zmpjax.analysis.maps import plot_map
     from zmpjax.analysis.walking_figures import fig_2_6a, fig_2_9
