@@ -69,6 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into head & co.: not an error
         sys.stderr.close()
         return 0
+    except OSError as err:  # an output folder under a file, read-only, a full disk, ...
+        where = err.filename if err.filename is not None else "output"
+        reason = err.strerror or type(err).__name__
+        print(f"zmpjax {args.command}: error: {where}: {reason}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(
             f"zmpjax {args.command}: interrupted; re-run the same command to resume",
