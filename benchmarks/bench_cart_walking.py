@@ -118,10 +118,10 @@ def useful_steps(cols: dict) -> np.ndarray:
 def time_jax(cols: dict, reps: int, tile: int | None = TILE) -> dict:
     """jit(tiled vmap(cart_walking)) with the batch sharded over the local devices (as the
     engine does); ``tile`` configurations per vmap (zmpjax.batching), None: one vmap."""
-    from zmpjax.sweep.engine import _place
+    from zmpjax.sweep.execute import place_batch
 
     n = len(next(iter(cols.values())))
-    params, shards = _place(make_params(cols, static_sizes(cols)), n)
+    params, shards = place_batch(make_params(cols, static_sizes(cols)), n)
     f = jax.jit(tiled_vmap(cart_walking, tile, shards))
     t0 = time.perf_counter()
     compiled = f.lower(params).compile()

@@ -76,7 +76,7 @@ def direct(path: Path) -> dict[str, float]:
     batches = []
     for c in p.grid.chunks:
         ids, _ = p.grid.chunk_ids(c)
-        batches.append(jax.device_put(sc.make_params(p.grid.columns(ids), p.statics[c.block])))
+        batches.append(jax.device_put(sc.make_params(p.grid.param_columns(ids), p.statics[c.block])))
     t0 = time.perf_counter()
     fn = jax.jit(jax.vmap(sc.run)).lower(batches[0]).compile()
     compile_s = time.perf_counter() - t0

@@ -55,7 +55,7 @@ def test_chunks_partition_the_grid(n_omega, n_steps, n_zeta, n_zip, chunk, steps
     for c in g.chunks:
         ids, valid = g.chunk_ids(c)
         assert len(ids) == g.chunk and valid == c.rows and 1 <= valid <= g.chunk
-        cols = g.columns(ids)
+        cols = g.param_columns(ids)
         assert len(set(cols["n_steps"].tolist())) == 1  # one static group per chunk, padding too
         assert np.all(ids[valid:] == ids[valid - 1])  # padding repeats the last valid row
         for k, i in enumerate(ids[:valid].tolist()):

@@ -2,8 +2,11 @@
 
 Modules, in data-flow order: :mod:`~zmpjax.sweep.schema` (sweep files, validation),
 :mod:`~zmpjax.sweep.grid` (Cartesian product, static groups, chunks),
-:mod:`~zmpjax.sweep.engine` (compilation, execution, ``run_sweep``),
-:mod:`~zmpjax.sweep.dataset` (writing a dataset folder: parts, manifest),
+:mod:`~zmpjax.sweep.plan` (checks and static sizes per block, before tracing),
+:mod:`~zmpjax.sweep.execute` (compiled batched call per chunk, its cache, ``run_one``),
 :mod:`~zmpjax.sweep.storage` (file layout, atomic writes, ``load``),
-:mod:`~zmpjax.sweep.distributed` (Dask backend), :mod:`~zmpjax.sweep.commands` (CLI verbs).
+:mod:`~zmpjax.sweep.dataset` (writing a dataset folder: parts, manifest),
+:mod:`~zmpjax.sweep.distributed` (Dask backend),
+:mod:`~zmpjax.sweep.engine` (``run_sweep``: wires them, in process or on Dask),
+:mod:`~zmpjax.sweep.commands` (CLI verbs). Imports point down this list.
 """

@@ -14,7 +14,7 @@ import datetime as dt
 import platform
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import jax
 import numpy as np
@@ -23,10 +23,8 @@ import pyarrow as pa
 from zmpjax.config import ConfigError
 from zmpjax.sweep import storage
 from zmpjax.sweep.grid import Chunk
+from zmpjax.sweep.plan import Plan
 from zmpjax.sweep.schema import Sweep
-
-if TYPE_CHECKING:
-    from zmpjax.sweep.engine import Plan
 
 MANIFEST_EVERY_S = 2.0
 
@@ -59,6 +57,7 @@ def part_columns(
 
 
 def versions() -> dict[str, str]:
+    """Versions of zmpjax and the libraries that decide the numbers (manifest, part metadata)."""
     import pandas
     import pydantic
 
@@ -77,6 +76,7 @@ def versions() -> dict[str, str]:
 
 
 def device_info() -> dict[str, Any]:
+    """Platform, kind and count of the local JAX devices, host name and machine."""
     devices = jax.local_devices()
     return {
         "platform": devices[0].platform,
@@ -187,6 +187,11 @@ class Dataset:
         seconds: float,
         worker: str = "local",
     ) -> None:
+        """Write one chunk's rows as its part and mark the chunk done.
+
+        ``config_ids`` (rows,) int; ``cols`` and ``metrics``: (rows,) arrays by name;
+        ``seconds``: the chunk's execution time [s]; ``worker``: who computed it.
+        """
         columns = part_columns(self.columns, config_ids, cols, metrics)
         storage.write_part(
             self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
@@ -202,6 +207,8 @@ class Dataset:
         self.write_manifest()
 
     def write_manifest(self, force: bool = False, finished: bool = False) -> None:
+        """Rewrite ``manifest.json`` (at most every ``MANIFEST_EVERY_S`` s unless ``force``);
+        ``finished`` stamps the end time of this run."""
         now = time.perf_counter()
         if not force and now - self._last_write < MANIFEST_EVERY_S:
             return

@@ -2,16 +2,17 @@
 
 The client plans the sweep (validation, static sizes) and submits one task
 per unfinished chunk. A worker computes the chunk with the same code as the
-in-process loop (:func:`zmpjax.sweep.engine.dispatch`); its compiled
+in-process loop (:mod:`zmpjax.sweep.execute`); its compiled
 function stays in the worker process's module-level cache
-(``engine._COMPILED``), so a worker compiles once per static group however
+(``execute._COMPILED``), so a worker compiles once per static group however
 many chunks it runs. The task returns the metric arrays; the client writes
 the part atomically and updates the manifest, so workers need no shared
 file system and a lost worker never leaves a partial file. Dask re-runs the
 tasks of a lost worker (``retries`` covers errors raised inside a task).
 
 The scenario is looked up on the worker by name after importing the module
-that defines it (``Sweep.scenario_module``), so scenarios registered outside
+that defines it (``Sweep.scenario_module``; done when the :class:`Sweep` is
+unpickled), so scenarios registered outside
 ``zmpjax.scenarios`` (e.g. in tests) work as long as that module is importable
 there.
 """
@@ -19,43 +20,28 @@ there.
 from __future__ import annotations
 
 import contextlib
-import importlib
 import os
-import time
 import uuid
 from collections.abc import Iterator
 from typing import Any
 
-from zmpjax.sweep.grid import Chunk
+from zmpjax.sweep.execute import compute_chunk as _compute
+from zmpjax.sweep.grid import Chunk, Grid
+from zmpjax.sweep.plan import Plan
 from zmpjax.sweep.schema import Sweep
 
-_PLANS: dict[str, Any] = {}
+_PLANS: dict[str, Plan] = {}
 CONNECT_TIMEOUT_S = 10
 
 
 def compute_chunk(sweep: Sweep, statics: tuple[Any, ...], chunk: Chunk) -> dict[str, Any]:
-    """Worker task: compute one chunk; returns its metrics, timings and the worker's identity."""
-    from zmpjax.sweep import engine
-
-    importlib.import_module(sweep.scenario_module)
+    """Worker task: compute one chunk (:func:`zmpjax.sweep.execute.compute_chunk`); returns
+    its metrics, timings and the worker's identity (``host:pid``)."""
     key = sweep.identity
     if key not in _PLANS:
         _PLANS.clear()
-        from zmpjax.sweep.grid import Grid
-
-        _PLANS[key] = engine.Plan(sweep, Grid(sweep), statics)
-    p = _PLANS[key]
-    scenario = sweep.scenario
-    traces0 = engine.TRACE_COUNT[scenario.name]
-    d = engine.dispatch(p, chunk)
-    metrics = engine.metric_arrays(scenario, d.outputs, len(d.config_ids))
-    return {
-        "metrics": metrics,
-        "seconds": time.perf_counter() - d.t0 - d.compile_s,
-        "compile_s": d.compile_s,
-        "traces": engine.TRACE_COUNT[scenario.name] - traces0,
-        "worker": f"{os.uname().nodename}:{os.getpid()}",
-    }
+        _PLANS[key] = Plan(sweep, Grid(sweep), statics)
+    return {**_compute(_PLANS[key], chunk), "worker": f"{os.uname().nodename}:{os.getpid()}"}
 
 
 @contextlib.contextmanager
@@ -92,8 +78,9 @@ def dask_client(
         yield own
 
 
-def run_on_dask(p: Any, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> None:
-    """Run ``todo`` chunks of plan ``p`` on ``client``'s cluster and write them into ``ds``."""
+def run_on_dask(p: Plan, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> None:
+    """Run ``todo`` chunks of plan ``p`` on ``client``'s cluster; write each into ``ds``
+    (a :class:`~zmpjax.sweep.dataset.Dataset`) as it arrives and advance ``bar``."""
     from distributed import as_completed
 
     sweep = p.sweep
@@ -118,6 +105,8 @@ def run_on_dask(p: Any, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> No
         ids = ids[: c.rows]
         ds.run["compile_count"] += res["traces"]
         ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + res["compile_s"], 6)
-        ds.write_part(c, ids, p.grid.columns(ids), res["metrics"], res["seconds"], res["worker"])
+        ds.write_part(
+            c, ids, p.grid.param_columns(ids), res["metrics"], res["seconds"], res["worker"]
+        )
         bar.update(c.rows)
         fut.release()

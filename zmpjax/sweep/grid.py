@@ -36,6 +36,7 @@ class Chunk:
 
     @property
     def rows(self) -> int:
+        """Valid (unpadded) rows of the chunk."""
         return self.stop - self.start
 
 
@@ -80,8 +81,13 @@ class Grid:
             orig[i] = multi[k]
         return np.ravel_multi_index(orig, self.shape).astype(np.int64)
 
-    def columns(self, config_ids: np.ndarray) -> dict[str, np.ndarray]:
-        """Full parameter columns (swept values + broadcast constants) of ``config_ids``."""
+    def param_columns(self, config_ids: np.ndarray) -> dict[str, np.ndarray]:
+        """Parameter columns of the configurations ``config_ids`` ((n,) int).
+
+        Returns one (n,) array per scenario parameter: swept values picked from
+        the axes, constants broadcast (read-only views). Not to be confused with
+        :meth:`Scenario.columns`, which builds columns from defaults + overrides.
+        """
         config_ids = np.asarray(config_ids, dtype=np.int64)
         multi = np.unravel_index(config_ids, self.shape)
         cols: dict[str, np.ndarray] = {}

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import importlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -81,6 +82,7 @@ class AxisGroup:
 
     @property
     def n(self) -> int:
+        """Length of the group's axis (values per parameter)."""
         return len(next(iter(self.columns.values())))
 
 
@@ -88,6 +90,11 @@ class AxisGroup:
 class Sweep:
     """A validated sweep: scenario, constant parameters and grid axes.
 
+    ``scenario`` is the registered :class:`Scenario` object. A pickled sweep
+    (a Dask task's argument) carries the scenario's name and defining module
+    instead, and unpickling imports that module and looks the name up in the
+    registry, so a scenario registered outside ``zmpjax.scenarios`` (a test's)
+    works on a worker that can import its module.
     ``constants`` holds every scenario parameter that is not swept (scenario
     default < base config < ``fixed``); ``groups`` are the grid axes in file
     order (``grid`` axes, then ``zip`` groups). ``sha256`` hashes the sweep
@@ -99,8 +106,7 @@ class Sweep:
     text: str
     sha256: str
     name: str
-    scenario_name: str
-    scenario_module: str
+    scenario: Scenario
     config_path: str | None
     fixed: dict[str, Any]
     constants: dict[str, Any]
@@ -108,19 +114,32 @@ class Sweep:
     chunk: int
 
     @property
-    def scenario(self) -> Scenario:
-        return get_scenario(self.scenario_name)
+    def scenario_name(self) -> str:
+        """The scenario's registered name (manifest, part metadata)."""
+        return self.scenario.name
+
+    @property
+    def scenario_module(self) -> str:
+        """The module defining the scenario; importing it registers the scenario."""
+        return self.scenario.run.__module__
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        state = {k: v for k, v in self.__dict__.items() if k != "scenario"}
+        return _unpickle_sweep, (self.scenario_name, self.scenario_module, state)
 
     @property
     def size(self) -> int:
+        """Configurations in the grid (product of the axis lengths)."""
         return math.prod(g.n for g in self.groups)
 
     @property
     def swept(self) -> tuple[str, ...]:
+        """Names of the swept parameters, in axis order."""
         return tuple(n for g in self.groups for n in g.names)
 
     @property
     def identity(self) -> str:
+        """sha256 (hex) of sweep text, resolved constants and chunk: what decides the rows."""
         payload = repr(
             (self.sha256, sorted((k, repr(v)) for k, v in self.constants.items()), self.chunk)
         )
@@ -135,6 +154,12 @@ class Sweep:
                 f"{self.path}: --chunk {chunk}: must be an integer in [1, {MAX_CHUNK}]"
             )
         return Sweep(**{**self.__dict__, "chunk": int(chunk)})
+
+
+def _unpickle_sweep(scenario: str, module: str, state: dict[str, Any]) -> Sweep:
+    """Rebuild a pickled :class:`Sweep`: import the scenario's module, look it up by name."""
+    importlib.import_module(module)
+    return Sweep(scenario=get_scenario(scenario), **state)
 
 
 def _fmt_loc(loc: tuple[Any, ...]) -> str:
@@ -343,8 +368,7 @@ def resolve(
         text=text,
         sha256=hashlib.sha256(text.encode()).hexdigest(),
         name=spec.name,
-        scenario_name=scenario.name,
-        scenario_module=scenario.run.__module__,
+        scenario=scenario,
         config_path=config_path,
         fixed=fixed,
         constants=constants,
