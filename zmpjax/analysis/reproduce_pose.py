@@ -59,11 +59,12 @@ def _table(records) -> str:
 
 
 def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
+    from zmpjax.analysis.pose_figures import save_pose_figures
     from zmpjax.optimize.run import run_optimisation
 
     cfg = _config(quick, tiny)
     data = Path(out) / "data" / "pose_optimisation"
-    summary = run_optimisation(cfg, data, quiet=quiet)
+    summary = run_optimisation(cfg, data, quiet=quiet, plot=save_pose_figures)
     figures = Path(out) / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     images = {}

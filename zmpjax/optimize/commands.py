@@ -8,6 +8,7 @@ from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``optimize-pose`` verb (a cli-layer module: it wires optimise + figures)."""
     s = sub.add_parser(
         "optimize-pose",
         help="optimise the four-link standing pose for push robustness (MFC/ATR), "
@@ -23,9 +24,10 @@ def _optimize_pose(args: argparse.Namespace) -> int:
     from zmpjax.optimize.config import load_pose_config
 
     cfg = load_pose_config(args.config)  # validated before anything is traced
+    from zmpjax.analysis.pose_figures import save_pose_figures
     from zmpjax.optimize.run import run_optimisation
 
-    summary = run_optimisation(cfg, args.out, quiet=args.quiet)
+    summary = run_optimisation(cfg, args.out, quiet=args.quiet, plot=save_pose_figures)
     for r in summary["records"]:
         print(
             f"{r['controller']} y_c {r['com_height']:.2f} m: max impulse "
