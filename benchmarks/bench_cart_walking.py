@@ -8,7 +8,7 @@ configurations (compile time by ``.lower().compile()``, kept apart from the
 execution, timed with ``block_until_ready``), side by side in the same
 process with (a) the NumPy implementation vectorised over (configs, runs)
 and (b) the per-configuration scalar Python loop of
-``benchmarks/numpy_reference.py`` (timed on a few configurations and
+``zmpjax.testing.numpy_cart`` (timed on a few configurations and
 extrapolated per configuration). Configurations are drawn on a grid over
 CoM height, step time, step size and double support with the default pattern
 (4 regular steps, impulses every 0.05 s, both signs, + one unpushed run).
@@ -30,9 +30,7 @@ import math
 import os
 import platform
 import subprocess
-import sys
 import time
-from pathlib import Path
 
 import jax
 import numpy as np
@@ -40,9 +38,7 @@ import numpy as np
 import zmpjax  # noqa: F401  (float64)
 from zmpjax.batching import tiled_vmap
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params, static_sizes
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import numpy_reference as ref
+from zmpjax.testing import numpy_cart as ref
 
 GRID = dict(
     com_height=np.linspace(0.5, 0.9, 5),
@@ -153,7 +149,9 @@ def bench(args) -> None:
     peak, peak_note = peak_flops(m)
     flops_step = FLOPS_ARITH + N_TRANSCENDENTAL * FLOPS_PER_TRANSCENDENTAL
     print(f"machine: {m}")
-    print(f"JAX devices: {jax.device_count()} ({jax.devices()[0].platform}), batch sharded over them")
+    print(
+        f"JAX devices: {jax.device_count()} ({jax.devices()[0].platform}), batch sharded over them"
+    )
     print(f"peak: {peak / 1e9:.1f} GFLOP/s = {peak_note}")
     print(
         f"FLOPs per cart step (hand count): {FLOPS_ARITH} arithmetic + {N_TRANSCENDENTAL} "

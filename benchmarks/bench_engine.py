@@ -28,15 +28,14 @@ import tempfile
 import time
 from pathlib import Path
 
+import jax
+import numpy as np
+
+from zmpjax.sweep import engine
+from zmpjax.sweep.schema import load_sweep
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-
-import jax  # noqa: E402
-import numpy as np  # noqa: E402
-import toy_scenario  # noqa: E402, F401  (registers toy_oscillator)
-
-from zmpjax.sweep import engine  # noqa: E402
-from zmpjax.sweep.schema import load_sweep  # noqa: E402
 
 HEADING = "## Sweep engine (issue 3)"
 CHUNK = 1024
@@ -76,7 +75,9 @@ def direct(path: Path) -> dict[str, float]:
     batches = []
     for c in p.grid.chunks:
         ids, _ = p.grid.chunk_ids(c)
-        batches.append(jax.device_put(sc.make_params(p.grid.param_columns(ids), p.statics[c.block])))
+        batches.append(
+            jax.device_put(sc.make_params(p.grid.param_columns(ids), p.statics[c.block]))
+        )
     t0 = time.perf_counter()
     fn = jax.jit(jax.vmap(sc.run)).lower(batches[0]).compile()
     compile_s = time.perf_counter() - t0

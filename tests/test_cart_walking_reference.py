@@ -1,6 +1,6 @@
 """`cart_walking` (JAX) against the independent NumPy/SciPy reference.
 
-The reference (``benchmarks/numpy_reference.py``) is written from SPEC §2.1–2.4
+The reference (:mod:`zmpjax.testing.numpy_cart`) is written from SPEC §2.1–2.4
 with SciPy's Riccati solvers, direct preview sums and an amplitude/phase form
 of the LQR basin peak; it shares no code with ``zmpjax``. Both simulate the
 same discrete system, so they agree to round-off: verdicts and counts must be
@@ -26,9 +26,6 @@ and a final capture point beyond 1 m (a diverged run) is compared with rtol 1e-6
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import jax
 import numpy as np
 import pytest
@@ -36,9 +33,7 @@ import scipy.linalg
 
 import zmpjax  # noqa: F401  (float64)
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params, static_sizes
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import numpy_reference as ref
+from zmpjax.testing import numpy_cart as ref
 
 MARGIN_TOL = 1e-9  # m
 TIME_TOL = 1e-9  # s

@@ -13,11 +13,11 @@ import time
 import distributed
 import pandas as pd
 import pytest
-import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from toy_scenario import TOY_SWEEP, write_sweep
 
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
 
 KILL_SWEEP = """\
 name: dask_kill

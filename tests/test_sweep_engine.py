@@ -9,21 +9,18 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import jax
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-import toy_scenario
-from toy_scenario import TOY_SWEEP, exact, write_sweep
 
 from zmpjax.config import ConfigError
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
-
-TESTS = Path(__file__).parent
+from zmpjax.testing import toy_scenario
+from zmpjax.testing.toy_scenario import TOY_SWEEP, exact, write_sweep
 
 # Independent enumeration of the TOY_SWEEP grid in file order (first axis slowest).
 OMEGA = np.linspace(1.0, 5.0, 7)
@@ -198,9 +195,9 @@ def test_two_devices_shard_the_batch(toy_dataset, tmp_path, tile, max_devices):
     text = TOY_SWEEP.replace("chunk: 10", "chunk: 9")  # batch rounded up to 10 on 2 devices
     path = write_sweep(tmp_path, text)
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
-    env["PYTHONPATH"] = os.pathsep.join([str(TESTS), env.get("PYTHONPATH", "")])
     code = (
-        "import sys, dataclasses, toy_scenario, jax; from zmpjax.sweep import engine;"
+        "import sys, dataclasses, jax; from zmpjax.sweep import engine;"
+        "from zmpjax.testing import toy_scenario;"
         "from zmpjax.scenarios import base;"
         "assert jax.local_device_count() == 2;"
         f"base.register(dataclasses.replace(toy_scenario.SCENARIO, tile={tile}, "

@@ -4,11 +4,11 @@ the file, the key path and what is allowed, and writes nothing."""
 from __future__ import annotations
 
 import pytest
-import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from toy_scenario import TOY_SWEEP, write_sweep
 
 from zmpjax import cli
 from zmpjax.sweep import engine
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
 
 
 @pytest.fixture(autouse=True)

@@ -7,12 +7,12 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-import toy_scenario  # noqa: F401  (registers toy_oscillator)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from zmpjax.sweep.grid import Grid
 from zmpjax.sweep.schema import resolve
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
 
 
 @settings(max_examples=60, deadline=None)

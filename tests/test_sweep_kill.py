@@ -12,13 +12,12 @@ import time
 from pathlib import Path
 
 import pandas as pd
-import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from toy_scenario import write_sweep
 
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from zmpjax.testing.toy_scenario import write_sweep
 
-TESTS = Path(__file__).parent
 # 80 configurations in 20 chunks of ~40 ms each: a window of ~1 s to kill in.
 KILL_SWEEP = """\
 name: kill
@@ -30,20 +29,15 @@ grid:
 chunk: 4
 """
 CLI = (
-    "import sys, toy_scenario; from zmpjax import cli;"
+    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
     "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
     "sys.exit(cli.main(sys.argv[1:]))"
 )
 
 
 def _cli(path: Path, out: Path) -> subprocess.Popen:
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")]),
-    }
     return subprocess.Popen(
         [sys.executable, "-c", CLI, "sweep", str(path), "--out", str(out)],
-        env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
     )

@@ -1,8 +1,10 @@
 """Independent NumPy/SciPy implementation of the walking push test (SPEC §2.4).
 
 Written from SPEC §2.1–2.4a and the documented conventions, not from the JAX
-code, to serve as the test reference of ``zmpjax.scenarios.cart_walking`` and
-as the baseline of ``benchmarks/bench_cart_walking.py``:
+code, to serve as the test reference of ``zmpjax.scenarios.cart_walking``
+(``tests/test_cart_walking_reference.py``) and as the baseline of
+``benchmarks/bench_cart_walking.py``. It imports nothing from zmpjax (SciPy, in
+the ``dev`` extra, for the Riccati solvers):
 
 * preview gains from ``scipy.linalg.solve_discrete_are`` on the augmented
   system of SPEC §2.1; the feed-forward Σ_j G_p(j) p_ref[k+j] by direct sums
