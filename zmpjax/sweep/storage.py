@@ -34,6 +34,7 @@ _PART = re.compile(r"^part-(\d{6})\.parquet$")
 
 
 def part_name(index: int) -> str:
+    """File name of chunk ``index``'s part: ``part-<index, 6 digits>.parquet``."""
     return f"part-{index:06d}.parquet"
 
 
@@ -58,6 +59,7 @@ def write_json(path: Path, obj: Any) -> None:
 
 
 def read_manifest(folder: str | Path) -> dict[str, Any] | None:
+    """The dataset folder's ``manifest.json`` as a dict, or None when there is none."""
     path = Path(folder) / MANIFEST
     if not path.is_file():
         return None
