@@ -1,6 +1,7 @@
 """Test support shared by ``tests/`` and ``benchmarks/`` (as :mod:`numpy.testing` is).
 
-* :mod:`~zmpjax.testing.numpy_cart`: an independent NumPy/SciPy implementation
+* :mod:`~zmpjax.testing.numpy_cart` (on :mod:`~zmpjax.testing.numpy_preview`,
+  gait and preview gains): an independent NumPy/SciPy implementation
   of the walking push test, the reference of ``cart_walking`` in the tests and
   the NumPy baseline of ``benchmarks/bench_cart_walking.py`` (needs SciPy, in
   the ``dev`` extra);
