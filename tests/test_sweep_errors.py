@@ -7,7 +7,7 @@ import pytest
 
 from zmpjax import cli
 from zmpjax.sweep import engine
-from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from zmpjax.testing import toy_scenario  # (registers toy_oscillator)
 from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
 
 
@@ -172,3 +172,19 @@ def test_show_prints_size_progress_and_summary(tmp_path, capsys):
     assert "rows: 75/84 (89.3%), incomplete" in shown  # part 0 held 9 rows (42 = 4 x 9 + 6)
     assert "omega (7 values)" in shown and "x_end: min" in shown and "side: right:" in shown
     assert cli.main(["show", str(tmp_path / "missing")]) == 2
+
+
+def test_sweep_holds_its_scenario_and_pickles_it_by_name(tmp_path):
+    """A Sweep holds the scenario object; pickled (a Dask task argument) it carries the
+    scenario's name and module, and unpickling looks the registered scenario up again."""
+    import pickle
+
+    from zmpjax.scenarios import get_scenario
+
+    sweep = engine.load_sweep(write_sweep(tmp_path))
+    assert sweep.scenario is get_scenario("toy_oscillator") is toy_scenario.SCENARIO
+    assert sweep.scenario_name == "toy_oscillator"
+    assert sweep.scenario_module == "zmpjax.testing.toy_scenario"
+    back = pickle.loads(pickle.dumps(sweep))
+    assert back.scenario is sweep.scenario and back.identity == sweep.identity
+    assert back.with_chunk(3).scenario is sweep.scenario
