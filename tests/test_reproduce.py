@@ -5,7 +5,11 @@ from pathlib import Path
 
 import yaml
 
-from zmpjax.analysis.reproduce import SWEEPS, Claim, Section, reproduce, sweep_dir, write_report
+from zmpjax.analysis.report.chapter2 import SWEEPS, TITLE
+from zmpjax.analysis.report.claims import Claim, Section
+from zmpjax.analysis.report.render import write_report
+from zmpjax.analysis.report.reproduce import reproduce
+from zmpjax.analysis.report.sweeps import sweep_dir
 
 SHORT = dict(n_steps=1, settle_time=1.5, impulse_every=0.25)
 
@@ -58,9 +62,15 @@ def test_reproduce_writes_every_section(tmp_path):
 
 def test_later_sections_follow_chapter_2(tmp_path):
     ch2 = [Claim("Fig. 2.2", "a", "b", True)]
-    later = [Section("Beyond the thesis", [Claim("Fig. X", "c", "d", False, "why not")], {"T": "| x |"})]
-    md, html = write_report(tmp_path, ch2, {}, "header", later)
+    later = [
+        Section("Beyond the thesis", [Claim("Fig. X", "c", "d", False, "why not")], {"T": "| x |"})
+    ]
+    md, html = write_report(tmp_path, "header", [Section(TITLE, ch2), *later])
     text = md.read_text()
-    assert text.index("# Thesis chapter 2") < text.index("## Fig. 2.2") < text.index("# Beyond the thesis")
+    assert (
+        text.index("# Thesis chapter 2")
+        < text.index("## Fig. 2.2")
+        < text.index("# Beyond the thesis")
+    )
     assert "**Verdict: differs: why not**" in text and "## T\n\n| x |" in text
     assert html.read_text().count("<h1>") == 3

@@ -2,13 +2,13 @@
 
 import pytest
 
-from zmpjax.analysis import reproduce_chapter3 as r3
-from zmpjax.analysis.reproduce import SECTIONS
+from zmpjax.analysis.report import chapter3 as r3
+from zmpjax.analysis.report.reproduce import LATER_PARTS
 
 
 @pytest.mark.slow
 def test_chapter3_section_tiny(tmp_path):
-    assert "zmpjax.analysis.reproduce_chapter3" in SECTIONS
+    assert r3.section in LATER_PARTS
     s = r3.section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == r3.TITLE
     figures = [c.figure for c in s.claims]

@@ -1,6 +1,6 @@
 """Report section of the frontal plane (tiny mode: seconds, not minutes)."""
 
-from zmpjax.analysis.reproduce_frontal import TITLE, section
+from zmpjax.analysis.report.frontal import TITLE, section
 
 
 def test_frontal_section(tmp_path):

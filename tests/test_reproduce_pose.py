@@ -1,6 +1,6 @@
 """The "Beyond the thesis: pose optimisation" report section (tiny mode): claims, images, table."""
 
-from zmpjax.analysis import reproduce_pose
+from zmpjax.analysis.report import pose as reproduce_pose
 
 
 def test_section_has_claims_images_and_table(tmp_path):

@@ -1,6 +1,6 @@
 """Report section of the second paper's predictive generator (tiny mode: seconds, not minutes)."""
 
-from zmpjax.analysis.reproduce_predictive import TITLE, section
+from zmpjax.analysis.report.predictive import TITLE, section
 
 
 def test_predictive_section(tmp_path):

@@ -100,7 +100,7 @@ def _figures(args: argparse.Namespace) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     import sys
 
-    from zmpjax.analysis.reproduce import reproduce
+    from zmpjax.analysis.report.reproduce import reproduce
 
     out = args.out or Path("results/reproduce_quick" if args.quick else "results/reproduce")
     quiet = args.quiet or not sys.stderr.isatty()

@@ -1,4 +1,4 @@
-"""Report section "Thesis chapter 3: the four-link robot" (thesis §3.3, Fig. 3.5b, 3.7, 3.8, Table 3.2).
+"""Runs and figures of the report part "Thesis chapter 3" (thesis §3.3, Fig. 3.5b, 3.7, 3.8, Table 3.2).
 
 Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
 (Fig. 3.8a) and ``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), from ``sweeps/``
@@ -12,7 +12,6 @@ sweeps' own chunk timings (manifest).
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -22,9 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-import zmpjax
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.analysis.reproduce import Claim, Section, sweep_dir
 from zmpjax.control import atr, mpc
 from zmpjax.control.mfc import KD, KP
 from zmpjax.control.zmp_limit import omega
@@ -34,47 +31,12 @@ from zmpjax.models.poses import make_mapping, map_com, reference_pose
 from zmpjax.scenarios import four_link_basin as fb
 from zmpjax.scenarios import four_link_tracking as trk
 from zmpjax.sim.four_link import Trace, simulate_mfc, simulate_mpc, verdict
-from zmpjax.sweep.engine import run_sweep
 
-TITLE = "Thesis chapter 3: the four-link robot"
 DT, N_SUB, T_SIM = 1e-3, 20, 2.0  # RK4 step, steps per MPC sample, simulated time [s]
 N = round(T_SIM / DT)
 PUSH = 35.0  # kg m/s, thesis Fig. 3.8b
 PUSH_HEIGHT = 0.7  # m, our choice (the thesis does not give the height of Fig. 3.8b)
 HEEL_TOLERANCE = 0.01  # m: the RoT lies 1 cm inside the heel (four_link.ROT)
-THESIS_TIMES = {"tracking": (0.45, 10.3), "rejection": (0.46, 14.6)}  # Table 3.2 [s]
-TINY = {
-    "four_link_max_impulse": "fixed: {impulse_max: 64.0, resolution: 2.0, direction: 1}\n"
-    "grid:\n  controller: {values: [mfc, atr, mpc]}\n  com_height: {values: [0.7]}\nchunk: 1\n",
-    "four_link_basin_mfc": "fixed: {controller: mfc, com_height: 0.7, sim_time: 2.0}\n"
-    "grid:\n  x0: {linspace: [-0.2, 0.34, 5]}\n  v0: {linspace: [-1.2, 1.2, 5]}\nchunk: 25\n",
-    "four_link_basin_mpc": "fixed: {controller: mpc, com_height: 0.7, sim_time: 2.0}\n"
-    "grid:\n  x0: {values: [0.07, 0.3]}\n  v0: {values: [-0.9, 0.3]}\nchunk: 4\n",
-}
-
-
-def _sweep_file(name: str, out: Path, quick: bool, tiny: bool) -> Path:
-    if not tiny:
-        return sweep_dir(quick) / f"{name}.yaml"
-    scenario = "four_link_basin" if name.startswith("four_link_basin") else name
-    path = out / "sweeps_chapter3" / f"{name}.yaml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(f"name: {name}_tiny\nscenario: {scenario}\n{TINY[name]}")
-    return path
-
-
-def _run(name: str, out: Path, quick: bool, quiet: bool, tiny: bool) -> tuple[pd.DataFrame, dict]:
-    folder = run_sweep(_sweep_file(name, out, quick, tiny), out / "data" / name, quiet=quiet)
-    manifest = json.loads((Path(folder) / "manifest.json").read_text())
-    return zmpjax.load(folder), manifest
-
-
-def _amortised(manifest: dict) -> tuple[float, int]:
-    """(execution seconds per configuration, batch size) from a sweep's chunk timings."""
-    chunks = [c for c in manifest["chunks"] if c.get("status") == "done"]
-    rows = sum(c["rows"] for c in chunks)
-    return sum(c["seconds"] for c in chunks) / max(rows, 1), int(manifest["batch"])
-
 
 # ----------------------------------------------------------------------------- simulations
 
@@ -369,209 +331,3 @@ def fig_3_8b(push, figs: Path) -> list[Path]:
     )
     a2.set(xlabel="t [s]", ylabel="ZMP x [m]", ylim=(ROT[0] - 0.06, ROT[1] + 0.06))
     return save_figure(fig, figs, "fig3_8b_push_response")
-
-
-# ----------------------------------------------------------------------------- claims
-
-
-def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
-    piv = df.pivot_table(
-        index=["com_height", "direction"], columns="controller", values="max_impulse"
-    )
-    cart = df.groupby(["com_height", "direction"]).cart_max_impulse.first()
-    ranking = bool(((piv.mpc > piv.atr) & (piv.atr > piv.mfc)).all())
-    r_mpc_mfc, r_mpc_atr, r_atr_mfc = (piv.mpc / piv.mfc), (piv.mpc / piv.atr), (piv.atr / piv.mfc)
-    above = piv.mpc > cart
-    rows = "; ".join(
-        f"{h:.2f} m{'' if d > 0 else ' back'}: MFC {r.mfc:.1f}, ATR {r.atr:.1f}, MPC {r.mpc:.1f}, cart {cart[(h, d)]:.1f}"
-        for (h, d), r in piv.iterrows()
-    )
-    sat = bool(df.saturated.any())
-    claims = [
-        Claim(
-            "Fig. 3.8a ranking",
-            "MPC > ATR > MFC; MPC up to 4.9× MFC and ~20 % above ATR; ATR up to ~4.5× MFC.",
-            f"[kg m/s] {rows}. MPC/MFC up to {r_mpc_mfc.max():.1f}×, MPC/ATR {r_mpc_atr.min():.2f}–{r_mpc_atr.max():.2f}, "
-            f"ATR/MFC up to {r_atr_mfc.max():.1f}×."
-            + (" Some bisections saturated." if sat else ""),
-            ranking and not sat,
-            "the ranking MPC > ATR > MFC does not hold at every height"
-            if not ranking
-            else "bisection saturated",
-            images,
-        ),
-        Claim(
-            "Fig. 3.8a vs the cart line",
-            "MPC leads to a higher robustness than the cart-on-table model.",
-            f"MPC above the cart line at {int(above.sum())}/{len(above)} (height, direction) cases; "
-            f"MPC/cart {float((piv.mpc / cart).min()):.2f}–{float((piv.mpc / cart).max()):.2f}.",
-            bool(above.all()),
-            "our MPC (linearised ZMP rows with a 1 mm inset, Q/R weights of zmpjax.control.mpc) stays within "
-            "a few % of the cart line and falls below it at the higher CoM heights; the thesis's weights are unknown",
-            images,
-        ),
-    ]
-    return claims
-
-
-def claim_push(df: pd.DataFrame, push, images) -> Claim:
-    piv = df[df.direction == 1].pivot_table(
-        index="com_height", columns="controller", values="max_impulse"
-    )
-    survive = piv >= PUSH
-    per_h = "; ".join(
-        f"{h:.2f} m: "
-        + ", ".join(
-            f"{c.upper()} {'survives' if survive.loc[h, c] else 'fails'}"
-            for c in ("mfc", "atr", "mpc")
-        )
-        for h in piv.index
-    )
-    sim = ", ".join(
-        f"{k.upper()} {'stable' if v else 'unstable'}" for k, v in push["stable"].items()
-    )
-    want = (~survive.mfc) & survive.atr & survive.mpc
-    return Claim(
-        "Fig. 3.8b",
-        f"A {PUSH:.0f} kg m/s push on the centre of body fails under MFC and is survived by ATR and MPC.",
-        f"From the largest admissible impulses (forward): {per_h}. Time domain at y_c = {push['com_height']} m: {sim}.",
-        bool(want.any()),
-        f"ATR's largest admissible impulse stays below {PUSH:.0f} kg m/s at every height "
-        f"(max {piv.atr.max():.1f}); MPC reaches it only at the lowest heights",
-        images,
-    )
-
-
-def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
-    lines = [
-        "| controller | ZMP test | region | cart stable | four-link stable | both | Jaccard |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    ok_inside, ok_outside, summary = True, True, []
-    for name, df in basins.items():
-        inside = (df.x0 >= ROT[0]) & (df.x0 <= ROT[1])
-        for test, st in (
-            ("strict", df.stable),
-            (f"{HEEL_TOLERANCE * 100:.0f} cm", df.end_ok & (df.zmp_margin >= -HEEL_TOLERANCE)),
-        ):
-            for region, m in (("inside RoT", inside), ("outside RoT", ~inside)):
-                c, f = df.cart_stable[m], st[m]
-                both, union = int((c & f).sum()), int((c | f).sum())
-                jac = both / union if union else 1.0
-                lines.append(
-                    f"| {name.upper()} | {test} | {region} | {int(c.sum())} | {int(f.sum())} | {both} | {jac:.2f} |"
-                )
-                if test == "strict":
-                    summary.append(
-                        f"{name.upper()} {region}: Jaccard {jac:.2f} ({int(f.sum())} vs {int(c.sum())} cart)"
-                    )
-                    if region == "inside RoT":
-                        ok_inside &= jac >= 0.9
-                    else:
-                        ok_outside &= int(f.sum()) < int(c.sum())
-    agree_cf = {n: float((df.cart_stable == df.cart_basin).mean()) for n, df in basins.items()}
-    claim = Claim(
-        "Fig. 3.7b",
-        "The four-link basin (MFC and MPC) coincides with the cart's inside the RoT and is smaller outside it.",
-        "Strict ZMP test: "
-        + "; ".join(summary)
-        + ". Simulated cart basin vs the closed form eq. 2.25: "
-        + ", ".join(f"{k.upper()} grid {v:.0%}" for k, v in agree_cf.items())
-        + " agree. Table below.",
-        ok_inside and ok_outside,
-        "the four-link basin is smaller than the cart's inside the RoT too (Jaccard < 0.9): where the cart's "
-        "ZMP sits on the RoT limit (ZMP-limit mode) the four-link ZMP overshoots it by millimetres",
-        images,
-    )
-    return claim, "\n".join(lines)
-
-
-def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, str]:
-    rows = [
-        "| problem | MFC [s] (thesis) | MPC [s] (thesis) |",
-        "|---|---|---|",
-        f"| reference tracking (Fig. 3.5b), one run, {T_SIM:.0f} s simulated | {track['times']['mfc']:.4f} (0.45) | {track['times']['mpc']:.3f} (10.3) |",
-        f"| disturbance rejection (Fig. 3.8b), one run, {T_SIM:.0f} s | {push['times']['mfc']:.4f} (0.46) | {push['times']['mpc']:.3f} (14.6) |",
-        f"| basin run, amortised in a sweep batch (batch {amort['mfc'][1]} / {amort['mpc'][1]}) | {amort['mfc'][0]:.4f} | {amort['mpc'][0]:.3f} |",
-    ]
-    single = max(track["times"]["mpc"], push["times"]["mpc"])
-    speedup = min(10.3 / track["times"]["mpc"], 14.6 / push["times"]["mpc"])
-    claim = Claim(
-        "Table 3.2",
-        "MATLAB: MFC 0.45 / 0.46 s, MPC 10.3 / 14.6 s per scenario (MPC's applicability questionable).",
-        f"One {T_SIM:.0f} s MPC run at most {single:.3f} s (≥ {speedup:.0f}× faster than the thesis's 10.3 / 14.6 s; "
-        f"target ≥ 100×), amortised "
-        f"{amort['mpc'][0]:.2f} s per run in a batch of {amort['mpc'][1]}; MFC {track['times']['mfc'] * 1e3:.1f} ms "
-        f"single, {amort['mfc'][0] * 1e3:.2f} ms amortised (CPU, this machine; benchmarks/bench_mpc.py).",
-        speedup >= 100,
-        f"the MPC is {speedup:.0f}× faster than the thesis's, below the 100× target on this machine now: the "
-        "interior-point QP (qpax) dominates where the ZMP limits are active (benchmarks/RESULTS.md)",
-    )
-    return claim, "\n".join(rows)
-
-
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The chapter-3 part of the report (see the module docstring)."""
-    out = Path(out)
-    figs = out / "figures"
-    t0 = time.perf_counter()
-    mi_df, _ = _run("four_link_max_impulse", out, quick, quiet, tiny)
-    basins, amort = {}, {}
-    for name in ("mfc", "mpc"):
-        df, manifest = _run(f"four_link_basin_{name}", out, quick, quiet, tiny)
-        basins[name], amort[name] = df, _amortised(manifest)
-    track = tracking_runs()
-    example = basin_example()
-    push = push_responses()
-    img_35b = tuple(fig_3_5b(track, figs))
-    img_37 = tuple(fig_3_7a(example, figs)) + tuple(fig_3_7b(basins, figs))
-    img_38a = tuple(fig_3_8a(mi_df, figs))
-    img_38b = tuple(fig_3_8b(push, figs))
-    ratio = track["rms"]["mpc"] / track["rms"]["mfc"]
-    claims = [
-        Claim(
-            "Fig. 3.5b",
-            "Both MFC and MPC track the CoM precisely with the ZMP close to the planned one; "
-            "MPC's tracking error is three times MFC's.",
-            f"CoM RMS error MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC {track['rms']['mpc'] * 1e3:.2f} mm "
-            f"(ratio {ratio:.1f}); max |ZMP − planned| MFC {track['zmp_dev']['mfc'] * 1e3:.1f} mm, "
-            f"MPC {track['zmp_dev']['mpc'] * 1e3:.1f} mm; both stable: {all(track['stable'].values())}.",
-            all(track["stable"].values()) and ratio > 1,
-            "MPC tracks at least as well as MFC here" if ratio <= 1 else "a run is unstable",
-            img_35b,
-        ),
-    ]
-    basin_claim, basin_table = claim_basin(basins, img_37)
-    claims += [
-        Claim(
-            "Fig. 3.7a",
-            f"Example of the basin test from x_CoM = {example['x0']} m, ẋ_CoM = {example['v0']} m/s.",
-            "Drawn: cart reference and four-link CoM/ZMP; "
-            + ", ".join(
-                f"{k.upper()} {'stable' if v else 'unstable'}" for k, v in example["stable"].items()
-            )
-            + ".",
-            True,
-            "",
-            img_37[:2],
-        ),
-        basin_claim,
-        *claims_max_impulse(mi_df, img_38a),
-        claim_push(mi_df, push, img_38a + img_38b),
-    ]
-    t_claim, t_table = table_3_2(track, push, amort)
-    claims.append(t_claim)
-    intro = (
-        "Four-link robot (Table 3.1) with MFC, ATR and MPC (N = 15, T_s = 0.02 s, DARE terminal weight, "
-        "qpax interior point); RK4 at 1 ms. "
-        f"{'Tiny' if tiny else 'Quick' if quick else 'Full'} grids; section time {time.perf_counter() - t0:.0f} s."
-    )
-    return Section(
-        TITLE,
-        claims,
-        tables={
-            "Fig. 3.7b basin overlap (grid points)": basin_table,
-            "Table 3.2 run time per scenario": t_table,
-        },
-        intro=intro,
-    )

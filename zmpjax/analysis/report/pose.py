@@ -13,11 +13,37 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from zmpjax.analysis.reproduce import Claim, Section
+from zmpjax.analysis.report.claims import ClaimSpec, Section
+from zmpjax.analysis.report.sweeps import ROOT
 from zmpjax.optimize.config import PoseOptConfig, load_pose_config
+from zmpjax.optimize.run import run_optimisation
 
-CONFIG = Path(__file__).resolve().parents[2] / "configs" / "optimize_pose.yaml"
-TARGET = 0.15  # issue 7: ≥ 15 % for MFC at 0.7 m
+TITLE = "Beyond the thesis: pose optimisation"
+CONFIG = ROOT / "configs" / "optimize_pose.yaml"
+
+OUTLOOK = ClaimSpec(
+    "Outlook §4.2 (MFC, y_c 0.7 m)",
+    "A pose optimisation of the MFC controller could improve its robustness significantly (issue "
+    "target: ≥ 15 % at 0.7 m).",
+    thresholds={"min_improvement": 0.15},  # issue 7: relative gain of the exact largest impulse
+    check=lambda f, t: f["improvement"] >= t["min_improvement"],
+    why=lambda f: f"improvement {100 * f['improvement']:.1f} % below the 15 % target",
+)
+CONSTRAINTS = ClaimSpec(
+    "Constraints",
+    "Optimised poses keep the CoM at the RoT centre and height (1 mm) and the joint limits.",
+    thresholds={"max_com_error": 1e-3},  # [m]
+    check=lambda f, t: all(e <= t["max_com_error"] and ok for e, ok in f["poses"]),
+    why="a pose violates the CoM or joint-limit constraint",
+)
+SURROGATE = ClaimSpec(
+    "Surrogate",
+    "The configured surrogate ranks poses like the exact largest admissible impulse (Spearman "
+    "ρ ≥ 0.9 over random admissible poses).",
+    thresholds={"min_spearman": 0.9},
+    check=lambda f, t: all(rho >= t["min_spearman"] for rho in f["configured_rho"]),
+    why=lambda f: f"best-ranking surrogates {f['best']}",
+)
 
 
 def _config(quick: bool, tiny: bool) -> PoseOptConfig:
@@ -59,8 +85,7 @@ def _table(records) -> str:
 
 
 def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    from zmpjax.optimize.run import run_optimisation
-
+    """The pose-optimisation part: optimise, verify exactly, judge (see the module docstring)."""
     cfg = _config(quick, tiny)
     data = Path(out) / "data" / "pose_optimisation"
     summary = run_optimisation(cfg, data, quiet=quiet)
@@ -77,28 +102,21 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     if mfc07:
         r = mfc07[0]
         claims.append(
-            Claim(
-                figure="Outlook §4.2 (MFC, y_c 0.7 m)",
-                thesis="A pose optimisation of the MFC controller could improve its robustness "
-                "significantly (issue target: ≥ 15 % at 0.7 m).",
-                ours=f"exact worst-direction largest impulse {r['max_impulse_before']:.2f} → "
+            OUTLOOK.judge(
+                dict(improvement=r["improvement"]),
+                f"exact worst-direction largest impulse {r['max_impulse_before']:.2f} → "
                 f"{r['max_impulse_after']:.2f} kg m/s ({100 * r['improvement']:+.1f} %)",
-                agrees=r["improvement"] >= TARGET,
-                why=f"improvement {100 * r['improvement']:.1f} % below the 15 % target",
-                images=(images["poses_before_after"], images["loss_trace"]),
+                (images["poses_before_after"], images["loss_trace"]),
             )
         )
-    ok = [r["com_error_m"] <= 1e-3 and r["within_joint_limits"] for r in recs]
+    poses = [(r["com_error_m"], r["within_joint_limits"]) for r in recs]
+    ok = [CONSTRAINTS.agrees(dict(poses=[p])) for p in poses]
     claims.append(
-        Claim(
-            figure="Constraints",
-            thesis="Optimised poses keep the CoM at the RoT centre and height (1 mm) and the "
-            "joint limits.",
-            ours=f"{sum(ok)}/{len(ok)} poses; largest CoM error "
+        CONSTRAINTS.judge(
+            dict(poses=poses),
+            f"{sum(ok)}/{len(ok)} poses; largest CoM error "
             f"{max(r['com_error_m'] for r in recs):.1e} m",
-            agrees=all(ok),
-            why="a pose violates the CoM or joint-limit constraint",
-            images=(images["poses_before_after"],),
+            (images["poses_before_after"],),
         )
     )
     tables = {"Exact largest admissible impulse, energy-optimised vs optimised pose": _table(recs)}
@@ -109,17 +127,8 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             f"{c.upper()}: " + ", ".join(f"{s} ρ = {x:.3f}" for s, x in v.items())
             for c, v in rho.items()
         )
-        claims.append(
-            Claim(
-                figure="Surrogate",
-                thesis="The configured surrogate ranks poses like the exact largest admissible "
-                "impulse (Spearman ρ ≥ 0.9 over random admissible poses).",
-                ours=text,
-                agrees=all(rho[c][cfg.surrogate[c]] >= 0.9 for c in rho),
-                why=f"best-ranking surrogates {best}",
-                images=(images["correlation"],),
-            )
-        )
+        facts = dict(configured_rho=[rho[c][cfg.surrogate[c]] for c in rho], best=best)
+        claims.append(SURROGATE.judge(facts, text, (images["correlation"],)))
     intro = (
         "The thesis's outlook suggests optimising the reference pose for robustness. Here the "
         "upper-body angles (φ3, φ4) are optimised with optax Adam on a smooth surrogate (MFC: "
@@ -130,4 +139,4 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "the optimiser lowers the torso CoM (deeper crouch, arms raised) until joint limits bind. "
         "Method: docs/pose_optimisation.md."
     )
-    return Section("Beyond the thesis: pose optimisation", claims, tables=tables, intro=intro)
+    return Section(TITLE, claims, tables=tables, intro=intro)

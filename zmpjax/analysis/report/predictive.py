@@ -18,17 +18,18 @@ import jax
 import numpy as np
 import pandas as pd
 
-import zmpjax
+from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.analysis.reproduce import Claim, Section, markdown, sweep_dir
+from zmpjax.analysis.report.claims import ClaimSpec, Section
+from zmpjax.analysis.report.render import markdown
+from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
+from zmpjax.constants import GRAVITY as G
 from zmpjax.control import predictive as pr
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.gait import walking_pattern
-from zmpjax.sweep.engine import run_sweep
 
 TITLE = "Beyond the thesis: the predictive ZMP generator of the second paper"
 NAME = "predictive_generators"
-G = 9.81
 R_HALF = 0.105  # m, RoT half-width of Table 2.1
 SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper states none)
     "Fig. 2": dict(step_size=0.3, step_time=1.0, double_support=0.5),
@@ -37,6 +38,59 @@ SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper stat
 T_FINE, N_FINE, R_TIGHT = 0.005, 320, 1e-6  # 1.6 s horizon, Kajita's sampling
 N_SAMPLES = 3401  # 17 s: the default pattern (4 steps of 1 s), one compile for both figures
 T_QP, N_QP, R_LOOSE, MARGIN = 0.05, 32, 1e-3, 0.02  # Fig. 4 and the sweep
+# tests only: a 2-configuration, short-pattern version of the quick sweep (x its tunings)
+TINY_FIXED = dict(
+    n_steps=2, accel_step_time=1.5, stop_step_time=1.5, settle_time=2.0, impulse_every=0.1
+)
+TINY_GRID = dict(double_support={"values": [0.2, 0.6]}, step_size={"values": [0.4]})
+
+FOLLOWING = ClaimSpec(
+    "Seed 2, Fig. 2–3",
+    "ZMP output and CoM response follow the proposed ZMP reference; the CoM moves before the "
+    "reference changes (paper Fig. 2–3, conclusion).",
+    thresholds={"max_zmp_error": 0.1 * R_HALF, "max_com_end": 1e-3},  # [m]
+    check=lambda f, t: f["zmp_error"] < t["max_zmp_error"] and f["com_end"] < t["max_com_end"],
+    why="the ZMP output misses the reference by more than 10 % of the RoT half-width",
+)
+LIMITATION = ClaimSpec(
+    "Seed 2, Fig. 4",
+    "With the limits of eq. 12 the ZMP is kept inside [Y_min, Y_max] (the ZMP limitation).",
+    thresholds={"max_lim_excess": 1e-6},  # [m] beyond the bounds
+    check=lambda f, t: (
+        f["lim_excess"] <= t["max_lim_excess"] and f["converged"] and f["free_excess"] > 0
+    ),
+    why="the QP plan leaves its bounds or a QP did not converge",
+)
+SWEEP_BOUNDS = ClaimSpec(
+    "Seed 2, eq. 12 over the sweep",
+    "The ZMP-limited generator plans the ZMP inside the bounds it is given.",
+    thresholds={"margin_tolerance": 1e-6},  # [m]
+    check=lambda f, t: (
+        f["least_margin"] >= f["bound_margin"] - t["margin_tolerance"] and f["qp_failures"] == 0
+    ),
+    why="a QP plan left its bounds or a QP did not converge",
+)
+ROBUSTNESS = ClaimSpec(
+    "Seed 2, robustness",
+    "The predictive ZMP generator makes walking smoother and avoids the fall of the robot "
+    "(abstract, conclusion: 'a good performance').",
+    thresholds={"tolerance": 1e-12},  # on the stable fractions
+    check=lambda f, t: (
+        f["stable"]["predictive_constrained"] >= f["stable"]["preview"] - t["tolerance"]
+    ),
+    why=lambda f: (
+        "Kajita's preview control is more robust on these gaits (best: "
+        f"{max(f['stable'], key=f['stable'].get)})"
+    ),
+)
+RECEDING = ClaimSpec(
+    "Seed 2, eq. 10 receding horizon",
+    "The analytic solution (eq. 10–11) applied in receding horizon generates the pattern (no "
+    "condition on horizon or weights is stated).",
+    thresholds={"max_radius": 1.0},  # spectral radius of the closed loop
+    check=lambda f, t: f["max_radius"] < t["max_radius"],
+    why="eq. 10 without a terminal cost diverges for short horizons or small R/Q",
+)
 
 
 def _plt():
@@ -147,24 +201,6 @@ def radius_table(horizons=(0.4, 0.8, 1.2, 1.6, 2.4), ratios=(1e-6, 1e-4, 1e-3)) 
     )
 
 
-def _tiny_sweep(out: Path) -> Path:
-    """A 6-configuration, short-pattern version of the quick sweep (tests only)."""
-    import yaml
-
-    spec = yaml.safe_load((sweep_dir(True) / f"{NAME}.yaml").read_text())
-    spec["name"] = f"{NAME}_tiny"
-    spec["config"] = str((sweep_dir(True) / spec["config"]).resolve())
-    spec["fixed"].update(
-        n_steps=2, accel_step_time=1.5, stop_step_time=1.5, settle_time=2.0, impulse_every=0.1
-    )
-    spec["grid"]["double_support"] = {"values": [0.2, 0.6]}
-    spec["grid"]["step_size"] = {"values": [0.4]}
-    path = out / "sweeps" / f"{NAME}_tiny.yaml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(spec))
-    return path
-
-
 def _summary(df: pd.DataFrame) -> pd.DataFrame:
     keys = ["generator", "preview_R"] if df["preview_R"].nunique() > 1 else ["generator"]
     g = df.groupby(keys, observed=True)
@@ -181,64 +217,52 @@ def _summary(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
+    """The predictive-generator part: figures, the sweep, its maps and the claims."""
     out = Path(out)
     figs = out / "figures"
-    sweep = _tiny_sweep(out) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
-    df = zmpjax.load(run_sweep(sweep, out / "data" / NAME, quiet=quiet))
+    sweep = (
+        tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
+    )
+    _, df = run_dataset(sweep, out / "data" / NAME, quiet)
     claims = []
 
     for label, gait in SCENARIOS.items():
         images, s = following_figure(figs, label, gait)
-        claims.append(
-            Claim(
-                f"Seed 2, {label}",
-                "ZMP output and CoM response follow the proposed ZMP reference; the CoM moves "
-                "before the reference changes (paper Fig. 2–3, conclusion).",
-                f"Analytic generator (eq. 10, T 5 ms, 1.6 s, R/Q 1e-6): max |ZMP − ref| "
-                f"{s['zmp_error'] * 1e3:.1f} mm ({s['zmp_error'] / R_HALF:.1%} of r), CoM ends "
-                f"{s['com_end'] * 1e3:.2f} mm from the last foothold; vs Kajita's preview control: "
-                f"max |Δ CoM| {s['vs_kajita_com'] * 1e3:.2f} mm, |Δ ZMP| {s['vs_kajita_zmp'] * 1e3:.2f} mm.",
-                s["zmp_error"] < 0.1 * R_HALF and s["com_end"] < 1e-3,
-                "the ZMP output misses the reference by more than 10 % of the RoT half-width",
-                tuple(images),
-            )
+        ours = (
+            f"Analytic generator (eq. 10, T 5 ms, 1.6 s, R/Q 1e-6): max |ZMP − ref| "
+            f"{s['zmp_error'] * 1e3:.1f} mm ({s['zmp_error'] / R_HALF:.1%} of r), CoM ends "
+            f"{s['com_end'] * 1e3:.2f} mm from the last foothold; vs Kajita's preview control: "
+            f"max |Δ CoM| {s['vs_kajita_com'] * 1e3:.2f} mm, |Δ ZMP| "
+            f"{s['vs_kajita_zmp'] * 1e3:.2f} mm."
         )
+        claims.append(FOLLOWING.judge(s, ours, images, figure=f"Seed 2, {label}"))
 
     images, s = limitation_figure(figs)
-    claims.append(
-        Claim(
-            "Seed 2, Fig. 4",
-            "With the limits of eq. 12 the ZMP is kept inside [Y_min, Y_max] (the ZMP limitation).",
-            f"d_S 0.4 m, f_DS 0.2, R/Q 1e-3, bounds = RoT − 2 cm: the analytic plan exceeds them by "
-            f"{s['free_excess'] * 1e3:.1f} mm, the QP plan by {max(s['lim_excess'], 0) * 1e3:.4f} mm "
-            f"(≤ 0: inside); {s['n_qp']} QPs, all converged: {s['converged']}.",
-            s["lim_excess"] <= 1e-6 and s["converged"] and s["free_excess"] > 0,
-            "the QP plan leaves its bounds or a QP did not converge",
-            tuple(images),
-        )
+    ours = (
+        f"d_S 0.4 m, f_DS 0.2, R/Q 1e-3, bounds = RoT − 2 cm: the analytic plan exceeds them by "
+        f"{s['free_excess'] * 1e3:.1f} mm, the QP plan by {max(s['lim_excess'], 0) * 1e3:.4f} mm "
+        f"(≤ 0: inside); {s['n_qp']} QPs, all converged: {s['converged']}."
     )
+    claims.append(LIMITATION.judge(s, ours, images))
 
     summary = _summary(df)
     qp_rows = df[df.generator == "predictive_constrained"]
     margin = float(qp_rows["zmp_bound_margin"].min())
-    inside = bool((qp_rows["planned_zmp_margin"] >= margin - 1e-6).all())
-    n_fail = int(qp_rows["generator_failures"].sum())
-    free_rows = df[df.generator != "predictive_constrained"]
-    overshoot = int((free_rows["planned_zmp_margin"] < margin - 1e-6).sum())
-    claims.append(
-        Claim(
-            "Seed 2, eq. 12 over the sweep",
-            "The ZMP-limited generator plans the ZMP inside the bounds it is given.",
-            f"{len(qp_rows)} gaits: least planned margin {qp_rows['planned_zmp_margin'].min() * 1e3:.2f} mm "
-            f"for bounds at {margin * 1e3:.0f} mm inside the RoT, {n_fail} non-converged QPs; "
-            f"the unconstrained generators come closer than {margin * 1e3:.0f} mm on "
-            f"{overshoot}/{len(free_rows)} of the same gaits.",
-            inside and n_fail == 0,
-            "a QP plan left its bounds or a QP did not converge",
-        )
+    tol = SWEEP_BOUNDS.thresholds["margin_tolerance"]
+    facts = dict(
+        least_margin=float(qp_rows["planned_zmp_margin"].min(skipna=False)),
+        bound_margin=margin,
+        qp_failures=int(qp_rows["generator_failures"].sum()),
     )
-
-    from zmpjax.analysis.maps import plot_map
+    free_rows = df[df.generator != "predictive_constrained"]
+    overshoot = int((free_rows["planned_zmp_margin"] < margin - tol).sum())
+    ours = (
+        f"{len(qp_rows)} gaits: least planned margin {facts['least_margin'] * 1e3:.2f} mm "
+        f"for bounds at {margin * 1e3:.0f} mm inside the RoT, {facts['qp_failures']} non-converged "
+        f"QPs; the unconstrained generators come closer than {margin * 1e3:.0f} mm on "
+        f"{overshoot}/{len(free_rows)} of the same gaits."
+    )
+    claims.append(SWEEP_BOUNDS.judge(facts, ours))
 
     maps = []
     for r in sorted(df["preview_R"].unique()):
@@ -254,38 +278,22 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             note=f"T 50 ms, R {r:g} (preview_R = predictive_R), bound margin 2 cm",
         )
     stable = df.groupby("generator", observed=True)["stable"].mean()
-    best = stable.idxmax()
-    claims.append(
-        Claim(
-            "Seed 2, robustness",
-            "The predictive ZMP generator makes walking smoother and avoids the fall of the robot "
-            "(abstract, conclusion: 'a good performance').",
-            "Stable fraction under the walking push test (worst single-support impulse every "
-            "0.05 s): "
-            + ", ".join(f"{g} {v:.0%}" for g, v in stable.items())
-            + " of the same gaits.",
-            bool(stable["predictive_constrained"] >= stable["preview"] - 1e-12),
-            f"Kajita's preview control is more robust on these gaits (best: {best})",
-            tuple(maps),
-        )
+    ours = (
+        "Stable fraction under the walking push test (worst single-support impulse every "
+        "0.05 s): " + ", ".join(f"{g} {v:.0%}" for g, v in stable.items()) + " of the same gaits."
     )
+    claims.append(ROBUSTNESS.judge(dict(stable=stable.to_dict()), ours, maps))
 
     radius = radius_table()
     unstable = {(h, r): v for h, row in radius.iterrows() for r, v in row.items() if v > 1.0}
-    claims.append(
-        Claim(
-            "Seed 2, eq. 10 receding horizon",
-            "The analytic solution (eq. 10–11) applied in receding horizon generates the pattern "
-            "(no condition on horizon or weights is stated).",
-            f"Spectral radius of its closed loop (T 50 ms): > 1 (the pattern diverges) for "
-            f"{len(unstable)}/{radius.size} of the horizon × R/Q pairs in the table below, e.g. "
-            + ", ".join(f"{h:g} s at {r}: {v:.3f}" for (h, r), v in list(unstable.items())[:3])
-            + "; no terminal cost, so the CoM's divergent mode e^{ωT} is left alone when the "
-            "horizon is short or R/Q small.",
-            bool((radius < 1.0).all().all()),
-            "eq. 10 without a terminal cost diverges for short horizons or small R/Q",
-        )
+    ours = (
+        f"Spectral radius of its closed loop (T 50 ms): > 1 (the pattern diverges) for "
+        f"{len(unstable)}/{radius.size} of the horizon × R/Q pairs in the table below, e.g. "
+        + ", ".join(f"{h:g} s at {r}: {v:.3f}" for (h, r), v in list(unstable.items())[:3])
+        + "; no terminal cost, so the CoM's divergent mode e^{ωT} is left alone when the "
+        "horizon is short or R/Q small."
     )
+    claims.append(RECEDING.judge(dict(max_radius=float(radius.to_numpy().max())), ours))
 
     tables = {
         "Seed 2: generators over the sweep (planned ZMP overshoot and robustness)": markdown(

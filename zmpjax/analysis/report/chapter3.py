@@ -1,0 +1,333 @@
+"""Report part "Thesis chapter 3: the four-link robot" (thesis §3.3, Fig. 3.5b, 3.7, 3.8, Table 3.2).
+
+Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
+(Fig. 3.8a) and ``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), from ``sweeps/``
+(``sweeps/quick/`` with ``quick``; ``tiny`` writes smaller grids under
+``out/sweeps_chapter3``). The time-domain runs and figures are in
+:mod:`.chapter3_figures`; the amortised batch times of Table 3.2 come from the
+sweeps' own chunk timings (manifest). Each claim is a :class:`ClaimSpec` with
+its thresholds as data.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from zmpjax.analysis.report.chapter3_figures import (
+    HEEL_TOLERANCE,
+    PUSH,
+    T_SIM,
+    basin_example,
+    fig_3_5b,
+    fig_3_7a,
+    fig_3_7b,
+    fig_3_8a,
+    fig_3_8b,
+    push_responses,
+    tracking_runs,
+)
+from zmpjax.analysis.report.claims import Claim, ClaimSpec, Section
+from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir
+from zmpjax.models.four_link import ROT
+
+TITLE = "Thesis chapter 3: the four-link robot"
+THESIS_TIMES = {"tracking": (0.45, 10.3), "rejection": (0.46, 14.6)}  # Table 3.2 [s]
+TINY = {
+    "four_link_max_impulse": "fixed: {impulse_max: 64.0, resolution: 2.0, direction: 1}\n"
+    "grid:\n  controller: {values: [mfc, atr, mpc]}\n  com_height: {values: [0.7]}\nchunk: 1\n",
+    "four_link_basin_mfc": "fixed: {controller: mfc, com_height: 0.7, sim_time: 2.0}\n"
+    "grid:\n  x0: {linspace: [-0.2, 0.34, 5]}\n  v0: {linspace: [-1.2, 1.2, 5]}\nchunk: 25\n",
+    "four_link_basin_mpc": "fixed: {controller: mpc, com_height: 0.7, sim_time: 2.0}\n"
+    "grid:\n  x0: {values: [0.07, 0.3]}\n  v0: {values: [-0.9, 0.3]}\nchunk: 4\n",
+}
+
+FIG_3_5B = ClaimSpec(
+    "Fig. 3.5b",
+    "Both MFC and MPC track the CoM precisely with the ZMP close to the planned one; "
+    "MPC's tracking error is three times MFC's.",
+    thresholds={"min_rms_ratio": 1.0},  # MPC's CoM RMS error / MFC's must exceed it
+    check=lambda f, t: f["all_stable"] and f["rms_ratio"] > t["min_rms_ratio"],
+    why=lambda f: (
+        "MPC tracks at least as well as MFC here" if f["rms_ratio"] <= 1 else "a run is unstable"
+    ),
+)
+FIG_3_7B = ClaimSpec(
+    "Fig. 3.7b",
+    "The four-link basin (MFC and MPC) coincides with the cart's inside the RoT and is smaller "
+    "outside it.",
+    thresholds={"min_jaccard_inside": 0.9},
+    check=lambda f, t: (
+        all(j >= t["min_jaccard_inside"] for j in f["jaccard_inside"])
+        and all(n < c for n, c in f["outside_counts"])
+    ),
+    why="the four-link basin is smaller than the cart's inside the RoT too (Jaccard < 0.9): where "
+    "the cart's ZMP sits on the RoT limit (ZMP-limit mode) the four-link ZMP overshoots it by "
+    "millimetres",
+)
+FIG_3_8A_RANKING = ClaimSpec(
+    "Fig. 3.8a ranking",
+    "MPC > ATR > MFC; MPC up to 4.9× MFC and ~20 % above ATR; ATR up to ~4.5× MFC.",
+    thresholds={},
+    check=lambda f, t: f["ranking"] and not f["saturated"],
+    why=lambda f: (
+        "the ranking MPC > ATR > MFC does not hold at every height"
+        if not f["ranking"]
+        else "bisection saturated"
+    ),
+)
+FIG_3_8A_CART = ClaimSpec(
+    "Fig. 3.8a vs the cart line",
+    "MPC leads to a higher robustness than the cart-on-table model.",
+    thresholds={"min_mpc_over_cart": 1.0},
+    check=lambda f, t: all(r > t["min_mpc_over_cart"] for r in f["mpc_over_cart"]),
+    why="our MPC (linearised ZMP rows with a 1 mm inset, Q/R weights of zmpjax.control.mpc) stays "
+    "within a few % of the cart line and falls below it at the higher CoM heights; the thesis's "
+    "weights are unknown",
+)
+FIG_3_8B = ClaimSpec(
+    "Fig. 3.8b",
+    f"A {PUSH:.0f} kg m/s push on the centre of body fails under MFC and is survived by ATR and MPC.",
+    thresholds={"push": PUSH},  # [kg m/s]
+    check=lambda f, t: any(
+        not m >= t["push"] and a >= t["push"] and p >= t["push"] for m, a, p in f["max_impulse_fwd"]
+    ),
+    why=lambda f: (
+        f"ATR's largest admissible impulse stays below {PUSH:.0f} kg m/s at every height "
+        f"(max {max(a for _, a, _ in f['max_impulse_fwd']):.1f}); MPC reaches it only at the lowest "
+        "heights"
+    ),
+)
+FIG_3_7A = ClaimSpec(
+    "Fig. 3.7a",
+    "Example of the basin test from x_CoM = {x0} m, ẋ_CoM = {v0} m/s.",
+    thresholds={},
+    check=lambda f, t: True,  # a drawn example
+)
+TABLE_3_2 = ClaimSpec(
+    "Table 3.2",
+    "MATLAB: MFC 0.45 / 0.46 s, MPC 10.3 / 14.6 s per scenario (MPC's applicability questionable).",
+    thresholds={"min_speedup": 100.0},  # over the thesis's MPC times (THESIS_TIMES)
+    check=lambda f, t: f["speedup"] >= t["min_speedup"],
+    why=lambda f: (
+        f"the MPC is {f['speedup']:.0f}× faster than the thesis's, below the 100× target "
+        "on this machine now: the interior-point QP (qpax) dominates where the ZMP limits are active "
+        "(benchmarks/RESULTS.md)"
+    ),
+)
+
+
+def _sweep_file(name: str, out: Path, quick: bool, tiny: bool) -> Path:
+    if not tiny:
+        return sweep_dir(quick) / f"{name}.yaml"
+    scenario = "four_link_basin" if name.startswith("four_link_basin") else name
+    path = out / "sweeps_chapter3" / f"{name}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f"name: {name}_tiny\nscenario: {scenario}\n{TINY[name]}")
+    return path
+
+
+def _run(name: str, out: Path, quick: bool, quiet: bool, tiny: bool) -> tuple[pd.DataFrame, dict]:
+    folder, df = run_dataset(_sweep_file(name, out, quick, tiny), out / "data" / name, quiet)
+    return df, json.loads((folder / "manifest.json").read_text())
+
+
+def _amortised(manifest: dict) -> tuple[float, int]:
+    """(execution seconds per configuration, batch size) from a sweep's chunk timings."""
+    chunks = [c for c in manifest["chunks"] if c.get("status") == "done"]
+    rows = sum(c["rows"] for c in chunks)
+    return sum(c["seconds"] for c in chunks) / max(rows, 1), int(manifest["batch"])
+
+
+def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
+    """Fig. 3.8a from the ``four_link_max_impulse`` dataset: ranking and the cart line."""
+    piv = df.pivot_table(
+        index=["com_height", "direction"], columns="controller", values="max_impulse"
+    )
+    cart = df.groupby(["com_height", "direction"]).cart_max_impulse.first()
+    r_mpc_mfc, r_mpc_atr, r_atr_mfc = (piv.mpc / piv.mfc), (piv.mpc / piv.atr), (piv.atr / piv.mfc)
+    above = piv.mpc > cart
+    rows = "; ".join(
+        f"{h:.2f} m{'' if d > 0 else ' back'}: MFC {r.mfc:.1f}, ATR {r.atr:.1f}, MPC {r.mpc:.1f}, "
+        f"cart {cart[(h, d)]:.1f}"
+        for (h, d), r in piv.iterrows()
+    )
+    ranking = dict(
+        ranking=bool(((piv.mpc > piv.atr) & (piv.atr > piv.mfc)).all()),
+        saturated=bool(df.saturated.any()),
+    )
+    ratio = piv.mpc / cart
+    return [
+        FIG_3_8A_RANKING.judge(
+            ranking,
+            f"[kg m/s] {rows}. MPC/MFC up to {r_mpc_mfc.max():.1f}×, MPC/ATR "
+            f"{r_mpc_atr.min():.2f}–{r_mpc_atr.max():.2f}, ATR/MFC up to {r_atr_mfc.max():.1f}×."
+            + (" Some bisections saturated." if ranking["saturated"] else ""),
+            images,
+        ),
+        FIG_3_8A_CART.judge(
+            dict(mpc_over_cart=ratio.tolist()),
+            f"MPC above the cart line at {int(above.sum())}/{len(above)} (height, direction) "
+            f"cases; MPC/cart {float(ratio.min()):.2f}–{float(ratio.max()):.2f}.",
+            images,
+        ),
+    ]
+
+
+def claim_push(df: pd.DataFrame, push, images) -> Claim:
+    """Fig. 3.8b: the forward largest admissible impulses against the thesis's push."""
+    piv = df[df.direction == 1].pivot_table(
+        index="com_height", columns="controller", values="max_impulse"
+    )
+    survive = piv >= PUSH
+    per_h = "; ".join(
+        f"{h:.2f} m: "
+        + ", ".join(
+            f"{c.upper()} {'survives' if survive.loc[h, c] else 'fails'}"
+            for c in ("mfc", "atr", "mpc")
+        )
+        for h in piv.index
+    )
+    sim = ", ".join(
+        f"{k.upper()} {'stable' if v else 'unstable'}" for k, v in push["stable"].items()
+    )
+    facts = dict(max_impulse_fwd=list(piv[["mfc", "atr", "mpc"]].itertuples(index=False)))
+    return FIG_3_8B.judge(
+        facts,
+        f"From the largest admissible impulses (forward): {per_h}. Time domain at y_c = "
+        f"{push['com_height']} m: {sim}.",
+        images,
+    )
+
+
+def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
+    """Fig. 3.7b: four-link vs cart basins (Jaccard inside / outside the RoT) and its table."""
+    lines = [
+        "| controller | ZMP test | region | cart stable | four-link stable | both | Jaccard |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    facts, summary = dict(jaccard_inside=[], outside_counts=[]), []
+    for name, df in basins.items():
+        inside = (df.x0 >= ROT[0]) & (df.x0 <= ROT[1])
+        for test, st in (
+            ("strict", df.stable),
+            (f"{HEEL_TOLERANCE * 100:.0f} cm", df.end_ok & (df.zmp_margin >= -HEEL_TOLERANCE)),
+        ):
+            for region, m in (("inside RoT", inside), ("outside RoT", ~inside)):
+                c, f = df.cart_stable[m], st[m]
+                both, union = int((c & f).sum()), int((c | f).sum())
+                jac = both / union if union else 1.0
+                lines.append(
+                    f"| {name.upper()} | {test} | {region} | {int(c.sum())} | {int(f.sum())} | "
+                    f"{both} | {jac:.2f} |"
+                )
+                if test == "strict":
+                    summary.append(
+                        f"{name.upper()} {region}: Jaccard {jac:.2f} ({int(f.sum())} vs "
+                        f"{int(c.sum())} cart)"
+                    )
+                    if region == "inside RoT":
+                        facts["jaccard_inside"].append(jac)
+                    else:
+                        facts["outside_counts"].append((int(f.sum()), int(c.sum())))
+    agree_cf = {n: float((df.cart_stable == df.cart_basin).mean()) for n, df in basins.items()}
+    ours = (
+        "Strict ZMP test: "
+        + "; ".join(summary)
+        + ". Simulated cart basin vs the closed form eq. 2.25: "
+        + ", ".join(f"{k.upper()} grid {v:.0%}" for k, v in agree_cf.items())
+        + " agree. Table below."
+    )
+    return FIG_3_7B.judge(facts, ours, images), "\n".join(lines)
+
+
+def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, str]:
+    """Table 3.2: single-run and amortised times against the thesis's (:data:`THESIS_TIMES`)."""
+    (mfc_track, mpc_track), (mfc_push, mpc_push) = THESIS_TIMES.values()
+    rows = [
+        "| problem | MFC [s] (thesis) | MPC [s] (thesis) |",
+        "|---|---|---|",
+        f"| reference tracking (Fig. 3.5b), one run, {T_SIM:.0f} s simulated | "
+        f"{track['times']['mfc']:.4f} ({mfc_track}) | {track['times']['mpc']:.3f} ({mpc_track}) |",
+        f"| disturbance rejection (Fig. 3.8b), one run, {T_SIM:.0f} s | "
+        f"{push['times']['mfc']:.4f} ({mfc_push}) | {push['times']['mpc']:.3f} ({mpc_push}) |",
+        f"| basin run, amortised in a sweep batch (batch {amort['mfc'][1]} / {amort['mpc'][1]}) | "
+        f"{amort['mfc'][0]:.4f} | {amort['mpc'][0]:.3f} |",
+    ]
+    single = max(track["times"]["mpc"], push["times"]["mpc"])
+    speedup = min(mpc_track / track["times"]["mpc"], mpc_push / push["times"]["mpc"])
+    ours = (
+        f"One {T_SIM:.0f} s MPC run at most {single:.3f} s (≥ {speedup:.0f}× faster than the "
+        f"thesis's 10.3 / 14.6 s; target ≥ 100×), amortised {amort['mpc'][0]:.2f} s per run in a "
+        f"batch of {amort['mpc'][1]}; MFC {track['times']['mfc'] * 1e3:.1f} ms single, "
+        f"{amort['mfc'][0] * 1e3:.2f} ms amortised (CPU, this machine; benchmarks/bench_mpc.py)."
+    )
+    return TABLE_3_2.judge(dict(speedup=speedup), ours), "\n".join(rows)
+
+
+def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
+    """The chapter-3 part of the report (see the module docstring)."""
+    out = Path(out)
+    figs = out / "figures"
+    t0 = time.perf_counter()
+    mi_df, _ = _run("four_link_max_impulse", out, quick, quiet, tiny)
+    basins, amort = {}, {}
+    for name in ("mfc", "mpc"):
+        df, manifest = _run(f"four_link_basin_{name}", out, quick, quiet, tiny)
+        basins[name], amort[name] = df, _amortised(manifest)
+    track = tracking_runs()
+    example = basin_example()
+    push = push_responses()
+    img_35b = tuple(fig_3_5b(track, figs))
+    img_37 = tuple(fig_3_7a(example, figs)) + tuple(fig_3_7b(basins, figs))
+    img_38a = tuple(fig_3_8a(mi_df, figs))
+    img_38b = tuple(fig_3_8b(push, figs))
+    ratio = track["rms"]["mpc"] / track["rms"]["mfc"]
+    all_stable = all(track["stable"].values())
+    claims = [
+        FIG_3_5B.judge(
+            dict(all_stable=all_stable, rms_ratio=ratio),
+            f"CoM RMS error MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC "
+            f"{track['rms']['mpc'] * 1e3:.2f} mm (ratio {ratio:.1f}); max |ZMP − planned| MFC "
+            f"{track['zmp_dev']['mfc'] * 1e3:.1f} mm, MPC {track['zmp_dev']['mpc'] * 1e3:.1f} mm; "
+            f"both stable: {all_stable}.",
+            img_35b,
+        ),
+    ]
+    basin_claim, basin_table = claim_basin(basins, img_37)
+    claims += [
+        FIG_3_7A.judge(
+            {},
+            "Drawn: cart reference and four-link CoM/ZMP; "
+            + ", ".join(
+                f"{k.upper()} {'stable' if v else 'unstable'}" for k, v in example["stable"].items()
+            )
+            + ".",
+            img_37[:2],
+            x0=example["x0"],
+            v0=example["v0"],
+        ),
+        basin_claim,
+        *claims_max_impulse(mi_df, img_38a),
+        claim_push(mi_df, push, img_38a + img_38b),
+    ]
+    t_claim, t_table = table_3_2(track, push, amort)
+    claims.append(t_claim)
+    intro = (
+        "Four-link robot (Table 3.1) with MFC, ATR and MPC (N = 15, T_s = 0.02 s, DARE terminal "
+        "weight, qpax interior point); RK4 at 1 ms. "
+        f"{'Tiny' if tiny else 'Quick' if quick else 'Full'} grids; section time "
+        f"{time.perf_counter() - t0:.0f} s."
+    )
+    return Section(
+        TITLE,
+        claims,
+        tables={
+            "Fig. 3.7b basin overlap (grid points)": basin_table,
+            "Table 3.2 run time per scenario": t_table,
+        },
+        intro=intro,
+    )
