@@ -10,6 +10,7 @@ import yaml
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the verbs ``simulate``, ``figures`` and ``reproduce`` to the CLI's subparsers."""
     s = sub.add_parser("simulate", help="one walking push test in the time domain, with its plot")
     s.add_argument("config", type=Path, help="config YAML (e.g. configs/atlas_cart.yaml)")
     s.add_argument(
