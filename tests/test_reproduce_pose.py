@@ -1,10 +1,10 @@
 """The "Beyond the thesis: pose optimisation" report section (tiny mode): claims, images, table."""
 
-from zmpjax.analysis.report import pose as reproduce_pose
+from zmpjax.analysis.report import pose
 
 
 def test_section_has_claims_images_and_table(tmp_path):
-    s = reproduce_pose.section(tmp_path, quick=True, quiet=True, tiny=True)
+    s = pose.section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == "Beyond the thesis: pose optimisation"
     figures = {c.figure: c for c in s.claims}
     assert {"Outlook §4.2 (MFC, y_c 0.7 m)", "Constraints", "Surrogate"} <= set(figures)
