@@ -36,6 +36,22 @@ MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
 }
 EPS = 1e-9  # grid values are compared with thresholds to this tolerance
 
+
+def _why_fig_2_6b(f: Facts) -> str:
+    why = []
+    if not f["threshold_ok"]:
+        why.append(
+            f"at margin 0.2 the stable double-support fractions are {f['stable_ds']}, not exactly "
+            "f_DS ≥ 0.3"
+        )
+    if not f["margin_needed"]:
+        why.append(
+            "no LQR margin is needed: wherever margin 0.2 is stable, margin 0 is too (the region "
+            "basin already measures from the planned ZMP)"
+        )
+    return "; ".join(why)
+
+
 FIG_2_2 = ClaimSpec(
     "Fig. 2.2–2.4",
     "Basins of attraction of LQR, ZMP-limit force and the combined controller; impulse responses "
@@ -63,24 +79,7 @@ FIG_2_6B = ClaimSpec(
     "below); the margin is needed because of the reference's ZMP overshoot (~20 % at f_DS 0.3).",
     thresholds={"lqr_margin": 0.2, "f_ds_min": 0.3},
     check=lambda f, t: f["threshold_ok"] and f["margin_needed"],
-    why=lambda f: "; ".join(
-        (
-            []
-            if f["threshold_ok"]
-            else [
-                f"at margin 0.2 the stable double-support fractions are {f['stable_ds']}, not exactly "
-                "f_DS ≥ 0.3"
-            ]
-        )
-        + (
-            []
-            if f["margin_needed"]
-            else [
-                "no LQR margin is needed: wherever margin 0.2 is stable, margin 0 is too (the region "
-                "basin already measures from the planned ZMP)"
-            ]
-        )
-    ),
+    why=_why_fig_2_6b,
 )
 FIG_2_7 = ClaimSpec(
     "Fig. 2.7",
