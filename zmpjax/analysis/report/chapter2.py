@@ -288,14 +288,12 @@ def _maps(data: dict[str, pd.DataFrame], names, figs: Path, suffix: str = "", no
     }
 
 
-def section(
-    out: Path, *, quick: bool, quiet: bool, tiny: bool = False, sweeps: Path | None = None
-) -> Section:
+def section(out: Path, *, quick: bool, quiet: bool, sweeps: Path | None = None) -> Section:
     """The chapter-2 part: sweeps, figures, the claims and Table 2.2 (default and variant).
 
     ``sweeps``: a folder holding the sweep files of :data:`SWEEPS` (default
-    ``sweep_dir(quick)``); ``tiny`` is accepted for the part signature (tests pass
-    tiny sweep files instead). ``timings["sweeps"]``: seconds in the default sweeps.
+    ``sweep_dir(quick)``; tests pass tiny ones). ``timings["sweeps"]``: seconds
+    spent in the default sweeps.
     """
     folder = Path(sweeps) if sweeps is not None else sweep_dir(quick)
     out = Path(out)
