@@ -339,8 +339,8 @@ def batch_3d():
 
 def test_3d_is_stable_iff_both_planes_are(batch_3d):
     _, _, params, _, _, out = batch_3d
-    sag = jax.device_get(jax.jit(jax.vmap(cw.cart_walking))(params.sagittal))
-    fro = jax.device_get(jax.jit(jax.vmap(cf.cart_frontal))(params.frontal))
+    sag = jax.device_get(jax.jit(jax.vmap(cw.cart_walking))(params))  # both planes read it
+    fro = jax.device_get(jax.jit(jax.vmap(cf.cart_frontal))(params))
     for key in cw.METRICS:
         np.testing.assert_array_equal(out[f"sagittal_{key}"], sag[key], err_msg=key)
     for key in cf.FRONTAL_METRICS:

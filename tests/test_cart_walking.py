@@ -133,7 +133,7 @@ def test_pattern_and_reference_shapes_are_static():
     p = zj.cart_walking_params(step_time=0.7)
     assert p.n_samples == int(np.ceil((2.5 + 4 * 0.7 + 2.5 + 3.0) / 0.005 - 1e-9)) + 1
     assert p.n_preview == 320 and p.n_impulses == int((2.5 + 2.8 + 2.5) / 0.05 + 1e-9) + 1
-    assert isinstance(p.com_height, jnp.ndarray)
+    assert isinstance(p.model.com_height, jnp.ndarray)
 
 
 def test_first_failure_is_the_earliest_failing_push(batched):
@@ -182,6 +182,6 @@ def test_first_failure_orders_by_impulse_time_not_by_sign():
     outcome = dataclasses.replace(
         s.outcome, min_margin=jnp.asarray(margin), x_end=jnp.full(2 * n + 1, foothold)
     )
-    m = push_metrics(dataclasses.replace(s, outcome=outcome), n, p.com_height, p.gravity)
-    assert float(m["first_failure_time"]) == pytest.approx(21 * float(p.impulse_every))
+    m = push_metrics(dataclasses.replace(s, outcome=outcome), n, p.model)
+    assert float(m["first_failure_time"]) == pytest.approx(21 * float(p.push.impulse_every))
     assert int(m["first_failure_sign"]) == -1 and int(m["n_failed"]) == 2

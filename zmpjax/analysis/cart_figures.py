@@ -14,19 +14,19 @@ the error leaves the LQR basin of the RoT reduced by 20 %).
   grid of combined-controller runs stabilises) and the combined response to
   0.33 m/s.
 * Fig. 2.5: largest admissible impulse p_max = m √(g/z_c) ξ_lim vs CoM
-  height and vs support-polygon size, closed form and bisection over
-  closed-loop runs of :func:`zmpjax.sim.cart.simulate_pushes`.
+  height and vs support-polygon size, closed form and the bisection of the
+  ``cart_single_support`` scenario.
+
+The time series come from ``cart_single_support`` in record mode through
+:func:`zmpjax.sweep.engine.run_one` (this module simulates nothing itself).
 
 Each ``fig_*`` writes PNG and PDF into ``out_dir`` and returns their paths.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
-import jax
-import jax.numpy as jnp
 import matplotlib
 import numpy as np
 
@@ -35,15 +35,9 @@ import matplotlib.pyplot as plt
 
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.control.basins import lqr_basin_boundary
-from zmpjax.control.combined import CombinedController, combined_force
-from zmpjax.control.lqr import lqr_gains
-from zmpjax.control.zmp_limit import (
-    max_single_support_impulse,
-    omega,
-    zmp_limit_force,
-)
-from zmpjax.models.cart_table import cart_zmp, zoh_step
-from zmpjax.sim.cart import simulate_pushes
+from zmpjax.control.zmp_limit import max_single_support_impulse, omega
+from zmpjax.scenarios import get_scenario
+from zmpjax.sweep.engine import run_one
 
 MASS = 88.02
 COM_HEIGHT = 0.8
@@ -51,35 +45,32 @@ XI_LIM = 0.105
 LQR_MARGIN = 0.2
 SAFETY_MARGIN = 0.02  # foot edge to RoT (Table 2.1)
 
-_simulate_pushes = jax.jit(simulate_pushes)
-
 plt.rcParams.update({"font.size": 10, "axes.grid": True, "grid.alpha": 0.3})
 
 
-def _controller(mass, com_height, lqr_xi_lim) -> CombinedController:
-    Kp, Kd = lqr_gains(mass)
-    f = jnp.asarray
-    return CombinedController(f(mass), f(com_height), Kp, Kd, f(lqr_xi_lim))
+def _single_support(mass, com_height, xi_lim, lqr_margin, h, n, **overrides) -> dict:
+    """``cart_single_support`` overrides: the foot of RoT ±xi_lim [m], the symmetric LQR
+    basin of the thesis, n samples of h [s]."""
+    return dict(
+        mass=mass,
+        com_height=com_height,
+        support_polygon=2 * (xi_lim + SAFETY_MARGIN),
+        safety_margin=SAFETY_MARGIN,
+        lqr_margin=lqr_margin,
+        lqr_basin="symmetric",
+        sim_dt=h,
+        sim_time=(n - 1) * h,
+        **overrides,
+    )
 
 
-def _rollout(force_fn: Callable, x0, v0, h: float, n: int, com_height, mass):
-    """Exact-ZOH run of x, ẋ under force_fn(x, ẋ) -> (F, limit_flag); returns arrays (n,)."""
-
-    def step(carry, _):
-        x, v = carry
-        force, flag = force_fn(x, v)
-        zmp = cart_zmp(x, force, com_height, mass)
-        return zoh_step(x, v, force, mass, h), (x, v, zmp, flag)
-
-    _, out = jax.lax.scan(step, (jnp.asarray(x0, float), jnp.asarray(v0, float)), None, length=n)
-    return out
-
-
-def _combined_rollout(ctrl, x0, v0, xi_lim, h, n):
-    def force_fn(x, v):
-        return combined_force(ctrl, x, v, 0.0, 0.0, 0.0, -xi_lim, xi_lim)
-
-    return _rollout(force_fn, x0, v0, h, n, ctrl.com_height, ctrl.mass)
+def _response(kind, v0, h, n, mass, com_height, xi_lim, lqr_margin=LQR_MARGIN, **extra):
+    """The recorded run of ``cart_single_support`` (controller ``kind``) from rest at the
+    foot centre with initial velocity v0 [m/s]: dict of (n,) t, x, x_dot, zmp, limit."""
+    overrides = _single_support(
+        mass, com_height, xi_lim, lqr_margin, h, n, controller=kind, v_init=v0, **extra
+    )
+    return run_one(get_scenario("cart_single_support"), overrides, record=True)
 
 
 def simulated_max_impulse(
@@ -89,33 +80,17 @@ def simulated_max_impulse(
     lqr_margin: float = LQR_MARGIN,
     h: float = 1e-3,
     t_end: float = 4.0,
-    v_max: float = 2.0,
-    n_kicks: int = 33,
-    rounds: int = 4,
 ) -> float:
     """Largest impulse [kg m/s] the combined controller survives from rest at the foot centre.
 
-    Single support (RoT ±xi_lim [m], reference at rest at 0), one kick at t = 0 of
-    velocity in [0, v_max] [m/s]; a run is stable iff the ZMP stays in the RoT (1e-6 m)
-    and the CoM ends inside it after t_end [s]. Vectorised bisection: each of ``rounds``
-    rounds simulates ``n_kicks`` kicks spanning the current bracket.
+    The ``cart_single_support`` scenario's bisection (``sim_max_impulse_pos``): single
+    support (RoT ±xi_lim [m], reference at rest at 0), one push at t = 0; a run is stable
+    iff the ZMP stays in the RoT (1e-6 m) and the CoM ends inside it after t_end [s];
+    simulation step h [s].
     """
-    n = round(t_end / h)
-    ctrl = _controller(mass, com_height, (1.0 - lqr_margin) * xi_lim)
-    ref = jnp.zeros((n, 3))
-    lower = jnp.full(n, -xi_lim)
-    upper = jnp.full(n, xi_lim)
-    idx = jnp.zeros(n_kicks, jnp.int32)
-    lo, hi = 0.0, v_max
-    for _ in range(rounds):
-        kicks = np.linspace(lo, hi, n_kicks)
-        out = _simulate_pushes(ctrl, h, ref, lower, upper, jnp.asarray(kicks), idx, n - 1)
-        stable = (np.asarray(out.min_margin) >= -1e-6) & (np.abs(np.asarray(out.x_end)) <= xi_lim)
-        if not stable[0] or stable[-1]:
-            raise ValueError(f"bracket [{lo}, {hi}] m/s does not straddle the stability limit")
-        first_bad = int(np.argmin(stable))
-        lo, hi = kicks[first_bad - 1], kicks[first_bad]
-    return mass * 0.5 * (lo + hi)
+    overrides = _single_support(mass, com_height, xi_lim, lqr_margin, h, round(t_end / h))
+    out = run_one(get_scenario("cart_single_support"), overrides, record=False)
+    return float(out["sim_max_impulse_pos"])
 
 
 def _rot_lines(ax, xi_lim, orientation="v"):
@@ -158,8 +133,8 @@ def fig_2_2(
 ) -> list[Path]:
     """Fig. 2.2: (a) LQR basin in (x, ẋ); (b) LQR response to the initial velocity v0 [m/s]."""
     h, n = 1e-3, 3000
-    ctrl = _controller(mass, com_height, np.inf)  # never leaves LQR mode
-    x, v, zmp, _ = (np.asarray(a) for a in _combined_rollout(ctrl, 0.0, v0, xi_lim, h, n))
+    run = _response("lqr", v0, h, n, mass, com_height, xi_lim, lqr_margin)
+    x, v, zmp = run["x"], run["x_dot"], run["zmp"]
     t = np.arange(n) * h
 
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -187,10 +162,8 @@ def fig_2_3(out_dir, mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, v0=0.33) -
     c2 = 0.5 * (0.0 - xi_lim) - 0.5 * v0 / w
     t_c = 0.5 / w * np.log(c2 / c1) if c2 / c1 > 0 else np.nan
 
-    def force_fn(x, v):
-        return zmp_limit_force(x, xi_lim, com_height, mass), jnp.asarray(True)
-
-    x, v, zmp, _ = (np.asarray(a) for a in _rollout(force_fn, 0.0, v0, h, 4000, com_height, mass))
+    run = _response("zmp_limit", v0, h, 4000, mass, com_height, xi_lim)
+    x, v, zmp = run["x"], run["x_dot"], run["zmp"]
     out = np.nonzero(np.abs(x) > 1.3 * xi_lim)[0]
     n = int(out[0]) + 1 if out.size else x.size
     x, v, zmp = x[:n], v[:n], zmp[:n]
@@ -225,27 +198,21 @@ def fig_2_3(out_dir, mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, v0=0.33) -
     return save_figure(fig, out_dir, "fig_2_3_zmp_limit")
 
 
-def _combined_stable_grid(ctrl, xi_lim, xs, vs, h=5e-3, n=800):
-    X, V = np.meshgrid(xs, vs, indexing="ij")
-    run = jax.jit(jax.vmap(lambda x0, v0: _combined_rollout(ctrl, x0, v0, xi_lim, h, n)))
-    x, _, zmp, _ = run(jnp.asarray(X.ravel()), jnp.asarray(V.ravel()))
-    zmp_ok = jnp.all(jnp.abs(zmp) <= xi_lim + 1e-6, axis=1)
-    end_ok = jnp.abs(x[:, -1]) <= xi_lim
-    return np.asarray(zmp_ok & end_ok).reshape(X.shape)
-
-
 def fig_2_4(
     out_dir, mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, v0=0.33, lqr_margin=LQR_MARGIN
 ) -> list[Path]:
     """Fig. 2.4: (a) combined basin; (b) combined-controller response to v0 [m/s]."""
-    ctrl = _controller(mass, com_height, (1.0 - lqr_margin) * xi_lim)
     h, n = 1e-3, 3000
-    x, v, zmp, limit = (np.asarray(a) for a in _combined_rollout(ctrl, 0.0, v0, xi_lim, h, n))
+    run = _response("combined", v0, h, n, mass, com_height, xi_lim, lqr_margin)
+    x, v, zmp, limit = run["x"], run["x_dot"], run["zmp"], run["limit"]
     t = np.arange(n) * h
     w = float(omega(com_height))
 
-    xs, vs = np.linspace(-0.3, 0.3, 121), np.linspace(-1.2, 1.2, 121)
-    stable = _combined_stable_grid(ctrl, xi_lim, xs, vs)
+    # the stable set of combined-controller runs from a grid of initial states (5 ms, 4 s)
+    grid = _response(
+        "combined", 0.0, 5e-3, 800, mass, com_height, xi_lim, lqr_margin, basin_grid=121
+    )
+    xs, vs, stable = grid["grid_x"], grid["grid_v"], grid["stable"]
 
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(11, 4.2))
     xl = np.linspace(-0.3, 0.3, 2)

@@ -5,24 +5,20 @@ and CoM, with the RoT. Fig. 2.9: every pushed run of the walking test
 (worst admissible single-support impulse every 0.05 s, both signs) overlaid
 — CoM and ZMP — with the support RoT, with and without the acceleration and
 stopping steps. ``plot_walking`` draws any configuration (``zmpjax simulate``).
+The time series are ``cart_walking``'s record (:func:`zmpjax.sweep.engine.run_one`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import jax
 import matplotlib.pyplot as plt
 import numpy as np
 
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.scenarios.cart_walking import (
-    FAILURE_MODES,
-    cart_walking,
-    cart_walking_params,
-    walking_setup,
-)
-from zmpjax.sim.push_test import run_failures
+from zmpjax.scenarios import get_scenario
+from zmpjax.sim.push_test import FAILURE_MODES
+from zmpjax.sweep.engine import run_one
 
 FIG_2_6A = dict(com_height=0.8, step_size=0.3, step_time=1.0, double_support=0.3)
 FIG_2_9 = dict(com_height=0.5, step_size=0.3, step_time=1.0, double_support=0.5)
@@ -43,11 +39,18 @@ def _rot(ax, t, pattern, label="RoT (support polygon)"):
     ax.plot(t, pattern["upper"], color="tab:green", lw=0.8, drawstyle="steps-post")
 
 
+def _recorded(overrides: dict) -> tuple[dict, dict]:
+    """(parameter values, record) of one ``cart_walking`` configuration."""
+    scenario = get_scenario("cart_walking")
+    values = {**scenario.defaults(), **overrides}
+    return values, run_one(scenario, overrides, record=True)
+
+
 def fig_2_6a(out_dir, **overrides) -> list[Path]:
     """Desired vs planned ZMP and CoM reference (thesis Fig. 2.6a)."""
-    p = cart_walking_params(**{**FIG_2_6A, **overrides})
-    s = jax.device_get(jax.jit(walking_setup)(p))
-    end = round(float(s.pattern.end) / float(p.preview_T)) + 1
+    p, rec = _recorded({**FIG_2_6A, **overrides})
+    s = rec["setup"]
+    end = round(float(s.pattern.end) / float(p["preview_T"])) + 1
     t = np.asarray(s.pattern.t)[:end]
     pat = {k: np.asarray(getattr(s.pattern, k))[:end] for k in ("lower", "upper", "zmp")}
     planned = np.asarray(s.planned_zmp)[:end]
@@ -59,8 +62,9 @@ def fig_2_6a(out_dir, **overrides) -> list[Path]:
     ax.set_ylabel("x [m]")
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title(
-        f"Preview reference, z_c {float(p.com_height):.2f} m, d_S {float(p.step_size):.2f} m, "
-        f"T_S {float(p.step_time):.1f} s, f_DS {float(p.double_support):.0%}"
+        f"Preview reference, z_c {float(p['com_height']):.2f} m, "
+        f"d_S {float(p['step_size']):.2f} m, "
+        f"T_S {float(p['step_time']):.1f} s, f_DS {float(p['double_support']):.0%}"
     )
     r = float(s.rot_half_width)
     ax2.plot(t, (planned - pat["zmp"]) / r * 100, color="tab:orange", lw=1.2)
@@ -75,17 +79,16 @@ def plot_walking(
     out_dir, name: str, title: str | None = None, **overrides
 ) -> tuple[list[Path], dict]:
     """All pushed runs of one configuration's walking test; returns (paths, metrics)."""
-    p = cart_walking_params(**overrides)
-    s = jax.device_get(jax.jit(lambda q: walking_setup(q, record=True))(p))
-    metrics = {k: np.asarray(v).item() for k, v in jax.device_get(jax.jit(cart_walking)(p)).items()}
-    h = float(p.preview_T) / p.sim_substeps
+    p, rec = _recorded(overrides)
+    s = rec["setup"]
+    metrics = {k: np.asarray(v).item() for k, v in rec["metrics"].items()}
+    h = float(p["preview_T"]) / int(p["sim_substeps"])
     end = round(float(s.sim_pattern.end) / h) + 1
     t = np.asarray(s.sim_pattern.t)[:end]
     pat = {k: np.asarray(getattr(s.sim_pattern, k))[:end] for k in ("lower", "upper", "zmp")}
     traj = s.outcome.trajectory
     valid = np.concatenate([np.asarray(s.kick_valid)] * 2)
-    zmp_exit, not_recovered = run_failures(s)
-    failed = np.asarray(zmp_exit | not_recovered)[:-1]
+    failed = np.asarray(rec["failed"])[:-1]
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for ax, key, label in ((axes[0], "x", "CoM"), (axes[1], "zmp", "ZMP")):
         _rot(ax, t, pat)
@@ -117,9 +120,11 @@ def plot_walking(
     )
     axes[0].set_title(
         (title + "\n" if title else "")
-        + f"z_c {float(p.com_height):.2f} m, d_S {float(p.step_size):.2f} m, T_S {float(p.step_time):.2f} s, "
-        f"f_DS {float(p.double_support):.0%}, push ±{float(s.impulse):.1f} kg m/s every "
-        f"{float(p.impulse_every):.2f} s: {verdict}, {metrics['n_failed']}/{metrics['n_impulses']} failed",
+        + f"z_c {float(p['com_height']):.2f} m, d_S {float(p['step_size']):.2f} m, "
+        f"T_S {float(p['step_time']):.2f} s, "
+        f"f_DS {float(p['double_support']):.0%}, push ±{float(s.impulse):.1f} kg m/s every "
+        f"{float(p['impulse_every']):.2f} s: {verdict}, "
+        f"{metrics['n_failed']}/{metrics['n_impulses']} failed",
         fontsize=9,
     )
     return save_figure(fig, out_dir, name), metrics
@@ -143,4 +148,5 @@ def fig_2_9(out_dir, **overrides) -> list[Path]:
 
 
 def walking_figures(out_dir) -> list[Path]:
+    """Fig. 2.6a and Fig. 2.9a/b with the thesis's configurations."""
     return fig_2_6a(out_dir) + fig_2_9(out_dir)

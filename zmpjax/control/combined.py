@@ -28,11 +28,29 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.config import cart_defaults
 from zmpjax.constants import GRAVITY
-from zmpjax.control.lqr import ExtremesCoeffs, extremes_coeffs, extremes_from
+from zmpjax.control.lqr import ExtremesCoeffs, extremes_coeffs, extremes_from, lqr_gains
 from zmpjax.control.zmp_limit import omega
+from zmpjax.params import param
 
 LQR_BASINS = ("region", "symmetric")
+_D = cart_defaults()
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class LQRTuning:
+    """Tuning of the combined controller's LQR part (thesis eq. 2.9, Fig. 2.6b); sweep
+    columns ``lqr_<field>`` (``group(LQRTuning, prefix="lqr_")``). Traced scalars."""
+
+    margin: Array = param(
+        _D["lqr_margin"], "", "LQR RoT reduction", low=0.0, high=1.0, high_open=True
+    )
+    Q_pos: Array = param(_D["lqr_Q_pos"], "", "LQR position weight", low=0.0, low_open=True)
+    Q_vel: Array = param(_D["lqr_Q_vel"], "", "LQR velocity weight", low=0.0)
+    R: Array = param(_D["lqr_R"], "", "LQR force weight", low=0.0, low_open=True)
+    basin: Array = param(_D["lqr_basin"], "", "LQR basin definition", choices=LQR_BASINS)
 
 
 @jax.tree_util.register_dataclass
@@ -78,6 +96,27 @@ class CombinedLaw:
     lqr_xi_lim: Array
     lqr_shrink: Array
     region_basin: Array
+
+
+def combined_controller(model, lqr: LQRTuning, rot_half_width: Array) -> CombinedController:
+    """The combined controller of a cart model and its LQR tuning.
+
+    model: :class:`zmpjax.models.cart_table.CartModel` (mass [kg], com_height [m],
+    gravity [m/s²]); lqr: :class:`LQRTuning`; rot_half_width: r [m] of the foot's RoT,
+    which the LQR margin reduces. Broadcasts over batched fields.
+    """
+    Kp, Kd = lqr_gains(model.mass, (lqr.Q_pos, lqr.Q_vel), lqr.R)
+    r = rot_half_width
+    return CombinedController(
+        model.mass,
+        model.com_height,
+        Kp,
+        Kd,
+        (1.0 - lqr.margin) * r,
+        lqr.margin * r,
+        lqr.basin == 0,
+        model.gravity,
+    )
 
 
 def combined_law(ctrl: CombinedController) -> CombinedLaw:
@@ -136,6 +175,42 @@ def apply_law(
     return force, jnp.where(mode, xi_lim, x - law.zmp_gain * f_lqr)
 
 
+def _materialise(mode: Array) -> Array:
+    """``mode`` unchanged, computed once per sample.
+
+    XLA:CPU copies a cheap producer into each of its consumers' loops; the
+    ZMP-limit mode has four in a rollout (position, velocity, margin, limit
+    time), so its ~100-op computation ran four times per sample. A square root
+    (exact on 0/1) counts as expensive, which XLA does not duplicate: the mode
+    is then stored once (cart_walking: 913 → 622 HLO ops per lane and sample,
+    measured; benchmarks/RESULTS.md).
+    """
+    return jnp.sqrt(mode.astype(jnp.float64)) > 0.5
+
+
+def init(law: CombinedLaw, x0: tuple[Array, Array]) -> tuple:
+    """Controller protocol (:mod:`zmpjax.sim.protocol`): stateless, ``()``.
+
+    The mode is chosen afresh at every sample (module docstring)."""
+    return ()
+
+
+def step(law: CombinedLaw, cstate: tuple, x: tuple[Array, Array], ref) -> tuple:
+    """Controller protocol step: force [N] for the cart state x = (x [m], ẋ [m/s]).
+
+    law: :func:`combined_law` of the controller (folded once per configuration).
+    ref: this sample's :class:`zmpjax.sim.cart.CartReference` (states (3,) [x, ẋ, ẍ]
+    [m, m/s, m/s²], lower/upper [m], band: :func:`allowed_band`). Broadcasts over
+    runs. Returns (force, cstate, {"zmp": ZMP [m], "limit": ZMP-limit mode}).
+    """
+    pos, vel = x
+    r = ref.states
+    e, e_dot = pos - r[0], vel - r[1]
+    mode = _materialise(limit_mode(law, e, e_dot, ref.band))
+    force, zmp = apply_law(law, mode, pos, e, e_dot, r[2], ref.lower, ref.upper)
+    return force, cstate, dict(zmp=zmp, limit=mode)
+
+
 def combined_control(
     ctrl: CombinedController,
     x: Array,
@@ -154,7 +229,7 @@ def combined_control(
     keeps the round-off of a cart that has run far away (|x| ≫ 1 m) out of
     the ZMP-exit test. Broadcasts over arrays of states. A time loop should
     build :func:`combined_law` once and call :func:`limit_mode` and
-    :func:`apply_law` (as :func:`zmpjax.sim.cart.simulate_pushes` does).
+    :func:`apply_law` (as :func:`step` does in :func:`zmpjax.sim.cart.rollout`).
     """
     law = combined_law(ctrl)
     e = x - x_ref

@@ -37,7 +37,7 @@ from zmpjax.control.predictive import (
 )
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.models.cart_table import cart_table_matrices
-from zmpjax.params import Param
+from zmpjax.params import param, static_field
 
 GENERATORS = ("preview", "predictive", "predictive_constrained")
 MAX_QP_HORIZON = 64  # samples: one QP of this many variables per generator sample
@@ -50,41 +50,39 @@ DEFAULTS = dict(
 )
 
 
-def generator_params() -> tuple[Param, ...]:
-    """The generator choice and the predictive generators' tuning (all sweepable)."""
-    pos = dict(low=0.0, low_open=True)
-    d = DEFAULTS
-    return (
-        Param(
-            "generator",
-            "category",
-            d["generator"],
-            "",
-            "pattern generator",
-            choices=GENERATORS,
-            static=True,
-        ),
-        Param(
-            "predictive_horizon",
-            "float",
-            d["predictive_horizon"],
-            "s",
-            "predictive generator horizon N T",
-            high=10.0,
-            **pos,
-        ),
-        Param("predictive_Q", "float", d["predictive_Q"], "1/m^2", "ZMP error weight Q", **pos),
-        Param("predictive_R", "float", d["predictive_R"], "s^6/m^2", "jerk weight R", **pos),
-        Param(
-            "zmp_bound_margin",
-            "float",
-            d["zmp_bound_margin"],
-            "m",
-            "QP ZMP bounds inset inside the RoT",
-            low=0.0,
-            high=0.5,
-        ),
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class GeneratorTuning:
+    """The generator choice and the predictive generators' tuning (module docstring);
+    sweep columns are the field names (``group(GeneratorTuning)``). ``generator`` is
+    static (one compiled code path per generator); ``n_horizon`` the static horizon
+    slots (≥ predictive_horizon / preview_T), fitted to a sweep."""
+
+    generator: str = param(
+        DEFAULTS["generator"], "", "pattern generator", choices=GENERATORS, static=True
     )
+    predictive_horizon: Array = param(
+        DEFAULTS["predictive_horizon"],
+        "s",
+        "predictive generator horizon N T",
+        low=0.0,
+        low_open=True,
+        high=10.0,
+    )
+    predictive_Q: Array = param(
+        DEFAULTS["predictive_Q"], "1/m^2", "ZMP error weight Q", low=0.0, low_open=True
+    )
+    predictive_R: Array = param(
+        DEFAULTS["predictive_R"], "s^6/m^2", "jerk weight R", low=0.0, low_open=True
+    )
+    zmp_bound_margin: Array = param(
+        DEFAULTS["zmp_bound_margin"],
+        "m",
+        "QP ZMP bounds inset inside the RoT",
+        low=0.0,
+        high=0.5,
+    )
+    n_horizon: int = static_field(0)
 
 
 def horizon_samples(c: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -148,45 +146,47 @@ class GeneratedReference:
     qp_failed: Array
 
 
-def generate_reference(p, zmp: Array, lower: Array, upper: Array) -> GeneratedReference:
-    """The reference of one configuration on the generator grid of ``p.preview_T``.
+def generate_reference(
+    model, preview, gen: GeneratorTuning, n_preview: int, zmp: Array, lower: Array, upper: Array
+) -> GeneratedReference:
+    """The reference of one configuration on the generator grid of ``preview.T``.
 
     Args:
-      p: cart-scenario parameters with the ``preview_*`` fields and, for the
-        predictive generators, ``generator``, ``n_horizon`` (static) and the
-        fields of :func:`generator_params`.
+      model: :class:`zmpjax.models.cart_table.CartModel` (com_height [m], gravity).
+      preview: :class:`zmpjax.control.preview.PreviewTuning`.
+      gen: :class:`GeneratorTuning` (the generator and the predictive tuning).
+      n_preview: static preview gain slots (≥ preview.horizon / preview.T).
       zmp, lower, upper: (n,) desired ZMP and RoT bounds [m] on that grid.
     """
-    T = p.preview_T
-    generator = getattr(p, "generator", "preview")
-    _, _, C = cart_table_matrices(p.com_height, T, p.gravity)
+    T = preview.T
+    z, g = model.com_height, model.gravity
+    generator = gen.generator
+    _, _, C = cart_table_matrices(z, T, g)
     failed = jnp.zeros(zmp.shape[0], bool)
     if generator == "preview":
-        gains = preview_gains(
-            p.com_height, T, p.preview_Qe, p.preview_Qx, p.preview_R, p.n_preview, p.gravity
-        )
-        horizon = jnp.round(p.preview_horizon / T)
+        gains = preview_gains(z, T, preview.Qe, preview.Qx, preview.R, n_preview, g)
+        horizon = jnp.round(preview.horizon / T)
         gains = type(gains)(
             Gi=gains.Gi,
             Gx=gains.Gx,
-            Gp=jnp.where(jnp.arange(p.n_preview) < horizon, gains.Gp, 0.0),
+            Gp=jnp.where(jnp.arange(n_preview) < horizon, gains.Gp, 0.0),
         )
-        states, jerk = preview_reference(gains, zmp, p.com_height, T, p.gravity)
+        states, jerk = preview_reference(gains, zmp, z, T, g)
     elif generator in GENERATORS:
         problem = predictive_problem(
-            p.com_height,
+            z,
             T,
-            p.predictive_Q,
-            p.predictive_R,
-            p.n_horizon,
-            jnp.round(p.predictive_horizon / T),
-            p.gravity,
+            gen.predictive_Q,
+            gen.predictive_R,
+            gen.n_horizon,
+            jnp.round(gen.predictive_horizon / T),
+            g,
         )
         if generator == "predictive":
             states, jerk = predictive_reference(problem, zmp)
         else:
             states, jerk, converged, _ = constrained_reference(
-                problem, zmp, lower, upper, p.zmp_bound_margin
+                problem, zmp, lower, upper, gen.zmp_bound_margin
             )
             failed = ~converged
     else:

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.constants import GRAVITY
+from zmpjax.models.cart_table import cart_zmp
 
 # Cephes atan: rational approximation on [0, 0.66] after range reduction, |error| < 2e-16
 _ATAN_P = (
@@ -84,6 +85,38 @@ def atan_ratio(y: Array, x: Array) -> Array:
     """atan(y/x) ∈ [−π/2, π/2] without forming y/x (x = 0 gives ±π/2), libm-free."""
     t = _atan_abs(jnp.abs(y), jnp.abs(x))
     return jnp.where((y < 0) != (x < 0), -t, t)
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class LQRController:
+    """LQR tracking of eq. 2.5 (traced scalars): mass [kg], com_height [m], Kp [N/m],
+    Kd [N s/m], gravity [m/s²] (the last two for the ZMP it reports)."""
+
+    mass: Array
+    com_height: Array
+    Kp: Array
+    Kd: Array
+    gravity: Array = GRAVITY
+
+
+def init(ctrl: LQRController, x0: tuple[Array, Array]) -> tuple:
+    """Controller protocol (:mod:`zmpjax.sim.protocol`): LQR tracking is stateless, ``()``."""
+    return ()
+
+
+def step(ctrl: LQRController, cstate: tuple, x: tuple[Array, Array], ref) -> tuple:
+    """Force F = K_p (x_ref − x) + K_d (ẋ_ref − ẋ) + m ẍ_ref [N] (eq. 2.5) for x = (x, ẋ).
+
+    ref: this sample's reference with ``states`` (3,) [x, ẋ, ẍ]
+    (:class:`zmpjax.sim.cart.CartReference`). Broadcasts over runs. Returns
+    (force, cstate, {"zmp": x − z_c F/(m g) [m], "limit": False}).
+    """
+    pos, vel = x
+    r = ref.states
+    force = -ctrl.Kp * (pos - r[0]) - ctrl.Kd * (vel - r[1]) + ctrl.mass * r[2]
+    zmp = cart_zmp(pos, force, ctrl.com_height, ctrl.mass, ctrl.gravity)
+    return force, cstate, dict(zmp=zmp, limit=jnp.zeros_like(pos, bool))
 
 
 def lqr_gains(mass: Array = 88.02, Q: tuple = (1.0, 1e-5), R: Array = 1e-6) -> tuple[Array, Array]:

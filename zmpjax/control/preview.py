@@ -28,9 +28,28 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.config import cart_defaults
 from zmpjax.constants import GRAVITY
 from zmpjax.control.dare import dare
 from zmpjax.models.cart_table import cart_table_matrices
+from zmpjax.params import param
+
+_D = cart_defaults()
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PreviewTuning:
+    """The preview generator's tuning (SPEC §2.1, §2.4a); sweep columns ``preview_<field>``
+    (``group(PreviewTuning, prefix="preview_")``). T [s] is also the generator grid."""
+
+    T: Array = param(_D["preview_T"], "s", "generator sampling time T", low=0.0005, high=0.1)
+    horizon: Array = param(
+        _D["preview_horizon"], "s", "preview horizon", low=0.0, high=10.0, low_open=True
+    )
+    Qe: Array = param(_D["preview_Qe"], "", "ZMP error weight", low=0.0, low_open=True)
+    Qx: Array = param(_D["preview_Qx"], "", "state increment weight", low=0.0)
+    R: Array = param(_D["preview_R"], "", "jerk increment weight", low=0.0, low_open=True)
 
 
 @jax.tree_util.register_dataclass

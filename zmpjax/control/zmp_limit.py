@@ -14,14 +14,54 @@ x + ẋ/ω stays on the near side, giving the basin (eq. 2.25)
 
 The largest impulse admissible from rest at x₀ is therefore
 p_max = m ω min(ξ_pos − x₀, x₀ − ξ_neg) (thesis Fig. 2.5).
+
+The controller of the protocol (:func:`init`, :func:`step`) picks the limit
+opposing the push once, at its first sample, by the sign of the divergent
+component e + ė/ω of the tracking error, and holds it (its state): alone, the
+law stops the CoM and lets it fall back (thesis Fig. 2.3).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import jax
 import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.constants import GRAVITY
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class ZMPLimitController:
+    """ZMP-limit force control (traced scalars): mass [kg], com_height [m], gravity [m/s²]."""
+
+    mass: Array
+    com_height: Array
+    gravity: Array = GRAVITY
+
+
+def init(ctrl: ZMPLimitController, x0: tuple[Array, Array]) -> Array:
+    """Controller protocol (:mod:`zmpjax.sim.protocol`): the held side, 0 (not chosen yet);
+    shaped like x0's position (one per run)."""
+    return jnp.zeros_like(x0[0], jnp.int32)
+
+
+def step(ctrl: ZMPLimitController, side: Array, x: tuple[Array, Array], ref) -> tuple:
+    """Force [N] of eq. 2.18 putting the ZMP on the held RoT limit, for x = (x [m], ẋ [m/s]).
+
+    ref: this sample's :class:`zmpjax.sim.cart.CartReference` (states (3,), lower,
+    upper [m]). The side (+1: upper, −1: lower) is chosen at the first sample by the
+    sign of e + ė/ω and held. Returns (force, side, {"zmp": the limit, "limit": True}).
+    """
+    pos, vel = x
+    r = ref.states
+    ahead = (pos - r[0]) + (vel - r[1]) / omega(ctrl.com_height, ctrl.gravity) > 0
+    side = jnp.where(side == 0, jnp.where(ahead, 1, -1), side)
+    xi_lim = jnp.where(side > 0, ref.upper, ref.lower)
+    force = zmp_limit_force(pos, xi_lim, ctrl.com_height, ctrl.mass, ctrl.gravity)
+    return force, side, dict(zmp=xi_lim, limit=jnp.ones_like(pos, bool))
 
 
 def omega(com_height: Array, gravity: float = GRAVITY) -> Array:

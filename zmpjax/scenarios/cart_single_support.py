@@ -1,4 +1,4 @@
-"""Largest admissible impulse in single support (thesis §2.3.1, Fig. 2.5).
+"""Largest admissible impulse in single support (thesis §2.3.1, Fig. 2.2–2.5).
 
 The cart stands at x₀ on one foot (RoT [−r, r], r = support_polygon/2 −
 safety_margin) under the combined LQR / ZMP-limit controller. The closed form
@@ -10,63 +10,72 @@ The scenario confirms it by simulation: a vectorised bisection over the kick
 (``rounds`` rounds of ``n_kicks`` simultaneous runs spanning the bracket
 [0, 2 p_max]) with the run verdict of the walking test (ZMP inside the RoT to
 1e-6 m, CoM back inside the RoT after ``sim_time``).
+
+Record mode (figures, thesis Fig. 2.2–2.4): the response of ``controller``
+(combined, LQR or ZMP-limit force alone) from the initial state
+(x₀ + e_init, v_init), and with ``basin_grid`` > 0 the stable set over a
+``basin_grid`` × ``basin_grid`` grid of initial states spanning
+[x₀ − basin_x, x₀ + basin_x] × [−basin_v, basin_v].
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from zmpjax.control.combined import LQRTuning
 from zmpjax.control.zmp_limit import omega
-from zmpjax.scenarios.base import Param, Scenario, register
-from zmpjax.sim.cart import cart_controller, cart_model_params, simulate_pushes
-
-ZMP_TOLERANCE = 1e-6
+from zmpjax.models.cart_table import CartModel, Foot
+from zmpjax.params import group, param, static_field
+from zmpjax.scenarios.base import Scenario, register
+from zmpjax.sim.cart import (
+    CONTROLLERS,
+    Pushes,
+    cart_controller,
+    controller_reference,
+    rollout,
+)
+from zmpjax.sim.push_test import ZMP_TOLERANCE
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class SingleSupportParams:
-    com_height: Array
-    support_polygon: Array
-    safety_margin: Array
-    mass: Array
-    gravity: Array
-    x0: Array
-    lqr_margin: Array
-    lqr_Q_pos: Array
-    lqr_Q_vel: Array
-    lqr_R: Array
-    lqr_basin: Array  # code into combined.LQR_BASINS
-    sim_dt: Array
-    n_samples: int = field(default=4000, metadata={"static": True})
-    n_kicks: int = field(default=33, metadata={"static": True})
-    rounds: int = field(default=3, metadata={"static": True})
+    """One single-support configuration (traced scalars, SI units) and its static sizes."""
 
-
-TRACED = tuple(f.name for f in fields(SingleSupportParams) if not f.metadata.get("static"))
-
-
-def _params() -> tuple[Param, ...]:
-    return (
-        *cart_model_params(),
-        Param("x0", "float", 0.0, "m", "CoM position about the foot centre", low=-0.5, high=0.5),
-        Param("sim_dt", "float", 0.001, "s", "simulation step", low=1e-5, high=0.02),
-        Param("sim_time", "float", 4.0, "s", "simulated time after the push", low=0.5, high=30.0),
+    model: CartModel = group(CartModel)
+    foot: Foot = group(Foot)
+    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
+    x0: Array = param(0.0, "m", "CoM position about the foot centre", low=-0.5, high=0.5)
+    sim_dt: Array = param(0.001, "s", "simulation step", low=1e-5, high=0.02)
+    sim_time: Array = param(4.0, "s", "simulated time after the push", low=0.5, high=30.0)
+    controller: str = param(
+        "combined",
+        "",
+        "record: controller of the response",
+        choices=tuple(CONTROLLERS),
+        static=True,
     )
-
-
-PARAMS = _params()
-_BY_NAME = {p.name: p for p in PARAMS}
+    e_init: Array = param(0.0, "m", "record: initial CoM offset from x0", low=-1.0, high=1.0)
+    v_init: Array = param(0.0, "m/s", "record: initial CoM velocity", low=-5.0, high=5.0)
+    basin_x: Array = param(0.3, "m", "record: half-range of the grid's position", low=0.0)
+    basin_v: Array = param(1.2, "m/s", "record: half-range of the grid's velocity", low=0.0)
+    basin_grid: int = param(
+        0, "", "record: stable-set grid points per axis (0: none)", low=0, high=400, static=True
+    )
+    n_samples: int = static_field(4000)
+    n_kicks: int = static_field(33)
+    rounds: int = static_field(3)
 
 
 def check(c: Mapping[str, np.ndarray]) -> None:
+    """Physical consistency beyond per-parameter ranges (raises ValueError)."""
     r = np.asarray(c["support_polygon"]) / 2 - np.asarray(c["safety_margin"])
     if np.any(r <= 0):
         raise ValueError(
@@ -78,37 +87,39 @@ def check(c: Mapping[str, np.ndarray]) -> None:
         )
 
 
-def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
+def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
+    """n_samples = sim_time / sim_dt + 1 (the longest), the record's controller and grid."""
     n = np.asarray(c["sim_time"]) / np.asarray(c["sim_dt"])
-    return dict(n_samples=math.ceil(float(np.max(n)) - 1e-9) + 1)
+    kinds = np.unique(np.asarray(c.get("controller", "combined")))
+    if kinds.size != 1:
+        raise ValueError("controller is static: one value per sweep group")
+    return dict(
+        n_samples=math.ceil(float(np.max(n)) - 1e-9) + 1,
+        controller=str(kinds[0]),
+        basin_grid=int(np.max(c.get("basin_grid", 0))),
+    )
 
 
-def make_params(
-    c: Mapping[str, np.ndarray], static: Mapping[str, int] | None = None
-) -> SingleSupportParams:
-    full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
-    static = dict(static or static_sizes(full))
-    traced = {
-        k: jnp.asarray(_BY_NAME[k].to_array(np.atleast_1d(full[k])).reshape(np.shape(full[k])))
-        for k in TRACED
-    }
-    return SingleSupportParams(**traced, **static)
-
-
-def _bisect(p: SingleSupportParams, ctrl, r, direction: float, p_guess: Array) -> Array:
-    """Largest impulse [kg m/s] in ``direction`` (±1) the simulation survives."""
+def _standing(p: SingleSupportParams, r: Array, kind: str):
+    """Controller, parameters and reference of the cart standing at x0 on the foot."""
     n = p.n_samples
-    ref = jnp.zeros((n, 3)).at[:, 0].set(p.x0)
-    lower, upper = jnp.full(n, -r), jnp.full(n, r)
+    states = jnp.zeros((n, 3)).at[:, 0].set(p.x0)
+    controller, ctrl = cart_controller(kind, p.model, p.lqr, r)
+    reference = controller_reference(kind, ctrl, states, jnp.full(n, -r), jnp.full(n, r))
+    return controller, ctrl, reference
+
+
+def _bisect(p: SingleSupportParams, r: Array, direction: float, p_guess: Array) -> Array:
+    """Largest impulse [kg m/s] in ``direction`` (±1) the simulation survives."""
+    controller, ctrl, reference = _standing(p, r, "combined")
     kick_at = jnp.zeros(p.n_kicks, jnp.int32)
-    end_index = jnp.asarray(n - 1)
+    end_index = jnp.asarray(p.n_samples - 1)
 
     def round_(_, bracket):
         lo, hi = bracket
         impulses = jnp.linspace(lo, hi, p.n_kicks)
-        out = simulate_pushes(
-            ctrl, p.sim_dt, ref, lower, upper, direction * impulses / p.mass, kick_at, end_index
-        )
+        pushes = Pushes(direction * impulses / p.model.mass, kick_at, end_index)
+        out = rollout(controller, ctrl, p.model, p.sim_dt, (p.x0, 0.0), reference, pushes)
         ok = (out.min_margin >= -ZMP_TOLERANCE) & (jnp.abs(out.x_end) <= r)
         # the stable set is an interval [0, p*]: the first failing candidate bounds it
         first_bad = jnp.argmin(jnp.concatenate([ok, jnp.zeros(1, bool)]))
@@ -125,13 +136,12 @@ def _bisect(p: SingleSupportParams, ctrl, r, direction: float, p_guess: Array) -
 def cart_single_support(params: SingleSupportParams) -> dict[str, Array]:
     """Closed-form and simulated largest admissible impulses [kg m/s] of one configuration."""
     p = params
-    r = p.support_polygon / 2 - p.safety_margin
-    w = omega(p.com_height, p.gravity)
-    p_pos = p.mass * w * (r - p.x0)
-    p_neg = p.mass * w * (r + p.x0)
-    ctrl = cart_controller(p, r)
-    sim_pos = _bisect(p, ctrl, r, 1.0, p_pos)
-    sim_neg = _bisect(p, ctrl, r, -1.0, p_neg)
+    r = p.foot.rot_half_width(p.model.safety_margin)
+    w = omega(p.model.com_height, p.model.gravity)
+    p_pos = p.model.mass * w * (r - p.x0)
+    p_neg = p.model.mass * w * (r + p.x0)
+    sim_pos = _bisect(p, r, 1.0, p_pos)
+    sim_neg = _bisect(p, r, -1.0, p_neg)
     return dict(
         max_impulse=jnp.minimum(p_pos, p_neg),
         max_impulse_pos=p_pos,
@@ -142,11 +152,41 @@ def cart_single_support(params: SingleSupportParams) -> dict[str, Array]:
     )
 
 
+def record(params: SingleSupportParams) -> dict[str, Array]:
+    """The response and the stable set of one configuration (module docstring).
+
+    Returns t (n,) [s]; x, x_dot, zmp (n,) [m, m/s, m]; limit (n,) bool (ZMP-limit
+    mode) of the run from (x0 + e_init, v_init); with basin_grid G > 0 also
+    grid_x (G,) [m], grid_v (G,) [m/s] and stable (G, G) (position-major): ZMP
+    inside the RoT (to 1e-6 m) throughout and the CoM inside it at the end.
+    """
+    p = params
+    r = p.foot.rot_half_width(p.model.safety_margin)
+    controller, ctrl, reference = _standing(p, r, p.controller)
+    end = jnp.asarray(p.n_samples - 1)
+    none = Pushes(jnp.zeros(1), jnp.full(1, -1, jnp.int32), end)
+    start = (p.x0 + p.e_init, p.v_init)
+    out = rollout(controller, ctrl, p.model, p.sim_dt, start, reference, none, record=True)
+    trace = {k: v[:, 0] for k, v in out.trajectory.items()}
+    result = dict(t=jnp.arange(p.n_samples) * p.sim_dt, **trace)
+    if p.basin_grid > 0:
+        gx = p.x0 + jnp.linspace(-p.basin_x, p.basin_x, p.basin_grid)
+        gv = jnp.linspace(-p.basin_v, p.basin_v, p.basin_grid)
+        X, V = (a.ravel() for a in jnp.meshgrid(gx, gv, indexing="ij"))
+        n_runs = X.shape[0]
+        grid = Pushes(jnp.zeros(n_runs), jnp.full(n_runs, -1, jnp.int32), end)
+        runs = rollout(controller, ctrl, p.model, p.sim_dt, (X, V), reference, grid)
+        ok = (runs.min_margin >= -ZMP_TOLERANCE) & (jnp.abs(runs.x_end - p.x0) <= r)
+        result.update(grid_x=gx, grid_v=gv, stable=ok.reshape(p.basin_grid, p.basin_grid))
+    return result
+
+
 SCENARIO = register(
-    Scenario(
+    Scenario.from_params(
+        SingleSupportParams,
+        static_sizes,
         name="cart_single_support",
         doc=__doc__.splitlines()[0],
-        params=PARAMS,
         metrics={
             "max_impulse": "float",
             "max_impulse_pos": "float",
@@ -156,8 +196,9 @@ SCENARIO = register(
             "sim_rel_error": "float",
         },
         run=cart_single_support,
-        make_params=make_params,
-        static_sizes=static_sizes,
+        record=record,
         check=check,
     )
 )
+PARAMS = SCENARIO.params
+make_params = SCENARIO.make_params

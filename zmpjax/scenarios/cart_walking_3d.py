@@ -24,9 +24,22 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from zmpjax.control.generators import devices_for_generator
-from zmpjax.scenarios import cart_frontal, cart_walking
+from zmpjax.control.combined import LQRTuning
+from zmpjax.control.generators import GeneratorTuning, devices_for_generator
+from zmpjax.control.preview import PreviewTuning
+from zmpjax.gait.timing import GaitTiming, LateralGait, SagittalGait
+from zmpjax.models.cart_table import CartModel, Foot
+from zmpjax.params import group, static_field
 from zmpjax.scenarios.base import Scenario, register
+from zmpjax.sim.planes import (
+    FRONTAL_METRICS,
+    check_frontal,
+    check_sagittal,
+    frontal_metrics,
+    sagittal_metrics,
+)
+from zmpjax.sim.push_test import FAILURE_MODES, PushTest, push_static_sizes
+from zmpjax.sim.push_test import METRICS as PUSH_METRICS
 
 PLANES = ("none", "sagittal", "frontal", "both")
 
@@ -34,42 +47,41 @@ PLANES = ("none", "sagittal", "frontal", "both")
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class Walking3DParams:
-    """The parameters of both planes of one configuration (built from the same columns)."""
+    """The parameters of both planes of one configuration: every shared group once and
+    each plane's step geometry; the whole params is passed to both planes' push tests
+    (:mod:`zmpjax.sim.planes`), which read the groups they need."""
 
-    sagittal: cart_walking.CartWalkingParams
-    frontal: cart_frontal.CartFrontalParams
-
-
-PARAMS = (*cart_walking.PARAMS, *cart_frontal.frontal_only_params())
+    model: CartModel = group(CartModel)
+    foot: Foot = group(Foot)
+    sagittal: SagittalGait = group(SagittalGait)
+    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
+    gait: GaitTiming = group(GaitTiming)
+    push: PushTest = group(PushTest)
+    preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
+    gen: GeneratorTuning = group(GeneratorTuning)
+    lateral: LateralGait = group(LateralGait)
+    n_samples: int = static_field()
+    n_preview: int = static_field()
+    n_impulses: int = static_field()
+    max_steps: int = static_field()
 
 
 def check(c: Mapping[str, np.ndarray]) -> None:
-    cart_walking.check(c)
-    cart_frontal.check(c)
-
-
-def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, dict[str, int]]:
-    return dict(sagittal=cart_walking.static_sizes(c), frontal=cart_frontal.static_sizes(c))
-
-
-def make_params(c: Mapping[str, np.ndarray], static: Mapping | None = None) -> Walking3DParams:
-    static = static or static_sizes({p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS})
-    return Walking3DParams(
-        sagittal=cart_walking.make_params(c, static["sagittal"]),
-        frontal=cart_frontal.make_params(c, static["frontal"]),
-    )
+    """Both planes' checks (ValueError naming the parameter)."""
+    check_sagittal(c)
+    check_frontal(c)
 
 
 def cart_walking_3d_params(**overrides) -> Walking3DParams:
     """One validated configuration: defaults of both planes with keyword overrides."""
     cols = SCENARIO.columns(overrides, n=1)
-    return make_params({k: v[0] for k, v in cols.items()}, static_sizes(cols))
+    return SCENARIO.make_params({k: v[0] for k, v in cols.items()}, push_static_sizes(cols))
 
 
 def cart_walking_3d(params: Walking3DParams) -> dict[str, Array]:
     """Both planes' push tests of one configuration; stable iff both are (module docstring)."""
-    sag = cart_walking.cart_walking(params.sagittal)
-    fro = cart_frontal.cart_frontal(params.frontal)
+    sag = sagittal_metrics(params)
+    fro = frontal_metrics(params)
     s_fail, f_fail = ~sag["stable"], ~fro["stable"]
     return dict(
         stable=sag["stable"] & fro["stable"],
@@ -82,25 +94,27 @@ def cart_walking_3d(params: Walking3DParams) -> dict[str, Array]:
 METRICS = {
     "stable": "bool",
     "failing_plane": "category",
-    **{f"sagittal_{k}": v for k, v in cart_walking.METRICS.items()},
-    **{f"frontal_{k}": v for k, v in cart_frontal.FRONTAL_METRICS.items()},
+    **{f"sagittal_{k}": v for k, v in PUSH_METRICS.items()},
+    **{f"frontal_{k}": v for k, v in FRONTAL_METRICS.items()},
 }
 
 SCENARIO = register(
-    Scenario(
+    Scenario.from_params(
+        Walking3DParams,
+        push_static_sizes,
         name="cart_walking_3d",
         doc=__doc__.splitlines()[0],
-        params=PARAMS,
         metrics=METRICS,
         run=cart_walking_3d,
-        make_params=make_params,
-        static_sizes=static_sizes,
         check=check,
         metric_choices={
             "failing_plane": PLANES,
-            **{f"sagittal_{k}": v for k, v in cart_walking.SCENARIO.metric_choices.items()},
-            **{f"frontal_{k}": v for k, v in cart_frontal.SCENARIO.metric_choices.items()},
+            "sagittal_failure_mode": FAILURE_MODES,
+            "frontal_failure_mode": FAILURE_MODES,
         },
         max_devices=devices_for_generator,
     )
 )
+PARAMS = SCENARIO.params
+make_params = SCENARIO.make_params
+static_sizes = push_static_sizes

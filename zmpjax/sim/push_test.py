@@ -18,30 +18,39 @@ for a pattern given as input so that the frontal plane
    CoM does not end (after the settle phase) inside the final RoT; the
    configuration is stable iff no run fails.
 
-``params`` is any pytree with the fields of the cart scenarios
-(:func:`zmpjax.sim.cart.cart_model_params`, the generator
-choice and tuning, the impulse settings and the static sizes ``n_samples``,
-``n_preview``, ``n_impulses``, ``sim_substeps``). Written for one
-configuration; ``cart_walking.walking_setup`` is this with the sagittal
-pattern (tests/test_cart_frontal.py checks that they agree).
+``p`` is the params of a cart push-test scenario: the groups ``model``
+(:class:`~zmpjax.models.cart_table.CartModel`), ``lqr``
+(:class:`~zmpjax.control.combined.LQRTuning`), ``push`` (:class:`PushTest`),
+``preview`` (:class:`~zmpjax.control.preview.PreviewTuning`), ``gen``
+(:class:`~zmpjax.control.generators.GeneratorTuning`) and the static sizes
+``n_samples``, ``n_preview``, ``n_impulses`` (:func:`push_static_sizes`).
+Written for one configuration; the sagittal (``cart_walking``) and frontal
+(``cart_frontal``) scenarios differ only in their pattern.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
-from zmpjax.control.generators import generate_reference
+from zmpjax.config import cart_defaults
+from zmpjax.control.combined import combined_controller, combined_law
+from zmpjax.control.generators import check_generator, generate_reference, generator_static
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import WalkingPattern
 from zmpjax.models.cart_table import cart_table_matrices
-from zmpjax.sim.cart import PushOutcome, cart_controller, simulate_pushes
+from zmpjax.params import param
+from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference, rollout
 
 ZMP_TOLERANCE = 1e-6  # m
+MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
+_D = cart_defaults()
 FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
 
 METRICS = {
@@ -60,6 +69,76 @@ METRICS = {
     "generator_failures": "int",
     "impulse": "float",
 }
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PushTest:
+    """Impulse settings and the simulation step of the push test (SPEC §2.4); sweep
+    columns are the field names (``group(PushTest)``)."""
+
+    impulse_scale: Array = param(
+        _D["impulse_scale"], "", "x worst single-support impulse", low=0.0, high=5.0
+    )
+    impulse_every: Array = param(
+        _D["impulse_every"], "s", "impulse time spacing", low=0.0, low_open=True
+    )
+    sim_substeps: int = param(
+        _D["sim_substeps"],
+        "",
+        "simulation steps per generator sample",
+        low=1,
+        high=16,
+        static=True,
+    )
+
+
+def _durations(c: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    walk = c["accel_step_time"] + c["n_steps"] * c["step_time"] + c["stop_step_time"]
+    return walk, walk + c["settle_time"]
+
+
+def check_push(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
+    """Timing consistency of push-test columns beyond per-parameter ranges (ValueError):
+    double support of at least MIN_DS_SAMPLES generator samples, impulses on the
+    simulation grid, a feasible generator (r: the RoT half-width [m])."""
+    T = np.asarray(c["preview_T"], float)
+    for time_key, frac_key in (
+        ("step_time", "double_support"),
+        ("accel_step_time", "accel_double_support"),
+        ("stop_step_time", "stop_double_support"),
+    ):
+        ds = np.asarray(c[time_key]) * np.asarray(c[frac_key])
+        short = (np.asarray(c[time_key]) > 0) & (ds < MIN_DS_SAMPLES * T - 1e-12)
+        if np.any(short):
+            i = int(np.argmax(short))
+            raise ValueError(
+                f"{frac_key} x {time_key} = {np.ravel(ds)[i]:g} s is too short: double support "
+                f"must last >= {MIN_DS_SAMPLES} samples of preview_T "
+                f"({MIN_DS_SAMPLES * np.ravel(np.broadcast_to(T, short.shape))[i]:g} s)"
+            )
+    check_generator(c, rot_half_width)
+    h = T / np.asarray(c["sim_substeps"])
+    ratio = np.asarray(c["impulse_every"]) / h
+    if np.any(np.abs(ratio - np.round(ratio)) > 1e-6):
+        raise ValueError(
+            "impulse_every must be a multiple of the simulation step preview_T/sim_substeps"
+        )
+
+
+def push_static_sizes(c: Mapping[str, np.ndarray]) -> dict:
+    """Static sizes covering every configuration of the columns (one compile per sweep):
+    n_samples, n_preview, n_impulses, max_steps, sim_substeps, generator, n_horizon."""
+    walk, end = _durations(c)
+    T = np.asarray(c["preview_T"], float)
+    return dict(
+        n_samples=math.ceil(np.max(end / T) - 1e-9) + 1,
+        n_preview=int(np.max(np.round(np.asarray(c["preview_horizon"]) / T))),
+        n_impulses=int(np.max(np.floor(walk / np.asarray(c["impulse_every"]) + 1e-9))) + 1,
+        max_steps=max(int(np.max(c["n_steps"])), 1),
+        sim_substeps=int(np.max(c["sim_substeps"])),
+        **generator_static(c),
+    )
 
 
 @jax.tree_util.register_dataclass
@@ -102,12 +181,15 @@ def pushed_runs(
       record: static; keep the (n, n_runs) trajectories.
     Runs: +impulse at every time, −impulse at every time, one unpushed run.
     """
-    T = p.preview_T
-    sub = p.sim_substeps
+    model = p.model
+    T = p.preview.T
+    sub = p.push.sim_substeps
     h = T / sub
     r = rot_half_width
     pattern = pattern_on(T, p.n_samples)
-    generated = generate_reference(p, pattern.zmp, pattern.lower, pattern.upper)
+    generated = generate_reference(
+        model, p.preview, p.gen, p.n_preview, pattern.zmp, pattern.lower, pattern.upper
+    )
     states, jerk, planned = generated.states, generated.jerk, generated.planned_zmp
     valid_gen = jnp.arange(p.n_samples) <= jnp.round(pattern.end / T).astype(jnp.int32)
     planned_error = jnp.max(jnp.where(valid_gen, jnp.abs(planned - pattern.zmp), 0.0)) / r
@@ -119,23 +201,33 @@ def pushed_runs(
         ref, sim_pattern = states, pattern
     else:  # exact jerk-input reference between generator samples
         s = jnp.arange(sub) * h
-        A_s, B_s, _ = jax.vmap(lambda tau: cart_table_matrices(p.com_height, tau, p.gravity))(s)
+        A_s, B_s, _ = jax.vmap(
+            lambda tau: cart_table_matrices(model.com_height, tau, model.gravity)
+        )(s)
         ref = (jnp.einsum("sij,kj->ksi", A_s, states) + jnp.einsum("si,k->ksi", B_s, jerk)).reshape(
             -1, 3
         )
         sim_pattern = pattern_on(h, p.n_samples * sub)
 
-    ctrl = cart_controller(p, r)
-    impulse = p.impulse_scale * max_single_support_impulse(p.com_height, -r, r, p.mass)
-    t_kick = jnp.arange(p.n_impulses) * p.impulse_every
+    law = combined_law(combined_controller(model, p.lqr, r))
+    n_imp = p.n_impulses
+    impulse = p.push.impulse_scale * max_single_support_impulse(model.com_height, -r, r, model.mass)
+    t_kick = jnp.arange(n_imp) * p.push.impulse_every
     kick_valid = t_kick <= pattern.walk_end + 1e-9
     kick_index = jnp.round(t_kick / h).astype(jnp.int32)
     end_index = jnp.round(pattern.end / h).astype(jnp.int32)
-    dv = impulse / p.mass
-    kick = jnp.concatenate([jnp.full(p.n_impulses, dv), jnp.full(p.n_impulses, -dv), jnp.zeros(1)])
+    dv = impulse / model.mass
+    kick = jnp.concatenate([jnp.full(n_imp, dv), jnp.full(n_imp, -dv), jnp.zeros(1)])
     kick_at = jnp.concatenate([kick_index, kick_index, jnp.full(1, -1, jnp.int32)])
-    out = simulate_pushes(
-        ctrl, h, ref, sim_pattern.lower, sim_pattern.upper, kick, kick_at, end_index, record
+    out = rollout(
+        CONTROLLERS["combined"],
+        law,
+        model,
+        h,
+        (ref[0, 0], ref[0, 1]),
+        combined_reference(law, ref, sim_pattern.lower, sim_pattern.upper),
+        Pushes(kick, kick_at, end_index),
+        record,
     )
     return PushSetup(
         pattern=pattern,
@@ -163,7 +255,7 @@ def run_failures(setup: PushSetup) -> tuple[Array, Array]:
     return zmp_exit, not_recovered
 
 
-def push_metrics(setup: PushSetup, n_impulses: int, com_height: Array, gravity: Array) -> dict:
+def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
     """The verdict and summary metrics (:data:`METRICS`) of one configuration's runs.
 
     stable, n_impulses, n_failed, worst_zmp_margin [m], first_failure_time
@@ -173,6 +265,7 @@ def push_metrics(setup: PushSetup, n_impulses: int, com_height: Array, gravity: 
     end, signed), nominal_stable, planned_zmp_error (max |planned − desired
     ZMP| / r), planned_zmp_margin [m] (negative: the plan leaves the RoT),
     generator_failures (non-converged generator QPs), impulse [kg m/s].
+    model: the :class:`~zmpjax.models.cart_table.CartModel` (for the capture point).
     """
     out, pattern = setup.outcome, setup.pattern
     zmp_exit, not_recovered = run_failures(setup)
@@ -189,7 +282,10 @@ def push_metrics(setup: PushSetup, n_impulses: int, com_height: Array, gravity: 
     first = jnp.argmin(order_key)
     any_pushed_failure = jnp.any(pushed_failed)
     mode = jnp.where(zmp_exit[:-1][first], 1, 2)
-    cp = capture_point(out.x_end, out.x_dot_end, com_height, gravity) - pattern.final_foothold
+    cp = (
+        capture_point(out.x_end, out.x_dot_end, model.com_height, model.gravity)
+        - pattern.final_foothold
+    )
     cp_worst = cp[jnp.argmax(jnp.where(valid, jnp.abs(cp), -1.0))]
     return dict(
         stable=~(any_pushed_failure | nominal_failed),
@@ -208,4 +304,16 @@ def push_metrics(setup: PushSetup, n_impulses: int, com_height: Array, gravity: 
         planned_zmp_margin=setup.planned_margin,
         generator_failures=setup.generator_failures,
         impulse=setup.impulse,
+    )
+
+
+def push_record(setup: PushSetup, p) -> dict:
+    """The record of one configuration's push test (a scenario's ``record``):
+    ``setup`` (with the trajectories, ``pushed_runs(..., record=True)``), ``metrics``
+    (:func:`push_metrics`) and ``failed`` (n_runs,) bool, each run's verdict."""
+    zmp_exit, not_recovered = run_failures(setup)
+    return dict(
+        setup=setup,
+        metrics=push_metrics(setup, p.n_impulses, p.model),
+        failed=zmp_exit | not_recovered,
     )
