@@ -44,17 +44,18 @@ def columns(generator: str, batch: int) -> dict:
 
 
 def reference_only(p):
+    g_ = p.gait
     pat = walking_pattern(
-        p.preview_T,
+        p.preview.T,
         p.n_samples,
-        p.step_size,
-        p.step_time,
-        p.double_support,
-        p.n_steps,
+        p.sagittal.step_size,
+        g_.step_time,
+        g_.double_support,
+        g_.n_steps,
         p.max_steps,
-        rot_half_width=p.support_polygon / 2 - p.safety_margin,
+        rot_half_width=p.foot.rot_half_width(p.model.safety_margin),
     )
-    g = generate_reference(p, pat.zmp, pat.lower, pat.upper)
+    g = generate_reference(p.model, p.preview, p.gen, p.n_preview, pat.zmp, pat.lower, pat.upper)
     return g.planned_zmp, g.qp_failed
 
 

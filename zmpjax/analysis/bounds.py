@@ -138,7 +138,7 @@ class Bounds:
 
 
 def _other_axes(df: pd.DataFrame) -> dict[str, list[Any]]:
-    from zmpjax.scenarios.cart_walking import METRICS
+    from zmpjax.sim.push_test import METRICS
 
     columns = df.attrs.get("columns")
     if isinstance(columns, dict):

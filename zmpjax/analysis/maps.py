@@ -129,7 +129,7 @@ def _iso_speed(ax, x: str, y: str, xs: float, ys: float, speeds: Sequence[float]
 
 def _aggregated(df: pd.DataFrame, used: set[str]) -> list[str]:
     """Swept columns (other than those plotted) that vary: the map averages over them."""
-    from zmpjax.scenarios.cart_walking import METRICS
+    from zmpjax.sim.push_test import METRICS
 
     skip = set(METRICS) | {"config_id", "speed"} | used
     out = []

@@ -158,7 +158,7 @@ def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
 def _evaluate(p):
     s = cf.frontal_setup(p)
     zmp_exit, not_recovered = run_failures(s)
-    h = p.preview_T / p.sim_substeps
+    h = p.preview.T / p.push.sim_substeps
     k = jnp.clip(jnp.round(s.t_kick / h).astype(jnp.int32), 0, s.reference.shape[0] - 1)
     return dict(
         cf.cart_frontal(p),

@@ -28,12 +28,9 @@ from dataclasses import dataclass
 import jax
 from jax import Array
 
-from zmpjax.control.combined import LQRTuning
-from zmpjax.control.generators import GeneratorTuning, devices_for_generator
-from zmpjax.control.preview import PreviewTuning
-from zmpjax.gait.timing import GaitTiming, LateralGait
-from zmpjax.models.cart_table import CartModel
-from zmpjax.params import group, static_field
+from zmpjax.control.generators import devices_for_generator
+from zmpjax.gait.timing import LateralGait
+from zmpjax.params import group
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.planes import (  # noqa: F401  (frontal_setup: part of this module's API)
     FRONTAL_METRICS,
@@ -44,29 +41,19 @@ from zmpjax.sim.planes import (  # noqa: F401  (frontal_setup: part of this modu
 )
 from zmpjax.sim.push_test import (
     FAILURE_MODES,
-    PushTest,
+    PushTestParams,
     push_static_sizes,
 )
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
-class CartFrontalParams:
+class CartFrontalParams(PushTestParams):
     """One configuration of the frontal push test: the groups of ``cart_walking``
     (model, LQR, gait timing, push test, preview, generator) without the sagittal
     foot and step, plus :class:`LateralGait`; static sizes as ``cart_walking``'s."""
 
-    model: CartModel = group(CartModel)
-    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
-    gait: GaitTiming = group(GaitTiming)
-    push: PushTest = group(PushTest)
-    preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
-    gen: GeneratorTuning = group(GeneratorTuning)
     lateral: LateralGait = group(LateralGait)
-    n_samples: int = static_field()
-    n_preview: int = static_field()
-    n_impulses: int = static_field()
-    max_steps: int = static_field()
 
 
 def cart_frontal_params(**overrides) -> CartFrontalParams:

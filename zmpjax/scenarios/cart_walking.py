@@ -29,42 +29,30 @@ from dataclasses import dataclass
 import jax
 from jax import Array
 
-from zmpjax.control.combined import LQRTuning
-from zmpjax.control.generators import GeneratorTuning, devices_for_generator
-from zmpjax.control.preview import PreviewTuning
-from zmpjax.gait.timing import GaitTiming, SagittalGait
-from zmpjax.models.cart_table import CartModel, Foot
-from zmpjax.params import group, static_field
+from zmpjax.control.generators import devices_for_generator
+from zmpjax.gait.timing import SagittalGait
+from zmpjax.models.cart_table import Foot
+from zmpjax.params import group
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.planes import check_sagittal, sagittal_metrics, sagittal_record, sagittal_setup
 from zmpjax.sim.push_test import (
     FAILURE_MODES,
     METRICS,
     ZMP_TOLERANCE,  # noqa: F401  (part of this module's API)
-    PushTest,
+    PushTestParams,
     push_static_sizes,
 )
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
-class CartWalkingParams:
+class CartWalkingParams(PushTestParams):
     """One configuration of the walking push test: the groups both planes share
     (traced scalars, SI units), the sagittal step and foot, and the static sizes
     shared by every configuration of a batch (:func:`~zmpjax.sim.push_test.push_static_sizes`)."""
 
-    model: CartModel = group(CartModel)
     foot: Foot = group(Foot)
     sagittal: SagittalGait = group(SagittalGait)
-    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
-    gait: GaitTiming = group(GaitTiming)
-    push: PushTest = group(PushTest)
-    preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
-    gen: GeneratorTuning = group(GeneratorTuning)
-    n_samples: int = static_field()  # generator samples
-    n_preview: int = static_field()  # preview gain slots (≥ horizon / T)
-    n_impulses: int = static_field()  # impulse time slots
-    max_steps: int = static_field()  # regular-step slots
 
 
 def cart_walking_params(**overrides) -> CartWalkingParams:

@@ -24,12 +24,10 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from zmpjax.control.combined import LQRTuning
-from zmpjax.control.generators import GeneratorTuning, devices_for_generator
-from zmpjax.control.preview import PreviewTuning
-from zmpjax.gait.timing import GaitTiming, LateralGait, SagittalGait
-from zmpjax.models.cart_table import CartModel, Foot
-from zmpjax.params import group, static_field
+from zmpjax.control.generators import devices_for_generator
+from zmpjax.gait.timing import LateralGait, SagittalGait
+from zmpjax.models.cart_table import Foot
+from zmpjax.params import group
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.planes import (
     FRONTAL_METRICS,
@@ -38,7 +36,7 @@ from zmpjax.sim.planes import (
     frontal_metrics,
     sagittal_metrics,
 )
-from zmpjax.sim.push_test import FAILURE_MODES, PushTest, push_static_sizes
+from zmpjax.sim.push_test import FAILURE_MODES, PushTestParams, push_static_sizes
 from zmpjax.sim.push_test import METRICS as PUSH_METRICS
 
 PLANES = ("none", "sagittal", "frontal", "both")
@@ -46,24 +44,14 @@ PLANES = ("none", "sagittal", "frontal", "both")
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
-class Walking3DParams:
+class Walking3DParams(PushTestParams):
     """The parameters of both planes of one configuration: every shared group once and
     each plane's step geometry; the whole params is passed to both planes' push tests
     (:mod:`zmpjax.sim.planes`), which read the groups they need."""
 
-    model: CartModel = group(CartModel)
     foot: Foot = group(Foot)
     sagittal: SagittalGait = group(SagittalGait)
-    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
-    gait: GaitTiming = group(GaitTiming)
-    push: PushTest = group(PushTest)
-    preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
-    gen: GeneratorTuning = group(GeneratorTuning)
     lateral: LateralGait = group(LateralGait)
-    n_samples: int = static_field()
-    n_preview: int = static_field()
-    n_impulses: int = static_field()
-    max_steps: int = static_field()
 
 
 def check(c: Mapping[str, np.ndarray]) -> None:

@@ -14,7 +14,7 @@ off), ``u`` the plant input held until the next control sample and ``info`` a
 pytree of per-step diagnostics (e.g. ``converged`` of a QP).
 
 A **plant** step is ``step(params, state, u, dt) -> state`` (the cart's exact
-zero-order hold, :func:`zmpjax.models.cart_table.zoh_step`; the four-link RK4,
+zero-order hold, :func:`zmpjax.models.cart_table.step`; the four-link RK4,
 :func:`zmpjax.models.four_link.rk4_step`).
 
 A new controller is one module with ``init`` and ``step`` and one line in the

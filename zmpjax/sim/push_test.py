@@ -18,12 +18,14 @@ for a pattern given as input so that the frontal plane
    CoM does not end (after the settle phase) inside the final RoT; the
    configuration is stable iff no run fails.
 
-``p`` is the params of a cart push-test scenario: the groups ``model``
-(:class:`~zmpjax.models.cart_table.CartModel`), ``lqr``
-(:class:`~zmpjax.control.combined.LQRTuning`), ``push`` (:class:`PushTest`),
+``p`` is the params of a cart push-test scenario, a :class:`PushTestParams`:
+the groups ``model`` (:class:`~zmpjax.models.cart_table.CartModel`), ``lqr``
+(:class:`~zmpjax.control.combined.LQRTuning`), ``gait``
+(:class:`~zmpjax.gait.timing.GaitTiming`), ``push`` (:class:`PushTest`),
 ``preview`` (:class:`~zmpjax.control.preview.PreviewTuning`), ``gen``
 (:class:`~zmpjax.control.generators.GeneratorTuning`) and the static sizes
-``n_samples``, ``n_preview``, ``n_impulses`` (:func:`push_static_sizes`).
+``n_samples``, ``n_preview``, ``n_impulses``, ``max_steps``
+(:func:`push_static_sizes`); each plane adds its step geometry.
 Written for one configuration; the sagittal (``cart_walking``) and frontal
 (``cart_frontal``) scenarios differ only in their pattern.
 """
@@ -40,12 +42,19 @@ import numpy as np
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.combined import combined_controller, combined_law
-from zmpjax.control.generators import check_generator, generate_reference, generator_static
+from zmpjax.control.combined import LQRTuning, combined_controller, combined_law
+from zmpjax.control.generators import (
+    GeneratorTuning,
+    check_generator,
+    generate_reference,
+    generator_static,
+)
+from zmpjax.control.preview import PreviewTuning
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
 from zmpjax.gait import WalkingPattern
-from zmpjax.models.cart_table import cart_table_matrices
-from zmpjax.params import param
+from zmpjax.gait.timing import GaitTiming
+from zmpjax.models.cart_table import CartModel, cart_table_matrices
+from zmpjax.params import group, param, static_field
 from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference, rollout
 
 ZMP_TOLERANCE = 1e-6  # m
@@ -91,6 +100,25 @@ class PushTest:
         high=16,
         static=True,
     )
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PushTestParams:
+    """The groups every plane's push test reads (module docstring), shared whole by
+    ``cart_walking``, ``cart_frontal`` and ``cart_walking_3d`` (which subclass it with
+    their step geometry), plus the static sizes of :func:`push_static_sizes`."""
+
+    model: CartModel = group(CartModel)
+    lqr: LQRTuning = group(LQRTuning, prefix="lqr_")
+    gait: GaitTiming = group(GaitTiming)
+    push: PushTest = group(PushTest)
+    preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
+    gen: GeneratorTuning = group(GeneratorTuning)
+    n_samples: int = static_field()  # generator samples
+    n_preview: int = static_field()  # preview gain slots (≥ horizon / T)
+    n_impulses: int = static_field()  # impulse time slots
+    max_steps: int = static_field()  # regular-step slots
 
 
 def _durations(c: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
