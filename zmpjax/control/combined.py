@@ -237,20 +237,3 @@ def combined_control(
     mode = limit_mode(law, e, e_dot, allowed_band(law, x_ref, x_ddot_ref, lower, upper))
     force, zmp = apply_law(law, mode, x, e, e_dot, x_ddot_ref, lower, upper)
     return force, mode, zmp
-
-
-def combined_force(
-    ctrl: CombinedController,
-    x: Array,
-    x_dot: Array,
-    x_ref: Array,
-    x_dot_ref: Array,
-    x_ddot_ref: Array,
-    lower: Array,
-    upper: Array,
-) -> tuple[Array, Array]:
-    """Force [N] and ZMP-limit flag of :func:`combined_control`."""
-    force, limit_mode, _ = combined_control(
-        ctrl, x, x_dot, x_ref, x_dot_ref, x_ddot_ref, lower, upper
-    )
-    return force, limit_mode
