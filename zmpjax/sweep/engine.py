@@ -36,6 +36,7 @@ from zmpjax.sweep.execute import (
     dispatch,
     metric_arrays,
     place_batch,
+    run_batch,
     run_one,
 )
 from zmpjax.sweep.grid import Chunk
@@ -56,6 +57,7 @@ __all__ = [
     "metric_arrays",
     "place_batch",
     "plan",
+    "run_batch",
     "run_one",
     "run_sweep",
 ]

@@ -61,6 +61,28 @@ def run_one(
     return jax.tree.map(np.asarray, _COMPILED[key][0](params))
 
 
+def run_batch(scenario: Scenario, columns: dict[str, Any], record: bool = True) -> dict[str, Any]:
+    """Several configurations of ``scenario`` at once, vmapped and jitted here.
+
+    ``columns``: parameter name -> (n,) values (or scalars, broadcast); the rest
+    are defaults. The static sizes are fitted to the whole batch (one compile).
+    Returns ``vmap(scenario.record)`` (or ``scenario.run``) with a leading axis n,
+    as NumPy arrays.
+    """
+    if record and scenario.record is None:
+        raise ValueError(f"scenario {scenario.name!r} has no record mode")
+    n = max([int(np.size(v)) for v in columns.values() if np.ndim(v) > 0] or [1])
+    cols = scenario.columns(columns, n=n)
+    static = scenario.static_sizes(cols)
+    params = scenario.make_params(cols, static)
+    key = ("batch", scenario.name, record, n, freeze(static))
+    if key not in _COMPILED:
+        fn = jax.vmap(scenario.record if record else scenario.run)
+        t0 = time.perf_counter()
+        _COMPILED[key] = (jax.jit(fn).lower(params).compile(), time.perf_counter() - t0)
+    return jax.tree.map(np.asarray, _COMPILED[key][0](params))
+
+
 def clear_cache() -> None:
     """Forget compiled functions (tests use it to count compilations from scratch)."""
     _COMPILED.clear()

@@ -30,6 +30,7 @@ from zmpjax.analysis.report.render import markdown
 from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.sim.push_test import FAILURE_MODES, run_failures
+from zmpjax.sweep.engine import run_batch
 
 TITLE = "Beyond the thesis: the frontal plane"
 NAME = "frontal_map"
@@ -59,9 +60,8 @@ def _plt():
 def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
     """Lateral reference of the default gait and every pushed run of a failing gait."""
     cols = columns([REFERENCE_GAIT, PUSHED_GAIT])
-    static = cf.static_sizes(cols)
-    run = jax.jit(jax.vmap(lambda p: (cf.frontal_setup(p, record=True), cf.cart_frontal(p))))
-    setups, metrics = jax.device_get(run(cf.make_params(cols, static)))
+    rec = run_batch(cf.SCENARIO, cols)
+    setups, metrics = rec["setup"], rec["metrics"]
     plt = _plt()
     h = float(cols["preview_T"][0])
     paths, facts = [], {}

@@ -10,14 +10,12 @@ point of the time-varying support, y_cp(t0) ≤ ω∫e^{−ω(s−t0)} upper(s) 
 
 from __future__ import annotations
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
 from zmpjax.constants import GRAVITY as G
 from zmpjax.control.zmp_limit import in_zmp_limit_basin
 from zmpjax.scenarios import cart_frontal as cf
-from zmpjax.sim.push_test import run_failures
+from zmpjax.sweep.engine import run_batch
 
 THESIS_R = 3e-3  # preview_R of the thesis-matching variant (configs/thesis_match.yaml)
 # check batch: standing on both feet (step width, CoM height) x impulse factors
@@ -41,17 +39,19 @@ def columns(configs: list[dict]) -> dict[str, np.ndarray]:
     return cf.SCENARIO.columns(values, n=len(configs))
 
 
-def _evaluate(p):
-    s = cf.frontal_setup(p)
-    zmp_exit, not_recovered = run_failures(s)
-    h = p.preview.T / p.push.sim_substeps
-    k = jnp.clip(jnp.round(s.t_kick / h).astype(jnp.int32), 0, s.reference.shape[0] - 1)
+def _evaluate(cols: dict[str, np.ndarray]) -> dict:
+    """The metrics and per-run results of a batch of ``cart_frontal`` configurations
+    (its record mode through the engine), with the reference state at each push."""
+    rec = run_batch(cf.SCENARIO, cols)
+    s = rec["setup"]
+    h = cols["preview_T"] / cols["sim_substeps"]
+    k = np.clip(np.round(s.t_kick / h[:, None]).astype(int), 0, s.reference.shape[1] - 1)
     return dict(
-        cf.cart_frontal(p),
-        failed=zmp_exit | not_recovered,
+        rec["metrics"],
+        failed=rec["failed"],
         min_margin=s.outcome.min_margin,
         x_end=s.outcome.x_end,
-        ref_at_kick=s.reference[k],
+        ref_at_kick=np.take_along_axis(s.reference, k[..., None], axis=1),
     )
 
 
@@ -97,10 +97,9 @@ def mid_walk_bound(y: float, v: float) -> float:
 def check_batch() -> dict:
     """Run the mirror / basin checks (two passes of one compiled batch); return their facts."""
     n_last = len(LAST_FACTORS)
-    run = jax.jit(jax.vmap(_evaluate))
     probe = columns(_check_configs([[1.0] * n_last] * len(LAST_STANCE), [1.0] * len(MID_FACTORS)))
     static = cf.static_sizes(probe)
-    first = jax.device_get(run(cf.make_params(probe, static)))
+    first = _evaluate(probe)
     n_stand = 4 * len(STAND_FACTORS)
     start = 2 + n_stand
     last_scales, last_rows = [], []
@@ -114,7 +113,7 @@ def check_batch() -> dict:
     y, v, _ = first["ref_at_kick"][mid, 1]
     s_mid = mid_walk_bound(y, v)
     cols = columns(_check_configs(last_scales, [f * s_mid for f in MID_FACTORS]))
-    out = jax.device_get(run(cf.make_params(cols, static)))
+    out = _evaluate(cols)
 
     # mirror: run by run, a + push with the left foot first is a − push with the right first
     n = static["n_impulses"]

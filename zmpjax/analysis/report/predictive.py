@@ -104,7 +104,6 @@ def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], di
     zc = 0.8
     pat = walking_pattern(T_FINE, N_SAMPLES, rot_half_width=R_HALF, max_steps=4, **gait)
 
-    @jax.jit
     def run(zmp):
         prob = pr.predictive_problem(zc, T_FINE, 1.0, R_TIGHT, N_FINE)
         pred, _ = pr.predictive_reference(prob, zmp)
@@ -143,7 +142,6 @@ def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
     zc, gait = 0.8, dict(step_size=0.4, step_time=1.0, double_support=0.2)
     pat = walking_pattern(T_QP, rot_half_width=R_HALF, **gait)
 
-    @jax.jit
     def run(zmp, lower, upper):
         prob = pr.predictive_problem(zc, T_QP, 1.0, R_LOOSE, N_QP)
         free, _ = pr.predictive_reference(prob, zmp)
@@ -190,8 +188,7 @@ def radius_table(horizons=(0.4, 0.8, 1.2, 1.6, 2.4), ratios=(1e-6, 1e-4, 1e-3)) 
     """Spectral radius of the analytic generator's loop (eq. 10) at T 50 ms, z_c 0.8 m."""
     n_max = round(max(horizons) / T_QP)
 
-    @jax.jit
-    def radius(n, ratio):  # one compile: horizon traced inside n_max slots
+    def radius(n, ratio):  # horizon traced inside n_max slots: one vmapped evaluation
         return pr.closed_loop_radius(pr.predictive_problem(0.8, T_QP, 1.0, ratio, n_max, n))
 
     n, r = np.meshgrid(np.round(np.asarray(horizons) / T_QP), np.asarray(ratios), indexing="ij")
