@@ -112,12 +112,12 @@ def _run(impulse, n=200, ctrl=CTRL):
 
     def body(carry, _):
         q, v, cs = carry
-        tau, cs, info = atr.atr_step(ctrl, cs, q, v, REF, 1e-3)
+        tau, cs, info = atr.step(ctrl, cs, (q, v), REF)  # ctrl.dt = 1e-3 s
         tau_mfc = mfc_torque(q, v, *REF)
         q1, v1 = fl.rk4_step(q, v, tau, 1e-3)
         return (q1, v1, cs), (tau, tau_mfc, cs.mode, info.zmp_limit, fl.zmp(q, v, tau))
 
-    _, out = jax.lax.scan(body, (Q0, v0, atr.init_state()), None, n)
+    _, out = jax.lax.scan(body, (Q0, v0, atr.init(ctrl, (Q0, v0))), None, n)
     return out
 
 

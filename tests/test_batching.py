@@ -18,7 +18,9 @@ def damped(p):
     return {"final": final, "peak": jnp.max(jnp.abs(path), axis=0), "n": jnp.sum(path > 0)}
 
 
-@pytest.mark.parametrize("n, tile, shards", [(37, 8, 1), (37, 8, 2), (64, 16, 2), (5, 8, 1), (9, 4, 3)])
+@pytest.mark.parametrize(
+    "n, tile, shards", [(37, 8, 1), (37, 8, 2), (64, 16, 2), (5, 8, 1), (9, 4, 3)]
+)
 def test_equals_vmap(n, tile, shards):
     rng = np.random.default_rng(n)
     params = {

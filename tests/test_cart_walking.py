@@ -85,24 +85,38 @@ def test_mirror_symmetry():
     for key in ("worst_zmp_margin", "zmp_limit_time", "planned_zmp_error"):
         np.testing.assert_allclose(out[key][0], out[key][1], atol=1e-9, err_msg=key)
     assert out["first_failure_sign"][0] == -out["first_failure_sign"][1]
-    np.testing.assert_allclose(out["final_capture_point"][0], -out["final_capture_point"][1], atol=1e-9)
+    np.testing.assert_allclose(
+        out["final_capture_point"][0], -out["final_capture_point"][1], atol=1e-9
+    )
 
 
 def test_standing_push_limit_matches_capture_point_bound():
     """Standing still (no steps), the push test passes just below the closed-form impulse and fails above."""
     f = jax.jit(jax.vmap(zj.cart_walking))
-    standing = dict(n_steps=0, step_size=0.0, accel_step_time=0.0, stop_step_time=0.0, settle_time=4.0)
+    standing = dict(
+        n_steps=0, step_size=0.0, accel_step_time=0.0, stop_step_time=0.0, settle_time=4.0
+    )
     cols = SCENARIO.columns({**standing, "impulse_scale": np.array([0.97, 1.05])}, n=2)
     # the "walk" has zero length: exactly one impulse time (t = 0), both signs
     out = jax.device_get(f(make_params(cols, static_sizes(cols))))
     assert list(out["stable"]) == [True, False]
     assert list(out["n_impulses"]) == [2, 2]
-    np.testing.assert_allclose(out["impulse"], np.array([0.97, 1.05]) * 88.02 * np.sqrt(9.81 / 0.8) * 0.105)
+    np.testing.assert_allclose(
+        out["impulse"], np.array([0.97, 1.05]) * 88.02 * np.sqrt(9.81 / 0.8) * 0.105
+    )
 
 
 def test_no_push_is_always_stable_and_larger_pushes_fail_more():
     f = jax.jit(jax.vmap(zj.cart_walking))
-    cols = SCENARIO.columns({**FAST, "com_height": 0.5, "double_support": 0.2, "impulse_scale": np.array([0.0, 1.1, 1.4])}, n=3)
+    cols = SCENARIO.columns(
+        {
+            **FAST,
+            "com_height": 0.5,
+            "double_support": 0.2,
+            "impulse_scale": np.array([0.0, 1.1, 1.4]),
+        },
+        n=3,
+    )
     out = jax.device_get(f(make_params(cols, static_sizes(cols))))
     assert out["stable"][0] and out["n_failed"][0] == 0
     assert out["n_failed"][0] <= out["n_failed"][1] < out["n_failed"][2]
@@ -153,7 +167,9 @@ def test_first_failure_is_the_earliest_failing_push(batched):
     n = static["n_impulses"]
     checked = 0
     for i in range(len(cols["com_height"])):
-        failed = (zmp_exit[i] | not_recovered[i])[:-1] & np.tile(np.asarray(setups.kick_valid[i]), 2)
+        failed = (zmp_exit[i] | not_recovered[i])[:-1] & np.tile(
+            np.asarray(setups.kick_valid[i]), 2
+        )
         t = np.tile(np.asarray(setups.t_kick[i]), 2)
         if not failed.any():
             assert np.isnan(out["first_failure_time"][i]) and out["first_failure_sign"][i] == 0

@@ -11,7 +11,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def test_unknown_key_in_base_config_names_file_key_and_suggestion(tmp_path):
-    text = (REPO / "configs" / "atlas_cart.yaml").read_text().replace("  mass: 88.02", "  mas: 88.02")
+    text = (
+        (REPO / "configs" / "atlas_cart.yaml").read_text().replace("  mass: 88.02", "  mas: 88.02")
+    )
     (tmp_path / "base.yaml").write_text(text)
     (tmp_path / "s.yaml").write_text(
         "name: s\nscenario: cart_walking\nconfig: base.yaml\ngrid:\n  com_height: {values: [0.5]}\n"

@@ -13,6 +13,7 @@ from zmpjax.models import four_link as fl
 from zmpjax.models import poses as ps
 from zmpjax.scenarios import four_link_impulse as imp
 from zmpjax.scenarios import four_link_tracking as trk
+from zmpjax.sim.four_link import PoseOffset
 
 P = fl.DEFAULT
 M_ = np.asarray(P.mass)
@@ -360,7 +361,7 @@ def _value_and_grad(run, metric):
     runs, the gradient and the finite differences."""
 
     def f(p, offset):
-        out = run(dataclasses.replace(p, pose_offset=offset))
+        out = run(dataclasses.replace(p, pose=PoseOffset.of(offset)))
         return out[metric], out
 
     return jax.jit(jax.value_and_grad(f, argnums=1, has_aux=True))
@@ -397,7 +398,7 @@ def scenarios():
         p1 = _unbatch(batch, 1)
         batches[name] = batch
         lowered[name, "vmap"] = jax.jit(jax.vmap(run)).lower(batch)
-        lowered[name, "single"] = _value_and_grad(run, metric).lower(p1, p1.pose_offset)
+        lowered[name, "single"] = _value_and_grad(run, metric).lower(p1, p1.pose.vector())
     with ThreadPoolExecutor(max_workers=2) as pool:
         futures = {k: pool.submit(low.compile) for k, low in lowered.items()}
         compiled = {k: f.result() for k, f in futures.items()}
@@ -411,7 +412,7 @@ def _check_vmap_equals_single(out, single, batch, n):
     ones = []
     for i in range(n):
         p = _unbatch(batch, i)
-        (_, one), _ = single(p, p.pose_offset)
+        (_, one), _ = single(p, p.pose.vector())
         for k in one:
             np.testing.assert_allclose(out[k][i], one[k], rtol=1e-10, atol=1e-12, err_msg=k)
         ones.append(one)

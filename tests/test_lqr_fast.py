@@ -14,7 +14,9 @@ def test_atan2_matches_numpy_everywhere():
     edge = np.array([0.0, 1.0, -1.0, 0.0, 1e-300, 2.414213562373095, 0.66, -0.66])
     edge_x = np.array([1.0, 0.0, 0.0, -1.0, 1.0, 1.0, 1.0, -1.0])
     for yy, xx in ((y, x), (edge, edge_x), (x, y)):
-        np.testing.assert_allclose(np.asarray(atan2(yy, xx)), np.arctan2(yy, xx), rtol=0, atol=5e-16)
+        np.testing.assert_allclose(
+            np.asarray(atan2(yy, xx)), np.arctan2(yy, xx), rtol=0, atol=5e-16
+        )
 
 
 @pytest.mark.parametrize("com_height", [0.5, 0.9])

@@ -117,7 +117,11 @@ def test_failed_mpc_qp_is_reported_and_not_used():
     ctrl = mpc.MPCController()
     q0 = reference_pose(0.7)
     v = jnp.zeros(4).at[1].set(jnp.nan)
-    tau, _, info = jax.jit(lambda q, v: mpc.mpc_step(ctrl, mpc.init_state(), q, v, q0))(q0, v)
+    tau, _, info = jax.jit(
+        lambda q, v: mpc.step(
+            ctrl, mpc.init(ctrl, (q, v)), (q, v), mpc.standing_reference(ctrl, q0)
+        )
+    )(q0, v)
     assert not bool(info.converged)
     np.testing.assert_allclose(tau, fl.gravity_torque(q0))
     # note: an inset larger than the RoT half-width is *not* infeasible for the linearised

@@ -102,7 +102,9 @@ def test_planned_zmp_follows_desired():
     assert abs(float(states[-1, 0]) - 1.8) < 1e-4 and abs(float(states[-1, 1])) < 1e-4
     # the generator's state obeys the jerk-input model exactly
     A, B, _ = (np.asarray(m) for m in cart_table_matrices(zc, T))
-    np.testing.assert_allclose(np.asarray(states[1:]), np.asarray(states[:-1]) @ A.T + np.outer(jerk[:-1], B), atol=1e-12)
+    np.testing.assert_allclose(
+        np.asarray(states[1:]), np.asarray(states[:-1]) @ A.T + np.outer(jerk[:-1], B), atol=1e-12
+    )
 
 
 def test_longer_preview_reduces_overshoot():

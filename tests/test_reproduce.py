@@ -58,9 +58,15 @@ def test_reproduce_writes_every_section(tmp_path):
 
 def test_later_sections_follow_chapter_2(tmp_path):
     ch2 = [Claim("Fig. 2.2", "a", "b", True)]
-    later = [Section("Beyond the thesis", [Claim("Fig. X", "c", "d", False, "why not")], {"T": "| x |"})]
+    later = [
+        Section("Beyond the thesis", [Claim("Fig. X", "c", "d", False, "why not")], {"T": "| x |"})
+    ]
     md, html = write_report(tmp_path, ch2, {}, "header", later)
     text = md.read_text()
-    assert text.index("# Thesis chapter 2") < text.index("## Fig. 2.2") < text.index("# Beyond the thesis")
+    assert (
+        text.index("# Thesis chapter 2")
+        < text.index("## Fig. 2.2")
+        < text.index("# Beyond the thesis")
+    )
     assert "**Verdict: differs: why not**" in text and "## T\n\n| x |" in text
     assert html.read_text().count("<h1>") == 3

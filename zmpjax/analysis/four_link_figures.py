@@ -7,6 +7,7 @@ at y_c = 0.7 m; tracking with the default ``four_link_tracking`` configuration.
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import jax
 import jax.numpy as jnp
@@ -17,6 +18,7 @@ from zmpjax.analysis.plotting import save_figure
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import make_mapping, map_com
 from zmpjax.scenarios import four_link_tracking as trk
+from zmpjax.sweep.engine import run_one
 
 VARIANTS = (("constant", "--"), ("counter", "-"))
 JOINTS = ("θ1 ankle", "θ2 knee", "θ3 hip", "θ4 shoulder")
@@ -63,16 +65,16 @@ def _rot_edges(ax, vertical: bool = False) -> None:
 
 
 def tracking_runs(overrides: dict | None = None):
-    """Simulated tracking of both variants: {name: (time, trace, ref, metrics)}."""
+    """Recorded tracking of both variants (``four_link_tracking`` through
+    :func:`zmpjax.sweep.engine.run_one`): {name: (time, trace, ref, metrics)}, trace with
+    ``com``, ``zmp``, ``ankle_momentum``, ``centroidal_momentum``, ref = (CoM, None,
+    None, planned ZMP, desired ZMP)."""
     out = {}
     for name, _ in VARIANTS:
-        cols = trk.SCENARIO.columns({**(overrides or {}), "mapping": name})
-        p = trk.make_params({k: v[0] for k, v in cols.items()})
-        trace, ref, mapping, q_end = jax.jit(trk.simulate)(p)
-        q_target = map_com(mapping, ref[0][-1])[0]
-        metrics = {k: float(v) for k, v in trk.metrics(p, trace, ref, q_end, q_target).items()}
-        t = np.arange(ref[0].shape[0]) * float(p.preview_T) / p.sim_substeps
-        out[name] = (t, trace, ref, metrics)
+        rec = run_one(trk.SCENARIO, {**(overrides or {}), "mapping": name})
+        metrics = {k: float(rec[k]) for k in trk.SCENARIO.metrics}
+        ref = (rec["com_ref"], None, None, rec["planned"], rec["desired"])
+        out[name] = (rec["t"], SimpleNamespace(**rec), ref, metrics)
     return out
 
 

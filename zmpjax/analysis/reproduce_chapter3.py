@@ -4,9 +4,10 @@ Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
 (Fig. 3.8a) and ``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), from ``sweeps/``
 (``sweeps/quick/`` with ``quick``; ``tiny`` writes smaller grids under
 ``out/sweeps_chapter3``). Time-domain figures (Fig. 3.5b, 3.7a, 3.8b) are
-single simulations; every MPC trace goes through one compiled function of
-2 s (:func:`zmpjax.sim.four_link.simulate_mpc`), which also
-gives Table 3.2's single-run times. The amortised batch times come from the
+single configurations of the ``four_link_tracking``, ``four_link_basin`` and
+``four_link_impulse`` scenarios in record mode
+(:func:`zmpjax.sweep.engine.run_one`, 2 s simulated), which also give Table
+3.2's single-run times. The amortised batch times come from the
 sweeps' own chunk timings (manifest).
 """
 
@@ -15,9 +16,8 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
-import jax
-import jax.numpy as jnp
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -25,16 +25,13 @@ import pandas as pd
 import zmpjax
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.reproduce import Claim, Section, sweep_dir
-from zmpjax.control import atr, mpc
-from zmpjax.control.mfc import KD, KP
 from zmpjax.control.zmp_limit import omega
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
-from zmpjax.models.poses import make_mapping, map_com, reference_pose
 from zmpjax.scenarios import four_link_basin as fb
+from zmpjax.scenarios import four_link_impulse as imp
 from zmpjax.scenarios import four_link_tracking as trk
-from zmpjax.sim.four_link import Trace, simulate_mfc, simulate_mpc, verdict
-from zmpjax.sweep.engine import run_sweep
+from zmpjax.sweep.engine import run_one, run_sweep
 
 TITLE = "Thesis chapter 3: the four-link robot"
 DT, N_SUB, T_SIM = 1e-3, 20, 2.0  # RK4 step, steps per MPC sample, simulated time [s]
@@ -79,98 +76,49 @@ def _amortised(manifest: dict) -> tuple[float, int]:
 # ----------------------------------------------------------------------------- simulations
 
 # one unbatched scenario at a time: the QP's unconstrained-first shortcut applies (mpc.py)
-_MPC_TRACE = jax.jit(
-    lambda q0, v0, refs: simulate_mpc(
-        q0, v0, refs, mpc.MPCController(qp_shortcut=True), N_SUB, DT, fl.DEFAULT
-    )
-)
-_MFC_TRACE = jax.jit(lambda q0, v0, refs: simulate_mfc(q0, v0, refs, KP, KD, DT, fl.DEFAULT))
+MPC_SINGLE = {"controller": "mpc", "mpc_qp_shortcut": True}
 
 
-def _atr_trace(q0, v0, q_pose):
-    ctrl = atr.ATRController()
-    ref = (q_pose, jnp.zeros(4), jnp.zeros(4))
-    m, g = fl.total_mass(), fl.GRAVITY
-
-    def body(carry, _):
-        q, v, cs = carry
-        tau, cs, _ = atr.atr_step(ctrl, cs, q, v, ref, DT)
-        ydd = fl.com_acceleration(q, v, fl.forward_dynamics(q, v, tau))[1]
-        rec = (q, tau[0] / (m * (g + ydd)), fl.com(q))
-        return (*fl.rk4_step(q, v, tau, DT), cs), rec
-
-    (q, _, _), (qs, zmp, com) = jax.lax.scan(body, (q0, v0, atr.init_state()), None, N)
-    return qs, zmp, com, q
-
-
-_ATR_TRACE = jax.jit(_atr_trace)
-
-
-def _timed(f, *args, repeats: int = 3):
-    """(result, median execution seconds) of a compiled call (first call compiles)."""
-    res = jax.block_until_ready(f(*args))
+def _timed(scenario, overrides: dict, repeats: int = 3):
+    """(record as an attribute namespace, median execution seconds) of one configuration
+    through :func:`zmpjax.sweep.engine.run_one` (the first call compiles)."""
+    rec = run_one(scenario, overrides)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        jax.block_until_ready(f(*args))
+        run_one(scenario, overrides)
         times.append(time.perf_counter() - t0)
-    return res, float(np.median(times))
-
-
-def _stable(trace: Trace, q_end, q_target) -> bool:
-    ok, _, _ = verdict(trace, q_end, q_target, fl.com(q_end)[0], 0.5)
-    return bool(ok)
+    return SimpleNamespace(**rec), float(np.median(times))
 
 
 def tracking_runs():
     """Fig. 3.5b: MFC and MPC on the same Kajita reference (ZMP step at 1 s, 2 s, y_c 0.7 m)."""
-    cols = trk.SCENARIO.columns({"step_at": 1.0, "sim_time": T_SIM, "mapping": "counter"})
-    p = trk.make_params({k: v[0] for k, v in cols.items()})
-    mapping = make_mapping(p.com_height, True)
-    xs, vs, as_, planned, desired, _ = trk.reference(p)
-    refs = jax.vmap(lambda x, v, a: map_com(mapping, x, v, a))(xs, vs, as_)
-    (mfc, q_mfc, _), t_mfc = _timed(_MFC_TRACE, refs[0][0], refs[1][0], refs)
-    (mpc_tr, q_mpc, _, ok), t_mpc = _timed(_MPC_TRACE, refs[0][0], refs[1][0], refs)
-    q_target = map_com(mapping, xs[-1])[0]
-    rms = {
-        name: float(jnp.sqrt(jnp.mean((tr.com[:, 0] - xs) ** 2)))
-        for name, tr in (("mfc", mfc), ("mpc", mpc_tr))
-    }
-    dev = {
-        name: float(jnp.max(jnp.abs(tr.zmp - planned)))
-        for name, tr in (("mfc", mfc), ("mpc", mpc_tr))
-    }
-    stable = {
-        "mfc": _stable(mfc, q_mfc, q_target),
-        "mpc": _stable(mpc_tr, q_mpc, q_target) and bool(ok),
-    }
+    base = {"step_at": 1.0, "sim_time": T_SIM, "mapping": "counter"}
+    mfc, t_mfc = _timed(trk.SCENARIO, {**base, "controller": "mfc"})
+    mpc_tr, t_mpc = _timed(trk.SCENARIO, {**base, **MPC_SINGLE})
+    traces = {"mfc": mfc, "mpc": mpc_tr}
     return dict(
-        ref=(xs, planned, desired),
-        traces={"mfc": mfc, "mpc": mpc_tr},
-        rms=rms,
-        zmp_dev=dev,
-        stable=stable,
+        ref=(mfc.com_ref, mfc.planned, mfc.desired),
+        traces=traces,
+        rms={k: float(tr.com_rms_error) for k, tr in traces.items()},
+        zmp_dev={k: float(tr.zmp_max_dev) for k, tr in traces.items()},
+        stable={k: bool(tr.stable) for k, tr in traces.items()},
         times={"mfc": t_mfc, "mpc": t_mpc},
     )
 
 
 def basin_example(x0: float = 0.0, v0: float = 0.65):
     """Fig. 3.7a: cart reference from (x0, ẋ0) and the four-link CoM under MFC and MPC."""
-    cols = fb.SCENARIO.columns({"x0": x0, "v0": v0, "sim_time": T_SIM})
-    p = fb.make_params({k: v[0] for k, v in cols.items()})
-    mapping = make_mapping(p.com_height, True)
-    cart = jax.jit(fb.cart_reference)(p, mapping.x0)
-    refs = jax.vmap(lambda x, v, a: map_com(mapping, x, v, a))(*cart[:3])
-    mfc, q_mfc, _ = _MFC_TRACE(refs[0][0], refs[1][0], refs)
-    mpc_tr, q_mpc, _, ok = _MPC_TRACE(refs[0][0], refs[1][0], refs)
-    q_target = map_com(mapping, cart[0][-1])[0]
+    base = {"x0": x0, "v0": v0, "sim_time": T_SIM}
+    traces = {
+        "mfc": SimpleNamespace(**run_one(fb.SCENARIO, {**base, "controller": "mfc"})),
+        "mpc": SimpleNamespace(**run_one(fb.SCENARIO, {**base, **MPC_SINGLE})),
+    }
+    mfc = traces["mfc"]
     return dict(
-        cart=cart,
-        traces={"mfc": mfc, "mpc": mpc_tr},
-        stable={
-            "mfc": _stable(mfc, q_mfc, q_target),
-            "mpc": _stable(mpc_tr, q_mpc, q_target) and bool(ok),
-        },
+        cart=(mfc.cart_x, mfc.cart_v, mfc.cart_a, mfc.cart_zmp),
+        traces=traces,
+        stable={k: bool(tr.stable) for k, tr in traces.items()},
         x0=x0,
         v0=v0,
     )
@@ -178,19 +126,14 @@ def basin_example(x0: float = 0.0, v0: float = 0.65):
 
 def push_responses(impulse: float = PUSH, com_height: float = PUSH_HEIGHT):
     """Fig. 3.8b: responses to one impulse on the centre of body under MFC, ATR and MPC."""
-    q_pose = reference_pose(com_height)
-    v0 = fl.impulse_velocity(q_pose, impulse)
-    refs = (jnp.broadcast_to(q_pose, (N, 4)), jnp.zeros((N, 4)), jnp.zeros((N, 4)))
-    (mfc, q_mfc, _), t_mfc = _timed(_MFC_TRACE, q_pose, v0, refs)
-    (mpc_tr, q_mpc, _, ok), t_mpc = _timed(_MPC_TRACE, q_pose, v0, refs)
-    qs, zmp, com, q_atr = _ATR_TRACE(q_pose, v0, q_pose)
-    atr_tr = Trace(qs, qs, qs, zmp, com, zmp, zmp)
-    res = {"mfc": (mfc, q_mfc), "atr": (atr_tr, q_atr), "mpc": (mpc_tr, q_mpc)}
-    stable = {k: _stable(tr, qe, q_pose) for k, (tr, qe) in res.items()}
-    stable["mpc"] = stable["mpc"] and bool(ok)
+    base = {"impulse": impulse, "com_height": com_height, "sim_time": T_SIM}
+    mfc, t_mfc = _timed(imp.SCENARIO, {**base, "controller": "mfc"})
+    mpc_tr, t_mpc = _timed(imp.SCENARIO, {**base, **MPC_SINGLE})
+    atr_tr = SimpleNamespace(**run_one(imp.SCENARIO, {**base, "controller": "atr"}))
+    traces = {"mfc": mfc, "atr": atr_tr, "mpc": mpc_tr}
     return dict(
-        traces={k: v[0] for k, v in res.items()},
-        stable=stable,
+        traces=traces,
+        stable={k: bool(tr.stable) for k, tr in traces.items()},
         times={"mfc": t_mfc, "mpc": t_mpc},
         impulse=impulse,
         com_height=com_height,

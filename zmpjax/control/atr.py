@@ -1,7 +1,8 @@
 """Ankle torque reduction (ATR) of the four-link robot (thesis §3.2.2, eq. 3.10–3.11; SPEC §3.4).
 
-A hybrid controller with three modes, written as a pure step function
-``atr_step(ctrl, state, q, q̇, ref, dt) -> (τ, state, info)`` for ``lax.scan``:
+A hybrid controller with three modes, written as the controller protocol
+(:mod:`zmpjax.sim.protocol`) ``init(ctrl, x0) -> state`` and
+``step(ctrl, state, x, ref) -> (τ, state, info)``, the torque held for ``ctrl.dt``:
 
 0. **MFC** (eq. 3.8) on all joints while MFC's own ZMP ξ_MFC = τ1/F_GRF stays in
    the RoT. The first step at which ξ_MFC would leave the RoT *triggers* ATR.
@@ -71,9 +72,10 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.mfc import KD, KP, mfc_torque
+from zmpjax.control.mfc import MFCGains, mfc_torque
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
+from zmpjax.params import param
 
 KP1 = 9.0  # 1/s², pendulum PD (eq. 3.10)
 KD1 = 3.6  # 1/s
@@ -85,21 +87,29 @@ MFC, ZERO, PENDULUM = 0, 1, 2
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
+class ATRGains:
+    """ATR's own sweepable group (no column prefix): pendulum PD (eq. 3.10) and t_crit."""
+
+    kp1: Array = param(KP1, "1/s^2", "ATR pendulum PD position gain", low=0.0, low_open=True)
+    kd1: Array = param(KD1, "1/s", "ATR pendulum PD velocity gain", low=0.0)
+    t_crit: Array = param(T_CRIT, "s", "ATR zero-ankle-torque time", low=0.0, high=0.5)
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
 class ATRController:
     """ATR parameters (traced scalars unless marked static).
 
-    kp [1/s²], kd [1/s]: MFC gains; kp1 [1/s²], kd1 [1/s]: pendulum PD;
-    t_crit [s]; rot_lo, rot_hi [m]: RoT about the ankle; basin_horizon [s]:
-    look-ahead of the PD-basin test; saturate_pd (bool): clip the PD torque
-    to the ZMP-limit torques (module docstring); n_basin (static): its sample
-    count.
+    mfc: MFC gains kp [1/s²], kd [1/s]; gains: pendulum PD kp1 [1/s²], kd1 [1/s]
+    and t_crit [s]; dt [s]: control step (the torque is held over it); rot_lo,
+    rot_hi [m]: RoT about the ankle; basin_horizon [s]: look-ahead of the
+    PD-basin test; saturate_pd (bool): clip the PD torque to the ZMP-limit
+    torques (module docstring); n_basin (static): its sample count.
     """
 
-    kp: Array = KP
-    kd: Array = KD
-    kp1: Array = KP1
-    kd1: Array = KD1
-    t_crit: Array = T_CRIT
+    mfc: MFCGains = field(default_factory=MFCGains)
+    gains: ATRGains = field(default_factory=ATRGains)
+    dt: Array = 1e-3
     rot_lo: Array = ROT[0]
     rot_hi: Array = ROT[1]
     basin_horizon: Array = 3.0
@@ -123,7 +133,8 @@ class ATRInfo(NamedTuple):
     theta_p: Array
 
 
-def init_state() -> ATRState:
+def init(ctrl: ATRController, x0: tuple[Array, Array]) -> ATRState:
+    """Initial state: MFC mode, no time elapsed (x0 = (q, q̇), each (4,), unused)."""
     return ATRState(mode=jnp.asarray(MFC, jnp.int32), elapsed=jnp.asarray(0.0))
 
 
@@ -188,9 +199,10 @@ def pd_basin_contains(ctrl: ATRController, p: Pendulum, theta_ref: Array) -> Arr
     """True if the PD-controlled pendulum from (θ_p, θ̇_p) keeps its ZMP in the RoT."""
     e0, ed0 = p.theta - theta_ref, p.theta_dot
     ts = jnp.linspace(0.0, ctrl.basin_horizon, ctrl.n_basin)
-    e, ed = pd_error_response(ctrl.kp1, ctrl.kd1, e0, ed0, ts)
+    kp1, kd1 = ctrl.gains.kp1, ctrl.gains.kd1
+    e, ed = pd_error_response(kp1, kd1, e0, ed0, ts)
     th, thd = theta_ref + e, ed
-    thdd = -ctrl.kp1 * e - ctrl.kd1 * ed
+    thdd = -kp1 * e - kd1 * ed
     xi, force = pendulum_zmp(p, th, thd, thdd, ctrl.params.gravity)
     return jnp.all((xi >= ctrl.rot_lo) & (xi <= ctrl.rot_hi) & (force > 0))
 
@@ -218,24 +230,25 @@ def zmp_limit_torque(q, q_dot, qdd_rest, xi_lim, params: FourLinkParams = DEFAUL
     return xi_lim * m * (g + a) / (1.0 - xi_lim * m * b)
 
 
-def atr_step(
+def step(
     ctrl: ATRController,
     state: ATRState,
-    q: Array,
-    q_dot: Array,
+    x: tuple[Array, Array],
     ref: tuple[Array, Array, Array],
-    dt: Array,
 ) -> tuple[Array, ATRState, ATRInfo]:
-    """One ATR control step.
+    """One ATR control step (the torque is held for ``ctrl.dt``).
 
-    q, q_dot: (4,) state [rad, rad/s]; ref = (q_ref, q̇_ref, q̈_ref), each (4,);
-    dt: control step [s] (the torque is held over it). Returns the torque
-    τ (4,) [N m], the next controller state and per-step diagnostics.
+    x = (q, q̇), each (4,) [rad, rad/s]; ref = (q_ref, q̇_ref, q̈_ref), each (4,).
+    Returns the torque τ (4,) [N m], the next controller state and per-step
+    diagnostics.
     """
+    q, q_dot = x
+    dt = ctrl.dt
     params = ctrl.params
     m, g = fl.total_mass(params), params.gravity
     q_ref, qd_ref, qdd_ref = ref
-    tau_mfc = mfc_torque(q, q_dot, q_ref, qd_ref, qdd_ref, ctrl.kp, ctrl.kd, params)
+    kp, kd = ctrl.mfc.kp, ctrl.mfc.kd
+    tau_mfc = mfc_torque(q, q_dot, q_ref, qd_ref, qdd_ref, kp, kd, params)
     qdd_mfc = fl.forward_dynamics(q, q_dot, tau_mfc, params)
     f_mfc = m * (g + fl.com_acceleration(q, q_dot, qdd_mfc, params)[1])
     xi_mfc = tau_mfc[0] / f_mfc
@@ -243,15 +256,15 @@ def atr_step(
 
     mode = jnp.where((state.mode == MFC) & outside, ZERO, state.mode)
     elapsed = jnp.where(state.mode == MFC, 0.0, state.elapsed)
-    mode = jnp.where((mode == ZERO) & (elapsed >= ctrl.t_crit - 0.5 * dt), PENDULUM, mode)
+    mode = jnp.where((mode == ZERO) & (elapsed >= ctrl.gains.t_crit - 0.5 * dt), PENDULUM, mode)
 
-    qdd_rest = (qdd_ref + ctrl.kp * (q_ref - q) + ctrl.kd * (qd_ref - q_dot))[1:]
+    qdd_rest = (qdd_ref + kp * (q_ref - q) + kd * (qd_ref - q_dot))[1:]
     p = lumped_pendulum(q, q_dot, params)
     theta_ref = pendulum_theta(q_ref, params)
     e = p.theta - theta_ref
     in_basin = pd_basin_contains(ctrl, p, theta_ref)
-    tau_pd = p.inertia * (ctrl.kp1 * (-e) - ctrl.kd1 * p.theta_dot) - g * p.mass * p.lc * jnp.sin(
-        p.theta
+    tau_pd = p.inertia * (ctrl.gains.kp1 * (-e) - ctrl.gains.kd1 * p.theta_dot) - (
+        g * p.mass * p.lc * jnp.sin(p.theta)
     )
     omega_p = jnp.sqrt(p.mass * g * p.lc / p.inertia)
     forward = e + p.theta_dot / omega_p < 0  # θ_p decreasing → CoM moving forward (+x)

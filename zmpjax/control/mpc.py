@@ -13,11 +13,11 @@ static torque u₀ = H(q, 0):
   + (x_N − x_ref)ᵀQ_N(x_N − x_ref) (eq. 3.17, 3.20: H = diag[Q, R, …, Q_N]; the
   thesis does not give Q_N), Q = diag(q_angle·1₄, q_rate·1₄), R = r·1₄,
   x_ref = (q_pose, 0), u_ref = H(q_pose, 0);
-* terminal weight Q_N (``terminal_dare``): by default the stabilising solution
+* terminal weight Q_N (``terminal``, :class:`MPCTuning`): by default the stabilising solution
   of the discrete Riccati equation of (A_d, B_d, Q, R) at the current
   linearisation (:func:`zmpjax.control.dare.dare`), i.e. the infinite-horizon
   LQR cost-to-go, so that the unconstrained MPC *is* that LQR. With Q_N = Q
-  (``terminal_dare=False``, the earlier choice) the unconstrained closed loop
+  (``terminal`` = ``"q"``, the earlier choice) the unconstrained closed loop
   about the standing pose is unstable for y_c ≥ 0.8 m: spectral radius of
   A_d − B_d K 0.975 / 0.993 / 1.008 / 1.015 at y_c = 0.55 / 0.7 / 0.8 /
   0.85 m (0.939 at every height with the DARE weight); the 0.3 s horizon is
@@ -33,7 +33,11 @@ static torque u₀ = H(q, 0):
   X = Φ x₀ + Γ U + w, leaving a 4N-variable QP with 2N inequalities
   (:mod:`zmpjax.control.qp`, qpax). No torque limits (the thesis has none).
 
-The first torque u₀* is applied (held) for T_s. A QP that does not converge is
+As a controller (:mod:`zmpjax.sim.protocol`): ``init(ctrl, x0)`` and
+``step(ctrl, state, x, ref)`` with ref = (x_refs (N, 8), u_refs (N, 4)), the
+reference window the QP sees (:func:`build_qp_tracking`;
+:func:`standing_reference` for a standing pose). The first torque u₀* is
+applied (held) for T_s. A QP that does not converge is
 reported in :class:`MPCInfo` (the scenario counts the run as failed); its
 torque falls back to u_ref so that the rollout stays finite. No warm start:
 qpax's interior point does not take one.
@@ -52,32 +56,56 @@ from zmpjax.control import qp
 from zmpjax.control.dare import dare
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
+from zmpjax.params import param
 
 TS = 0.02  # s
 HORIZON = 15
 DARE_DOUBLINGS = 30  # SDA converges quadratically; ~1e-12 of SciPy here (tests/test_mpc.py)
 
 
+TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class MPCTuning:
+    """MPC weights and options, the sweepable group (columns ``mpc_`` + field name).
+
+    q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²]: cost weights; zmp_margin [m]:
+    RoT inset per side; terminal: code into :data:`TERMINALS` (0: Q_N from the
+    DARE, 1: Q_N = Q; a name given here is turned into its code); qp_shortcut
+    (static): try the unconstrained minimiser before the interior point
+    (:mod:`zmpjax.control.qp`), for single, unbatched rollouts only.
+    """
+
+    q_angle: Array = param(1e3, "", "MPC weight on angle errors", low=0.0, low_open=True)
+    q_rate: Array = param(1e2, "", "MPC weight on rate errors", low=0.0)
+    r: Array = param(1e-3, "", "MPC weight on torque deviations", low=0.0, low_open=True)
+    zmp_margin: Array = param(1e-3, "m", "MPC RoT inset per side", low=0.0, high=0.05)
+    terminal: Array = param(
+        "dare", "", "MPC terminal weight: DARE cost-to-go or Q_N = Q", choices=TERMINALS
+    )
+    qp_shortcut: bool = param(
+        False, "", "unconstrained QP minimiser first (single unbatched runs)", static=True
+    )
+
+    def __post_init__(self):
+        if isinstance(self.terminal, str):  # the declared default is the category's name
+            object.__setattr__(self, "terminal", TERMINALS.index(self.terminal))
+
+
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class MPCController:
-    """MPC parameters: weights q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²],
-    rot_lo/rot_hi [m], zmp_margin [m], ts [s], terminal_dare (bool: Q_N from the
-    DARE, else Q_N = Q); horizon and qp_shortcut (static)."""
+    """MPC parameters: tuning (:class:`MPCTuning`), rot_lo/rot_hi [m], ts [s], the
+    model; horizon (static)."""
 
-    q_angle: Array = 1e3
-    q_rate: Array = 1e2
-    r: Array = 1e-3
+    tuning: MPCTuning = field(default_factory=MPCTuning)
     rot_lo: Array = ROT[0]
     rot_hi: Array = ROT[1]
-    zmp_margin: Array = 1e-3
     ts: Array = TS
-    terminal_dare: Array = True
     params: FourLinkParams = DEFAULT
     horizon: int = field(default=HORIZON, metadata={"static": True})
-    # static: try the unconstrained minimiser before the interior point (zmpjax.control.qp);
-    # for single, unbatched rollouts only
-    qp_shortcut: bool = field(default=False, metadata={"static": True})
 
 
 class MPCState(NamedTuple):
@@ -87,12 +115,15 @@ class MPCState(NamedTuple):
 
 
 class MPCInfo(NamedTuple):
+    """Per-sample diagnostics of the QP: converged (bool), iterations, max violation."""
+
     converged: Array
     iterations: Array
     max_violation: Array
 
 
-def init_state(ctrl: MPCController | None = None) -> MPCState:
+def init(ctrl: MPCController, x0: tuple[Array, Array]) -> MPCState:
+    """No QP solved yet (x0 = (q, q̇), each (4,), unused)."""
     return MPCState(solves=jnp.asarray(0))
 
 
@@ -124,11 +155,12 @@ def discretise(A: Array, B: Array, h: Array, ts: Array):
 
 
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
-    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal_dare`` else Q."""
-    Qd = jnp.concatenate([jnp.full(4, ctrl.q_angle), jnp.full(4, ctrl.q_rate)])
+    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is 0 (``"dare"``) else Q."""
+    t = ctrl.tuning
+    Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
-    PN = dare(Ad, Bd, Q, ctrl.r * jnp.eye(Bd.shape[1]), n_doublings=DARE_DOUBLINGS)
-    return jnp.where(ctrl.terminal_dare, 0.5 * (PN + PN.T), Q)
+    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), n_doublings=DARE_DOUBLINGS)
+    return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 
 
 class QPData(NamedTuple):
@@ -140,14 +172,18 @@ class QPData(NamedTuple):
     h: Array
 
 
-def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
-    """Condensed MPC QP at state (q, q̇) (4,) for the standing reference q_pose (4,)."""
+def standing_reference(ctrl: MPCController, q_pose: Array) -> tuple[Array, Array]:
+    """The window (x_refs (N, 8), u_refs (N, 4)) of standing still in pose q_pose (4,) [rad]:
+    x_ref = (q_pose, 0), u_ref = H(q_pose, 0) [N m]."""
     N = ctrl.horizon
     x_ref = jnp.concatenate([q_pose, jnp.zeros(4)])
     u_ref = fl.gravity_torque(q_pose, ctrl.params)
-    return build_qp_tracking(
-        ctrl, q, q_dot, jnp.broadcast_to(x_ref, (N, 8)), jnp.broadcast_to(u_ref, (N, 4))
-    )
+    return jnp.broadcast_to(x_ref, (N, 8)), jnp.broadcast_to(u_ref, (N, 4))
+
+
+def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
+    """Condensed MPC QP at state (q, q̇) (4,) for the standing reference q_pose (4,)."""
+    return build_qp_tracking(ctrl, q, q_dot, *standing_reference(ctrl, q_pose))
 
 
 def build_qp_tracking(
@@ -176,15 +212,14 @@ def build_qp_tracking(
     Phi, Gam, w = jnp.stack(Phi), jnp.stack(Gam), jnp.stack(w)  # (N+1, nx, ·)
     xbar = Phi @ x0 + w  # (N+1, nx): free response
 
-    Qd = jnp.concatenate([jnp.full(4, ctrl.q_angle), jnp.full(4, ctrl.q_rate)])
+    r = ctrl.tuning.r
+    Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
     QN = terminal_weight(ctrl, Ad, Bd)
     Gx = Gam[1:N]  # (N−1, nx, nu N), k = 1..N−1 (x_0 is fixed)
     ex = xbar[1:N] - x_refs[: N - 1]  # (N−1, nx)
     GN, eN = Gam[N], xbar[N] - x_refs[N - 1]
-    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + GN.T @ QN @ GN + ctrl.r * jnp.eye(nu * N))
-    qv = 2 * (
-        jnp.einsum("kia,i,ki->a", Gx, Qd, ex) + GN.T @ (QN @ eN) - ctrl.r * u_refs.reshape(-1)
-    )
+    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + GN.T @ QN @ GN + r * jnp.eye(nu * N))
+    qv = 2 * (jnp.einsum("kia,i,ki->a", Gx, Qd, ex) + GN.T @ (QN @ eN) - r * u_refs.reshape(-1))
 
     # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and
     # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo)
@@ -192,8 +227,8 @@ def build_qp_tracking(
     ydd_U = jnp.einsum("i,kia->ka", S, Gam[:N]) + jnp.einsum("j,kja->ka", T, sel)  # (N, nuN)
     ydd_0 = xbar[:N] @ S + c  # (N,)
     tau1_U = sel[:, 0, :]  # (N, nuN)
-    hi = ctrl.rot_hi - ctrl.zmp_margin
-    lo = ctrl.rot_lo + ctrl.zmp_margin
+    hi = ctrl.rot_hi - ctrl.tuning.zmp_margin
+    lo = ctrl.rot_lo + ctrl.tuning.zmp_margin
     G_hi = tau1_U - hi * m_tot * ydd_U
     h_hi = hi * m_tot * (g + ydd_0)
     G_lo = -tau1_U + lo * m_tot * ydd_U
@@ -203,18 +238,21 @@ def build_qp_tracking(
     return QPData(P=0.5 * (P + P.T), q=qv, G=G, h=hv)
 
 
-def mpc_step(ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, q_pose: Array):
-    """Torque τ (4,) [N m] to hold for T_s, next state, :class:`MPCInfo`."""
-    data = build_qp(ctrl, q, q_dot, q_pose)
-    return _solve_step(data, state, fl.gravity_torque(q_pose, ctrl.params), ctrl.qp_shortcut)
+def step(
+    ctrl: MPCController,
+    state: MPCState,
+    x: tuple[Array, Array],
+    ref: tuple[Array, Array],
+) -> tuple[Array, MPCState, MPCInfo]:
+    """Torque τ (4,) [N m] to hold for T_s, next state, :class:`MPCInfo`.
 
-
-def mpc_step_tracking(
-    ctrl: MPCController, state: MPCState, q: Array, q_dot: Array, x_refs: Array, u_refs: Array
-):
-    """:func:`mpc_step` for a moving reference (see :func:`build_qp_tracking`)."""
+    x = (q, q̇), each (4,) [rad, rad/s]; ref = (x_refs (N, 8), u_refs (N, 4)),
+    see :func:`build_qp_tracking`. A QP that does not converge falls back to u_refs[0].
+    """
+    q, q_dot = x
+    x_refs, u_refs = ref
     data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
-    return _solve_step(data, state, u_refs[0], ctrl.qp_shortcut)
+    return _solve_step(data, state, u_refs[0], ctrl.tuning.qp_shortcut)
 
 
 def _solve_step(data: QPData, state: MPCState, fallback: Array, shortcut: bool = False):

@@ -61,6 +61,7 @@ from zmpjax.control import atr
 from zmpjax.control.mfc import KD, KP, mfc_torque
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, ROT_CENTRE, FourLinkParams
+from zmpjax.sim.four_link import CONTROLLERS, make_controller, rollout, standing
 
 SURROGATES = ("linear", "rollout", "capture")
 NORM = 64.0  # smooth maximum: the NORM-norm (over ≤ a few thousand samples: ≤ ~10 % above the max)
@@ -140,17 +141,28 @@ def rollout_capacity(
 
     controller_params: one configuration of
     :class:`zmpjax.scenarios.four_link_max_impulse.MaxImpulseParams` (controller,
-    gains, sim_dt); n_steps fine steps of sim_dt after impulses ±p_ref on pose q.
+    gains ``control``, sim_dt, mpc_substeps); n_steps fine steps of sim_dt after
+    impulses ±p_ref on pose q, held by the controller (:func:`zmpjax.sim.four_link.rollout`).
     """
-    from zmpjax.scenarios import four_link_max_impulse as mi
-
     cp = controller_params
     d_hi, d_lo = ROT[1] - ROT_CENTRE, ROT_CENTRE - ROT[0]
+    ctrl, n_hold = make_controller(cp.controller, cp.control, cp.sim_dt, cp.mpc_substeps, params)
+    reference = standing(cp.controller, ctrl, q)
 
     def excursion(impulse):
         v0 = fl.impulse_velocity(q, impulse, params)
-        control, cs0, n_sub = mi._controller(cp, q)
-        xi, _, _, _ = mi.rollout(control, cs0, q, v0, n_steps // n_sub, n_sub, cp.sim_dt)
+        x0 = (q, v0)
+        run = rollout(
+            CONTROLLERS[cp.controller],
+            ctrl,
+            x0,
+            reference,
+            n_steps // n_hold,
+            n_hold,
+            cp.sim_dt,
+            params,
+        )
+        xi = run.zmp
         return jnp.maximum((xi - ROT_CENTRE) / d_hi, (ROT_CENTRE - xi) / d_lo)
 
     eps = jnp.stack([excursion(p_ref), excursion(-p_ref)])

@@ -9,119 +9,104 @@
 3. q_ref(t), q̇_ref, q̈_ref through the quadratic mapping
    (:mod:`zmpjax.models.poses`, variant ``mapping``: constant or counter-rotating
    upper body; optional ``pose_offset_1..4`` added to the reference pose).
-4. MFC (eq. 3.8) from the mapped initial pose at rest, RK4 at sim_dt.
+4. ``controller`` MFC (eq. 3.8) or MPC (eq. 3.12–3.25, the reference windows of
+   :func:`zmpjax.sim.four_link.mpc_window`) from the mapped initial pose at
+   rest, RK4 at sim_dt (:func:`zmpjax.sim.four_link.rollout`).
 
 Metrics: CoM x RMS error and the max CoM height deviation vs the reference,
 max |ξ − p| (actual vs planned ZMP) and max |ξ − p_desired|, ZMP overshoot
 beyond the desired step, peak |L| of the ankle angular momentum, the counter
 angular momentum (the CoM-centred angular momentum at the time of the
 ankle-momentum peak, signed positive when it opposes L), smallest ZMP margin,
-and the SPEC §3.4 verdict.
+and the SPEC §3.4 verdict (for MPC also every QP converged). ``record``: the
+time series of one configuration with its metrics (Fig. 3.5, 3.6).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from zmpjax.control.mfc import KD, KP
+from zmpjax.constants import GRAVITY
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import make_mapping, map_com
-from zmpjax.scenarios.base import Param, Scenario, register
+from zmpjax.params import group, param, static_field
+from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.four_link import (
-    POSE_OFFSET_PARAMS,
-    Trace,
-    pose_offset,
-    simulate_mfc,
+    CONTROLLERS,
+    ControlTuning,
+    PoseOffset,
+    Rollout,
+    control_static,
+    make_controller,
+    mpc_window,
+    rollout,
+    sampled,
     verdict,
 )
+from zmpjax.sim.four_link_reference import mapped
 
+CHOICES = ("mfc", "mpc")
 MAPPINGS = ("constant", "counter")
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class FourLinkTrackingParams:
-    com_height: Array
-    zmp_start: Array
-    zmp_end: Array
-    step_at: Array
-    mapping: Array  # code into MAPPINGS
-    kp: Array
-    kd: Array
-    preview_T: Array
-    preview_R: Array
-    joint_tolerance: Array
-    pose_offset: Array  # (4,) [rad]
-    n_samples: int = field(default=600, metadata={"static": True})  # generator samples
-    sim_substeps: int = field(default=5, metadata={"static": True})
-    n_preview: int = field(default=320, metadata={"static": True})
+    """Parameters of one tracking run (module docstring); columns as the field names,
+    the controller gains as :class:`~zmpjax.sim.four_link.ControlTuning`, the pose
+    offsets as :class:`~zmpjax.sim.four_link.PoseOffset`."""
 
-
-PARAMS = (
-    Param("com_height", "float", 0.7, "m", "CoM height y_c", low=0.55, high=0.85),
-    Param("zmp_start", "float", 0.04, "m", "desired ZMP before the step", low=ROT[0], high=ROT[1]),
-    Param("zmp_end", "float", 0.10, "m", "desired ZMP after the step", low=ROT[0], high=ROT[1]),
-    Param("step_at", "float", 2.0, "s", "time of the ZMP step", low=0.0),
-    Param("mapping", "category", "counter", "", "upper-body mapping variant", choices=MAPPINGS),
-    Param("kp", "float", KP, "1/s^2", "MFC position gain", low=0.0, low_open=True),
-    Param("kd", "float", KD, "1/s", "MFC velocity gain", low=0.0),
-    Param("preview_T", "float", 0.005, "s", "generator sampling time", low=1e-3, high=0.02),
-    Param("preview_R", "float", 1e-6, "", "preview control input weight", low=0.0, low_open=True),
-    Param("preview_horizon", "float", 1.6, "s", "preview horizon", low=0.1, high=5.0),
-    Param(
-        "sim_substeps", "int", 5, "", "RK4 steps per generator sample", low=1, high=100, static=True
-    ),
-    Param("sim_time", "float", 4.0, "s", "simulated time", low=0.5, high=30.0),
-    Param(
-        "joint_tolerance", "float", 0.5, "rad", "final |q - q_ref| bound", low=0.0, low_open=True
-    ),
-    *POSE_OFFSET_PARAMS,
-)
-_BY_NAME = {p.name: p for p in PARAMS}
-TRACED = tuple(
-    f.name
-    for f in fields(FourLinkTrackingParams)
-    if not f.metadata.get("static") and f.name != "pose_offset"
-)
+    controller: str = param("mfc", "", "four-link controller", choices=CHOICES, static=True)
+    com_height: Array = param(0.7, "m", "CoM height y_c", low=0.55, high=0.85)
+    zmp_start: Array = param(0.04, "m", "desired ZMP before the step", low=ROT[0], high=ROT[1])
+    zmp_end: Array = param(0.10, "m", "desired ZMP after the step", low=ROT[0], high=ROT[1])
+    step_at: Array = param(2.0, "s", "time of the ZMP step", low=0.0)
+    mapping: Array = param("counter", "", "upper-body mapping variant", choices=MAPPINGS)
+    control: ControlTuning = group(ControlTuning)
+    preview_T: Array = param(0.005, "s", "generator sampling time", low=1e-3, high=0.02)
+    preview_R: Array = param(1e-6, "", "preview control input weight", low=0.0, low_open=True)
+    preview_horizon: Array = param(1.6, "s", "preview horizon", low=0.1, high=5.0)
+    sim_substeps: int = param(5, "", "RK4 steps per generator sample", low=1, high=100, static=True)
+    sim_time: Array = param(4.0, "s", "simulated time", low=0.5, high=30.0)
+    joint_tolerance: Array = param(0.5, "rad", "final |q - q_ref| bound", low=0.0, low_open=True)
+    pose: PoseOffset = group(PoseOffset)
+    n_samples: int = static_field(600)  # generator samples
+    n_preview: int = static_field(320)
+    mpc_substeps: int = static_field(20)
 
 
 def check(c: Mapping[str, np.ndarray]) -> None:
+    """Reject a ZMP step at or after the end of the run (ValueError naming it)."""
     if np.any(np.asarray(c["step_at"]) >= np.asarray(c["sim_time"])):
         raise ValueError("step_at must be smaller than sim_time")
 
 
-def static_sizes(c: Mapping[str, np.ndarray]) -> dict[str, int]:
+def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
+    """Static fields fitting every configuration of columns c: generator samples, RK4
+    steps per sample, preview length, the controller's."""
     T = np.asarray(c["preview_T"], float)
     subs = np.unique(np.asarray(c.get("sim_substeps", 5)))
     if subs.size != 1:
         raise ValueError("sim_substeps is static: one value per sweep group")
+    n_samples = math.ceil(float(np.max(np.asarray(c["sim_time"], float) / T)) - 1e-9)
+    control = control_static(c, CHOICES, T / subs[0])
+    if control["controller"] == "mpc" and (n_samples * int(subs[0])) % control["mpc_substeps"]:
+        raise ValueError("controller 'mpc' needs sim_time a multiple of T_s = 0.02 s")
     return dict(
-        n_samples=math.ceil(float(np.max(np.asarray(c["sim_time"], float) / T)) - 1e-9),
+        control,
+        n_samples=n_samples,
         sim_substeps=int(subs[0]),
         n_preview=int(np.max(np.round(np.asarray(c["preview_horizon"], float) / T))),
     )
-
-
-def make_params(
-    c: Mapping[str, np.ndarray], static: Mapping[str, int] | None = None
-) -> FourLinkTrackingParams:
-    full = {p.name: np.asarray(c.get(p.name, p.default)) for p in PARAMS}
-    static = dict(static or static_sizes(full))
-    traced = {
-        k: jnp.asarray(_BY_NAME[k].to_array(np.atleast_1d(full[k])).reshape(np.shape(full[k])))
-        for k in TRACED
-    }
-    offset = pose_offset(full)
-    return FourLinkTrackingParams(**traced, pose_offset=offset, **static)
 
 
 def reference(p: FourLinkTrackingParams):
@@ -129,8 +114,8 @@ def reference(p: FourLinkTrackingParams):
     T = p.preview_T
     t = jnp.arange(p.n_samples) * T
     p_des = jnp.where(t < p.step_at, p.zmp_start, p.zmp_end)
-    gains = preview_gains(p.com_height, T, 1.0, 0.0, p.preview_R, p.n_preview, fl.GRAVITY)
-    states, jerk = preview_reference(gains, p_des, p.com_height, T, fl.GRAVITY)
+    gains = preview_gains(p.com_height, T, 1.0, 0.0, p.preview_R, p.n_preview, GRAVITY)
+    states, jerk = preview_reference(gains, p_des, p.com_height, T, GRAVITY)
     dt = T / p.sim_substeps
     s = jnp.arange(p.sim_substeps) * dt  # offsets inside a generator sample
     x, v, a = states[:, 0:1], states[:, 1:2], states[:, 2:3]
@@ -138,31 +123,38 @@ def reference(p: FourLinkTrackingParams):
     xs = (x + v * s + a * s**2 / 2 + u * s**3 / 6).ravel()
     vs = (v + a * s + u * s**2 / 2).ravel()
     as_ = (a + u * s).ravel()
-    planned = xs - p.com_height / fl.GRAVITY * as_
+    planned = xs - p.com_height / GRAVITY * as_
     desired = jnp.repeat(p_des, p.sim_substeps)
     return xs, vs, as_, planned, desired, dt
 
 
 def simulate(p: FourLinkTrackingParams, model: fl.FourLinkParams = fl.DEFAULT):
-    """(trace, reference tuple, mapping, q_end) of one configuration."""
-    mapping = make_mapping(p.com_height, p.mapping == 1, model, p.pose_offset)
+    """(rollout with its trace, reference (x, ẋ, ẍ, planned, desired), mapping, dt)."""
+    mapping = make_mapping(p.com_height, p.mapping == 1, model, p.pose.vector())
     xs, vs, as_, planned, desired, dt = reference(p)
-    refs = jax.vmap(lambda x, v, a: map_com(mapping, x, v, a))(xs, vs, as_)
-    trace, q_end, _ = simulate_mfc(refs[0][0], refs[1][0], refs, p.kp, p.kd, dt, model)
-    return trace, (xs, vs, as_, planned, desired), mapping, q_end
+    refs = mapped(mapping, xs, vs, as_)
+    ctrl, n_hold = make_controller(p.controller, p.control, dt, p.mpc_substeps, model)
+    if p.controller == "mpc":
+        ref_at, n = mpc_window(refs, n_hold, ctrl.horizon, model)
+    else:
+        ref_at, n = sampled(refs), xs.shape[0]
+    x0 = (refs[0][0], refs[1][0])
+    run = rollout(CONTROLLERS[p.controller], ctrl, x0, ref_at, n, n_hold, dt, model, True)
+    return run, (xs, vs, as_, planned, desired), mapping, dt
 
 
-def metrics(
-    p: FourLinkTrackingParams, trace: Trace, ref, q_end: Array, q_target: Array
-) -> dict[str, Array]:
+def metrics(p: FourLinkTrackingParams, run: Rollout, ref, q_target: Array) -> dict[str, Array]:
+    """Tracking metrics (module docstring) of a recorded rollout against ref
+    (x, ẋ, ẍ, planned, desired), q_target (4,) the final joint reference [rad]."""
+    trace, q_end = run.trace, run.q_end
     xs, _, _, planned, desired = ref
     com_end_x = fl.com(q_end)[0]
-    stable, margin, _ = verdict(trace, q_end, q_target, com_end_x, p.joint_tolerance)
+    stable, margin, _ = verdict(trace.zmp, q_end, q_target, com_end_x, p.joint_tolerance)
     L, k = trace.ankle_momentum, trace.centroidal_momentum
     i = jnp.argmax(jnp.abs(L))
     lo, hi = jnp.minimum(p.zmp_start, p.zmp_end), jnp.maximum(p.zmp_start, p.zmp_end)
     return dict(
-        stable=stable,
+        stable=stable & run.converged,
         com_rms_error=jnp.sqrt(jnp.mean((trace.com[:, 0] - xs) ** 2)),
         com_height_dev=jnp.max(jnp.abs(trace.com[:, 1] - p.com_height)),
         zmp_max_dev=jnp.max(jnp.abs(trace.zmp - planned)),
@@ -177,16 +169,37 @@ def metrics(
 
 def four_link_tracking(params: FourLinkTrackingParams) -> dict[str, Array]:
     """Tracking metrics of one configuration (see module docstring)."""
-    trace, ref, mapping, q_end = simulate(params)
+    run, ref, mapping, _ = simulate(params)
     q_target = map_com(mapping, ref[0][-1])[0]
-    return metrics(params, trace, ref, q_end, q_target)
+    return metrics(params, run, ref, q_target)
+
+
+def record(params: FourLinkTrackingParams) -> dict[str, Array]:
+    """Time series of one configuration and its metrics: t (n,) [s]; reference com_ref,
+    planned, desired (n,) [m]; com (n, 2) [m], zmp (n,) [m], ankle_momentum,
+    centroidal_momentum (n,) [kg m²/s]; and every metric of :func:`four_link_tracking`."""
+    run, ref, mapping, dt = simulate(params)
+    q_target = map_com(mapping, ref[0][-1])[0]
+    xs, _, _, planned, desired = ref
+    return dict(
+        metrics(params, run, ref, q_target),
+        t=jnp.arange(xs.shape[0]) * dt,
+        com_ref=xs,
+        planned=planned,
+        desired=desired,
+        com=run.trace.com,
+        zmp=run.zmp,
+        ankle_momentum=run.trace.ankle_momentum,
+        centroidal_momentum=run.trace.centroidal_momentum,
+    )
 
 
 SCENARIO = register(
-    Scenario(
+    Scenario.from_params(
+        FourLinkTrackingParams,
+        static_sizes,
         name="four_link_tracking",
         doc=__doc__.splitlines()[0],
-        params=PARAMS,
         metrics={
             "stable": "bool",
             "com_rms_error": "float",
@@ -200,9 +213,9 @@ SCENARIO = register(
             "zmp_margin": "float",
         },
         run=four_link_tracking,
-        make_params=make_params,
-        static_sizes=static_sizes,
+        record=record,
         check=check,
         max_devices=1,  # not checked sharded over CPU devices (the MPC scenarios hung)
     )
 )
+make_params = SCENARIO.make_params

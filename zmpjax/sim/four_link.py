@@ -1,25 +1,101 @@
-"""Shared closed-loop simulation of the four-link robot under MFC or MPC (SPEC §3.4).
+"""The closed-loop rollout of the four-link robot and its controller registry (SPEC §3.4).
 
-RK4 at ``dt`` with the MFC torque held over each step (the MPC torque over
-``n_sub`` steps, one T_s); per step the ZMP
-ξ = τ1/F_GRF (F_GRF from the same q̈ as the first RK4 stage), CoM, ankle and
-centroidal angular momentum are recorded. The stability verdict of SPEC §3.4:
-ZMP inside the RoT at every step, CoM x back inside the RoT at the end, and
-every joint within ``joint_tolerance`` of its final reference.
+One loop for every four-link controller (:mod:`zmpjax.sim.protocol`): at each
+control sample i the controller sees x = (q, q̇) and ``reference(i)`` and
+returns a torque τ, held over ``n_hold`` RK4 steps of ``dt``
+(:func:`zmpjax.models.four_link.rk4_step`). Per fine step the ZMP
+ξ = τ1/F_GRF, F_GRF = m_tot (g + ÿ_CoM) with ÿ_CoM from the q̈ of the held
+torque (the first RK4 stage), is recorded; with ``record`` also q, q̇, τ, CoM,
+ankle and centroidal angular momentum (:class:`Trace`). The stability verdict
+of SPEC §3.4: ZMP inside the RoT at every step, CoM x back inside the RoT at
+the end, and every joint within ``joint_tolerance`` of its final reference.
+
+Adding a controller: one module with ``init``/``step`` and one line in
+:data:`CONTROLLERS`.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
-from zmpjax.control.mfc import mfc_torque
+from zmpjax.control import atr, mfc, mpc
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
-from zmpjax.params import Param
+from zmpjax.params import group, param
+from zmpjax.sim.protocol import Controller
+
+CONTROLLERS: dict[str, Controller] = {
+    "mfc": Controller(mfc.init, mfc.step),
+    "atr": Controller(atr.init, atr.step),
+    "mpc": Controller(mpc.init, mpc.step),
+}
+"""The four-link controllers by name: a new one is one module and one line here."""
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class ControlTuning:
+    """The sweepable gains of the four-link controllers, one group passed whole: MFC
+    (columns ``kp``, ``kd``), ATR (``kp1``, ``kd1``, ``t_crit``), MPC (``mpc_*``)."""
+
+    mfc: mfc.MFCGains = group(mfc.MFCGains)
+    atr: atr.ATRGains = group(atr.ATRGains)
+    mpc: mpc.MPCTuning = group(mpc.MPCTuning, prefix="mpc_")
+
+
+def control_static(
+    c: Mapping[str, np.ndarray], choices: tuple[str, ...], dt: np.ndarray
+) -> dict[str, Any]:
+    """Static fields of the controller columns of a sweep group: ``controller`` (one of
+    ``choices``), ``mpc_substeps`` (RK4 steps per T_s = 0.02 s), ``mpc_qp_shortcut``.
+
+    dt: the group's RK4 steps [s], any shape. Raises ValueError if either static column
+    has several values, or if for MPC the steps do not divide T_s with one substep count.
+    """
+    out: dict[str, Any] = {}
+    for name in ("controller", "mpc_qp_shortcut"):
+        values = np.unique(np.asarray(c[name]))
+        if values.size != 1:
+            raise ValueError(f"{name} is static: one value per sweep group")
+        out[name] = values[0].item()
+    if out["controller"] not in choices:
+        raise ValueError(f"controller must be one of {choices}, got {out['controller']!r}")
+    dt = np.asarray(dt, float)
+    subs = np.unique(np.round(mpc.TS / dt).astype(int))
+    if out["controller"] == "mpc" and (subs.size != 1 or not np.allclose(subs[0] * dt, mpc.TS)):
+        raise ValueError(
+            "controller 'mpc' needs one RK4 step per sweep group dividing T_s = 0.02 s"
+        )
+    out["mpc_substeps"] = int(subs[0])
+    return out
+
+
+def make_controller(
+    name: str,
+    tuning: ControlTuning,
+    dt: Array,
+    mpc_substeps: int,
+    params: FourLinkParams = fl.DEFAULT,
+) -> tuple[Any, int]:
+    """(parameters of controller ``name``, RK4 steps per control sample) from ``tuning``.
+
+    dt: RK4 step [s] (ATR's control step: its torque is held for one); mpc_substeps
+    (static): RK4 steps per MPC sample T_s.
+    """
+    if name == "mfc":
+        return mfc.MFCController(tuning.mfc, params), 1
+    if name == "atr":
+        return atr.ATRController(tuning.mfc, tuning.atr, dt=dt, params=params), 1
+    if name == "mpc":
+        return mpc.MPCController(tuning.mpc, params=params), mpc_substeps
+    raise ValueError(f"unknown controller {name!r}; allowed: {tuple(CONTROLLERS)}")
 
 
 class Trace(NamedTuple):
@@ -34,95 +110,123 @@ class Trace(NamedTuple):
     centroidal_momentum: Array  # (n,)
 
 
-def simulate_mfc(
-    q0: Array,
-    q_dot0: Array,
-    refs: tuple[Array, Array, Array],
-    kp: Array,
-    kd: Array,
+class Rollout(NamedTuple):
+    """Result of :func:`rollout`: q_end, q_dot_end (4,) [rad, rad/s]; cstate (the
+    controller's final state); converged () (every ``info.converged``, True when the
+    controller reports none); zmp (n,) [m] per fine step; trace (:class:`Trace`, n
+    steps) with ``record``, else None."""
+
+    q_end: Array
+    q_dot_end: Array
+    cstate: Any
+    converged: Array
+    zmp: Array
+    trace: Trace | None
+
+
+def rollout(
+    controller: Controller,
+    ctrl: Any,
+    x0: tuple[Array, Array],
+    reference: Callable[[Array], Any],
+    n_samples: int,
+    n_hold: int,
     dt: Array,
-    params: FourLinkParams,
-) -> tuple[Trace, Array, Array]:
-    """MFC tracking of refs = (q_ref, q̇_ref, q̈_ref), each (n, 4); returns
-    (trace, q_end (4,), q̇_end (4,))."""
+    params: FourLinkParams = fl.DEFAULT,
+    record: bool = False,
+) -> Rollout:
+    """Closed loop of ``controller`` on the four-link plant for n_samples · n_hold RK4 steps.
 
-    def body(state, ref):
-        q, v = state
-        tau = mfc_torque(q, v, *ref, kp=kp, kd=kd, params=params)
-        qdd = fl.forward_dynamics(q, v, tau, params)
-        ydd = fl.com_acceleration(q, v, qdd, params)[1]
-        xi = tau[0] / (fl.total_mass(params) * (params.gravity + ydd))
-        rec = Trace(
-            q,
-            v,
-            tau,
-            xi,
-            fl.com(q, params),
-            fl.ankle_angular_momentum(q, v, params),
-            fl.centroidal_angular_momentum(q, v, params),
-        )
-        return fl.rk4_step(q, v, tau, dt, params), rec
-
-    (q_end, v_end), trace = jax.lax.scan(body, (q0, q_dot0), refs)
-    return trace, q_end, v_end
-
-
-def simulate_mpc(
-    q0: Array,
-    q_dot0: Array,
-    refs: tuple[Array, Array, Array],
-    ctrl,
-    n_sub: int,
-    dt: Array,
-    params: FourLinkParams,
-) -> tuple[Trace, Array, Array, Array]:
-    """MPC tracking (:func:`zmpjax.control.mpc.mpc_step_tracking`) of refs = (q_ref,
-    q̇_ref, q̈_ref), each (n, 4) on the RK4 grid, n a multiple of n_sub (T_s = n_sub·dt).
-
-    The QP at control sample i sees the reference states at samples i+1..i+N
-    (the last reference held beyond the end) and the inverse-dynamics torques
-    M(q_ref) q̈_ref + H(q_ref, q̇_ref) at samples i..i+N−1 as u_ref. Returns
-    (trace, q_end, q̇_end, all QPs converged ()).
+    controller: an (init, step) pair (:data:`CONTROLLERS`); ctrl: its parameters;
+    x0 = (q0, q̇0), each (4,) [rad, rad/s]; reference(i): the reference at control
+    sample i (a traced int), e.g. :func:`sampled`, :func:`constant`,
+    :func:`mpc_window`; n_samples, n_hold (static): control samples and RK4 steps
+    per sample (the torque is held over them); dt: RK4 step [s]; params: the
+    plant; record (static): also return the full :class:`Trace`.
     """
-    from zmpjax.control import mpc
-
-    n = refs[0].shape[0]
-    n_outer, N = n // n_sub, ctrl.horizon
-    idx = jnp.minimum(jnp.arange(n_outer + N + 1) * n_sub, n - 1)  # control samples
-    qr, vr, ar = (r[idx] for r in refs)
-    x_refs = jnp.concatenate([qr, vr], axis=-1)  # (n_outer + N + 1, 8)
-    u_refs = jax.vmap(lambda q, v, a: fl.mass_matrix_times(q, a, params) + fl.bias(q, v, params))(
-        qr, vr, ar
-    )
     m, g = fl.total_mass(params), params.gravity
 
     def fine(state, _):
         q, v, tau = state
         qdd = fl.forward_dynamics(q, v, tau, params)
         ydd = fl.com_acceleration(q, v, qdd, params)[1]
-        rec = Trace(
-            q,
-            v,
-            tau,
-            tau[0] / (m * (g + ydd)),
-            fl.com(q, params),
-            fl.ankle_angular_momentum(q, v, params),
-            fl.centroidal_angular_momentum(q, v, params),
-        )
+        xi = tau[0] / (m * (g + ydd))
+        if record:
+            rec = Trace(
+                q,
+                v,
+                tau,
+                xi,
+                fl.com(q, params),
+                fl.ankle_angular_momentum(q, v, params),
+                fl.centroidal_angular_momentum(q, v, params),
+            )
+        else:
+            rec = xi
         return (*fl.rk4_step(q, v, tau, dt, params), tau), rec
 
     def outer(carry, i):
         q, v, cs, ok = carry
+        tau, cs, info = controller.step(ctrl, cs, (q, v), reference(i))
+        if n_hold == 1:
+            (q, v, _), rec = fine((q, v, tau), None)
+        else:
+            (q, v, _), rec = jax.lax.scan(fine, (q, v, tau), None, length=n_hold)
+        return (q, v, cs, ok & getattr(info, "converged", True)), rec
+
+    init = (*x0, controller.init(ctrl, x0), jnp.asarray(True))
+    (q, v, cs, ok), rec = jax.lax.scan(outer, init, jnp.arange(n_samples))
+    if n_hold > 1:
+        rec = jax.tree_util.tree_map(lambda a: a.reshape(n_samples * n_hold, *a.shape[2:]), rec)
+    trace = rec if record else None
+    return Rollout(q, v, cs, ok, rec.zmp if record else rec, trace)
+
+
+def sampled(table: Any, every: int = 1) -> Callable[[Array], Any]:
+    """reference(i) = every leaf of ``table`` at row i · every (leaves (n, ...) on the RK4
+    grid, ``every`` = n_hold: the reference at each control sample)."""
+    return lambda i: jax.tree_util.tree_map(lambda a: a[i * every], table)
+
+
+def constant(ref: Any) -> Callable[[Array], Any]:
+    """reference(i) = ref at every sample (e.g. (q_pose, 0, 0), each (4,), for MFC/ATR)."""
+    return lambda i: ref
+
+
+def standing(name: str, ctrl: Any, q_pose: Array) -> Callable[[Array], Any]:
+    """The reference of holding pose q_pose (4,) [rad] at rest, in the form controller
+    ``name`` takes: (q_pose, 0, 0) for MFC-like ones, the standing window for MPC."""
+    if name == "mpc":
+        return constant(mpc.standing_reference(ctrl, q_pose))
+    zero = jnp.zeros(4)
+    return constant((q_pose, zero, zero))
+
+
+def mpc_window(
+    refs: tuple[Array, Array, Array], n_hold: int, horizon: int, params: FourLinkParams = fl.DEFAULT
+) -> tuple[Callable[[Array], Any], int]:
+    """MPC reference windows of a moving reference on the RK4 grid: (reference, n_samples).
+
+    refs = (q_ref, q̇_ref, q̈_ref), each (n, 4), n a multiple of n_hold (T_s = n_hold·dt).
+    The QP at control sample i sees the reference states at samples i+1..i+N (the
+    last reference held beyond the end) and the inverse-dynamics torques
+    M(q_ref) q̈_ref + H(q_ref, q̇_ref) at samples i..i+N−1 as u_ref.
+    """
+    n = refs[0].shape[0]
+    n_outer, N = n // n_hold, horizon
+    idx = jnp.minimum(jnp.arange(n_outer + N + 1) * n_hold, n - 1)  # control samples
+    qr, vr, ar = (r[idx] for r in refs)
+    x_refs = jnp.concatenate([qr, vr], axis=-1)  # (n_outer + N + 1, 8)
+    u_refs = jax.vmap(lambda q, v, a: fl.mass_matrix_times(q, a, params) + fl.bias(q, v, params))(
+        qr, vr, ar
+    )
+
+    def reference(i):
         xr = jax.lax.dynamic_slice_in_dim(x_refs, i + 1, N)
         ur = jax.lax.dynamic_slice_in_dim(u_refs, i, N)
-        tau, cs, info = mpc.mpc_step_tracking(ctrl, cs, q, v, xr, ur)
-        (q, v, _), rec = jax.lax.scan(fine, (q, v, tau), None, length=n_sub)
-        return (q, v, cs, ok & info.converged), rec
+        return xr, ur
 
-    init = (q0, q_dot0, mpc.init_state(ctrl), jnp.asarray(True))
-    (q, v, _, ok), trace = jax.lax.scan(outer, init, jnp.arange(n_outer))
-    trace = jax.tree_util.tree_map(lambda a: a.reshape(n_outer * n_sub, *a.shape[2:]), trace)
-    return trace, q, v, ok
+    return reference, n_outer
 
 
 def zmp_margin(zmp: Array, mask: Array | None = None) -> Array:
@@ -133,35 +237,44 @@ def zmp_margin(zmp: Array, mask: Array | None = None) -> Array:
     return jnp.min(m)
 
 
-def verdict(trace: Trace, q_end: Array, q_target: Array, com_end_x: Array, joint_tolerance: Array):
-    """(stable, zmp margin, failure time index or -1) per SPEC §3.4."""
-    margin = zmp_margin(trace.zmp)
-    outside = (trace.zmp < ROT[0]) | (trace.zmp > ROT[1])
+def verdict(zmp: Array, q_end: Array, q_target: Array, com_end_x: Array, joint_tolerance: Array):
+    """(stable (), zmp margin () [m], failure step index () or -1) per SPEC §3.4.
+
+    zmp: (n,) ZMP per fine step [m]; q_end, q_target: (4,) [rad]; com_end_x: () [m];
+    joint_tolerance: () [rad].
+    """
+    margin = zmp_margin(zmp)
+    outside = (zmp < ROT[0]) | (zmp > ROT[1])
     first = jnp.where(jnp.any(outside), jnp.argmax(outside), -1)
-    finite = jnp.all(jnp.isfinite(trace.zmp)) & jnp.all(jnp.isfinite(q_end))
+    finite = jnp.all(jnp.isfinite(zmp)) & jnp.all(jnp.isfinite(q_end))
     com_back = (com_end_x >= ROT[0]) & (com_end_x <= ROT[1])
     joints_ok = jnp.all(jnp.abs(q_end - q_target) <= joint_tolerance)
     stable = finite & (margin >= 0) & com_back & joints_ok
     return stable, margin, first
 
 
-POSE_OFFSET_PARAMS = tuple(
-    Param(
-        f"pose_offset_{i}",
-        "float",
-        0.0,
-        "rad",
-        f"offset of θ{i} from the reference pose",
-        low=-0.5,
-        high=0.5,
-    )
-    for i in range(1, 5)
-)
-"""Sweepable offsets of the reference pose's joint angles (for pose optimisation)."""
+_OFFSET = dict(low=-0.5, high=0.5)
 
 
-def pose_offset(columns) -> Array:
-    """(..., 4) pose offsets [rad] stacked from the ``pose_offset_1..4`` columns."""
-    return jnp.stack(
-        [jnp.asarray(columns[f"pose_offset_{i}"], float) for i in range(1, 5)], axis=-1
-    )
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class PoseOffset:
+    """Sweepable offsets [rad] of the reference pose's joint angles θ1..θ4 (pose
+    optimisation); a group with no column prefix (columns ``pose_offset_1..4``)."""
+
+    pose_offset_1: Array = param(0.0, "rad", "offset of θ1 from the reference pose", **_OFFSET)
+    pose_offset_2: Array = param(0.0, "rad", "offset of θ2 from the reference pose", **_OFFSET)
+    pose_offset_3: Array = param(0.0, "rad", "offset of θ3 from the reference pose", **_OFFSET)
+    pose_offset_4: Array = param(0.0, "rad", "offset of θ4 from the reference pose", **_OFFSET)
+
+    def vector(self) -> Array:
+        """(..., 4) offsets [rad] stacked along the last axis."""
+        return jnp.stack(
+            [self.pose_offset_1, self.pose_offset_2, self.pose_offset_3, self.pose_offset_4],
+            axis=-1,
+        )
+
+    @classmethod
+    def of(cls, offset: Array) -> PoseOffset:
+        """From a (4,) offset vector [rad] (e.g. the argument of a gradient)."""
+        return cls(*(offset[..., j] for j in range(4)))

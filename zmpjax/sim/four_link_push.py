@@ -1,0 +1,78 @@
+"""The four-link push test: survival of one impulse and the largest admissible one (SPEC §3.5).
+
+The robot stands at rest in pose q_pose. A horizontal impulse p [kg m/s] hits
+the torso CoM (q̇ ← M⁻¹ J_c3ᵀ [p, 0], appendix C) and a controller of
+:data:`zmpjax.sim.four_link.CONTROLLERS` holds the pose
+(:func:`zmpjax.sim.four_link.rollout`). It *survives* when the SPEC §3.4
+verdict holds (:func:`zmpjax.sim.four_link.verdict`: ZMP inside the RoT at
+every step, CoM back inside the RoT and every joint within the tolerance of
+the pose at the end, all finite) and every QP converged. The largest
+admissible impulse is found by bisection on [0, p_max], assuming survival is
+monotone in p: after n rounds lo is the largest impulse found to survive and
+hi − lo = p_max / 2ⁿ.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.models import four_link as fl
+from zmpjax.models.four_link import FourLinkParams
+from zmpjax.sim.four_link import CONTROLLERS, rollout, standing, verdict
+
+
+def survives(
+    name: str,
+    ctrl: Any,
+    q_pose: Array,
+    impulse: Array,
+    n_steps: int,
+    n_hold: int,
+    dt: Array,
+    joint_tolerance: Array,
+    params: FourLinkParams = fl.DEFAULT,
+) -> Array:
+    """Stable () after a signed impulse [kg m/s] on the torso CoM of pose q_pose (4,) [rad].
+
+    name: the controller (:data:`~zmpjax.sim.four_link.CONTROLLERS`), ctrl its
+    parameters, holding q_pose; n_steps RK4 steps of dt [s], n_hold per control
+    sample (static); joint_tolerance [rad]: final |q − q_pose| bound.
+    """
+    v0 = fl.impulse_velocity(q_pose, impulse, params)
+    run = rollout(
+        CONTROLLERS[name],
+        ctrl,
+        (q_pose, v0),
+        standing(name, ctrl, q_pose),
+        n_steps // n_hold,
+        n_hold,
+        dt,
+        params,
+    )
+    com_end = fl.com(run.q_end, params)
+    stable, _, _ = verdict(run.zmp, run.q_end, q_pose, com_end[0], joint_tolerance)
+    return stable & run.converged
+
+
+def largest_admissible(
+    ok: Callable[[Array], Array], upper: Array, n_bisect: int
+) -> tuple[Array, Array]:
+    """Bisection bracket (lo, hi) [kg m/s] of the largest p in [0, upper] with ok(p).
+
+    ok: p () -> bool (), assumed monotone (true below the boundary); n_bisect
+    (static) rounds; lo is the largest value found ok (0 if none).
+    """
+
+    def bisect(_, bracket):
+        lo, hi = bracket
+        mid = 0.5 * (lo + hi)
+        good = ok(mid)
+        return jnp.where(good, mid, lo), jnp.where(good, hi, mid)
+
+    zero = jnp.zeros_like(upper)
+    return jax.lax.fori_loop(0, n_bisect, bisect, (zero, upper))
