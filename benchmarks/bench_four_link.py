@@ -1,7 +1,8 @@
 """Four-link rollouts (issue 5): robot-steps/s of zmpjax vs MuJoCo, 2 s at 1 ms, CPU.
 
 Rows, side by side in one run:
-* zmpjax MFC (eq. 3.8), vmapped + jitted, batches 1…4096 (compile timed apart);
+* zmpjax MFC (eq. 3.8) through the library's rollout (:func:`zmpjax.sim.four_link.rollout`),
+  vmapped + jitted, batches 1…4096 (compile timed apart);
 * MuJoCo MFC in a Python ``mj_step`` loop (controller in Python, M via mj_fullM);
 * joint PD + gravity compensation, the same controller in both: zmpjax
   (τ = G(q) + Kp (q* − q) − Kd q̇) and ``mujoco.rollout`` with ``position``
@@ -28,9 +29,10 @@ import jax.numpy as jnp
 import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
-from zmpjax.control.mfc import mfc_torque
+from zmpjax.control import mfc
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
+from zmpjax.sim.four_link import CONTROLLERS, constant, rollout
 
 KP_PD, KD_PD = 2000.0, 200.0
 DT = 1e-3
@@ -95,12 +97,14 @@ def zmpjax_rollout(controller: str, n_steps: int):
     zero = jnp.zeros(4)
 
     def one(q0, v0):
+        if controller == "mfc":  # the library's closed loop (zmpjax.sim.four_link.rollout)
+            ctrl = mfc.MFCController()
+            reference = constant((q_ref, zero, zero))
+            return rollout(CONTROLLERS["mfc"], ctrl, (q0, v0), reference, n_steps, 1, DT).q_end
+
         def body(s, _):
             q, v = s
-            if controller == "mfc":
-                tau = mfc_torque(q, v, q_ref, zero, zero)
-            else:
-                tau = fl.gravity_torque(q) + KP_PD * (q_ref - q) - KD_PD * v
+            tau = fl.gravity_torque(q) + KP_PD * (q_ref - q) - KD_PD * v
             return fl.rk4_step(q, v, tau, DT), None
 
         (q, _), _ = jax.lax.scan(body, (q0, v0), None, length=n_steps)

@@ -3,7 +3,8 @@
 Scenario: the robot at y_c = 0.7 m pushed on the centre of body (impulses
 spread over 5–30 kg m/s across the batch), MPC (N = 15, T_s = 0.02 s, DARE
 terminal weight, qpax) for 2 s with RK4 at 1 ms
-(:func:`zmpjax.sim.four_link.simulate_mpc`), jit(vmap) per batch;
+(:func:`zmpjax.sim.four_link.rollout` with the MPC of the controller registry and
+the moving-reference windows of :func:`zmpjax.sim.four_link.mpc_window`), jit(vmap) per batch;
 compile and execution timed apart. Baseline: the thesis's MATLAB 10.3 s
 (tracking) / 14.6 s (disturbance rejection) per scenario, and MFC on the same
 scenario in the same process.
@@ -34,11 +35,10 @@ import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
 from zmpjax.batching import tiled_vmap
-from zmpjax.control import mpc, qp
-from zmpjax.control.mfc import KD, KP
+from zmpjax.control import mfc, mpc, qp
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
-from zmpjax.sim.four_link import simulate_mfc, simulate_mpc
+from zmpjax.sim.four_link import CONTROLLERS, mpc_window, rollout, sampled
 
 DT, N_SUB, N = 1e-3, 20, 2000
 CTRL = mpc.MPCController()
@@ -69,15 +69,29 @@ def _time(f, args, repeats):
 def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = True) -> dict:
     q_pose, v0, refs = _inputs(batch, single_impulse)
 
-    ctrl = dataclasses.replace(CTRL, qp_shortcut=batch == 1)
+    ctrl = dataclasses.replace(
+        CTRL, tuning=dataclasses.replace(CTRL.tuning, qp_shortcut=batch == 1)
+    )
 
     def one_mpc(v):
-        tr, _q, _, ok = simulate_mpc(q_pose, v, refs, ctrl, N_SUB, DT, fl.DEFAULT)
-        return tr.q[::N_SUB], tr.q_dot[::N_SUB], ok
+        reference, n_samples = mpc_window(refs, N_SUB, ctrl.horizon)
+        run = rollout(
+            CONTROLLERS["mpc"], ctrl, (q_pose, v), reference, n_samples, N_SUB, DT, record=True
+        )
+        return run.trace.q[::N_SUB], run.trace.q_dot[::N_SUB], run.converged
 
     def one_mfc(v):
-        _tr, q, _ = simulate_mfc(q_pose, v, refs, KP, KD, DT, fl.DEFAULT)
-        return q
+        run = rollout(
+            CONTROLLERS["mfc"],
+            mfc.MFCController(),
+            (q_pose, v),
+            sampled(refs),
+            N,
+            1,
+            DT,
+            record=True,
+        )
+        return run.q_end
 
     # batch 1 is one scenario as a user runs it: no vmap, so the QP's unconstrained-first
     # shortcut (zmpjax.control.qp.solve) is a real branch; under vmap both branches run
