@@ -409,35 +409,3 @@ def rk4_step(
     q_new = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
     v_new = q_dot + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
     return q_new, v_new
-
-
-def rollout(
-    controller,
-    q0: Array,
-    q_dot0: Array,
-    n_steps: int,
-    dt: Array = 1e-3,
-    params: FourLinkParams = DEFAULT,
-    inputs=None,
-):
-    """Closed-loop RK4 rollout in ``lax.scan`` (zero-order-hold torque per step).
-
-    controller: ``controller(q, q_dot, k, inputs_k) -> tau (4,)``; ``inputs`` is a
-    pytree with leading axis n_steps (or None). ``n_steps`` is static.
-    Returns (q (n_steps+1, 4), q_dot (n_steps+1, 4), tau (n_steps, 4)).
-    """
-    ks = jnp.arange(n_steps)
-
-    def body(state, xs):
-        q, v = state
-        k, u = xs
-        tau = controller(q, v, k, u)
-        q1, v1 = rk4_step(q, v, tau, dt, params)
-        return (q1, v1), (q1, v1, tau)
-
-    _, (qs, vs, taus) = jax.lax.scan(body, (q0, q_dot0), (ks, inputs))
-    return (
-        jnp.concatenate([q0[None], qs]),
-        jnp.concatenate([q_dot0[None], vs]),
-        taus,
-    )
