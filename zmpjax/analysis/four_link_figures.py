@@ -172,6 +172,7 @@ def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
 
 
 def all_figures(out_dir: str | Path) -> list[Path]:
+    """Every figure of this module written under out_dir; returns the written paths."""
     return mapping_figures(out_dir) + tracking_figures(out_dir)
 
 
