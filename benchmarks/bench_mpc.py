@@ -123,14 +123,15 @@ def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = Tr
     qf, vf = jnp.swapaxes(qs, 0, 1), jnp.swapaxes(vs, 0, 1)  # (100, batch, 4)
     if batch == 1:
         qf, vf = qf[:, 0], vf[:, 0]
-    one = lanes(lambda a, b: mpc.build_qp(CTRL, a, b, q_pose))
+    # tiled_vmap maps a one-argument function: each lane's arguments travel as one tuple
+    one = lanes(lambda ab: mpc.build_qp(CTRL, *ab, q_pose))
 
     def build(a, b):
-        return jax.lax.map(lambda ab: one(*ab), (a, b))
+        return jax.lax.map(one, (a, b))
 
     def solve(P, q, G, h):
-        solve_one = functools.partial(qp.solve, unconstrained_first=batch == 1)
-        return jax.lax.map(lambda d: lanes(solve_one)(*d), (P, q, G, h))
+        solve_one = lanes(lambda d: qp.solve(*d, unconstrained_first=batch == 1))
+        return jax.lax.map(solve_one, (P, q, G, h))
 
     data, _, t_build = _time(build, (qf, vf), repeats)
     res, _, t_qp = _time(solve, tuple(data), repeats)
