@@ -58,10 +58,9 @@ from zmpjax.sim.four_link import (
     sampled,
     verdict,
 )
-from zmpjax.sim.four_link_reference import cart_reference, mapped
+from zmpjax.sim.four_link_reference import MAPPINGS, cart_reference, mapped
 
 CHOICES = ("mfc", "mpc")
-MAPPINGS = ("constant", "counter")
 ZMP_TOLERANCE = 1e-6  # m, cart ZMP check (as cart_single_support)
 
 

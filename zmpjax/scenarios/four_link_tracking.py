@@ -52,10 +52,9 @@ from zmpjax.sim.four_link import (
     sampled,
     verdict,
 )
-from zmpjax.sim.four_link_reference import mapped
+from zmpjax.sim.four_link_reference import MAPPINGS, mapped
 
 CHOICES = ("mfc", "mpc")
-MAPPINGS = ("constant", "counter")
 
 
 @jax.tree_util.register_dataclass

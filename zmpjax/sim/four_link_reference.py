@@ -26,6 +26,7 @@ from zmpjax.models.four_link import ROT
 from zmpjax.models.poses import Mapping, map_com
 
 LQR_MARGIN = 0.2  # thesis Fig. 2.6b: LQR on the RoT reduced by 20 %
+MAPPINGS = ("constant", "counter")  # upper-body mapping variants (make_mapping's counter flag)
 
 
 def cart_controller(com_height: Array, mass: Array) -> CombinedController:
