@@ -174,12 +174,3 @@ def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
 def all_figures(out_dir: str | Path) -> list[Path]:
     """Every figure of this module written under out_dir; returns the written paths."""
     return mapping_figures(out_dir) + tracking_figures(out_dir)
-
-
-if __name__ == "__main__":
-    import sys
-
-    import zmpjax  # noqa: F401  (float64)
-
-    for path in all_figures(sys.argv[1] if len(sys.argv) > 1 else "figures/four_link"):
-        print(path)
