@@ -22,6 +22,7 @@ COMMAND_MODULES = (
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``zmpjax`` parser with every verb of :data:`COMMAND_MODULES` registered."""
     parser = argparse.ArgumentParser(
         prog="zmpjax",
         description="JAX-accelerated robustness sweeps of ZMP preview-control walking.",
@@ -57,6 +58,7 @@ def use_all_cpu_cores() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one verb (``argv`` default: ``sys.argv[1:]``); user errors end as one line, exit 2."""
     use_all_cpu_cores()
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -86,6 +86,7 @@ def gait(cfg: Mapping, dt: float, n: int) -> dict:
 
 # --------------------------------------------------------------------------- preview
 def cart_table(zc: float, T: float, g: float):
+    """Discrete cart-table model (A (3,3), B (3,), C (3,)) at T [s], CoM height zc [m]."""
     A = np.array([[1.0, T, T * T / 2], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
     B = np.array([T**3 / 6, T**2 / 2, T])
     C = np.array([1.0, 0.0, -zc / g])

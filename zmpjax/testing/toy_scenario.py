@@ -28,6 +28,8 @@ NAME = "toy_oscillator"
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class ToyParams:
+    """A damped oscillator: ω [rad/s], ζ, x0 [m], t_end [s], direction (code), absolute (bool)."""
+
     omega: jax.Array  # rad/s
     zeta: jax.Array
     x0: jax.Array  # m
@@ -38,6 +40,7 @@ class ToyParams:
 
 
 def run(p: ToyParams) -> dict[str, jax.Array]:
+    """RK4 of ẍ = −2ζωẋ − ω²x over t_end in n_steps; scalar metrics of the end state."""
     dt = p.t_end / p.n_steps
     sign = jnp.where(p.direction == 0, 1.0, -1.0)
 
@@ -63,18 +66,21 @@ def run(p: ToyParams) -> dict[str, jax.Array]:
 
 
 def make_params(cols, static) -> ToyParams:
+    """Columns (n,) -> ToyParams; ``static`` is the step count."""
     by = {p.name: p for p in PARAMS}
     arr = {k: by[k].to_array(cols[k]) for k in by if k != "n_steps"}
     return ToyParams(n_steps=static, **arr)
 
 
 def static_sizes(cols) -> int:
+    """The one n_steps of the columns (static: the engine groups the grid by it)."""
     steps = np.unique(cols["n_steps"])
     assert len(steps) == 1, "n_steps is static: the engine groups by it"
     return int(steps[0])
 
 
 def check(cols) -> None:
+    """ValueError where ω t_end > 400 (too many oscillations for n_steps)."""
     if np.any(np.asarray(cols["omega"]) * np.asarray(cols["t_end"]) > 400):
         raise ValueError("omega * t_end must be <= 400 (omega in rad/s, t_end in s)")
 

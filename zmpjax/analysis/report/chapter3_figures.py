@@ -119,6 +119,7 @@ def _rot(ax):
 
 
 def fig_3_5b(runs, figs: Path) -> list[Path]:
+    """Fig. 3.5b: CoM tracking error of MFC and MPC on the Kajita reference (``tracking_runs``)."""
     xs, planned, desired = (np.asarray(a) for a in runs["ref"])
     t = _t(xs.size)
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -153,6 +154,7 @@ def fig_3_5b(runs, figs: Path) -> list[Path]:
 
 
 def fig_3_7a(ex, figs: Path) -> list[Path]:
+    """Fig. 3.7a: one basin run, the cart closed loop through the mapping (``basin_example``)."""
     x, _, _, zmp = (np.asarray(a) for a in ex["cart"])
     t = _t(x.size)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
@@ -181,6 +183,7 @@ def fig_3_7a(ex, figs: Path) -> list[Path]:
 
 
 def fig_3_7b(basins: dict[str, pd.DataFrame], figs: Path) -> list[Path]:
+    """Fig. 3.7b: stable initial CoM states (x0, ẋ0) of the four-link controllers vs the cart."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     w = float(omega(0.7))
     x_c, r = fl.ROT_CENTRE, 0.5 * (ROT[1] - ROT[0])
@@ -232,6 +235,7 @@ def fig_3_7b(basins: dict[str, pd.DataFrame], figs: Path) -> list[Path]:
 
 
 def fig_3_8a(df: pd.DataFrame, figs: Path) -> list[Path]:
+    """Fig. 3.8a: largest admissible impulse [kg m/s] vs CoM height per controller and the cart line."""
     fig, ax = plt.subplots(figsize=(7, 4.2))
     for ctrl in ("mfc", "atr", "mpc"):
         for d, ls in ((1, "-"), (-1, "--")):
@@ -258,6 +262,7 @@ def fig_3_8a(df: pd.DataFrame, figs: Path) -> list[Path]:
 
 
 def fig_3_8b(push, figs: Path) -> list[Path]:
+    """Fig. 3.8b: ZMP and CoM responses to the 35 kg m/s push (``push_responses``)."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     t = _t(N)
     for name in ("mfc", "atr", "mpc"):
