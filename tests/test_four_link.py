@@ -11,6 +11,7 @@ import pytest
 
 from zmpjax.models import four_link as fl
 from zmpjax.models import poses as ps
+from zmpjax.models.four_link_lagrangian import lagrangian_dynamics
 from zmpjax.scenarios import four_link_impulse as imp
 from zmpjax.scenarios import four_link_tracking as trk
 from zmpjax.sim.four_link import PoseOffset
@@ -110,7 +111,7 @@ def test_mass_matrix_and_bias_match_sympy_and_autodiff(sympy_dynamics):
     qs, vs = _states(20)
     Mb = jax.jit(jax.vmap(fl.mass_matrix))(qs)
     Hb = jax.jit(jax.vmap(fl.bias))(qs, vs)
-    Ma, Ha = jax.jit(jax.vmap(fl.lagrangian_dynamics))(qs, vs)
+    Ma, Ha = jax.jit(jax.vmap(lagrangian_dynamics))(qs, vs)
     for i, (q, v) in enumerate(zip(qs, vs)):
         Ms, Hs = sympy_dynamics(q, v)
         assert _rel(Mb[i], Ms) < 1e-9

@@ -22,8 +22,6 @@ from zmpjax.models.four_link import (
     ground_reaction,
     impulse_velocity,
     joint_positions,
-    lagrangian,
-    lagrangian_dynamics,
     link_coms,
     mass_matrix,
     mass_matrix_times,
@@ -32,6 +30,7 @@ from zmpjax.models.four_link import (
     total_mass,
     zmp,
 )
+from zmpjax.models.four_link_lagrangian import lagrangian, lagrangian_dynamics
 from zmpjax.models.poses import reference_pose
 
 __all__ = [
