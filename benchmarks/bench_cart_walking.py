@@ -46,7 +46,7 @@ GRID = dict(
     step_size=np.linspace(0.2, 0.45, 6),
     double_support=np.linspace(0.2, 0.8, 7),
 )
-# hand-counted float64 operations per lane of one cart step (cart_common.simulate_pushes
+# hand-counted float64 operations per lane of one cart step (sim.cart.rollout
 # step with the precomputed CombinedLaw: kick 1, errors 2, a/b/c1/c2 linear in (e, ė) 12,
 # atan(c2/c1) 31 (reduction 4, 2 divisions, the two Cephes polynomials 17, assembly 8),
 # phase 1, ρ 3 + sqrt 1, exponent 1, extrema 3, min/max 4, LQR force 5, divergent

@@ -4,7 +4,7 @@ References are independent of the code under test: the LQR error dynamics are
 propagated with ``scipy.linalg.expm`` on a dense time grid, the ZMP-limit force
 law with a NumPy exact-ZOH loop, the LQR gains with
 ``scipy.linalg.solve_continuous_are``, and the largest single-support impulse
-with a bisection over closed-loop runs of ``simulate_pushes``.
+with a bisection over closed-loop runs of ``zmpjax.sim.cart.rollout``.
 
 Grid agreement is measured on a G x G grid of initial states; a disagreeing
 cell is allowed only next to the brute-force boundary (some cell of its 3 x 3
