@@ -49,6 +49,10 @@ def test_dask_rows_identical_to_in_process(cluster, tmp_path):
     assert len(workers) == 2
     # warm workers: at most one compilation per (worker, static group), not per chunk
     assert 2 <= m["compile_count"] <= 2 * 2
+    # the rate is over the wall time (workers compile while others compute), so it can
+    # never exceed rows / wall (it reported 7.2e11 cfg/s when summed compiles were subtracted)
+    run = m["runs"][-1]
+    assert 0 < run["configs_per_second"] <= m["rows_done"] / run["wall_seconds"] + 0.05  # 1 decimal
 
 
 def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):

@@ -6,8 +6,6 @@ import argparse
 import json
 from pathlib import Path
 
-import yaml
-
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the verbs ``simulate``, ``figures`` and ``reproduce`` to the CLI's subparsers."""
@@ -49,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _overrides(config: Path, sets: list[str]) -> dict:
-    from zmpjax.config import load_config
+    from zmpjax.config import load_config, parse_yaml
     from zmpjax.scenarios import get_scenario
 
     scenario = get_scenario("cart_walking")
@@ -58,7 +56,13 @@ def _overrides(config: Path, sets: list[str]) -> dict:
         if "=" not in item:
             raise ValueError(f"--set {item!r}: expected KEY=VALUE")
         key, raw = item.split("=", 1)
-        values[key.strip()] = yaml.safe_load(raw)
+        value = parse_yaml(raw, f"--set {item!r}")
+        if isinstance(value, list | dict):
+            raise ValueError(
+                f"--set {item!r}: one value expected (simulate runs one configuration; "
+                "sweep several values with a sweep file)"
+            )
+        values[key.strip()] = value
     for key in values:
         try:
             scenario.param(key)

@@ -147,8 +147,12 @@ def run_sweep(
             compile_s = ds.run["compile_seconds"]
             rows = sum(ds.chunk_info[i]["rows"] for i in ds.done) - ds.run["rows_at_start"]
             ds.run["wall_seconds"] = round(wall, 6)
-            ds.run["exec_seconds"] = round(wall - compile_s, 6)
-            ds.run["configs_per_second"] = round(rows / max(wall - compile_s, 1e-9), 1)
+            # in process, compilation and execution take turns; on Dask the workers
+            # compile while others compute, so their summed compile time is no part of
+            # the wall time to subtract: the rate there is over the whole wall time
+            busy = wall if ds.run.get("backend") == "dask" else wall - compile_s
+            ds.run["exec_seconds"] = round(busy, 6)
+            ds.run["configs_per_second"] = round(rows / max(busy, 1e-9), 1)
             ds.run["chunks_at_end"] = len(ds.done)
             ds.write_manifest(force=True, finished=True)
     return folder

@@ -266,6 +266,21 @@ def _axis_values(p: Param, axis: AxisSpec, where: str) -> np.ndarray:
     return coerce_values(p, vals.tolist() if p.kind == "float" else [int(v) for v in vals], at)
 
 
+def _no_repeats(cols: dict[str, np.ndarray], where: str) -> None:
+    """ConfigError if an axis (or a zip group's rows) lists one value twice: the grid
+    would hold identical configurations, two rows of the same result."""
+    rows = list(zip(*(c.tolist() for c in cols.values())))
+    seen: dict[tuple, int] = {}
+    for i, row in enumerate(rows):
+        if row in seen:
+            shown = row[0] if len(row) == 1 else dict(zip(cols, row))
+            raise ConfigError(
+                f"{where}: {shown!r} is given twice (entries {seen[row]} and {i}); "
+                "each value of an axis must be distinct"
+            )
+        seen[row] = i
+
+
 def load_sweep(path: str | Path, chunk: int | None = None) -> Sweep:
     """Read and validate a sweep file; raise :class:`ConfigError` (one line) on any problem."""
     path = Path(path)
@@ -317,7 +332,10 @@ def resolve(
     for name, axis in spec.grid.items():
         where = f"{path}: grid.{name}"
         p = _param(scenario, name, where)
-        groups.append(AxisGroup((name,), {name: _axis_values(p, axis, where)}, f"grid.{name}"))
+        column = _axis_values(p, axis, where)
+        kind = "values" if axis.values is not None else "linspace" if axis.linspace else "range"
+        _no_repeats({name: column}, f"{where}.{kind}")
+        groups.append(AxisGroup((name,), {name: column}, f"grid.{name}"))
         swept[name] = f"grid.{name}"
     for i, group in enumerate(spec.zip):
         if not group:
@@ -338,6 +356,7 @@ def resolve(
         if len(set(lengths.values())) > 1:
             got = ", ".join(f"{n}: {m}" for n, m in lengths.items())
             raise ConfigError(f"{path}: zip[{i}]: lists must have equal lengths (got {got})")
+        _no_repeats(cols, f"{path}: zip[{i}]")
         groups.append(AxisGroup(tuple(cols), cols, f"zip[{i}]"))
     if not groups:
         raise ConfigError(f"{path}: grid: no axes; give at least one grid axis or zip group")

@@ -11,6 +11,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from zmpjax.config import read_yaml
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 
@@ -32,7 +33,7 @@ def run_dataset(sweep: Path, folder: Path, quiet: bool) -> tuple[Path, pd.DataFr
 
 def variant_sweep(source: Path, config: Path, folder: Path, suffix: str = "_thesis_match") -> Path:
     """A copy of a sweep file with another base config (and name), written into folder."""
-    spec = yaml.safe_load(source.read_text())
+    spec = read_yaml(source)
     spec["config"] = str(config.resolve())
     spec["name"] = spec["name"] + suffix
     folder.mkdir(parents=True, exist_ok=True)
@@ -50,7 +51,7 @@ def tiny_sweep(name: str, out: Path, fixed: dict, grid: dict) -> Path:
     ``fixed`` values are added to the file's ``fixed``; ``grid`` axes replace the file's.
     """
     quick = sweep_dir(True)
-    spec = yaml.safe_load((quick / f"{name}.yaml").read_text())
+    spec = read_yaml(quick / f"{name}.yaml")
     spec["name"] = f"{name}_tiny"
     spec["config"] = str((quick / spec["config"]).resolve())
     spec["fixed"] = dict(spec.get("fixed") or {}, **fixed)
