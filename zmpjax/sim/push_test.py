@@ -60,7 +60,7 @@ from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference
 ZMP_TOLERANCE = 1e-6  # m
 MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
 _D = cart_defaults()
-FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered")
+FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered", "non_finite")
 
 METRICS = {
     "stable": "bool",
@@ -283,12 +283,19 @@ def run_failures(setup: PushSetup) -> tuple[Array, Array]:
     return zmp_exit, not_recovered
 
 
+def non_finite_runs(setup: PushSetup) -> Array:
+    """(n_runs,) bool: the run's state became NaN or infinite (e.g. a near-zero mass or
+    gravity inside the allowed ranges); a failure of its own, never stable."""
+    out = setup.outcome
+    return jnp.isnan(out.min_margin) | ~jnp.isfinite(out.x_end) | ~jnp.isfinite(out.x_dot_end)
+
+
 def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
     """The verdict and summary metrics (:data:`METRICS`) of one configuration's runs.
 
     stable, n_impulses, n_failed, worst_zmp_margin [m], first_failure_time
     [s] (NaN if none), first_failure_sign (±1, 0 if none), failure_mode
-    (code into FAILURE_MODES), zmp_limit_time [s] (longest in one run),
+    (code into FAILURE_MODES; a run whose state became non-finite is ``non_finite``), zmp_limit_time [s] (longest in one run),
     final_capture_point [m] (largest deviation from the final foothold at the
     end, signed), nominal_stable, planned_zmp_error (max |planned − desired
     ZMP| / r), planned_zmp_margin [m] (negative: the plan leaves the RoT),
@@ -297,7 +304,8 @@ def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
     """
     out, pattern = setup.outcome, setup.pattern
     zmp_exit, not_recovered = run_failures(setup)
-    failed = zmp_exit | not_recovered
+    bad = non_finite_runs(setup)
+    failed = zmp_exit | not_recovered | bad
     pushed_valid = jnp.concatenate([setup.kick_valid, setup.kick_valid])
     pushed_failed = failed[:-1] & pushed_valid
     nominal_failed = failed[-1]
@@ -309,7 +317,7 @@ def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
     order_key = jnp.where(pushed_failed, 2 * slot + (sign < 0), 2 * n_impulses)
     first = jnp.argmin(order_key)
     any_pushed_failure = jnp.any(pushed_failed)
-    mode = jnp.where(zmp_exit[:-1][first], 1, 2)
+    mode = jnp.where(bad[:-1][first], 3, jnp.where(zmp_exit[:-1][first], 1, 2))
     cp = (
         capture_point(out.x_end, out.x_dot_end, model.com_height, model.gravity)
         - pattern.final_foothold
@@ -323,7 +331,9 @@ def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
         first_failure_time=jnp.where(any_pushed_failure, t_runs[first], jnp.nan),
         first_failure_sign=jnp.where(any_pushed_failure, sign[first], 0.0).astype(jnp.int32),
         failure_mode=jnp.where(
-            any_pushed_failure, mode, jnp.where(nominal_failed, jnp.where(zmp_exit[-1], 1, 2), 0)
+            any_pushed_failure,
+            mode,
+            jnp.where(nominal_failed, jnp.where(bad[-1], 3, jnp.where(zmp_exit[-1], 1, 2)), 0),
         ).astype(jnp.int32),
         zmp_limit_time=jnp.max(jnp.where(valid, out.limit_time, 0.0)),
         final_capture_point=cp_worst,
@@ -343,5 +353,5 @@ def push_record(setup: PushSetup, p) -> dict:
     return dict(
         setup=setup,
         metrics=push_metrics(setup, p.n_impulses, p.model),
-        failed=zmp_exit | not_recovered,
+        failed=zmp_exit | not_recovered | non_finite_runs(setup),
     )
