@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from zmpjax.sweep import storage
 from zmpjax.sweep.dataset import Dataset
 from zmpjax.sweep.execute import (
     TRACE_COUNT,
@@ -131,6 +132,7 @@ def run_sweep(
             from zmpjax.sweep.distributed import dask_client, run_on_dask
 
             client = stack.enter_context(dask_client(scheduler, local_cluster, client))
+        stack.enter_context(storage.writer_lock(folder))  # one writer per dataset
         ds = Dataset(p, folder, force, resume, batch=batch_size(p.grid.chunk))
         todo = [c for c in p.grid.chunks if c.index not in ds.done]
         bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)

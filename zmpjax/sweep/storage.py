@@ -16,9 +16,11 @@ parameters and provenance in its parquet schema metadata.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +31,7 @@ import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
 MANIFEST = "manifest.json"
+LOCK = ".lock"  # held (fcntl.flock) by the one process writing the dataset
 META_KEY = b"zmpjax"
 _PART = re.compile(r"^part-(\d{6})\.parquet$")
 
@@ -72,6 +75,43 @@ def done_chunks(folder: str | Path) -> set[int]:
     if not folder.is_dir():
         return set()
     return {int(m.group(1)) for f in os.listdir(folder) if (m := _PART.match(f))}
+
+
+@contextlib.contextmanager
+def writer_lock(folder: Path) -> Iterator[None]:
+    """Hold the exclusive writer lock of a dataset folder (created if missing).
+
+    One process writes a dataset at a time: a second run into the same folder
+    gets a one-line ConfigError naming the holder's pid instead of deleting the
+    first run's temporary files or interleaving parts. The lock is an
+    ``fcntl.flock`` on ``FOLDER/.lock``, so the kernel releases it when the
+    holder exits, even when it is killed; a run that ends removes the file.
+    """
+    import fcntl
+
+    from zmpjax.config import ConfigError
+
+    folder.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            raise ConfigError(
+                f"{folder}: another zmpjax run (pid {holder}) is writing this dataset; "
+                "wait for it to finish or choose another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        try:
+            yield
+        finally:
+            # still holding it: a run that opened the file now fails its flock and
+            # refuses; one that starts after the unlink locks a new file
+            (folder / LOCK).unlink(missing_ok=True)
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock (a kill does too)
 
 
 def clean_temporaries(folder: Path) -> None:

@@ -1,0 +1,69 @@
+"""One writer per dataset: a second run into a folder another live process writes
+refuses with one line naming the holder; the lock dies with its holder (issue 13)."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from zmpjax import cli
+from zmpjax.config import ConfigError
+from zmpjax.sweep import engine
+from zmpjax.sweep.storage import load
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
+
+HOLD = textwrap.dedent(
+    """
+    import sys, time
+    from pathlib import Path
+    from zmpjax.sweep.storage import writer_lock
+    with writer_lock(Path(sys.argv[1])):
+        print("held", flush=True)
+        time.sleep(120)
+    """
+)
+
+
+@pytest.fixture
+def holder(tmp_path):
+    """Another process holding the writer lock of tmp_path / 'out'."""
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(out)], stdout=subprocess.PIPE, text=True
+    )
+    assert proc.stdout.readline().strip() == "held"
+    yield out, proc
+    proc.kill()
+    proc.wait()
+    proc.stdout.close()
+
+
+def test_second_writer_refuses_naming_the_holder(tmp_path, holder):
+    out, proc = holder
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    with pytest.raises(ConfigError, match=rf"another zmpjax run \(pid {proc.pid}\) is writing"):
+        engine.run_sweep(path, out, quiet=True)
+    assert not list(out.glob("part-*.parquet"))  # it wrote nothing
+
+
+def test_cli_second_writer_is_one_line_exit_2(tmp_path, holder, capsys):
+    out, proc = holder
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    rc = cli.main(["sweep", str(path), "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and f"pid {proc.pid}" in err[0]
+
+
+def test_lock_is_released_when_its_holder_is_killed(tmp_path, holder):
+    out, proc = holder
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    folder = engine.run_sweep(path, out, quiet=True)
+    assert len(load(folder)) > 0
+    # a finished run releases it too: a rerun in this process resumes
+    engine.run_sweep(path, out, quiet=True)
