@@ -49,7 +49,7 @@ def test_distinct_pairs_in_a_zip_are_fine(tmp_path):
         HEAD
         + "grid:\n  com_height: {values: [0.8]}\nzip:\n  - {step_size: [0.2, 0.2], step_time: [1.0, 0.8]}\n"
     )
-    load_sweep(path)
+    assert load_sweep(path).size == 2
 
 
 @pytest.mark.parametrize(

@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into head & co.: not an error
         sys.stderr.close()
         return 0
-    except OSError as err:  # an output folder under a file, read-only, a full disk, ...
+    except OSError as err:  # output under a file, a read-only folder, a full disk
         where = err.filename if err.filename is not None else "output"
         reason = err.strerror or type(err).__name__
         print(f"zmpjax {args.command}: error: {where}: {reason}", file=sys.stderr)
