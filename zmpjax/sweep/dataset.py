@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import datetime as dt
 import platform
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -103,7 +104,7 @@ class Dataset:
         folder.mkdir(parents=True, exist_ok=True)
         storage.clean_temporaries(folder)
         old = storage.read_manifest(folder) or {}
-        self.done = storage.done_chunks(folder) & {c.index for c in p.grid.chunks}
+        self.done = self._verified_parts()
         previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
         self.chunk_info = {
             c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
@@ -135,6 +136,21 @@ class Dataset:
         }
         self._last_write = 0.0
         self.write_manifest(force=True)
+
+    def _verified_parts(self) -> set[int]:
+        """Chunks whose part is on disk and checks out (:func:`storage.part_problem`);
+        a damaged part is removed, with a one-line notice, and computed again."""
+        rows = {c.index: c.rows for c in self.plan.grid.chunks}
+        done = set()
+        for i in sorted(storage.done_chunks(self.folder) & set(rows)):
+            problem = storage.part_problem(self.folder, i, rows[i])
+            if problem is None:
+                done.add(i)
+                continue
+            name = storage.part_name(i)
+            print(f"zmpjax: {self.folder / name}: {problem}; recomputing it", file=sys.stderr)
+            (self.folder / name).unlink()
+        return done
 
     def _check_folder(self, force: bool) -> None:
         if Dataset.check_folder(self.plan, self.folder, force) == "replace":

@@ -77,6 +77,16 @@ def done_chunks(folder: str | Path) -> set[int]:
     return {int(m.group(1)) for f in os.listdir(folder) if (m := _PART.match(f))}
 
 
+def part_problem(folder: Path, index: int, rows: int) -> str | None:
+    """Why the part of chunk ``index`` cannot be trusted, or None if it can: it must
+    read as parquet (a truncated file has no footer) and hold ``rows`` rows."""
+    try:
+        found = pq.read_metadata(folder / part_name(index)).num_rows
+    except (OSError, pa.ArrowException) as err:
+        return f"unreadable ({str(err).splitlines()[0][:80]})"
+    return None if found == rows else f"{found} rows, expected {rows}"
+
+
 @contextlib.contextmanager
 def writer_lock(folder: Path) -> Iterator[None]:
     """Hold the exclusive writer lock of a dataset folder (created if missing).
@@ -130,8 +140,11 @@ def remove_dataset(folder: Path) -> None:
 
 def part_identity(folder: Path) -> str | None:
     """Sweep identity stored in the metadata of any part, or None without parts."""
-    for i in sorted(done_chunks(folder))[:1]:
-        meta = pq.read_schema(folder / part_name(i)).metadata or {}
+    for i in sorted(done_chunks(folder)):
+        try:
+            meta = pq.read_schema(folder / part_name(i)).metadata or {}
+        except (OSError, pa.ArrowException):
+            continue  # a damaged part: the next one tells, and resume recomputes it
         return json.loads(meta.get(META_KEY, b"{}")).get("identity")
     return None
 
