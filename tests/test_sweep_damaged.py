@@ -35,3 +35,25 @@ def test_sound_parts_are_kept(tmp_path, capsys):
     engine.run_sweep(path, out, quiet=True)
     assert "recomputing" not in capsys.readouterr().err
     assert {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")} == before
+
+
+@pytest.mark.parametrize("text", ['{"name": "toy", "iden', "[1, 2]", ""])
+def test_damaged_manifest(tmp_path, capsys, text):
+    from zmpjax.config import ConfigError
+
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    out = engine.run_sweep(path, tmp_path / "out", quiet=True)
+    reference = load(out)
+    before = {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")}
+    (out / "manifest.json").write_text(text)
+    # a reader gets one line naming the file
+    with pytest.raises(ConfigError, match=r"manifest\.json: damaged manifest") as err:
+        load(out)
+    assert "\n" not in str(err.value)
+    # the writer rebuilds it from the parts, recomputing nothing, with one notice
+    capsys.readouterr()
+    engine.run_sweep(path, out, quiet=True)
+    notices = [line for line in capsys.readouterr().err.splitlines() if "manifest.json" in line]
+    assert len(notices) == 1 and "rebuilding it from the parts" in notices[0]
+    assert {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")} == before
+    pd.testing.assert_frame_equal(load(out), reference)

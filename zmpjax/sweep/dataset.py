@@ -103,7 +103,7 @@ class Dataset:
             storage.remove_dataset(folder)
         folder.mkdir(parents=True, exist_ok=True)
         storage.clean_temporaries(folder)
-        old = storage.read_manifest(folder) or {}
+        old = storage.read_manifest(folder, damaged="rebuild") or {}
         self.done = self._verified_parts()
         previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
         self.chunk_info = {
@@ -165,7 +165,7 @@ class Dataset:
             raise ConfigError(f"{folder}: output exists and is not a folder; choose another --out")
         if not folder.is_dir():
             return "new"
-        manifest = storage.read_manifest(folder)
+        manifest = storage.read_manifest(folder, damaged="ignore")
         identity = manifest.get("identity") if manifest else storage.part_identity(folder)
         if identity is None:
             foreign = [f for f in folder.iterdir() if not f.name.startswith(".")]

@@ -20,6 +20,7 @@ import contextlib
 import json
 import os
 import re
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -61,12 +62,38 @@ def write_json(path: Path, obj: Any) -> None:
     _atomic_write(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=str)))
 
 
-def read_manifest(folder: str | Path) -> dict[str, Any] | None:
-    """The dataset folder's ``manifest.json`` as a dict, or None when there is none."""
+def read_manifest(folder: str | Path, damaged: str = "raise") -> dict[str, Any] | None:
+    """The dataset folder's ``manifest.json`` as a dict, or None when there is none.
+
+    A manifest that is not a JSON object (truncated, hand-edited) raises a one-line
+    ConfigError naming it (``damaged="raise"``, for readers), or with
+    ``damaged="rebuild"`` (for the writer, which recovers from the parts: each carries
+    the sweep's identity) prints a one-line notice and counts as absent;
+    ``damaged="ignore"`` counts it as absent silently.
+    """
+    from zmpjax.config import ConfigError
+
     path = Path(folder) / MANIFEST
     if not path.is_file():
         return None
-    return json.loads(path.read_text())
+    try:
+        manifest = json.loads(path.read_text())
+        if not isinstance(manifest, dict):
+            raise ValueError(f"a JSON {type(manifest).__name__}, not an object")
+    except (ValueError, UnicodeDecodeError) as err:
+        problem = str(err).splitlines()[0]
+        if damaged == "ignore":
+            return None
+        if damaged == "rebuild":
+            print(
+                f"zmpjax: {path}: damaged ({problem}); rebuilding it from the parts",
+                file=sys.stderr,
+            )
+            return None
+        raise ConfigError(
+            f"{path}: damaged manifest ({problem}); re-run the sweep into this folder to rebuild it"
+        ) from None
+    return manifest
 
 
 def done_chunks(folder: str | Path) -> set[int]:
