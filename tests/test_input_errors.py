@@ -64,3 +64,28 @@ def test_simulate_set_is_one_value_or_one_line(capsys, setting, message):
     rc = cli.main(["simulate", "configs/fig_2_9b.yaml", "--set", setting])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and message in err[0], err
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        (
+            "grid:\n  com_height: {range: [0.6, .inf, 0.1]}\n",
+            r"range: start, stop and step must be finite",
+        ),
+        (
+            "grid:\n  com_height: {linspace: [0.6, .nan, 3]}\n",
+            r"linspace: start, stop and n must be finite",
+        ),
+        (
+            "fixed:\n  n_steps: 12345678901234567890123\ngrid:\n  com_height: {values: [0.8]}\n",
+            r"fixed\.n_steps: a value is too large; n_steps must be int in \[0, 50\]",
+        ),
+    ],
+)
+def test_non_finite_and_huge_numbers_are_one_line(tmp_path, body, message):
+    path = tmp_path / "s.yaml"
+    path.write_text(HEAD + body)
+    with pytest.raises(ConfigError, match=message) as err:
+        load_sweep(path)
+    assert "\n" not in str(err.value)

@@ -209,7 +209,12 @@ def coerce_values(p: Param, raw: list[Any], where: str) -> np.ndarray:
             at = f"{where}[{i}]" if len(raw) > 1 or where.endswith("values") else where
             raise ConfigError(f"{at}: {v!r} is not allowed; {p.name} must be {p.allowed()}")
     dtype = {"float": np.float64, "int": np.int64, "bool": np.bool_, "category": np.str_}[p.kind]
-    arr = np.asarray(raw, dtype=dtype)
+    try:
+        arr = np.asarray(raw, dtype=dtype)
+    except OverflowError:
+        raise ConfigError(
+            f"{where}: a value is too large; {p.name} must be {p.allowed()}"
+        ) from None
     try:
         p.check_values(arr, where)
     except ValueError as err:
@@ -242,6 +247,10 @@ def _axis_values(p: Param, axis: AxisSpec, where: str) -> np.ndarray:
         raise ConfigError(
             f"{at}: expected [start, stop, {'n' if kind == 'linspace' else 'step'}] numbers, "
             f"got {[a, b, c]}"
+        )
+    if not all(math.isfinite(float(x)) for x in (a, b, c)):
+        raise ConfigError(
+            f"{at}: start, stop and {'n' if kind == 'linspace' else 'step'} must be finite, got {[a, b, c]}"
         )
     if kind == "linspace":
         if not float(c).is_integer() or c < 0:
