@@ -38,6 +38,21 @@ TRACE_COUNT: collections.Counter[str] = collections.Counter()
 _COMPILED: dict[Any, tuple[Any, float]] = {}
 
 
+def _mode(scenario: Scenario, record: bool) -> Any:
+    """The scenario function a single-configuration call runs: ``record`` or ``run``."""
+    if record and scenario.record is None:
+        raise ValueError(f"scenario {scenario.name!r} has no record mode")
+    return scenario.record if record else scenario.run
+
+
+def _call_compiled(key: Any, fn: Any, params: Any) -> dict[str, Any]:
+    """``jit(fn)(params)`` as NumPy, compiled once per ``key`` (kept in ``_COMPILED``)."""
+    if key not in _COMPILED:
+        t0 = time.perf_counter()
+        _COMPILED[key] = (jax.jit(fn).lower(params).compile(), time.perf_counter() - t0)
+    return jax.tree.map(np.asarray, _COMPILED[key][0](params))
+
+
 def run_one(
     scenario: Scenario, overrides: dict[str, Any] | None = None, record: bool = True
 ) -> dict[str, Any]:
@@ -45,20 +60,15 @@ def run_one(
 
     ``record=True`` returns ``scenario.record(params)`` (time series for figures),
     otherwise ``scenario.run(params)`` (the metrics of a sweep row); as NumPy arrays.
+    Unbatched, so code paths for a single run apply (e.g. the MPC's QP shortcut).
     The compiled function is cached per (scenario, record, static sizes), so
     figures that read many single runs compile once per shape.
     """
-    if record and scenario.record is None:
-        raise ValueError(f"scenario {scenario.name!r} has no record mode")
+    fn = _mode(scenario, record)
     cols = scenario.columns(overrides, n=1)
     static = scenario.static_sizes(cols)
     params = scenario.make_params({k: v[0] for k, v in cols.items()}, static)
-    key = ("one", scenario.name, record, freeze(static))
-    if key not in _COMPILED:
-        fn = scenario.record if record else scenario.run
-        t0 = time.perf_counter()
-        _COMPILED[key] = (jax.jit(fn).lower(params).compile(), time.perf_counter() - t0)
-    return jax.tree.map(np.asarray, _COMPILED[key][0](params))
+    return _call_compiled(("one", scenario.name, record, freeze(static)), fn, params)
 
 
 def run_batch(scenario: Scenario, columns: dict[str, Any], record: bool = True) -> dict[str, Any]:
@@ -69,18 +79,12 @@ def run_batch(scenario: Scenario, columns: dict[str, Any], record: bool = True) 
     Returns ``vmap(scenario.record)`` (or ``scenario.run``) with a leading axis n,
     as NumPy arrays.
     """
-    if record and scenario.record is None:
-        raise ValueError(f"scenario {scenario.name!r} has no record mode")
+    fn = jax.vmap(_mode(scenario, record))
     n = max([int(np.size(v)) for v in columns.values() if np.ndim(v) > 0] or [1])
     cols = scenario.columns(columns, n=n)
     static = scenario.static_sizes(cols)
     params = scenario.make_params(cols, static)
-    key = ("batch", scenario.name, record, n, freeze(static))
-    if key not in _COMPILED:
-        fn = jax.vmap(scenario.record if record else scenario.run)
-        t0 = time.perf_counter()
-        _COMPILED[key] = (jax.jit(fn).lower(params).compile(), time.perf_counter() - t0)
-    return jax.tree.map(np.asarray, _COMPILED[key][0](params))
+    return _call_compiled(("batch", scenario.name, record, n, freeze(static)), fn, params)
 
 
 def clear_cache() -> None:
