@@ -73,4 +73,4 @@ def test_later_sections_follow_chapter_2(tmp_path):
         < text.index("# Beyond the thesis")
     )
     assert "**Verdict: differs: why not**" in text and "## T\n\n| x |" in text
-    assert html.read_text().count("<h1>") == 3
+    assert html.read_text().count("<h1 ") == 3  # title and two parts

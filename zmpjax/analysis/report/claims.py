@@ -10,6 +10,7 @@ report. Nothing here renders or computes.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +28,8 @@ class Claim:
     """One thesis statement, our measured counterpart and the verdict.
 
     ``thresholds``: the values that decided ``agrees`` (empty for a drawn figure).
+    ``mechanism``: for a ``differs`` verdict, the test or figure that measures why
+    (e.g. ``"tests/test_basins.py::test_x"``); empty when the mechanism is open.
     """
 
     figure: str
@@ -36,6 +39,14 @@ class Claim:
     why: str = ""
     images: tuple[Path, ...] = ()
     thresholds: Thresholds = field(default_factory=dict)
+    mechanism: str = ""
+
+    @property
+    def status(self) -> str:
+        """``agrees``, ``differs-explained`` (mechanism measured) or ``differs-unexplained``."""
+        if self.agrees:
+            return "agrees"
+        return "differs-explained" if self.mechanism else "differs-unexplained"
 
     @property
     def verdict(self) -> str:
@@ -44,9 +55,7 @@ class Claim:
 
     def renamed(self, figure: str) -> Claim:
         """The same claim under another heading (e.g. a variant's)."""
-        return Claim(
-            figure, self.thesis, self.ours, self.agrees, self.why, self.images, self.thresholds
-        )
+        return dataclasses.replace(self, figure=figure)
 
 
 @dataclass(frozen=True)
@@ -55,7 +64,8 @@ class ClaimSpec:
 
     ``thresholds``: named values of the statement (e.g. ``{"t_min": 0.5}`` [s]);
     ``check(facts, thresholds) -> bool``: whether the measured facts agree;
-    ``why``: the reason printed when they do not (text, or a function of the facts).
+    ``why``: the reason printed when they do not (text, or a function of the facts);
+    ``mechanism``: the test or figure that measures that reason (empty: open).
     """
 
     figure: str
@@ -63,6 +73,7 @@ class ClaimSpec:
     thresholds: Thresholds
     check: Callable[[Facts, Thresholds], bool]
     why: str | Callable[[Facts], str] = ""
+    mechanism: str = ""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "thresholds", MappingProxyType(dict(self.thresholds)))
@@ -87,6 +98,7 @@ class ClaimSpec:
             why,
             tuple(images),
             self.thresholds,
+            self.mechanism,
         )
 
 
