@@ -35,10 +35,19 @@ def tiny_sweeps(folder: Path) -> Path:
     return folder
 
 
-def test_reproduce_writes_every_section(tmp_path):
+def test_reproduce_writes_every_section(tmp_path, capfd):
     report = reproduce(
-        tmp_path / "out", quick=True, sweeps=tiny_sweeps(tmp_path / "sweeps"), sections=()
+        tmp_path / "out",
+        quick=True,
+        sweeps=tiny_sweeps(tmp_path / "sweeps"),
+        sections=(),
+        progress=True,
     )
+    # off a terminal (captured stderr), each long step names itself and its duration
+    err = capfd.readouterr().err.splitlines()
+    for name in ("part chapter2", "  sweep fig_2_5", "render report.md and report.html"):
+        assert f"[reproduce] {name} ..." in err, (name, err)
+        assert any(re.fullmatch(rf"\[reproduce\] {name}: done in \d+\.\d s", e) for e in err)
     text = report.read_text()
     for section in (
         "Fig. 2.2",
@@ -74,3 +83,19 @@ def test_later_sections_follow_chapter_2(tmp_path):
     )
     assert "**Verdict: differs: why not**" in text and "## T\n\n| x |" in text
     assert html.read_text().count("<h1 ") == 3  # title and two parts
+
+
+def test_steps_quiet_and_failed(capfd):
+    from zmpjax.analysis.report.steps import Steps
+
+    steps = Steps()
+    with steps.step("silent"):
+        pass
+    assert capfd.readouterr().err == ""  # off unless enabled (``--quiet``)
+    steps.enabled = True
+    try:
+        with steps.step("boom"):
+            raise RuntimeError
+    except RuntimeError:
+        pass
+    assert re.search(r"\[reproduce\] boom: FAILED in \d", capfd.readouterr().err)

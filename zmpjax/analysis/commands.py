@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument(
         "--out", type=Path, default=None, help="output folder (default results/reproduce[_quick])"
     )
-    r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--quiet", action="store_true", help="no progress (step lines on stderr, bars)")
     r.set_defaults(func=_reproduce)
 
 
@@ -109,6 +109,6 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     out = args.out or Path("results/reproduce_quick" if args.quick else "results/reproduce")
     quiet = args.quiet or not sys.stderr.isatty()
-    report = reproduce(out, quick=args.quick, quiet=quiet)
+    report = reproduce(out, quick=args.quick, quiet=quiet, progress=not args.quiet)
     print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

@@ -7,6 +7,10 @@ function ``section(out, *, quick, quiet, tiny=False) -> Section`` that runs its
 sweeps into ``OUT/data/<name>`` (resumable), draws its figures from the data
 and judges its claims; ``tiny`` is for tests (seconds, not minutes). The
 report is written to ``OUT/report.md`` and a self-contained ``OUT/report.html``.
+
+With ``progress`` every long step (each part, each sweep in it, the rendering)
+names itself on stderr when it starts and says how long it took
+(:mod:`.steps`), on a terminal or not.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from pathlib import Path
 from zmpjax._version import __version__
 from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive
 from zmpjax.analysis.report.render import write_report
+from zmpjax.analysis.report.steps import STEPS, step
 
 LATER_PARTS = (chapter3.section, pose.section, predictive.section, frontal.section)
 
@@ -27,23 +32,42 @@ def reproduce(
     quiet: bool = True,
     sweeps: str | Path | None = None,
     sections=None,
+    progress: bool = False,
 ) -> Path:
     """Run every part of the report into ``out``; return the path of ``report.md``.
 
     ``sweeps``: a folder holding the chapter-2 sweep files named in
     :data:`chapter2.SWEEPS` (default ``sweeps/`` or ``sweeps/quick/``).
     ``sections``: the part functions after chapter 2 (default :data:`LATER_PARTS`).
+    ``progress``: name each step and its duration on stderr (``quiet`` is for bars).
     """
     out = Path(out)
     t0 = time.perf_counter()
-    first = chapter2.section(out, quick=quick, quiet=quiet, sweeps=sweeps)
+    was, STEPS.enabled = STEPS.enabled, progress
+    try:
+        return _reproduce(out, quick, quiet, sweeps, sections, t0)
+    finally:
+        STEPS.enabled = was
+
+
+def _label(part) -> str:
+    return "part " + part.__module__.rsplit(".", 1)[-1]
+
+
+def _reproduce(out: Path, quick: bool, quiet: bool, sweeps, sections, t0: float) -> Path:
+    with step("part chapter2"):
+        first = chapter2.section(out, quick=quick, quiet=quiet, sweeps=sweeps)
     header = (
         f"{'Quick (coarse grids)' if quick else 'Full'} run, zmpjax {__version__}; total "
         f"{time.perf_counter() - t0:.0f} s (sweeps {first.timings['sweeps']:.0f} s). "
         + chapter2.HEADER
     )
     parts = LATER_PARTS if sections is None else sections
-    later = [part(out, quick=quick, quiet=quiet) for part in parts]
+    later = []
+    for part in parts:
+        with step(_label(part)):
+            later.append(part(out, quick=quick, quiet=quiet))
     header += f" Whole run {time.perf_counter() - t0:.0f} s."
-    md, _ = write_report(out, header, [first, *later])
+    with step("render report.md and report.html"):
+        md, _ = write_report(out, header, [first, *later])
     return md

@@ -11,6 +11,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from zmpjax.analysis.report.steps import step
 from zmpjax.config import read_yaml
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
@@ -27,7 +28,8 @@ def sweep_dir(quick: bool) -> Path:
 
 def run_dataset(sweep: Path, folder: Path, quiet: bool) -> tuple[Path, pd.DataFrame]:
     """Run (or resume) the sweep file ``sweep`` into ``folder``; its folder and rows."""
-    folder = run_sweep(sweep, folder, quiet=quiet)
+    with step(f"sweep {Path(sweep).stem}"):
+        folder = run_sweep(sweep, folder, quiet=quiet)
     return Path(folder), load(folder)
 
 
