@@ -81,6 +81,13 @@ FIG_2_6B = ClaimSpec(
     thresholds={"lqr_margin": 0.2, "f_ds_min": 0.3},
     check=lambda f, t: f["threshold_ok"] and f["margin_needed"],
     why=_why_fig_2_6b,
+    mechanism=(
+        "tests/test_preview.py::test_planned_zmp_follows_desired (the reference's ZMP overshoot "
+        "is small, so no LQR margin is needed) and "
+        "tests/test_chapter2_findings.py::test_standard_tuning_survives_those_gaits (Kajita's "
+        "standard preview tuning barely overshoots the desired ZMP, so it survives gaits the "
+        "thesis's tuning fails; docs/thesis_match.md)"
+    ),
 )
 FIG_2_7 = ClaimSpec(
     "Fig. 2.7",
@@ -94,6 +101,18 @@ FIG_2_7 = ClaimSpec(
         if f["inside_ok"] and f["high_ok"]
         else "configurations inside the thesis's box fail"
     ),
+    mechanism=(
+        "tests/test_chapter2_findings.py::test_standard_tuning_survives_those_gaits (Kajita's "
+        "standard preview tuning barely overshoots the desired ZMP, so it survives gaits the "
+        "thesis's tuning fails; docs/thesis_match.md)"
+    ),
+)
+
+
+MECHANISM_STANDARD_TUNING = (
+    "tests/test_chapter2_findings.py::test_standard_tuning_survives_those_gaits (Kajita's "
+    "standard preview tuning barely overshoots the desired ZMP, so it survives gaits the thesis's"
+    " tuning fails; docs/thesis_match.md)"
 )
 
 
@@ -104,6 +123,7 @@ def _fig_2_8_critical(z: float, f_crit: float) -> ClaimSpec:
         thresholds={"com_height": z, "double_support": f_crit},
         check=lambda f, t: f["critical_unstable"] > 0,
         why="the textbook model survives the worst single-support push at this double support",
+        mechanism=MECHANISM_STANDARD_TUNING,
     )
 
 

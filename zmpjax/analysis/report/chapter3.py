@@ -117,6 +117,10 @@ TABLE_3_2 = ClaimSpec(
         "on this machine now: the interior-point QP (qpax) dominates where the ZMP limits are active "
         "(benchmarks/RESULTS.md)"
     ),
+    mechanism=(
+        "benchmarks/bench_mpc.py (benchmarks/RESULTS.md: the interior-point QP's share of the MPC"
+        " run time)"
+    ),
 )
 
 

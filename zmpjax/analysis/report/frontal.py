@@ -222,6 +222,11 @@ FRONTAL_PLANE = ClaimSpec(
     why="the frontal plane fails where the sagittal one survives: a sagittal-only analysis "
     "overstates the stable region (the lateral RoT is narrower, r_y 0.05 vs 0.105 m, and the "
     "lateral ZMP crosses the whole step width every step)",
+    mechanism=(
+        "tests/test_cart_frontal.py::test_3d_is_stable_iff_both_planes_are (the 3-D verdict is "
+        "the conjunction of the planes) and this section's table of the shortest stable step time"
+        " per step width"
+    ),
 )
 CAPTURE_BASIN = ClaimSpec(
     "Eq. 2.25 laterally: capture-point basin",

@@ -90,6 +90,10 @@ RECEDING = ClaimSpec(
     thresholds={"max_radius": 1.0},  # spectral radius of the closed loop
     check=lambda f, t: f["max_radius"] < t["max_radius"],
     why="eq. 10 without a terminal cost diverges for short horizons or small R/Q",
+    mechanism=(
+        "tests/test_predictive.py::test_closed_loop_radius_short_horizon_diverges (closed-loop "
+        "spectral radius > 1, and the spectral-radius table of this section)"
+    ),
 )
 
 

@@ -62,6 +62,12 @@ TABLE_2_2 = ClaimSpec(
             else ""
         )
     ),
+    mechanism=(
+        "the time-domain plots of this section (the least-margin configuration inside the box "
+        "survives every push) and "
+        "tests/test_basins.py::test_max_single_support_impulse_closed_form_and_simulation (the "
+        "single-support bound, closed form)"
+    ),
 )
 
 
