@@ -182,7 +182,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     engine.run_sweep(path, tmp_path / "b", quiet=False)
     err = capsys.readouterr().err
-    assert "10/10" in err and "cfg/s" in err and "chunk" in err
+    assert "84/84" in err and "cfg/s" in err and "(10 chunks)" in err
     engine.run_sweep(path, tmp_path / "c", quiet=True)
     assert capsys.readouterr().err == ""
 

@@ -41,7 +41,7 @@ from zmpjax.sweep.execute import (
     run_one,
 )
 from zmpjax.sweep.grid import Chunk
-from zmpjax.sweep.plan import Plan, plan
+from zmpjax.sweep.plan import Plan, plan, slice_rows
 from zmpjax.sweep.schema import Sweep, load_sweep
 
 __all__ = [
@@ -65,24 +65,26 @@ __all__ = [
 
 
 class Progress:
-    """tqdm bar over chunks with configurations/s; silent off a terminal or when quiet."""
+    """tqdm bar over configurations with configurations/s; silent off a terminal or when
+    quiet. It advances per computed call, so a sweep of one chunk computed in slices
+    (:func:`~zmpjax.sweep.plan.slice_rows`) still moves."""
 
     def __init__(self, total: int, initial: int, quiet: bool, desc: str) -> None:
         from tqdm.auto import tqdm
 
         disable = quiet or not sys.stderr.isatty()
         self.bar = tqdm(
-            total=total, initial=initial, unit="chunk", desc=desc, disable=disable, file=sys.stderr
+            total=total, initial=initial, unit="cfg", desc=desc, disable=disable, file=sys.stderr
         )
         self.t0 = time.perf_counter()
         self.rows = 0
 
     def update(self, rows: int) -> None:
-        """One more chunk of ``rows`` configurations done."""
+        """``rows`` more configurations done."""
         self.rows += rows
         rate = self.rows / max(time.perf_counter() - self.t0, 1e-9)
         self.bar.set_postfix_str(f"{rate:,.0f} cfg/s", refresh=False)
-        self.bar.update(1)
+        self.bar.update(rows)
 
     def close(self) -> None:
         """Close the bar."""
@@ -133,16 +135,20 @@ def run_sweep(
 
             client = stack.enter_context(dask_client(scheduler, local_cluster, client))
         stack.enter_context(storage.writer_lock(folder))  # one writer per dataset
-        ds = Dataset(p, folder, force, resume, batch=batch_size(p.grid.chunk))
+        local = client is None
+        batch = batch_size(slice_rows(p.grid) if local else p.grid.chunk)
+        ds = Dataset(p, folder, force, resume, batch=batch)
         todo = [c for c in p.grid.chunks if c.index not in ds.done]
-        bar = Progress(len(p.grid.chunks), len(ds.done), quiet, sweep.name)
+        done_rows = sum(c.rows for c in p.grid.chunks if c.index in ds.done)
+        n = len(p.grid.chunks)
+        bar = Progress(p.grid.size, done_rows, quiet, f"{sweep.name} ({n} chunk{'s' * (n > 1)})")
         t0 = time.perf_counter()
         try:
             if todo and client is not None:
                 ds.run["backend"] = "dask"
                 run_on_dask(p, ds, todo, bar, client)
             elif todo:
-                _run_local(p, ds, todo, bar)
+                _run_local(p, ds, todo, bar, slice_rows(p.grid))
         finally:
             bar.close()
             wall = time.perf_counter() - t0
@@ -160,39 +166,58 @@ def run_sweep(
     return folder
 
 
-def _run_local(p: Plan, ds: Dataset, todo: list[Chunk], bar: Progress) -> None:
-    """In-process loop, pipelined: while the device computes chunk k+1, chunk k's
-    metrics are fetched and handed to one writer thread (parquet + manifest), so
-    host work overlaps device work. At most two parts wait for the writer, which
+def _slices(c: Chunk, rows: int) -> list[Chunk]:
+    """Chunk ``c`` as consecutive pieces of at most ``rows`` rows (same index and block)."""
+    return [Chunk(c.index, c.block, a, min(a + rows, c.stop)) for a in range(c.start, c.stop, rows)]
+
+
+def _run_local(p: Plan, ds: Dataset, todo: list[Chunk], bar: Progress, rows: int) -> None:
+    """In-process loop, pipelined: while the device computes call k+1, call k's
+    metrics are fetched; a chunk whose calls are all fetched is handed to one writer
+    thread (parquet + manifest), so host work overlaps device work. A call is a whole
+    chunk, or a slice of ``rows`` rows of it (:func:`~zmpjax.sweep.plan.slice_rows`;
+    one part per chunk either way). At most two parts wait for the writer, which
     bounds memory; the writer's errors are raised here."""
     scenario = p.sweep.scenario
     traces0 = TRACE_COUNT[scenario.name]
-    pending: Dispatched | None = None
+    batch = batch_size(rows)
+    pending: tuple[Chunk, int, Dispatched] | None = None
+    pieces: dict[int, list[tuple[Dispatched, dict[str, np.ndarray]]]] = {}
     writes: collections.deque[Future[None]] = collections.deque()
 
-    def write(d: Dispatched, metrics: dict[str, np.ndarray]) -> None:
-        seconds = time.perf_counter() - d.t0 - d.compile_s
-        ds.write_part(d.chunk, d.config_ids, d.columns, metrics, seconds)
-        bar.update(len(d.config_ids))
+    def write(c: Chunk, done: list[tuple[Dispatched, dict[str, np.ndarray]]]) -> None:
+        ds_ = [d for d, _ in done]
+        seconds = time.perf_counter() - ds_[0].t0 - sum(d.compile_s for d in ds_)
+        ids = np.concatenate([d.config_ids for d in ds_])
+        cols = {k: np.concatenate([d.columns[k] for d in ds_]) for k in ds_[0].columns}
+        metrics = {k: np.concatenate([m[k] for _, m in done]) for k in done[0][1]}
+        ds.write_part(c, ids, cols, metrics, seconds)
 
-    def finish(d: Dispatched, writer: ThreadPoolExecutor) -> None:
+    def finish(c: Chunk, n: int, d: Dispatched, writer: ThreadPoolExecutor) -> None:
         metrics = metric_arrays(scenario, d.outputs, len(d.config_ids))
-        while len(writes) >= 2:
-            writes.popleft().result()
-        writes.append(writer.submit(write, d, metrics))
+        bar.update(len(d.config_ids))
+        pieces.setdefault(c.index, []).append((d, metrics))
+        if len(pieces[c.index]) == n:
+            while len(writes) >= 2:
+                writes.popleft().result()
+            writes.append(writer.submit(write, c, pieces.pop(c.index)))
 
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="zmpjax-writer") as writer:
         try:
             for c in todo:
-                d = dispatch(p, c)
-                if d.compile_s:
-                    ds.run["compile_seconds"] = round(ds.run["compile_seconds"] + d.compile_s, 6)
-                ds.run["compile_count"] = TRACE_COUNT[scenario.name] - traces0
-                if pending is not None:
-                    finish(pending, writer)
-                pending = d
+                parts = _slices(c, rows)
+                for piece in parts:
+                    d = dispatch(p, piece, batch)
+                    if d.compile_s:
+                        ds.run["compile_seconds"] = round(
+                            ds.run["compile_seconds"] + d.compile_s, 6
+                        )
+                    ds.run["compile_count"] = TRACE_COUNT[scenario.name] - traces0
+                    if pending is not None:
+                        finish(*pending, writer)
+                    pending = (c, len(parts), d)
             if pending is not None:
-                finish(pending, writer)
+                finish(*pending, writer)
         finally:
             while writes:
                 writes.popleft().result()

@@ -160,15 +160,15 @@ class Dispatched:
     t0: float
 
 
-def dispatch(p: Plan, chunk: Chunk) -> Dispatched:
+def dispatch(p: Plan, chunk: Chunk, batch: int | None = None) -> Dispatched:
     """Build the chunk's parameters and start its computation (returns before it ends).
 
-    The batch is the chunk padded to :func:`batch_size` rows; the returned
-    ``config_ids`` and ``columns`` hold the valid rows only.
+    The batch is the chunk padded to ``batch`` rows (default :func:`batch_size` of the
+    grid's chunk); the returned ``config_ids`` and ``columns`` hold the valid rows only.
     """
     scenario = p.sweep.scenario
     t0 = time.perf_counter()
-    batch = batch_size(p.grid.chunk)
+    batch = batch or batch_size(p.grid.chunk)
     ids, valid = p.grid.chunk_ids(chunk, batch)
     cols = p.grid.param_columns(ids)
     static = p.statics[chunk.block]

@@ -8,10 +8,16 @@ rows, so memory stays bounded) and asks the scenario for the static sizes
 each static block. Nothing is traced, compiled or written here; the
 :class:`Plan` is what the executor (:mod:`zmpjax.sweep.execute`), the dataset
 writer (:mod:`zmpjax.sweep.dataset`) and the Dask backend share.
+
+:func:`slice_rows` decides how many rows one in-process call computes: a sweep
+of fewer than :data:`MIN_STEPS` chunks computes each chunk in slices (still
+one part per chunk, one compile per static block), so that its progress bar
+moves before the whole grid is done.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +26,8 @@ from zmpjax.sweep.grid import Grid
 from zmpjax.sweep.schema import Sweep
 
 _CHECK_BLOCK = 65_536
+MIN_STEPS = 8  # progress steps an in-process run shows at least (when slices allow)
+MIN_SLICE = 32  # fewest configurations per slice (smaller sweeps run in whole chunks)
 
 
 @dataclass(frozen=True)
@@ -64,3 +72,11 @@ def freeze(x: Any) -> Any:
     if isinstance(x, (list, tuple)):
         return tuple(freeze(v) for v in x)
     return x
+
+
+def slice_rows(grid: Grid) -> int:
+    """Rows per in-process call: ``grid.chunk``, or for a grid of fewer than
+    :data:`MIN_STEPS` chunks the chunk cut into up to ``ceil(MIN_STEPS / chunks)``
+    even slices of at least :data:`MIN_SLICE` rows."""
+    k = min(math.ceil(MIN_STEPS / len(grid.chunks)), grid.chunk // MIN_SLICE)
+    return grid.chunk if k <= 1 else math.ceil(grid.chunk / k)
