@@ -26,6 +26,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--local-cluster", type=int, default=None, metavar="N", help="N local Dask workers"
     )
     p.add_argument(
+        "--compilation-cache",
+        default=None,
+        metavar="DIR",
+        help="JAX persistent compilation cache shared by Dask workers (default "
+        "$ZMPJAX_COMPILATION_CACHE or ~/.cache/zmpjax/jax; 'off': none)",
+    )
+    p.add_argument(
         "--force", action="store_true", help="delete a different sweep's results in --out"
     )
     p.add_argument(
@@ -57,6 +64,7 @@ def _sweep(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         scheduler=args.scheduler,
         local_cluster=args.local_cluster,
+        compilation_cache=args.compilation_cache,
     )
     m = read_manifest(folder) or {}
     run = (m.get("runs") or [{}])[-1]

@@ -15,14 +15,26 @@ that defines it (``Sweep.scenario_module``; done when the :class:`Sweep` is
 unpickled), so scenarios registered outside
 ``zmpjax.scenarios`` (e.g. in tests) work as long as that module is importable
 there.
+
+Workers share JAX's persistent compilation cache (``jax_compilation_cache_dir``):
+the task sets it before its first compile (:func:`use_compilation_cache`), so a
+worker that starts later, a restarted one or the next run loads the executable
+from disk instead of compiling it again. The folder is ``--compilation-cache
+DIR`` (or ``$ZMPJAX_COMPILATION_CACHE``, default ``~/.cache/zmpjax/jax``), one
+subfolder per CPU kind (:func:`machine_key`: XLA:CPU code is specific to the
+host's instruction set), so machines of different kinds can share one folder.
+``off`` disables it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
+import platform
 import uuid
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 from zmpjax.sweep.execute import compute_chunk as _compute
@@ -32,11 +44,56 @@ from zmpjax.sweep.schema import Sweep
 
 _PLANS: dict[str, Plan] = {}
 CONNECT_TIMEOUT_S = 10
+CACHE_ENV = "ZMPJAX_COMPILATION_CACHE"
 
 
-def compute_chunk(sweep: Sweep, statics: tuple[Any, ...], chunk: Chunk) -> dict[str, Any]:
-    """Worker task: compute one chunk (:func:`zmpjax.sweep.execute.compute_chunk`); returns
-    its metrics, timings and the worker's identity (``host:pid``)."""
+def cache_dir(path: str | Path | None = None) -> Path | None:
+    """The compilation cache folder: ``path``, else ``$ZMPJAX_COMPILATION_CACHE``, else
+    ``~/.cache/zmpjax/jax``; None when it is ``off``."""
+    value = str(path) if path is not None else os.environ.get(CACHE_ENV, "")
+    if value.lower() == "off":
+        return None
+    return Path(value).expanduser() if value else Path.home() / ".cache" / "zmpjax" / "jax"
+
+
+def machine_key() -> str:
+    """The CPU kind: architecture and a hash of the CPU feature flags (``/proc/cpuinfo``)."""
+    flags = ""
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith(("flags", "Features")):
+                flags = " ".join(sorted(line.split(":", 1)[1].split()))
+                break
+    return f"{platform.machine()}-{hashlib.sha256(flags.encode()).hexdigest()[:12]}"
+
+
+def use_compilation_cache(path: str | Path | None) -> Path | None:
+    """Point JAX's persistent compilation cache at ``path/<machine_key()>`` (every
+    executable cached, however quick its compile); idempotent. None: leave JAX as is."""
+    if path is None:
+        return None
+    import jax
+
+    folder = Path(path) / machine_key()
+    if jax.config.jax_compilation_cache_dir != str(folder):
+        folder.mkdir(parents=True, exist_ok=True)
+        jax.config.update("jax_compilation_cache_dir", str(folder))
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+        jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+        with contextlib.suppress(ImportError, AttributeError):  # a cache opened before
+            from jax._src import compilation_cache
+
+            compilation_cache.reset_cache()
+    return folder
+
+
+def compute_chunk(
+    sweep: Sweep, statics: tuple[Any, ...], chunk: Chunk, cache: str | None = None
+) -> dict[str, Any]:
+    """Worker task: compute one chunk (:func:`zmpjax.sweep.execute.compute_chunk`) with the
+    shared compilation cache ``cache``; returns its metrics, timings and the worker's
+    identity (``host:pid``)."""
+    use_compilation_cache(cache)
     key = sweep.identity
     if key not in _PLANS:
         _PLANS.clear()
@@ -78,9 +135,12 @@ def dask_client(
         yield own
 
 
-def run_on_dask(p: Plan, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> None:
+def run_on_dask(
+    p: Plan, ds: Any, todo: list[Chunk], bar: Any, client: Any, cache: Path | None = None
+) -> None:
     """Run ``todo`` chunks of plan ``p`` on ``client``'s cluster; write each into ``ds``
-    (a :class:`~zmpjax.sweep.dataset.Dataset`) as it arrives and advance ``bar``."""
+    (a :class:`~zmpjax.sweep.dataset.Dataset`) as it arrives and advance ``bar``.
+    ``cache``: the workers' shared compilation cache folder (None: none)."""
     from distributed import as_completed
 
     sweep = p.sweep
@@ -92,6 +152,7 @@ def run_on_dask(p: Plan, ds: Any, todo: list[Chunk], bar: Any, client: Any) -> N
             sweep_f,
             p.statics,
             c,
+            None if cache is None else str(cache),
             key=f"zmpjax-{sweep.name}-{token}-{c.index}",
             retries=2,
             pure=False,

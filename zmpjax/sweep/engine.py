@@ -107,6 +107,7 @@ def run_sweep(
     scheduler: str | None = None,
     local_cluster: int | None = None,
     client: Any = None,
+    compilation_cache: str | Path | None = None,
 ) -> Path:
     """Run (or resume) a sweep and return its dataset folder.
 
@@ -118,7 +119,10 @@ def run_sweep(
     is shown only when stderr is a terminal anyway). ``scheduler`` (a Dask
     scheduler address), ``local_cluster`` (N local worker processes) or
     ``client`` (a ``distributed.Client``) run the chunks on Dask; otherwise
-    they run in this process. Finished chunks are skipped. Raises
+    they run in this process. ``compilation_cache``: the folder of JAX's persistent
+    compilation cache (``"off"``: none); Dask workers use it by default
+    (:func:`zmpjax.sweep.distributed.cache_dir`), this process only when it is
+    given. Finished chunks are skipped. Raises
     :class:`ConfigError` (one line) for invalid input before anything is
     written.
     """
@@ -130,10 +134,16 @@ def run_sweep(
     folder = Path(out) if out is not None else default_out(sweep)
     Dataset.check_folder(p, folder, force)  # refuse before connecting or writing anything
     with contextlib.ExitStack() as stack:
+        cache = None
         if scheduler or local_cluster is not None or client is not None:
-            from zmpjax.sweep.distributed import dask_client, run_on_dask
+            from zmpjax.sweep.distributed import cache_dir, dask_client, run_on_dask
 
+            cache = cache_dir(compilation_cache)
             client = stack.enter_context(dask_client(scheduler, local_cluster, client))
+        elif compilation_cache is not None:
+            from zmpjax.sweep.distributed import cache_dir, use_compilation_cache
+
+            use_compilation_cache(cache_dir(compilation_cache))
         stack.enter_context(storage.writer_lock(folder))  # one writer per dataset
         local = client is None
         batch = batch_size(slice_rows(p.grid) if local else p.grid.chunk)
@@ -146,7 +156,7 @@ def run_sweep(
         try:
             if todo and client is not None:
                 ds.run["backend"] = "dask"
-                run_on_dask(p, ds, todo, bar, client)
+                run_on_dask(p, ds, todo, bar, client, cache)
             elif todo:
                 _run_local(p, ds, todo, bar, slice_rows(p.grid))
         finally:
