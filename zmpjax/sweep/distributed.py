@@ -21,17 +21,16 @@ the task sets it before its first compile (:func:`use_compilation_cache`), so a
 worker that starts later, a restarted one or the next run loads the executable
 from disk instead of compiling it again. The folder is ``--compilation-cache
 DIR`` (or ``$ZMPJAX_COMPILATION_CACHE``, default ``~/.cache/zmpjax/jax``), one
-subfolder per CPU kind (:func:`machine_key`: XLA:CPU code is specific to the
+subfolder per CPU kind (:func:`~zmpjax.sweep.xcache.machine_key`: XLA:CPU code is specific to the
 host's instruction set), so machines of different kinds can share one folder.
-``off`` disables it.
+``off`` disables it. Exported batched functions are kept there too
+(:mod:`zmpjax.sweep.xcache`), so a new worker does not even trace.
 """
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
-import platform
 import uuid
 from collections.abc import Iterator
 from pathlib import Path
@@ -41,6 +40,7 @@ from zmpjax.sweep.execute import compute_chunk as _compute
 from zmpjax.sweep.grid import Chunk, Grid
 from zmpjax.sweep.plan import Plan
 from zmpjax.sweep.schema import Sweep
+from zmpjax.sweep.xcache import machine_key, set_folder
 
 _PLANS: dict[str, Plan] = {}
 CONNECT_TIMEOUT_S = 10
@@ -56,20 +56,10 @@ def cache_dir(path: str | Path | None = None) -> Path | None:
     return Path(value).expanduser() if value else Path.home() / ".cache" / "zmpjax" / "jax"
 
 
-def machine_key() -> str:
-    """The CPU kind: architecture and a hash of the CPU feature flags (``/proc/cpuinfo``)."""
-    flags = ""
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith(("flags", "Features")):
-                flags = " ".join(sorted(line.split(":", 1)[1].split()))
-                break
-    return f"{platform.machine()}-{hashlib.sha256(flags.encode()).hexdigest()[:12]}"
-
-
 def use_compilation_cache(path: str | Path | None) -> Path | None:
     """Point JAX's persistent compilation cache at ``path/<machine_key()>`` (every
-    executable cached, however quick its compile); idempotent. None: leave JAX as is."""
+    executable cached, however quick its compile) and keep exported batched functions
+    there too (:mod:`zmpjax.sweep.xcache`); idempotent. None: leave JAX as is."""
     if path is None:
         return None
     import jax
@@ -84,6 +74,7 @@ def use_compilation_cache(path: str | Path | None) -> Path | None:
             from jax._src import compilation_cache
 
             compilation_cache.reset_cache()
+    set_folder(folder)
     return folder
 
 

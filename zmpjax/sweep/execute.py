@@ -31,6 +31,7 @@ import numpy as np
 
 from zmpjax.batching import tiled_vmap
 from zmpjax.scenarios.base import Scenario
+from zmpjax.sweep import xcache
 from zmpjax.sweep.grid import Chunk
 from zmpjax.sweep.plan import Plan, freeze
 
@@ -142,7 +143,14 @@ def compiled_for(
     if key in _COMPILED:
         return _COMPILED[key][0], 0.0
     t0 = time.perf_counter()
-    fn = jax.jit(_batched(scenario, shards)).lower(params).compile()
+    traces = TRACE_COUNT[scenario.name]
+    fn = None
+    if shards == 1:  # unsharded: through the exported-function cache when one is set
+        fn = xcache.compile_cached(_batched(scenario), scenario, static, params)
+        if fn is not None and TRACE_COUNT[scenario.name] == traces:
+            TRACE_COUNT[scenario.name] += 1  # loaded from disk: counts as this compile
+    if fn is None:
+        fn = jax.jit(_batched(scenario, shards)).lower(params).compile()
     seconds = time.perf_counter() - t0
     _COMPILED[key] = (fn, seconds)
     return fn, seconds
