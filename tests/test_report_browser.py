@@ -2,8 +2,8 @@
 
 Checks, measured by the browser itself (a copy of the page with one script
 appended reports them into the DOM, read back with ``--dump-dom``): the
-summary table is there with one row per claim and starts within the first
-screen, every ``<img>`` has loaded (``naturalWidth > 0``) and the page does not
+summary tables (one per part) are there with one row per claim in all, the
+first within the first screen, every ``<img>`` has loaded (``naturalWidth > 0``) and the page does not
 scroll sideways (``scrollWidth <= clientWidth``). A screenshot of the top of
 the page is written next to the report.
 
@@ -32,15 +32,18 @@ PROBE = """<script>
 window.addEventListener("load", () => {
   const imgs = [...document.images];
   const doc = document.documentElement;
-  const h = document.getElementById("summary");
-  let t = h && h.nextElementSibling;
-  while (t && !(t.tagName === "TABLE" || t.querySelector("table"))) t = t.nextElementSibling;
-  const table = t && (t.tagName === "TABLE" ? t : t.querySelector("table"));
+  const tables = [];
+  let t = document.getElementById("summary");
+  while (t && (t = t.nextElementSibling) && t.id !== "contents") {
+    tables.push(...(t.tagName === "TABLE" ? [t] : t.querySelectorAll("table")));
+  }
+  const table = tables[0];
   const r = {
     images: imgs.length,
     broken: imgs.filter(i => !i.complete || i.naturalWidth === 0).map(i => i.alt),
     scrollWidth: doc.scrollWidth, clientWidth: doc.clientWidth,
-    summaryRows: table ? table.tBodies[0].rows.length : -1,
+    summaryRows: tables.reduce((n, x) => n + x.tBodies[0].rows.length, 0),
+    summaryTables: tables.length,
     summaryHead: table ? table.tHead.innerText : "",
     summaryTop: table ? table.getBoundingClientRect().top : -1,
     title: (document.querySelector("h1") || {}).innerText || "",
@@ -135,7 +138,7 @@ def test_report_in_headless_chromium(tmp_path):
     shot = tmp_path / "report_screenshot.png"
     r = measure(html, shot)
     assert r["title"] == "zmpjax reproduction report"
-    assert r["summaryRows"] == 3 and "verdict" in r["summaryHead"]
+    assert r["summaryRows"] == 3 and r["summaryTables"] == 1 and "verdict" in r["summaryHead"]
     assert 0 <= r["summaryTop"] < HEIGHT  # in the first screen
     assert r["images"] == 2 and r["broken"] == []  # fig_0 is shown once, under Fig. 2.5a
     assert r["scrollWidth"] <= r["clientWidth"] <= WIDTH, r

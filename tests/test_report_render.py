@@ -43,7 +43,7 @@ class Page(HTMLParser):
 
     def handle_endtag(self, tag):
         if tag == "tr":
-            self.rows.append(" ".join(self._row))
+            self.rows.append(" ".join(" ".join(self._row).split()))
             self._in_row = False
 
     def handle_data(self, data):
@@ -104,13 +104,19 @@ def test_summary_counts_contents_and_links(tmp_path):
     internal = [h[1:] for h in page.links if h.startswith("#")]
     assert internal and set(internal) <= set(page.ids)
     assert "fig-25a" in page.ids and "fig-25a-1" in page.ids
-    summary = [r for r in page.rows if "thesis (shortened)" in r or "Thesis chapter 2" in r]
-    assert len(summary) == 1 + 2  # header + the two chapter-2 claims
+    # one summary table per part: header + claims, rows in claim order
+    summary = page.rows[: 1 + 2 + 1 + 1]
+    assert summary[0].split() == ["claim", "thesis", "(shortened)", "verdict", "reason"]
+    assert summary[1].startswith("Fig. 2.5a") and "agrees" in summary[1]
     assert "differs, explained" in summary[2] and "not monotone" in summary[2]
-    # tables are tables, nothing is preformatted
-    assert (
-        "pre" not in page.tags and page.tags.count("table") == 1 + 3 + 1
-    )  # summary, one per claim, Table 2.2
+    assert summary[3] == summary[0] and "differs, open" in summary[4]
+    text_md = md.read_text()
+    assert text_md.index("**[Thesis chapter 2](#thesis-chapter-2)**") < text_md.index(
+        "**[Beyond the thesis](#beyond-the-thesis)**"
+    )
+    # tables are tables, nothing is preformatted: two summary tables (one per part),
+    # one per claim, Table 2.2
+    assert "pre" not in page.tags and page.tags.count("table") == 2 + 3 + 1
     assert "| a | b |" not in html.read_text()
 
 

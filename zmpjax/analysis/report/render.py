@@ -38,6 +38,7 @@ _CLASSES = {
     "Mechanism: open": "v-open",
 }
 _SHORT = {"agrees": "agrees", "differs-explained": "differs, explained"}
+SUMMARY_HEAD = "| claim | thesis (shortened) | verdict | reason |\n|---|---|---|---|"
 
 
 def markdown(df: pd.DataFrame) -> str:
@@ -67,9 +68,11 @@ class Slugger:
 
 
 def shorten(text: str, width: int = 90) -> str:
-    """The first sentence of ``text``, cut at a word boundary to ``width`` characters."""
+    """The first sentence (or clause before ``;``) of ``text``, cut at a word boundary to
+    ``width`` characters."""
     text = " ".join(text.split())
-    m = re.search(r"(?<=[a-z)%\]])[.;:](\s|$)", text)
+    # a sentence ends at . ! ? before a capital (not "eq. 10", "e.g. x") or at "; "
+    m = re.search(r"(?<=[A-Za-z0-9)%\]])([.!?](?=\s+[A-Z(\[]|$)|;(?=\s))", text)
     first = text[: m.start()] + "." if m else text
     if len(first) <= width:
         return first
@@ -129,11 +132,13 @@ def report_markdown(out: Path, header: str, sections: Sequence[Section]) -> str:
         a = slug(part.title)
         toc.append(f"- [{part.title}](#{a})")
         body.append(f"# {part.title}\n" + (f"\n{part.intro}\n" if part.intro else ""))
+        if part.claims:
+            rows += [f"\n**[{part.title}](#{a})**\n", SUMMARY_HEAD]
         for c in part.claims:
             a = slug(c.figure)
             toc.append(f"  - [{c.figure}](#{a}) — {_verdict_label(c)}")
             rows.append(
-                f"| [{_cell(c.figure)}](#{a}) | {_cell(part.title)} | {_cell(shorten(c.thesis))} "
+                f"| [{_cell(c.figure)}](#{a}) | {_cell(shorten(c.thesis))} "
                 f"| **{_verdict_label(c)}** | {_cell(_reason(c))} |"
             )
             body.append(_claim_markdown(c, a, out, shown))
@@ -146,8 +151,7 @@ def report_markdown(out: Path, header: str, sections: Sequence[Section]) -> str:
         f"## Summary\n\n{sum(n.values())} claims: **{n['agrees']} agree**, "
         f"**{n['differs-explained']} differ, explained** (mechanism measured), "
         f"**{n['differs-unexplained']} differ, open** (mechanism not measured). "
-        f"[Contents](#{contents_a}) below.\n",
-        "| claim | part | thesis (shortened) | verdict | reason |\n|---|---|---|---|---|",
+        f"[Contents](#{contents_a}) below. One table per part:",
         *rows,
         f"\n## Contents\n\n[Summary](#{summary_a})\n",
         *toc,
