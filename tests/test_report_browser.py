@@ -4,7 +4,8 @@ Checks, measured by the browser itself (a copy of the page with one script
 appended reports them into the DOM, read back with ``--dump-dom``): the
 summary tables (one per part) are there with one row per claim in all, the
 first within the first screen, every ``<img>`` has loaded (``naturalWidth > 0``) and the page does not
-scroll sideways (``scrollWidth <= clientWidth``). A screenshot of the top of
+scroll sideways (``scrollWidth <= clientWidth``), nor does a summary table
+inside its box. A screenshot of the top of
 the page is written next to the report.
 
 Chromium comes from the system (``apt-get install -y chromium``; ``.ci/run``
@@ -44,6 +45,7 @@ window.addEventListener("load", () => {
     scrollWidth: doc.scrollWidth, clientWidth: doc.clientWidth,
     summaryRows: tables.reduce((n, x) => n + x.tBodies[0].rows.length, 0),
     summaryTables: tables.length,
+    summaryFits: tables.every(x => x.getBoundingClientRect().width <= x.parentElement.clientWidth + 0.5),
     summaryHead: table ? table.tHead.innerText : "",
     summaryTop: table ? table.getBoundingClientRect().top : -1,
     title: (document.querySelector("h1") || {}).innerText || "",
@@ -140,6 +142,7 @@ def test_report_in_headless_chromium(tmp_path):
     assert r["title"] == "zmpjax reproduction report"
     assert r["summaryRows"] == 3 and r["summaryTables"] == 1 and "verdict" in r["summaryHead"]
     assert 0 <= r["summaryTop"] < HEIGHT  # in the first screen
+    assert r["summaryFits"]  # no summary table scrolls inside its box either
     assert r["images"] == 2 and r["broken"] == []  # fig_0 is shown once, under Fig. 2.5a
     assert r["scrollWidth"] <= r["clientWidth"] <= WIDTH, r
     assert png_size(shot) == (WIDTH, HEIGHT) and shot.stat().st_size > 20_000
