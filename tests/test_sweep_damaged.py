@@ -57,3 +57,96 @@ def test_damaged_manifest(tmp_path, capsys, text):
     assert len(notices) == 1 and "rebuilding it from the parts" in notices[0]
     assert {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")} == before
     pd.testing.assert_frame_equal(load(out), reference)
+
+
+def _flip_a_data_byte(part) -> None:
+    """Change one byte inside a column chunk's data (not the footer): the file still
+    parses, only a checksum can tell."""
+    import pyarrow.parquet as pq
+
+    col = pq.read_metadata(part).row_group(0).column(1)
+    at = col.data_page_offset + col.total_compressed_size - 1
+    data = bytearray(part.read_bytes())
+    data[at] ^= 0xFF
+    part.write_bytes(bytes(data))
+
+
+def test_manifest_records_row_count_and_sha256_of_every_part(tmp_path):
+    import hashlib
+    import json
+
+    out = engine.run_sweep(write_sweep(tmp_path, TOY_SWEEP), tmp_path / "out", quiet=True)
+    chunks = json.loads((out / "manifest.json").read_text())["chunks"]
+    assert len(chunks) == 10
+    for c in chunks:
+        part = out / part_name(c["index"])
+        assert c["sha256"] == hashlib.sha256(part.read_bytes()).hexdigest()
+        assert c["rows"] == len(pd.read_parquet(part))
+
+
+@pytest.mark.parametrize("manifest_knows", [True, False])
+def test_changed_byte_is_caught_and_recomputed(tmp_path, capsys, manifest_knows):
+    import json
+
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    reference = load(engine.run_sweep(path, tmp_path / "ref", quiet=True))
+    out = engine.run_sweep(path, tmp_path / "out", quiet=True)
+    part = out / part_name(3)
+    _flip_a_data_byte(part)
+    if not manifest_knows:  # as if killed between committing the part and the manifest
+        m = json.loads((out / "manifest.json").read_text())
+        m["chunks"][3] = {"index": 3, "rows": 10, "status": "pending"}
+        (out / "manifest.json").write_text(json.dumps(m))
+    capsys.readouterr()
+    engine.run_sweep(path, out, quiet=True)
+    err = [line for line in capsys.readouterr().err.splitlines() if part.name in line]
+    reason = "checksum differs" if manifest_knows else "unreadable"
+    assert len(err) == 1 and reason in err[0] and "recomputing it" in err[0], err
+    pd.testing.assert_frame_equal(load(out), reference)
+
+
+@pytest.mark.parametrize(
+    "edit, key",
+    [
+        (lambda m: m.update(grid_size=100), "grid_size"),
+        (lambda m: m["columns"].pop("omega"), "columns"),
+    ],
+)
+def test_hand_edited_manifest_is_one_line_for_readers(tmp_path, capsys, edit, key):
+    import json
+
+    from zmpjax import cli
+    from zmpjax.config import ConfigError
+
+    path = write_sweep(tmp_path, TOY_SWEEP)
+    out = engine.run_sweep(path, tmp_path / "out", quiet=True)
+    reference = load(out)
+    m = json.loads((out / "manifest.json").read_text())
+    edit(m)
+    (out / "manifest.json").write_text(json.dumps(m))
+    with pytest.raises(ConfigError, match=rf"manifest\.json: {key} disagrees with part-000000"):
+        load(out)
+    capsys.readouterr()
+    assert cli.main(["show", str(out)]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    engine.run_sweep(path, out, quiet=True)  # the writer rewrites it from the sweep
+    pd.testing.assert_frame_equal(load(out), reference)
+
+
+def test_show_counts_rows_and_chunks_on_disk(tmp_path, capsys):
+    import json
+
+    from zmpjax import cli
+
+    out = engine.run_sweep(write_sweep(tmp_path, TOY_SWEEP), tmp_path / "out", quiet=True)
+    for i in (7, 8, 9):
+        (out / part_name(i)).unlink()  # a manifest that lags the parts, the other way round
+    m = json.loads((out / "manifest.json").read_text())
+    m.update(chunks_done=1, rows_done=10)
+    (out / "manifest.json").write_text(json.dumps(m))
+    capsys.readouterr()
+    assert cli.main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    rows = sum(len(pd.read_parquet(p)) for p in out.glob("part-*.parquet"))
+    assert f"rows: {rows}/84 " in text and "incomplete" in text
+    assert "chunks: 7/10 " in text

@@ -7,6 +7,8 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -119,3 +121,39 @@ def test_unreachable_scheduler_is_one_line_error(tmp_path, monkeypatch, capsys):
     line = capsys.readouterr().err.strip()
     assert "\n" not in line and "--scheduler tcp://127.0.0.1:9: cannot reach" in line
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+CLIENT = (
+    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
+    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
+    "sys.exit(cli.main(sys.argv[1:]))"
+)
+
+
+def test_killed_client_then_resume_on_the_same_cluster(cluster, tmp_path):
+    """SIGKILL the process driving the sweep (the Dask client) mid-run; the cluster
+    lives on, the lock dies with the client, and the re-run completes exactly."""
+    path = write_sweep(tmp_path, KILL_SWEEP)
+    reference = load(engine.run_sweep(path, tmp_path / "local"))
+    out = tmp_path / "dask"
+    argv = [sys.executable, "-c", CLIENT, "sweep", str(path), "--out", str(out), "--quiet"]
+    argv += ["--scheduler", cluster.scheduler_address]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while (len(list(out.glob("part-*.parquet"))) if out.is_dir() else 0) < 3:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.002)
+    proc.kill()
+    proc.communicate()
+    at_kill = len(list(out.glob("part-*.parquet")))
+    assert at_kill < 40
+    proc = subprocess.run(argv, capture_output=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr.decode()
+    got = load(out)
+    lost = len(set(reference.config_id) - set(got.config_id))
+    duplicated = int(got.config_id.duplicated().sum())
+    assert (lost, duplicated) == (0, 0), (at_kill, lost, duplicated)
+    pd.testing.assert_frame_equal(got, reference)  # no value changed
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["runs"][-1]["chunks_at_start"] >= at_kill and m["status"] == "complete"

@@ -9,6 +9,7 @@ one line on stderr and exit status 2.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -74,6 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:  # output under a file, a read-only folder, a full disk
         where = err.filename if err.filename is not None else "output"
         reason = err.strerror or type(err).__name__
+        if err.errno == errno.EEXIST:
+            reason = "exists and is not a folder; choose another --out"
         print(f"zmpjax {args.command}: error: {where}: {reason}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

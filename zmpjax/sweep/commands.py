@@ -86,7 +86,11 @@ def _show(args: argparse.Namespace) -> int:
         file=out,
     )
     if a.get("n_chunks"):
-        print(f"chunks: {a.get('chunks_done')}/{a.get('n_chunks')} of {a.get('chunk')}", file=out)
+        print(
+            f"chunks: {a.get('chunks_done')}/{a.get('n_chunks')} on disk "
+            f"({a.get('chunk')} configurations each)",
+            file=out,
+        )
     print(f"sha256: {a.get('sweep_sha256')}", file=out)
     cols = a.get("columns", {})
     swept = [n for n, c in cols.items() if c.get("role") == "swept"]

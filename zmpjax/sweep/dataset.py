@@ -4,8 +4,9 @@
 holds another sweep (or foreign files), removes a stale dataset on ``--force``
 or ``--no-resume``, writes each chunk's rows as a part (via
 :mod:`zmpjax.sweep.storage`, atomically) and rewrites ``manifest.json``
-(sweep text and hashes, grid, versions, device, timings, per-chunk status) at
-most every ``MANIFEST_EVERY_S`` seconds and at the end.
+(sweep text and hashes, grid, versions, device, timings, per-chunk status with
+each part's row count and SHA-256) every time a part is committed. A resumed
+run trusts a part only when it checks out against that record.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from __future__ import annotations
 import datetime as dt
 import platform
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -26,8 +26,6 @@ from zmpjax.sweep import storage
 from zmpjax.sweep.grid import Chunk
 from zmpjax.sweep.plan import Plan
 from zmpjax.sweep.schema import Sweep
-
-MANIFEST_EVERY_S = 2.0
 
 
 def column_specs(sweep: Sweep) -> dict[str, dict[str, Any]]:
@@ -104,8 +102,8 @@ class Dataset:
         folder.mkdir(parents=True, exist_ok=True)
         storage.clean_temporaries(folder)
         old = storage.read_manifest(folder, damaged="rebuild") or {}
-        self.done = self._verified_parts()
         previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
+        self.done = self._verified_parts(previous)
         self.chunk_info = {
             c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
             if c.index in self.done
@@ -130,22 +128,36 @@ class Dataset:
             "scenario": sweep.scenario_name,
             "grid_size": sweep.size,
             "chunk": sweep.chunk,
+            "n_chunks": len(p.grid.chunks),
+            "sweep_path": sweep.path,
+            "sweep_text": sweep.text,
+            "config_path": sweep.config_path,
+            "fixed": sweep.fixed,
             "constants": sweep.constants,
             "columns": self.columns,
             "versions": versions(),
         }
-        self._last_write = 0.0
-        self.write_manifest(force=True)
+        self.write_manifest()
 
-    def _verified_parts(self) -> set[int]:
-        """Chunks whose part is on disk and checks out (:func:`storage.part_problem`);
+    def _verified_parts(self, previous: dict[int, dict[str, Any]]) -> set[int]:
+        """Chunks whose part is on disk and checks out (:func:`storage.part_problem`:
+        against the SHA-256 the manifest recorded, or read whole where it has none);
         a damaged part is removed, with a one-line notice, and computed again."""
         rows = {c.index: c.rows for c in self.plan.grid.chunks}
         done = set()
         for i in sorted(storage.done_chunks(self.folder) & set(rows)):
-            problem = storage.part_problem(self.folder, i, rows[i])
+            recorded = previous.get(i, {})
+            sha = recorded.get("sha256") if recorded.get("rows") == rows[i] else None
+            problem = storage.part_problem(self.folder, i, rows[i], sha)
             if problem is None:
                 done.add(i)
+                if sha is None:  # committed after the last manifest: record it now
+                    previous[i] = {
+                        "index": i,
+                        "rows": rows[i],
+                        "status": "done",
+                        "sha256": storage.file_sha256(self.folder / storage.part_name(i)),
+                    }
                 continue
             name = storage.part_name(i)
             print(f"zmpjax: {self.folder / name}: {problem}; recomputing it", file=sys.stderr)
@@ -209,7 +221,7 @@ class Dataset:
         ``seconds``: the chunk's execution time [s]; ``worker``: who computed it.
         """
         columns = part_columns(self.columns, config_ids, cols, metrics)
-        storage.write_part(
+        sha = storage.write_part(
             self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
         )
         self.done.add(chunk.index)
@@ -217,18 +229,15 @@ class Dataset:
             "index": chunk.index,
             "rows": chunk.rows,
             "status": "done",
+            "sha256": sha,
             "seconds": round(seconds, 6),
             "worker": worker,
         }
         self.write_manifest()
 
-    def write_manifest(self, force: bool = False, finished: bool = False) -> None:
-        """Rewrite ``manifest.json`` (at most every ``MANIFEST_EVERY_S`` s unless ``force``);
+    def write_manifest(self, finished: bool = False) -> None:
+        """Rewrite ``manifest.json`` (at start, after every committed part, at the end);
         ``finished`` stamps the end time of this run."""
-        now = time.perf_counter()
-        if not force and now - self._last_write < MANIFEST_EVERY_S:
-            return
-        self._last_write = now
         sweep, grid = self.plan.sweep, self.plan.grid
         complete = len(self.done) == len(grid.chunks)
         run = dict(self.run)

@@ -17,6 +17,7 @@ parameters and provenance in its parquet schema metadata.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import re
@@ -52,6 +53,10 @@ def _atomic_write(path: Path, write: Any) -> None:
         finally:
             os.close(fd)
         os.replace(tmp, path)
+    except OSError as err:
+        if err.filename is None:  # pyarrow's errors (e.g. a full disk) name no file
+            raise OSError(err.errno, err.strerror or str(err), str(path)) from None
+        raise
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -104,11 +109,32 @@ def done_chunks(folder: str | Path) -> set[int]:
     return {int(m.group(1)) for f in os.listdir(folder) if (m := _PART.match(f))}
 
 
-def part_problem(folder: Path, index: int, rows: int) -> str | None:
-    """Why the part of chunk ``index`` cannot be trusted, or None if it can: it must
-    read as parquet (a truncated file has no footer) and hold ``rows`` rows."""
+def file_sha256(path: Path) -> str:
+    """SHA-256 of a file's bytes (hex)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def part_problem(folder: Path, index: int, rows: int, sha256: str | None = None) -> str | None:
+    """Why the part of chunk ``index`` cannot be trusted, or None if it can.
+
+    With ``sha256`` (recorded in the manifest when the part was committed) the
+    file's bytes must hash to it. Without one (the run died between writing the
+    part and the manifest, or the manifest was rebuilt) the whole file must read
+    as parquet with its page checksums verified (a truncated file has no footer, a
+    changed byte fails its page's CRC). Either way it must hold ``rows`` rows.
+    """
+    path = folder / part_name(index)
     try:
-        found = pq.read_metadata(folder / part_name(index)).num_rows
+        if sha256 is not None:
+            if file_sha256(path) != sha256:
+                return "checksum differs from the manifest's"
+            found = pq.read_metadata(path).num_rows
+        else:
+            found = pq.read_table(path, page_checksum_verification=True).num_rows
     except (OSError, pa.ArrowException) as err:
         return f"unreadable ({str(err).splitlines()[0][:80]})"
     return None if found == rows else f"{found} rows, expected {rows}"
@@ -194,11 +220,32 @@ def arrow_column(values: np.ndarray, kind: str, choices: tuple[str, ...] | None)
 
 def write_part(
     folder: Path, index: int, columns: dict[str, pa.Array], metadata: dict[str, Any]
-) -> None:
-    """Write one chunk's rows as ``part-<index>.parquet`` atomically."""
+) -> str:
+    """Write one chunk's rows as ``part-<index>.parquet`` atomically (with parquet page
+    checksums); return the file's SHA-256, for the manifest."""
     table = pa.table(columns)
     table = table.replace_schema_metadata({META_KEY: json.dumps(metadata, default=str).encode()})
-    _atomic_write(folder / part_name(index), lambda tmp: pq.write_table(table, tmp))
+    digest: list[str] = []
+
+    def write(tmp: Path) -> None:
+        pq.write_table(table, tmp, write_page_checksum=True)
+        digest.append(file_sha256(tmp))
+
+    _atomic_write(folder / part_name(index), write)
+    return digest[0]
+
+
+def _check_manifest(folder: Path, manifest: dict, meta: dict, part: str) -> None:
+    """One-line ConfigError where a (hand-edited) manifest disagrees with the parts."""
+    from zmpjax.config import ConfigError
+
+    for key in ("identity", "grid_size", "chunk", "columns"):
+        if key in meta and manifest.get(key) != meta[key]:
+            shown = sorted(meta[key]) if key == "columns" else meta[key]
+            raise ConfigError(
+                f"{folder / MANIFEST}: {key} disagrees with {part} ({str(shown)[:60]}); "
+                "re-run the sweep into this folder to rebuild the manifest"
+            )
 
 
 def load(path: str | Path) -> pd.DataFrame:
@@ -233,9 +280,13 @@ def load(path: str | Path) -> pd.DataFrame:
     df = df.sort_values("config_id", kind="stable").reset_index(drop=True)
     if df["config_id"].duplicated().any():
         raise ValueError(f"{folder}: duplicated config_id rows; the dataset is corrupt")
-    attrs = dict(manifest or meta)
+    if parts and manifest is not None:
+        _check_manifest(folder, manifest, meta, part_name(parts[0]))
+    attrs = {**(manifest or {}), **meta}  # the parts are the truth
     attrs.pop("chunks", None)
-    attrs["n_rows"] = len(df)
+    attrs.pop("chunk_index", None)
+    attrs["n_rows"] = attrs["rows_done"] = len(df)
+    attrs["chunks_done"] = len(parts)
     attrs["complete"] = len(df) == attrs.get("grid_size", -1)
     df.attrs = attrs
     return df
