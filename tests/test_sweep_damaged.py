@@ -71,20 +71,21 @@ def _flip_a_data_byte(part) -> None:
     part.write_bytes(bytes(data))
 
 
-def test_manifest_records_row_count_and_sha256_of_every_part(tmp_path):
+def test_commits_record_row_count_and_sha256_of_every_part(tmp_path):
     import hashlib
     import json
 
     out = engine.run_sweep(write_sweep(tmp_path, TOY_SWEEP), tmp_path / "out", quiet=True)
+    commits = [json.loads(line) for line in (out / "commits.jsonl").read_text().splitlines()]
     chunks = json.loads((out / "manifest.json").read_text())["chunks"]
-    assert len(chunks) == 10
-    for c in chunks:
+    assert [c["index"] for c in commits] == sorted(c["index"] for c in chunks) == list(range(10))
+    for c in [*commits, *chunks]:
         part = out / part_name(c["index"])
         assert c["sha256"] == hashlib.sha256(part.read_bytes()).hexdigest()
         assert c["rows"] == len(pd.read_parquet(part))
 
 
-@pytest.mark.parametrize("manifest_knows", [True, False])
+@pytest.mark.parametrize("manifest_knows", [True, False], ids=["recorded", "unrecorded"])
 def test_changed_byte_is_caught_and_recomputed(tmp_path, capsys, manifest_knows):
     import json
 
@@ -93,10 +94,13 @@ def test_changed_byte_is_caught_and_recomputed(tmp_path, capsys, manifest_knows)
     out = engine.run_sweep(path, tmp_path / "out", quiet=True)
     part = out / part_name(3)
     _flip_a_data_byte(part)
-    if not manifest_knows:  # as if killed between committing the part and the manifest
+    if not manifest_knows:  # as if killed between committing the part and its record
         m = json.loads((out / "manifest.json").read_text())
         m["chunks"][3] = {"index": 3, "rows": 10, "status": "pending"}
         (out / "manifest.json").write_text(json.dumps(m))
+        lines = (out / "commits.jsonl").read_text().splitlines()
+        kept = [line for line in lines if json.loads(line)["index"] != 3]
+        (out / "commits.jsonl").write_text("\n".join(kept) + '\n{"index": 3, "ro')  # torn
     capsys.readouterr()
     engine.run_sweep(path, out, quiet=True)
     err = [line for line in capsys.readouterr().err.splitlines() if part.name in line]

@@ -4,9 +4,11 @@
 holds another sweep (or foreign files), removes a stale dataset on ``--force``
 or ``--no-resume``, writes each chunk's rows as a part (via
 :mod:`zmpjax.sweep.storage`, atomically) and rewrites ``manifest.json``
-(sweep text and hashes, grid, versions, device, timings, per-chunk status with
-each part's row count and SHA-256) every time a part is committed. A resumed
-run trusts a part only when it checks out against that record.
+(sweep text and hashes, grid, versions, device, timings, per-chunk status) at
+most every ``MANIFEST_EVERY_S`` seconds and at the end. Each committed part's
+row count and SHA-256 are appended to ``commits.jsonl`` at once (O(1) per part,
+where rewriting a 1,000-chunk manifest per part cost 18 ms each). A resumed run
+trusts a part only when it checks out against that record.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import datetime as dt
 import platform
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +29,8 @@ from zmpjax.sweep import storage
 from zmpjax.sweep.grid import Chunk
 from zmpjax.sweep.plan import Plan
 from zmpjax.sweep.schema import Sweep
+
+MANIFEST_EVERY_S = 2.0
 
 
 def column_specs(sweep: Sweep) -> dict[str, dict[str, Any]]:
@@ -103,6 +108,8 @@ class Dataset:
         storage.clean_temporaries(folder)
         old = storage.read_manifest(folder, damaged="rebuild") or {}
         previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
+        for i, rec in storage.read_commits(folder).items():
+            previous[i] = {**previous.get(i, {"index": i, "status": "done"}), **rec}
         self.done = self._verified_parts(previous)
         self.chunk_info = {
             c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
@@ -137,7 +144,8 @@ class Dataset:
             "columns": self.columns,
             "versions": versions(),
         }
-        self.write_manifest()
+        self._last_write = 0.0
+        self.write_manifest(force=True)
 
     def _verified_parts(self, previous: dict[int, dict[str, Any]]) -> set[int]:
         """Chunks whose part is on disk and checks out (:func:`storage.part_problem`:
@@ -151,13 +159,10 @@ class Dataset:
             problem = storage.part_problem(self.folder, i, rows[i], sha)
             if problem is None:
                 done.add(i)
-                if sha is None:  # committed after the last manifest: record it now
-                    previous[i] = {
-                        "index": i,
-                        "rows": rows[i],
-                        "status": "done",
-                        "sha256": storage.file_sha256(self.folder / storage.part_name(i)),
-                    }
+                if sha is None:  # killed before its commit record: record it now
+                    sha = storage.file_sha256(self.folder / storage.part_name(i))
+                    storage.append_commit(self.folder, i, rows[i], sha)
+                    previous[i] = {"index": i, "rows": rows[i], "status": "done", "sha256": sha}
                 continue
             name = storage.part_name(i)
             print(f"zmpjax: {self.folder / name}: {problem}; recomputing it", file=sys.stderr)
@@ -180,7 +185,11 @@ class Dataset:
         manifest = storage.read_manifest(folder, damaged="ignore")
         identity = manifest.get("identity") if manifest else storage.part_identity(folder)
         if identity is None:
-            foreign = [f for f in folder.iterdir() if not f.name.startswith(".")]
+            foreign = [
+                f
+                for f in folder.iterdir()
+                if not f.name.startswith(".") and f.name != storage.COMMITS
+            ]
             if foreign:
                 raise ConfigError(
                     f"{folder}: output folder holds files that are not a zmpjax dataset "
@@ -224,6 +233,7 @@ class Dataset:
         sha = storage.write_part(
             self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
         )
+        storage.append_commit(self.folder, chunk.index, chunk.rows, sha)
         self.done.add(chunk.index)
         self.chunk_info[chunk.index] = {
             "index": chunk.index,
@@ -235,9 +245,13 @@ class Dataset:
         }
         self.write_manifest()
 
-    def write_manifest(self, finished: bool = False) -> None:
-        """Rewrite ``manifest.json`` (at start, after every committed part, at the end);
+    def write_manifest(self, force: bool = False, finished: bool = False) -> None:
+        """Rewrite ``manifest.json`` (at most every ``MANIFEST_EVERY_S`` s unless ``force``);
         ``finished`` stamps the end time of this run."""
+        now = time.perf_counter()
+        if not force and now - self._last_write < MANIFEST_EVERY_S:
+            return
+        self._last_write = now
         sweep, grid = self.plan.sweep, self.plan.grid
         complete = len(self.done) == len(grid.chunks)
         run = dict(self.run)

@@ -156,7 +156,7 @@ def run_sweep(
             ds.run["exec_seconds"] = round(busy, 6)
             ds.run["configs_per_second"] = round(rows / max(busy, 1e-9), 1)
             ds.run["chunks_at_end"] = len(ds.done)
-            ds.write_manifest(finished=True)
+            ds.write_manifest(force=True, finished=True)
     return folder
 
 

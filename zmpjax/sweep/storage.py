@@ -3,6 +3,7 @@
 Layout of ``results/<name>/``::
 
     manifest.json          sweep text and hashes, grid, versions, device, timings, chunk status
+    commits.jsonl          one line per committed part: chunk index, rows, SHA-256
     part-000000.parquet    rows of chunk 0 (config_id, swept + fixed parameters, metrics)
     part-000001.parquet    ...
 
@@ -33,6 +34,7 @@ import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
 MANIFEST = "manifest.json"
+COMMITS = "commits.jsonl"  # appended (and fsynced) each time a part is committed
 LOCK = ".lock"  # held (fcntl.flock) by the one process writing the dataset
 META_KEY = b"zmpjax"
 _PART = re.compile(r"^part-(\d{6})\.parquet$")
@@ -99,6 +101,35 @@ def read_manifest(folder: str | Path, damaged: str = "raise") -> dict[str, Any] 
             f"{path}: damaged manifest ({problem}); re-run the sweep into this folder to rebuild it"
         ) from None
     return manifest
+
+
+def append_commit(folder: Path, index: int, rows: int, sha256: str) -> None:
+    """Record a committed part (its chunk index, row count and SHA-256) in
+    ``commits.jsonl``: one appended, fsynced line, O(1) however many chunks."""
+    line = json.dumps({"index": index, "rows": rows, "sha256": sha256}) + "\n"
+    fd = os.open(folder / COMMITS, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line.encode())
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def read_commits(folder: Path) -> dict[int, dict[str, Any]]:
+    """The latest commit record of each chunk (a torn last line, from a kill during the
+    append, is ignored: its part is then checked by reading it whole)."""
+    records: dict[int, dict[str, Any]] = {}
+    try:
+        lines = (Path(folder) / COMMITS).read_bytes().splitlines()
+    except FileNotFoundError:
+        return records
+    for raw in lines:
+        try:
+            rec = json.loads(raw)
+            records[int(rec["index"])] = {"rows": int(rec["rows"]), "sha256": str(rec["sha256"])}
+        except (ValueError, KeyError, TypeError):
+            continue
+    return records
 
 
 def done_chunks(folder: str | Path) -> set[int]:
@@ -189,6 +220,7 @@ def remove_dataset(folder: Path) -> None:
     for i in done_chunks(folder):
         (folder / part_name(i)).unlink(missing_ok=True)
     (folder / MANIFEST).unlink(missing_ok=True)
+    (folder / COMMITS).unlink(missing_ok=True)
 
 
 def part_identity(folder: Path) -> str | None:
