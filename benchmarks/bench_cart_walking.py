@@ -256,6 +256,7 @@ def step_check(args) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="batches 64, 256; 1 rep")
+    ap.add_argument("--smoke", action="store_true", help="batch 8, 1 rep, 1 loop config (seconds)")
     ap.add_argument("--step-check", action="store_true")
     ap.add_argument("--batches", type=int, nargs="*")
     ap.add_argument("--reps", type=int, default=None)
@@ -284,6 +285,8 @@ def main() -> None:
             jax.config.update("jax_num_cpu_devices", args.devices)
         else:
             use_all_cpu_cores()
+    if args.smoke:
+        args.batches, args.reps, args.loop_configs, args.numpy_max_batch = [8], 1, 1, 8
     if args.batches is None:
         args.batches = [64, 256] if args.quick else [64, 256, 1024, 4096]
     if args.reps is None:

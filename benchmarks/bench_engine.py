@@ -190,6 +190,9 @@ def main() -> None:
     ap.add_argument("--rss-child", nargs=2, metavar=("N", "OUT"), help=argparse.SUPPRESS)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-write", action="store_true", help="print only, leave RESULTS.md alone")
+    ap.add_argument(
+        "--smoke", action="store_true", help="one tiny case, no RESULTS.md (seconds; tests)"
+    )
     args = ap.parse_args()
     if args.rss_child:
         rss_child(int(args.rss_child[0]), args.rss_child[1])
@@ -200,6 +203,8 @@ def main() -> None:
     rows = []
     cases = [(1_000, 2000, CHUNK), (10_000, 2000, CHUNK), (100_000, 2000, CHUNK)]
     cases += [(10_000, 2000, 4096), (100_000, 2000, 4096), (100_000, 200, CHUNK)]
+    if args.smoke:
+        cases, args.repeats, args.no_write = [(256, 100, 64)], 1, True
     for n, steps, chunk in cases:
         r = overhead(toy_sweep(n, chunk=chunk, steps=steps), args.repeats)
         r["scenario"] = f"toy_oscillator (RK4, {steps} steps), chunk {chunk}"
@@ -207,6 +212,8 @@ def main() -> None:
         rows.append(r)
         print(r, flush=True)
     try:
+        if args.smoke:
+            raise KeyError("cart_single_support")  # not in the smoke run
         from zmpjax.scenarios import get_scenario
 
         get_scenario("cart_single_support")
@@ -217,7 +224,7 @@ def main() -> None:
         print(r, flush=True)
     except KeyError:
         pass
-    mem = [peak_rss(n) for n in (1_000, 10_000, 100_000, 1_000_000)]
+    mem = [peak_rss(n) for n in ((1_000,) if args.smoke else (1_000, 10_000, 100_000, 1_000_000))]
     for m in mem:
         print(m, flush=True)
 
@@ -258,9 +265,10 @@ def main() -> None:
             f"| {m['n']:,} | {m['rss_imports_mb']:.0f} | {m['peak_rss_mb']:.0f} | {m['base_mb']:.0f} "
             f"| {m['sweep_peak_mb']:.0f} | {m['sweep_peak_mb'] - m['base_mb']:.0f} | {m['wall_s']:.1f} |"
         )
-    r5 = mem[2]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
-    r6 = mem[3]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
-    lines += ["", f"Sweep peak RSS ratio 10^5 / 10^3 = {r5:.2f}; 10^6 / 10^3 = {r6:.2f}.", ""]
+    if len(mem) == 4:
+        r5 = mem[2]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
+        r6 = mem[3]["sweep_peak_mb"] / mem[0]["sweep_peak_mb"]
+        lines += ["", f"Sweep peak RSS ratio 10^5 / 10^3 = {r5:.2f}; 10^6 / 10^3 = {r6:.2f}.", ""]
     lines += [
         f"Load average {os.getloadavg()[0]:.1f} at the end (2 cores; other processes skew both"
         " columns, more so the engine's, whose host work needs a core of its own).",

@@ -40,7 +40,10 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n-iter", type=int, default=400)
     ap.add_argument("--starts", type=int, default=4)
+    ap.add_argument("--smoke", action="store_true", help="5 iterations, 1 start (tests)")
     args = ap.parse_args()
+    if args.smoke:
+        args.n_iter, args.starts = 5, 1
     cfg = PoseOptConfig(n_starts=args.starts)
     u0, hs, _ = starting_poses(cfg)
     B, n = len(hs), args.n_iter
@@ -48,7 +51,7 @@ def main() -> None:
         f"load {open('/proc/loadavg').read().split()[:3]}, jax {jax.__version__}, "
         f"{jax.devices()[0].device_kind}, batch {B} lanes x {n} iterations"
     )
-    for name in ("linear", "capture"):
+    for name in ("linear",) if args.smoke else ("linear", "capture"):
         kw = dict(
             surrogate=name, n_iter=n, learning_rate=cfg.learning_rate, limits=cons.JOINT_LIMITS
         )
