@@ -112,6 +112,7 @@ def test_read_only_output_is_one_line_for_every_writing_verb(tmp_path, capsys):
         for verb, argv in [
             ("sweep", ["sweep", "sweeps/engine_check.yaml", "--out", str(target), "--quiet"]),
             ("simulate", ["simulate", "configs/atlas_cart.yaml", "--out", str(target)]),
+            ("figures", ["figures", "--chapter", "2", "--out", str(target)]),
             (
                 "plot",
                 [

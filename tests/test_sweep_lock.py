@@ -6,7 +6,9 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
+import pandas as pd
 import pytest
 
 from zmpjax import cli
@@ -67,3 +69,49 @@ def test_lock_is_released_when_its_holder_is_killed(tmp_path, holder):
     assert len(load(folder)) > 0
     # a finished run releases it too: a rerun in this process resumes
     engine.run_sweep(path, out, quiet=True)
+
+
+SLOW = """\
+name: slow
+scenario: toy_oscillator
+fixed: {n_steps: 100000, t_end: 2.0}
+grid:
+  omega: {linspace: [1.0, 5.0, 40]}
+  zeta: {values: [0.1, 0.2]}
+chunk: 4
+"""
+CLI = (
+    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
+    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
+    "sys.exit(cli.main(sys.argv[1:]))"
+)
+
+
+@pytest.mark.parametrize("second", [[], ["--no-resume"], ["--force"]])
+def test_two_concurrent_cli_runs_on_one_folder(tmp_path, second):
+    """A second CLI run into a folder a first one is writing (stopped mid-run with
+    SIGSTOP meanwhile, so that it cannot finish first) refuses with one line
+    naming it, deletes nothing (not with --no-resume or --force either), and the
+    first run finishes with exactly the uninterrupted dataset."""
+    path = write_sweep(tmp_path, SLOW)
+    reference = load(engine.run_sweep(path, tmp_path / "reference"))
+    out = tmp_path / "out"
+    argv = [sys.executable, "-c", CLI, "sweep", str(path), "--out", str(out), "--quiet"]
+    first = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(list(out.glob("part-*.parquet"))) < 2:
+        assert first.poll() is None and time.monotonic() < deadline, first.communicate()
+        time.sleep(0.002)
+    os.kill(first.pid, signal.SIGSTOP)  # hold it mid-run while the second one tries
+    try:
+        before = set(out.glob("part-*.parquet"))
+        other = subprocess.run([*argv, *second], capture_output=True, text=True, timeout=120)
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
+    lines = other.stderr.strip().splitlines()
+    assert other.returncode == 2 and len(lines) == 1, other.stderr
+    assert f"another zmpjax run (pid {first.pid}) is writing" in lines[0]
+    assert before <= set(out.glob("part-*.parquet"))  # the second run deleted nothing
+    _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err.decode()
+    pd.testing.assert_frame_equal(load(out), reference)
