@@ -5,7 +5,10 @@ holds another sweep (or foreign files), removes a stale dataset on ``--force``
 or ``--no-resume``, writes each chunk's rows as a part (via
 :mod:`zmpjax.sweep.storage`, atomically) and rewrites ``manifest.json``
 (sweep text and hashes, grid, versions, device, timings, per-chunk status) at
-most every ``MANIFEST_EVERY_S`` seconds and at the end.
+most every ``MANIFEST_EVERY_S`` seconds and at the end. Each committed part's
+row count and SHA-256 are appended to ``commits.jsonl`` at once (O(1) per part,
+where rewriting a 1,000-chunk manifest per part cost 18 ms each). A resumed run
+trusts a part only when it checks out against that record.
 """
 
 from __future__ import annotations
@@ -104,8 +107,10 @@ class Dataset:
         folder.mkdir(parents=True, exist_ok=True)
         storage.clean_temporaries(folder)
         old = storage.read_manifest(folder, damaged="rebuild") or {}
-        self.done = self._verified_parts()
         previous = {c["index"]: c for c in old.get("chunks", []) if c.get("status") == "done"}
+        for i, rec in storage.read_commits(folder).items():
+            previous[i] = {**previous.get(i, {"index": i, "status": "done"}), **rec}
+        self.done = self._verified_parts(previous)
         self.chunk_info = {
             c.index: previous.get(c.index, {"index": c.index, "rows": c.rows, "status": "done"})
             if c.index in self.done
@@ -130,6 +135,11 @@ class Dataset:
             "scenario": sweep.scenario_name,
             "grid_size": sweep.size,
             "chunk": sweep.chunk,
+            "n_chunks": len(p.grid.chunks),
+            "sweep_path": sweep.path,
+            "sweep_text": sweep.text,
+            "config_path": sweep.config_path,
+            "fixed": sweep.fixed,
             "constants": sweep.constants,
             "columns": self.columns,
             "versions": versions(),
@@ -137,15 +147,22 @@ class Dataset:
         self._last_write = 0.0
         self.write_manifest(force=True)
 
-    def _verified_parts(self) -> set[int]:
-        """Chunks whose part is on disk and checks out (:func:`storage.part_problem`);
+    def _verified_parts(self, previous: dict[int, dict[str, Any]]) -> set[int]:
+        """Chunks whose part is on disk and checks out (:func:`storage.part_problem`:
+        against the SHA-256 the manifest recorded, or read whole where it has none);
         a damaged part is removed, with a one-line notice, and computed again."""
         rows = {c.index: c.rows for c in self.plan.grid.chunks}
         done = set()
         for i in sorted(storage.done_chunks(self.folder) & set(rows)):
-            problem = storage.part_problem(self.folder, i, rows[i])
+            recorded = previous.get(i, {})
+            sha = recorded.get("sha256") if recorded.get("rows") == rows[i] else None
+            problem = storage.part_problem(self.folder, i, rows[i], sha)
             if problem is None:
                 done.add(i)
+                if sha is None:  # killed before its commit record: record it now
+                    sha = storage.file_sha256(self.folder / storage.part_name(i))
+                    storage.append_commit(self.folder, i, rows[i], sha)
+                    previous[i] = {"index": i, "rows": rows[i], "status": "done", "sha256": sha}
                 continue
             name = storage.part_name(i)
             print(f"zmpjax: {self.folder / name}: {problem}; recomputing it", file=sys.stderr)
@@ -168,7 +185,11 @@ class Dataset:
         manifest = storage.read_manifest(folder, damaged="ignore")
         identity = manifest.get("identity") if manifest else storage.part_identity(folder)
         if identity is None:
-            foreign = [f for f in folder.iterdir() if not f.name.startswith(".")]
+            foreign = [
+                f
+                for f in folder.iterdir()
+                if not f.name.startswith(".") and f.name != storage.COMMITS
+            ]
             if foreign:
                 raise ConfigError(
                     f"{folder}: output folder holds files that are not a zmpjax dataset "
@@ -209,14 +230,16 @@ class Dataset:
         ``seconds``: the chunk's execution time [s]; ``worker``: who computed it.
         """
         columns = part_columns(self.columns, config_ids, cols, metrics)
-        storage.write_part(
+        sha = storage.write_part(
             self.folder, chunk.index, columns, {**self.part_meta, "chunk_index": chunk.index}
         )
+        storage.append_commit(self.folder, chunk.index, chunk.rows, sha)
         self.done.add(chunk.index)
         self.chunk_info[chunk.index] = {
             "index": chunk.index,
             "rows": chunk.rows,
             "status": "done",
+            "sha256": sha,
             "seconds": round(seconds, 6),
             "worker": worker,
         }
