@@ -15,6 +15,7 @@ repo root: ``python benchmarks/bench_cluster_cache.py`` (~2 min on 2 cores).
 
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
 import tempfile
@@ -35,11 +36,18 @@ def run(sweep: Path, out: Path, cache) -> dict:
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smoke", action="store_true", help="the toy sweep only (seconds)")
+    smoke = ap.parse_args().smoke
     print(subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     rows = []
-    for label, sweep in SWEEPS.items():
+    for label, sweep in ({"toy (84 cfg)": None} if smoke else SWEEPS).items():
         with tempfile.TemporaryDirectory() as tmp:
             tmp = Path(tmp)
+            if sweep is None:
+                from zmpjax.testing.toy_scenario import write_sweep
+
+                sweep = write_sweep(tmp)
             first = run(sweep, tmp / "a", tmp / "cache")
             second = run(sweep, tmp / "b", tmp / "cache")
             none = run(sweep, tmp / "c", "off")
