@@ -27,7 +27,7 @@ from zmpjax.sweep.schema import Sweep
 
 _CHECK_BLOCK = 65_536
 MIN_STEPS = 8  # progress steps an in-process run shows at least (when slices allow)
-MIN_SLICE = 32  # fewest configurations per slice (smaller sweeps run in whole chunks)
+MIN_SLICE = 64  # fewest configurations per slice: smaller slices cost speed (RESULTS.md)
 
 
 @dataclass(frozen=True)
