@@ -31,10 +31,20 @@ CASES = {
         dict(critical_unstable=0),
     ),
     "Fig. 2.8 band": (c2.FIG_2_8_BAND, dict(band_unstable=0), dict(band_unstable=1)),
-    "Table 2.2": (
+    "Table 2.2 set bounds": (
         t22.TABLE_2_2,
-        dict(box=dict(t22.THESIS_TABLE), at_edge=[]),
-        dict(box={**t22.THESIS_TABLE, "t_min": 0.5 + 1e-3}, at_edge=[]),
+        dict(inside=40, failing_inside=0),
+        dict(inside=40, failing_inside=1),
+    ),
+    "Table 2.2 d_S from the push test": (
+        t22.PUSH_BOUND_SPECS["s_max"],
+        dict(box=dict(t22.THESIS_TABLE), shown="0.45 m", at_edge=False, limit=3),
+        dict(box={**t22.THESIS_TABLE, "s_max": 0.5}, shown="0.5 m", at_edge=True, limit=None),
+    ),
+    "Table 2.2 f_DS from the push test": (
+        t22.PUSH_BOUND_SPECS["f_lo"],
+        dict(box=dict(t22.THESIS_TABLE), shown="40 %", at_edge=False, limit=3),
+        dict(box={**t22.THESIS_TABLE, "f_lo": 0.3}, shown="30 %", at_edge=False, limit=7),
     ),
     "Fig. 3.5b": (
         c3.FIG_3_5B,
@@ -156,3 +166,25 @@ def test_fig_2_6b_from_thresholds():
     shifted = c2.measure_fig_2_6b(df, {**t, "f_ds_min": t["f_ds_min"] + 0.1})
     assert not c2.FIG_2_6B.agrees(shifted)
     assert "not exactly f_DS" in c2.FIG_2_6B.judge(shifted, "").why
+
+
+def test_table_2_2_every_bound_has_an_origin_and_the_box_edges_count():
+    """Each Table 2.2 bound is either set by the thesis or derived from its push test
+    (§2.3.2), and a gait on a bound is inside the thesis's box, one grid step beyond is not."""
+    assert set(t22.ORIGIN) == set(t22.THESIS_TABLE)
+    assert set(t22.SET_BOUNDS) | set(t22.PUSH_BOUNDS) == set(t22.THESIS_TABLE)
+    assert set(t22.PUSH_BOUNDS) == {"s_max", "f_lo"}
+    # a gait on every bound at once: z 0.9, d_S 0.45, T_S 0.648 (= 0.45 m at 2.5 km/h), f 0.8
+    t_at_vmax = 0.45 / (2.5 / 3.6)
+    on = dict(com_height=0.9, step_size=0.45, step_time=t_at_vmax, double_support=0.8)
+    beyond = [
+        {**on, "com_height": 0.95},
+        {**on, "com_height": 0.45},
+        {**on, "step_size": 0.46, "step_time": 1.0},
+        {**on, "step_time": t_at_vmax - 1e-3},
+        {**on, "step_size": 0.2, "step_time": 0.45},
+        {**on, "double_support": 0.85},
+        {**on, "double_support": 0.35},
+    ]
+    df = pd.DataFrame([on, *beyond])
+    assert t22.inside_thesis_box(df).tolist() == [True] + [False] * len(beyond)

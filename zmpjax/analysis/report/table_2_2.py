@@ -9,6 +9,7 @@ inside the box.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pandas as pd
@@ -36,11 +37,6 @@ BOUND_OF = {
     "f_hi": ("double_support", "upper"),
 }
 REL_TOL = 1e-6
-MECHANISM_THESIS_MATCH = (
-    "with preview_R 3e-3 the reference's capture point lags the stance foot at the end "
-    "of short transfers, so a push of 0.99 × the single-support limit against the lag leaves the "
-    "capture point behind the RoT (docs/thesis_match.md)"
-)
 
 
 def differing(box: Facts, t: Thresholds = THESIS_TABLE) -> list[str]:
@@ -48,27 +44,107 @@ def differing(box: Facts, t: Thresholds = THESIS_TABLE) -> list[str]:
     return [k for k, v in t.items() if abs(box[k] - v) > REL_TOL * max(1.0, abs(v))]
 
 
-TABLE_2_2 = ClaimSpec(
-    "Table 2.2",
-    "z_c 0.5–0.9 m, speed ≤ 2.5 km/h, step ≤ 0.45 m, step time ≥ 0.5 s, double support 40–80 %.",
-    thresholds=THESIS_TABLE,
-    check=lambda f, t: not differing(f["box"], t),
-    why=lambda f: (
-        f"{', '.join(differing(f['box']))} differ"
-        + (
-            f"; {', '.join(f['at_edge'])} lie at the grid edge: the model survives the worst "
-            "single-support push beyond the thesis's bound"
-            if f["at_edge"]
-            else ""
-        )
+# How the thesis arrived at each bound, in its own words (§2.3.2, Fig. 2.8, Table 2.2).
+# "push test": the bound is where its push test starts to fail, so ours must find it
+# there; "set": the thesis chose or motivated it otherwise, so the push test only has
+# to confirm that every gait inside the box is stable.
+ORIGIN = {
+    "z_lo": (
+        "set",
+        'the studied range: Fig. 2.8 shows "the maximum and minimum considered CoM heights"',
     ),
-    mechanism=(
-        "the time-domain plots of this section (the least-margin configuration inside the box "
-        "survives every push) and "
-        "tests/test_basins.py::test_max_single_support_impulse_closed_form_and_simulation (the "
-        "single-support bound, closed form)"
+    "z_hi": (
+        "set",
+        'the studied range: Fig. 2.8 shows "the maximum and minimum considered CoM heights"',
+    ),
+    "t_min": ("set", '"Assuming a minimum step time of 0.5 [s] ..."'),
+    "v_max": (
+        "set",
+        '"... and setting the maximum admissible CoM velocity to 2.5 [km/h] leads to a stable '
+        'walking for all configurations"',
+    ),
+    "f_hi": (
+        "set",
+        'motivated by the swing time: "high torques in the joints, used for fast swinging of the '
+        'legs ... should therefore be avoided"',
+    ),
+    "s_max": (
+        "push test",
+        '"Height larger than this, zCoM > 0.8, required a reduction to a maximum step width to '
+        '0.45 [m] to maintain stability for all configurations"',
+    ),
+    "f_lo": (
+        "push test",
+        '"remains stable for most walking patterns and for all CoM heights for a range of double '
+        'support fraction from 40% up to 80%"; Fig. 2.8: 30 % is unstable at z_c 0.5 m',
+    ),
+}
+SET_BOUNDS = tuple(k for k, (how, _) in ORIGIN.items() if how == "set")
+PUSH_BOUNDS = tuple(k for k, (how, _) in ORIGIN.items() if how == "push test")
+LABEL = {
+    "z_lo": "z_c ≥ 0.5 m",
+    "z_hi": "z_c ≤ 0.9 m",
+    "t_min": "T_S ≥ 0.5 s",
+    "v_max": "speed ≤ 2.5 km/h",
+    "f_hi": "f_DS ≤ 80 %",
+    "s_max": "d_S ≤ 0.45 m",
+    "f_lo": "f_DS ≥ 40 %",
+}
+EPS = 1e-9
+
+TABLE_2_2 = ClaimSpec(
+    "Table 2.2, the bounds the thesis set",
+    "; ".join(f"{LABEL[k]}: {ORIGIN[k][1]}" for k in SET_BOUNDS)
+    + ". With them, the push test must find every gait stable.",
+    thresholds=THESIS_TABLE,
+    check=lambda f, t: f["inside"] > 0 and f["failing_inside"] == 0,
+    why=lambda f: (
+        f"{f['failing_inside']}/{f['inside']} gaits inside the thesis's box fail the push test"
+        if f["inside"]
+        else "no gait of the grid lies inside the thesis's box"
     ),
 )
+
+
+def _push_bound_spec(key: str) -> ClaimSpec:
+    return ClaimSpec(
+        f"Table 2.2, {LABEL[key]} (from the push test)",
+        ORIGIN[key][1] + ".",
+        thresholds={key: THESIS_TABLE[key]},
+        check=lambda f, t: not differing(f["box"], t),
+        why=lambda f: (
+            f"our largest all-stable box puts it at {f['shown']}"
+            + (
+                " (the grid edge: nothing in the grid fails beyond it)"
+                if f["at_edge"]
+                else f" (limited by config {f['limit']})"
+            )
+        ),
+    )
+
+
+PUSH_BOUND_SPECS = {k: _push_bound_spec(k) for k in PUSH_BOUNDS}
+
+
+def inside_thesis_box(df: pd.DataFrame, t: Thresholds = THESIS_TABLE) -> pd.Series:
+    """Rows of a Table 2.2 dataset inside the thesis's box (all seven bounds)."""
+    speed = df.step_size / df.step_time
+    return (
+        (df.com_height >= t["z_lo"] - EPS)
+        & (df.com_height <= t["z_hi"] + EPS)
+        & (speed <= t["v_max"] + EPS)
+        & (df.step_size <= t["s_max"] + EPS)
+        & (df.step_time >= t["t_min"] - EPS)
+        & (df.double_support >= t["f_lo"] - EPS)
+        & (df.double_support <= t["f_hi"] + EPS)
+    )
+
+
+def _shown(key: str, value: float) -> str:
+    scale, unit = {"v_max": (3.6, " km/h"), "f_lo": (100, " %"), "f_hi": (100, " %")}.get(
+        key, (1, " m" if key != "t_min" else " s")
+    )
+    return f"{value * scale:.3g}{unit}"
 
 
 def config_of(df: pd.DataFrame, config_id: int, base: dict) -> dict:
@@ -99,55 +175,66 @@ def mechanism_plots(
     return out
 
 
-def _at_edge(bounds, keys) -> list[str]:
-    """The bounds among ``keys`` with no failing configuration beyond them in the grid."""
-
-    def limit(key):
-        column, side = BOUND_OF[key]
-        return getattr(bounds.bounds[column], f"{side}_limit")
-
-    return [k for k in keys if limit(k) is None]
+def _limit(bounds, key: str):
+    """The config id of the unstable configuration just beyond bound ``key`` (None: edge)."""
+    column, side = BOUND_OF[key]
+    return getattr(bounds.bounds[column], f"{side}_limit")
 
 
-def table_claim(title, df, bounds, figs, tag, config_values, images, mechanism: str = "") -> Claim:
-    """Table 2.2 verdict: bounds vs the thesis's (:data:`TABLE_2_2`), with time-domain evidence."""
+def table_claims(
+    title, df, bounds, figs, tag, config_values, images, mechanism: str = ""
+) -> list[Claim]:
+    """Table 2.2 read as the thesis states it (§2.3.2): one claim for the bounds it set
+    (:data:`SET_BOUNDS`: every gait inside the box must survive) and one per bound it
+    derived from its push test (:data:`PUSH_BOUNDS`: ours must fall at the same value),
+    each with the thesis's words and time-domain evidence. ``mechanism``: the test or
+    study that measures why a claim differs, for every claim of this model."""
     if bounds.empty:
-        return Claim(
-            title,
-            "Table 2.2",
-            "no configuration is stable",
-            False,
-            "everything fails",
-            tuple(images),
-        )
-    lines = []
-    for key, thesis_value in THESIS_TABLE.items():
-        scale = 3.6 if key == "v_max" else (100 if key.startswith("f_") else 1)
-        lines.append(f"{key} {bounds.box[key] * scale:.3g} (thesis {thesis_value * scale:.3g})")
-    mech = mechanism_plots(df, bounds, figs, f"mechanism_{tag}", config_values)
-    plots = [p for _, p in mech]
+        return [Claim(title, "Table 2.2", "no configuration is stable", False, "everything fails")]
+    mech = dict(mechanism_plots(df, bounds, figs, f"mechanism_{tag}", config_values))
+    inside = inside_thesis_box(df)
+    n_in, n_fail = int(inside.sum()), int((inside & ~df.stable.astype(bool)).sum())
+    plots = []
     if bounds.least_margin is not None:
         cid = bounds.least_margin["config_id"]
-        values = config_of(df, cid, config_values)
         paths, _ = plot_walking(
             figs,
             f"least_margin_{tag}_cfg{cid}",
-            f"Least-margin configuration inside the box (config {cid})",
-            **values,
+            f"Least-margin configuration inside the derived box (config {cid})",
+            **config_of(df, cid, config_values),
         )
         plots.append(paths[0])
-    by_failure = ", ".join(label for label, _ in mech) or "none"
-    facts = dict(box=bounds.box, at_edge=_at_edge(bounds, differing(bounds.box)))
-    ours = (
-        "; ".join(lines)
-        + f". Bounds set by failures: {by_failure} (plots: the unstable configuration just beyond "
-        "each). "
-        + (
-            f"Bounds at the grid edge, where nothing in the grid fails: {', '.join(facts['at_edge'])}"
-            " (plot: the least-margin configuration inside the box survives every push). "
-            if facts["at_edge"]
-            else ""
-        )
-        + (f"Mechanism: {mechanism}." if mechanism else "")
+    per_bound = "; ".join(
+        f"{LABEL[k]}: {ORIGIN[k][0]}, our push test alone gives {_shown(k, bounds.box[k])}"
+        for k in SET_BOUNDS
     )
-    return TABLE_2_2.judge(facts, ours, tuple(images) + tuple(plots), figure=title)
+    suffix = title.removeprefix("Table 2.2")
+    set_claim = TABLE_2_2.judge(
+        {"inside": n_in, "failing_inside": n_fail},
+        f"Inside the thesis's box: {n_in - n_fail}/{n_in} gaits survive every push. Per bound "
+        f"({per_bound}). Plot: the least-margin gait inside the derived box.",
+        tuple(images) + tuple(plots),
+        figure=TABLE_2_2.figure + suffix,
+    )
+    claims = [set_claim]
+    for key, spec in PUSH_BOUND_SPECS.items():
+        column, side = BOUND_OF[key]
+        limit = _limit(bounds, key)
+        facts = {
+            "box": bounds.box,
+            "shown": _shown(key, bounds.box[key]),
+            "at_edge": limit is None,
+            "limit": limit,
+        }
+        evidence = [p for label, p in mech.items() if label == f"{column} ({side})"]
+        ours = (
+            f"Our largest all-stable box: {LABEL[key].split()[0]} {_shown(key, bounds.box[key])} "
+            f"(thesis {_shown(key, THESIS_TABLE[key])}); "
+            + (
+                "nothing in the grid fails beyond it."
+                if limit is None
+                else f"config {limit}, just beyond it, fails (plot)."
+            )
+        )
+        claims.append(spec.judge(facts, ours, tuple(evidence), figure=spec.figure + suffix))
+    return [dataclasses.replace(c, mechanism=mechanism) for c in claims] if mechanism else claims
