@@ -71,13 +71,9 @@ def check_frontal(c: Mapping[str, np.ndarray]) -> None:
     check_push(c, np.asarray(c["foot_width"]) / 2 - np.asarray(c["safety_margin"]))
 
 
-def sagittal_setup(p, record: bool = False) -> PushSetup:
-    """Pattern, reference and the pushed runs of the sagittal plane (module docstring).
-
-    Runs: +impulse at every impulse time, −impulse at every impulse time, then
-    one unpushed run (n_runs = 2 n_impulses + 1); record: static, keep the
-    (n_sim, n_runs) trajectories.
-    """
+def sagittal_plane(p) -> tuple:
+    """The sagittal push test's ``(pattern_on, r, (final lower, final upper))``:
+    the pattern on any grid, the RoT half-width [m], the final foothold's RoT."""
     r = p.foot.rot_half_width(p.model.safety_margin)
     gait = dict(
         step_size=p.sagittal.step_size, rot_half_width=r, **p.gait.pattern_kwargs(p.max_steps)
@@ -87,12 +83,12 @@ def sagittal_setup(p, record: bool = False) -> PushSetup:
         return walking_pattern(dt, n, **gait)
 
     foothold = pattern_on(p.preview.T, p.n_samples).final_foothold
-    return pushed_runs(p, pattern_on, r, (foothold - r, foothold + r), record)
+    return pattern_on, r, (foothold - r, foothold + r)
 
 
-def frontal_setup(p, record: bool = False) -> PushSetup:
-    """Lateral pattern, reference and the pushed runs of the frontal plane (runs as
-    :func:`sagittal_setup`'s, pushed from the side)."""
+def frontal_plane(p) -> tuple:
+    """The frontal push test's ``(pattern_on, r_y, final support)``: the final
+    support is both feet, [−w/2 − r_y, w/2 + r_y]."""
     lat = p.lateral
     r = lat.rot_half_width(p.model.safety_margin)
     gait = dict(
@@ -106,7 +102,23 @@ def frontal_setup(p, record: bool = False) -> PushSetup:
         return frontal_pattern(dt, n, **gait)
 
     both_feet = lat.step_width / 2 + r  # the final support: both feet, in the middle
-    return pushed_runs(p, pattern_on, r, (-both_feet, both_feet), record)
+    return pattern_on, r, (-both_feet, both_feet)
+
+
+def sagittal_setup(p, record: bool = False) -> PushSetup:
+    """Pattern, reference and the pushed runs of the sagittal plane (module docstring).
+
+    Runs: +impulse at every impulse time, −impulse at every impulse time, then
+    one unpushed run (n_runs = 2 n_impulses + 1); record: static, keep the
+    (n_sim, n_runs) trajectories.
+    """
+    return pushed_runs(p, *sagittal_plane(p), record)
+
+
+def frontal_setup(p, record: bool = False) -> PushSetup:
+    """Lateral pattern, reference and the pushed runs of the frontal plane (runs as
+    :func:`sagittal_setup`'s, pushed from the side)."""
+    return pushed_runs(p, *frontal_plane(p), record)
 
 
 def sway(setup: PushSetup, p) -> Array:

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -190,30 +191,36 @@ class PushSetup:
     outcome: PushOutcome
 
 
-def pushed_runs(
-    p,
-    pattern_on: Callable[[Array, int], WalkingPattern],
-    rot_half_width: Array,
-    final_rot: tuple[Array, Array],
-    record: bool = False,
-) -> PushSetup:
-    """Preview reference of a pattern and its pushed closed-loop runs.
+class PushPlan(NamedTuple):
+    """One configuration's push test before any pushed run (:func:`push_plan`): the
+    pattern and reference of :func:`pushed_runs`, the folded combined law, the
+    controller's reference on the simulation grid, the impulse and its slots."""
 
-    Args:
-      p: cart-scenario parameters (module docstring).
-      pattern_on: ``pattern_on(dt, n_samples)`` -> the desired ZMP and RoT on
-        that grid (called for the generator grid and, with substeps, the
-        simulation grid).
-      rot_half_width: r [m] of one foot, which sizes the impulse (eq. 2.25).
-      final_rot: (lower, upper) [m] the CoM must end inside.
-      record: static; keep the (n, n_runs) trajectories.
-    Runs: +impulse at every time, −impulse at every time, one unpushed run.
-    """
+    pattern: WalkingPattern  # on the generator grid
+    sim_pattern: WalkingPattern  # on the simulation grid
+    ref: Array  # (n_sim, 3) reference CoM [y, ẏ, ÿ]
+    planned: Array  # (n_gen,) the reference's own ZMP
+    planned_error: Array
+    planned_margin: Array
+    generator_failures: Array
+    law: object  # zmpjax.control.combined.CombinedLaw
+    reference: object  # zmpjax.sim.cart.CartReference on the simulation grid
+    h: Array  # simulation step [s]
+    impulse: Array  # () the binary test's impulse [kg m/s]
+    ss_impulse: Array  # () the worst single-support impulse m ω r [kg m/s] (eq. 2.25)
+    t_kick: Array  # (n_impulses,) [s]
+    kick_valid: Array  # (n_impulses,) bool
+    kick_index: Array  # (n_impulses,) simulation samples
+    end_index: Array  # () the last sample checked
+
+
+def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -> PushPlan:
+    """Steps 1 and the set-up of step 2 of the module docstring (no run yet); arguments
+    as :func:`pushed_runs`. Shared by the binary test and :mod:`zmpjax.sim.robustness`."""
     model = p.model
     T = p.preview.T
     sub = p.push.sim_substeps
     h = T / sub
-    r = rot_half_width
     pattern = pattern_on(T, p.n_samples)
     generated = generate_reference(
         model, p.preview, p.gen, p.n_preview, pattern.zmp, pattern.lower, pattern.upper
@@ -238,37 +245,75 @@ def pushed_runs(
         sim_pattern = pattern_on(h, p.n_samples * sub)
 
     law = combined_law(combined_controller(model, p.lqr, r))
-    n_imp = p.n_impulses
-    impulse = p.push.impulse_scale * max_single_support_impulse(model.com_height, -r, r, model.mass)
-    t_kick = jnp.arange(n_imp) * p.push.impulse_every
-    kick_valid = t_kick <= pattern.walk_end + 1e-9
-    kick_index = jnp.round(t_kick / h).astype(jnp.int32)
-    end_index = jnp.round(pattern.end / h).astype(jnp.int32)
-    dv = impulse / model.mass
-    kick = jnp.concatenate([jnp.full(n_imp, dv), jnp.full(n_imp, -dv), jnp.zeros(1)])
-    kick_at = jnp.concatenate([kick_index, kick_index, jnp.full(1, -1, jnp.int32)])
-    out = rollout(
-        CONTROLLERS["combined"],
-        law,
-        model,
-        h,
-        (ref[0, 0], ref[0, 1]),
-        combined_reference(law, ref, sim_pattern.lower, sim_pattern.upper),
-        Pushes(kick, kick_at, end_index),
-        record,
-    )
-    return PushSetup(
+    ss_impulse = max_single_support_impulse(model.com_height, -r, r, model.mass)
+    t_kick = jnp.arange(p.n_impulses) * p.push.impulse_every
+    return PushPlan(
         pattern=pattern,
         sim_pattern=sim_pattern,
-        reference=ref,
-        planned_zmp=planned,
+        ref=ref,
+        planned=planned,
         planned_error=planned_error,
         planned_margin=planned_margin,
         generator_failures=generator_failures,
+        law=law,
+        reference=combined_reference(law, ref, sim_pattern.lower, sim_pattern.upper),
+        h=h,
+        impulse=p.push.impulse_scale * ss_impulse,
+        ss_impulse=ss_impulse,
         t_kick=t_kick,
-        kick_valid=kick_valid,
-        impulse=impulse,
-        rot_half_width=r,
+        kick_valid=t_kick <= pattern.walk_end + 1e-9,
+        kick_index=jnp.round(t_kick / h).astype(jnp.int32),
+        end_index=jnp.round(pattern.end / h).astype(jnp.int32),
+    )
+
+
+def pushed_runs(
+    p,
+    pattern_on: Callable[[Array, int], WalkingPattern],
+    rot_half_width: Array,
+    final_rot: tuple[Array, Array],
+    record: bool = False,
+) -> PushSetup:
+    """Preview reference of a pattern and its pushed closed-loop runs.
+
+    Args:
+      p: cart-scenario parameters (module docstring).
+      pattern_on: ``pattern_on(dt, n_samples)`` -> the desired ZMP and RoT on
+        that grid (called for the generator grid and, with substeps, the
+        simulation grid).
+      rot_half_width: r [m] of one foot, which sizes the impulse (eq. 2.25).
+      final_rot: (lower, upper) [m] the CoM must end inside.
+      record: static; keep the (n, n_runs) trajectories.
+    Runs: +impulse at every time, −impulse at every time, one unpushed run.
+    """
+    plan = push_plan(p, pattern_on, rot_half_width)
+    n_imp = p.n_impulses
+    dv = plan.impulse / p.model.mass
+    kick = jnp.concatenate([jnp.full(n_imp, dv), jnp.full(n_imp, -dv), jnp.zeros(1)])
+    kick_at = jnp.concatenate([plan.kick_index, plan.kick_index, jnp.full(1, -1, jnp.int32)])
+    ref = plan.ref
+    out = rollout(
+        CONTROLLERS["combined"],
+        plan.law,
+        p.model,
+        plan.h,
+        (ref[0, 0], ref[0, 1]),
+        plan.reference,
+        Pushes(kick, kick_at, plan.end_index),
+        record,
+    )
+    return PushSetup(
+        pattern=plan.pattern,
+        sim_pattern=plan.sim_pattern,
+        reference=ref,
+        planned_zmp=plan.planned,
+        planned_error=plan.planned_error,
+        planned_margin=plan.planned_margin,
+        generator_failures=plan.generator_failures,
+        t_kick=plan.t_kick,
+        kick_valid=plan.kick_valid,
+        impulse=plan.impulse,
+        rot_half_width=rot_half_width,
         final_lower=final_rot[0],
         final_upper=final_rot[1],
         outcome=out,

@@ -1,0 +1,180 @@
+"""How much push each gait takes: the largest survivable push of the walking push test.
+
+Three scenarios, one per plane of the binary push tests (``cart_walking``,
+``cart_frontal``, ``cart_walking_3d``; their parameters plus
+``robustness_tol``), each computing with :mod:`zmpjax.sim.robustness` the
+largest push every impulse slot and sign survives under the binary test's own
+survival rule, in units of the worst single-support push P = m ω r (eq. 2.25).
+
+Metrics: ``robustness`` (min over slots and signs of the largest survivable
+push / P, to within robustness_tol; the thesis's test is robustness ≥ 0.99),
+``robustness_push`` [kg m/s], ``weakest_time`` [s], ``weakest_sign`` (±1),
+``weakest_phase`` (single_support | double_support | acceleration | stopping |
+settle), ``stable`` (robustness ≥ impulse_scale: equal to the binary test's
+``stable`` by construction, tests/test_robustness.py), ``robustness_capped``
+(no push up to the capture-point bracket failed: a lower bound), ``ss_impulse``
+[kg m/s]. The 3-D scenario has both planes' metrics prefixed ``sagittal_`` /
+``frontal_`` and ``robustness`` = the smaller, ``stable`` = both.
+``record(params)`` returns the whole profile (push vs time) of one configuration.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from zmpjax.control.generators import devices_for_generator
+from zmpjax.params import group, param, static_field
+from zmpjax.scenarios.base import Scenario, register
+from zmpjax.scenarios.cart_frontal import CartFrontalParams
+from zmpjax.scenarios.cart_walking import CartWalkingParams
+from zmpjax.scenarios.cart_walking_3d import Walking3DParams
+from zmpjax.scenarios.cart_walking_3d import check as check_3d
+from zmpjax.sim.planes import check_frontal, check_sagittal, frontal_plane, sagittal_plane
+from zmpjax.sim.push_test import push_static_sizes
+from zmpjax.sim.robustness import PHASES, robustness_metrics, robustness_profile
+
+PLANE_METRICS = {
+    "robustness": "float",
+    "robustness_push": "float",
+    "weakest_time": "float",
+    "weakest_sign": "int",
+    "weakest_phase": "category",
+    "stable": "bool",
+    "robustness_capped": "bool",
+    "ss_impulse": "float",
+}
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class RobustnessTest:
+    """The bisection's resolution; sweep column ``robustness_tol``."""
+
+    tol: Array = param(
+        0.005, "", "bisection resolution, x worst single-support push", low=1e-4, high=0.5
+    )
+
+
+def robustness_static_sizes(c: Mapping[str, np.ndarray]) -> dict:
+    """:func:`~zmpjax.sim.push_test.push_static_sizes` plus ``n_paired``: samples of the
+    longest pair of pushed runs sharing one lane (:func:`zmpjax.sim.robustness.lane_failures`)."""
+    walk = c["accel_step_time"] + c["n_steps"] * c["step_time"] + c["stop_step_time"]
+    end = walk + c["settle_time"]
+    h = np.asarray(c["preview_T"], float) / np.asarray(c["sim_substeps"])
+    every = np.asarray(c["impulse_every"], float)
+    E = np.round(end / h)
+    d = np.round(every / h)
+    last = np.floor(walk / every + 1e-9)
+    pair = 2 * E + 2 - d * last + 2
+    return dict(push_static_sizes(c), n_paired=math.ceil(np.max(pair)))
+
+
+def _sagittal(p) -> dict[str, Array]:
+    return robustness_metrics(p, sagittal_plane(p))
+
+
+def _frontal(p) -> dict[str, Array]:
+    return robustness_metrics(p, frontal_plane(p))
+
+
+def _metrics(m):
+    # the verdict under its binary-test name; the sim layer calls it robust_stable
+    m = dict(m)
+    m["stable"] = m.pop("robust_stable")
+    return m
+
+
+def _register(name, base, plane_fn, check, metrics, choices, record_plane):
+    @jax.tree_util.register_dataclass
+    @dataclass(frozen=True)
+    class Params(base):
+        robust: RobustnessTest = group(RobustnessTest, prefix="robustness_")
+        n_paired: int = static_field()
+
+    Params.__name__ = Params.__qualname__ = f"{name.title().replace('_', '')}Params"
+
+    def record(p):
+        return {plane: robustness_profile(p, fn(p)) for plane, fn in record_plane}
+
+    return register(
+        Scenario.from_params(
+            Params,
+            robustness_static_sizes,
+            name=name,
+            doc=__doc__.splitlines()[0],
+            metrics=metrics,
+            run=plane_fn,
+            record=record,
+            check=check,
+            metric_choices=choices,
+            tile=16,
+            max_devices=devices_for_generator,
+        )
+    )
+
+
+def _plane_run(fn):
+    def run(p):
+        return _metrics(fn(p))
+
+    return run
+
+
+def _both_run(p):
+    sag = _metrics(robustness_metrics(p, sagittal_plane(p)))
+    fro = _metrics(robustness_metrics(p, frontal_plane(p)))
+    return dict(
+        robustness=jnp.minimum(sag["robustness"], fro["robustness"]),
+        stable=sag["stable"] & fro["stable"],
+        **{f"sagittal_{k}": v for k, v in sag.items()},
+        **{f"frontal_{k}": v for k, v in fro.items()},
+    )
+
+
+SAGITTAL = _register(
+    "cart_walking_robustness",
+    CartWalkingParams,
+    _plane_run(_sagittal),
+    check_sagittal,
+    PLANE_METRICS,
+    {"weakest_phase": PHASES},
+    (("sagittal", sagittal_plane),),
+)
+FRONTAL = _register(
+    "cart_frontal_robustness",
+    CartFrontalParams,
+    _plane_run(_frontal),
+    check_frontal,
+    PLANE_METRICS,
+    {"weakest_phase": PHASES},
+    (("frontal", frontal_plane),),
+)
+WALKING_3D = _register(
+    "cart_walking_3d_robustness",
+    Walking3DParams,
+    _both_run,
+    check_3d,
+    {
+        "robustness": "float",
+        "stable": "bool",
+        **{f"{pl}_{k}": v for pl in ("sagittal", "frontal") for k, v in PLANE_METRICS.items()},
+    },
+    {f"{pl}_weakest_phase": PHASES for pl in ("sagittal", "frontal")},
+    (("sagittal", sagittal_plane), ("frontal", frontal_plane)),
+)
+SCENARIOS = {s.name: s for s in (SAGITTAL, FRONTAL, WALKING_3D)}
+
+
+def robustness_params(name: str = "cart_walking_robustness", **overrides):
+    """One validated configuration of the scenario ``name`` (defaults + overrides)."""
+    sc = SCENARIOS[name]
+    cols = sc.columns(overrides, n=1)
+    sc.check(cols)
+    return sc.make_params({k: v[0] for k, v in cols.items()}, robustness_static_sizes(cols))
