@@ -1,0 +1,116 @@
+"""Robustness scenarios (issue 15): the binary verdict follows from them, the standing
+robot's largest push is the closed-form capture-point bound (thesis eq. 2.25, and
+its exact zero-order-hold counterpart), mirror symmetry.
+
+Expected values are independent of the code under test: the binary sweep of
+``sweeps/engine_check.yaml`` (``cart_walking``), and closed forms.
+"""
+
+from pathlib import Path
+
+import jax
+import numpy as np
+import pytest
+
+from zmpjax.scenarios.cart_robustness import SCENARIOS, robustness_params
+from zmpjax.sweep.engine import run_sweep
+from zmpjax.sweep.storage import load
+
+ROOT = Path(__file__).parents[1]
+G = 9.81
+STAND = dict(n_steps=0, accel_step_time=0.0, stop_step_time=0.0, settle_time=3.0)
+
+
+@pytest.mark.slow
+def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(tmp_path):
+    binary = load(run_sweep(ROOT / "sweeps" / "engine_check.yaml", tmp_path / "binary"))
+    robust = load(run_sweep(ROOT / "sweeps" / "engine_check_robustness.yaml", tmp_path / "rob"))
+    assert len(binary) == len(robust) == 2160
+    b = binary.sort_values("config_id").reset_index(drop=True)
+    r = robust.sort_values("config_id").reset_index(drop=True)
+    for axis in ("com_height", "step_size", "double_support", "impulse_scale"):
+        assert np.array_equal(b[axis], r[axis])
+    assert 0.2 < b.stable.mean() < 0.8  # both verdicts occur
+    assert np.array_equal(b.stable.to_numpy(), r.stable.to_numpy())
+    assert np.array_equal((r.robustness >= r.impulse_scale).to_numpy(), b.stable.to_numpy())
+    assert not r.robustness_capped.any()
+
+
+def _zoh_factor(z, h):
+    """Largest push from the foot centre under the sampled ZMP limit, / (m ω r).
+
+    With the ZMP held on the limit r at the samples (F = m g (x − r)/z_c, zero-order
+    hold over h) e = x − r obeys e' = (1 + ω²h²/2) e + h v, v' = ω²h e + v; the
+    unstable mode's left eigenvector (1, c), c = h/d, d = ω²h²/4 + √(ω⁴h⁴/16 + ω²h²),
+    bounds a recoverable push from e = −r by Δv < r/c, i.e. 1/(c ω) × m ω r
+    (→ 1 as h → 0: eq. 2.25)."""
+    w2 = G / z
+    d = w2 * h**2 / 4 + np.sqrt(w2**2 * h**4 / 16 + w2 * h**2)
+    return d / (h * np.sqrt(w2))
+
+
+@pytest.mark.parametrize("z, sub", [(0.5, 1), (0.8, 1), (0.8, 4)])
+def test_standing_robot_takes_the_capture_point_bound(z, sub):
+    tol = 1e-4
+    p = robustness_params(com_height=z, sim_substeps=sub, robustness_tol=tol, **STAND)
+    out = jax.jit(SCENARIOS["cart_walking_robustness"].run)(p)
+    expected = _zoh_factor(z, 0.005 / sub)
+    assert expected - tol - 1e-9 <= float(out["robustness"]) <= expected + 1e-9
+    assert abs(float(out["robustness"]) - 1.0) < 0.02 / sub  # eq. 2.25 in the limit
+    assert float(out["ss_impulse"]) == pytest.approx(88.02 * np.sqrt(G / z) * 0.105, rel=1e-12)
+    assert bool(out["stable"])
+
+
+def test_standing_robot_is_symmetric_and_frontal_takes_the_hull():
+    """Standing: the forward and backward pushes are equal; the frontal robot stands on
+    both feet, so its bound is the hull half-width w/2 + r_y over r_y."""
+    tol = 1e-4
+    p = robustness_params(robustness_tol=tol, **STAND)
+    prof = jax.jit(SCENARIOS["cart_walking_robustness"].record)(p)["sagittal"]
+    rob = np.asarray(prof["robustness"])[:, np.asarray(prof["valid"])]
+    assert abs(rob[0] - rob[1]).max() <= tol
+    w, r, z = 0.2, 0.05, 0.8
+    p = robustness_params(
+        "cart_frontal_robustness", step_width=w, foot_width=0.14, com_height=z,
+        safety_margin=0.02, robustness_tol=tol, **STAND,
+    )  # fmt: skip
+    out = jax.jit(SCENARIOS["cart_frontal_robustness"].run)(p)
+    expected = (w / 2 + r) / r * _zoh_factor(z, 0.005)
+    assert expected - tol - 1e-6 <= float(out["robustness"]) <= expected + 1e-6
+
+
+def test_frontal_mirror_symmetry():
+    """Starting on the other foot mirrors the lateral pattern: the profile of forward
+    (+y) pushes of one equals the backward pushes of the other."""
+    kw = dict(n_steps=2, settle_time=1.5, impulse_every=0.1, step_width=0.24, robustness_tol=0.005)
+    sc = SCENARIOS["cart_frontal_robustness"]
+    rec = jax.jit(sc.record)
+    left = rec(robustness_params(sc.name, first_support="left", **kw))["frontal"]
+    right = rec(robustness_params(sc.name, first_support="right", **kw))["frontal"]
+    valid = np.asarray(left["valid"])
+    a, b = np.asarray(left["robustness"])[:, valid], np.asarray(right["robustness"])[:, valid]
+    assert a.shape[1] > 50
+    assert np.abs(a[0] - b[1]).max() <= 0.005 + 1e-9
+    assert np.abs(a[1] - b[0]).max() <= 0.005 + 1e-9
+    assert np.abs(a[0] - a[1]).max() > 0.05  # not trivially symmetric on one foot
+
+
+def test_3d_is_the_weaker_plane():
+    kw = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, accel_step_time=1.0)
+    sc = SCENARIOS["cart_walking_3d_robustness"]
+    out = jax.jit(sc.run)(robustness_params(sc.name, **kw))
+    sag = jax.jit(SCENARIOS["cart_walking_robustness"].run)(
+        robustness_params("cart_walking_robustness", **kw)
+    )
+    assert float(out["sagittal_robustness"]) == float(sag["robustness"])
+    assert float(out["robustness"]) == min(
+        float(out["sagittal_robustness"]), float(out["frontal_robustness"])
+    )
+    assert bool(out["stable"]) == (bool(out["sagittal_stable"]) and bool(out["frontal_stable"]))
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.1, 0.9])
+def test_bad_resolution_is_one_line(bad):
+    with pytest.raises(ValueError, match="robustness_tol") as e:
+        robustness_params(robustness_tol=bad)
+    assert "\n" not in str(e.value)
