@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from zmpjax.analysis.bounds import MARGIN, ROWS, THESIS, Bound, Bounds
+from zmpjax.analysis.bounds import KMH, MARGIN, ROWS, THESIS, Bound, Bounds, derive_bounds
 
 
 def _fmt(x: float | None, scale: float = 1.0) -> str:
@@ -143,3 +143,87 @@ def format_csv(bounds: Bounds, thesis: bool = True) -> str:
     buf = io.StringIO()
     to_frame(bounds, thesis).to_csv(buf, index=False)
     return buf.getvalue()
+
+
+# --- Table 2.2 at any robustness level (issue 15) --------------------------------------
+
+ROBUSTNESS = "robustness"
+LEVELS = (0.5, 0.8, 0.9, 0.95, 0.99)  # the level table of the report
+
+
+def at_level(df: pd.DataFrame, level: float) -> pd.DataFrame:
+    """``df`` with ``stable`` := ``robustness >= level``: a robustness dataset
+    (``cart_walking_robustness``: the largest push every slot survives, × the worst
+    single-support push) read as the binary test at impulse_scale = level. At the
+    sweep's own impulse_scale (0.99) this is the binary test's verdict exactly.
+    ValueError (one line) for a dataset without ``robustness`` or a level ≤ 0."""
+    if ROBUSTNESS not in df.columns:
+        raise ValueError(
+            "--level needs a robustness dataset (a 'robustness' column, e.g. scenario "
+            "cart_walking_robustness); this dataset has none"
+        )
+    if not np.isfinite(level) or level <= 0:
+        raise ValueError(f"--level {level:g}: a level must be a number > 0 (x the worst push)")
+    out = df.copy()
+    out["stable"] = df[ROBUSTNESS].to_numpy(float) >= level  # NaN: not stable
+    return out
+
+
+def level_frame(df: pd.DataFrame, levels=LEVELS) -> pd.DataFrame:
+    """The Table 2.2 box at each level (rows), display units: z [m], v_max [km/h],
+    s_max [m], t_min [s], f_DS [%]; NaN where no box is all-stable at that level."""
+    rows = []
+    for level in levels:
+        b = derive_bounds(at_level(df, float(level)))
+        box = b.box
+        get = lambda k, s=1.0, box=box: box[k] * s if k in box else np.nan  # noqa: E731
+        rows.append(
+            dict(
+                level=float(level),
+                z_lo=get("z_lo"),
+                z_hi=get("z_hi"),
+                v_max_kmh=get("v_max", KMH),
+                s_max=get("s_max"),
+                t_min=get("t_min"),
+                f_lo_pct=get("f_lo", 100.0),
+                f_hi_pct=get("f_hi", 100.0),
+                n_inside=b.n_inside,
+                n_stable=b.n_stable,
+                n_rows=b.n_rows,
+            )
+        )
+    return pd.DataFrame(rows).round(9)
+
+
+def format_levels(df: pd.DataFrame, levels=LEVELS) -> str:
+    """Markdown of :func:`level_frame`: one Table 2.2 box per robustness level."""
+    f = level_frame(df, levels)
+    head = "| level ρ | z_c [m] | v_max [km/h] | d_S max [m] | T_S min [s] | f_DS [%] | inside |"
+    lines = [head, "|" + "---|" * 7]
+    for r in f.itertuples():
+        if np.isnan(r.z_lo):
+            lines.append(
+                f"| {r.level:g} | no all-stable box ({r.n_stable} of {r.n_rows} stable) |||||"
+            )
+            continue
+        lines.append(
+            f"| {r.level:g} | {r.z_lo:.4g}–{r.z_hi:.4g} | {r.v_max_kmh:.4g} | {r.s_max:.4g} | "
+            f"{r.t_min:.4g} | {r.f_lo_pct:.4g}–{r.f_hi_pct:.4g} | {r.n_inside} of {r.n_rows} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def parse_levels(text: str) -> list[float]:
+    """``"0.5,0.9"`` -> [0.5, 0.9]; ValueError (one line) for anything but numbers > 0."""
+    out = []
+    for part in str(text).split(","):
+        try:
+            value = float(part)
+        except ValueError:
+            raise ValueError(
+                f"--level {text!r}: expected numbers > 0, e.g. 0.99 or 0.5,0.9"
+            ) from None
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"--level {text!r}: a level must be a number > 0, got {part.strip()}")
+        out.append(value)
+    return out

@@ -38,6 +38,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("dataset", type=Path, help="sweep dataset folder")
     b.add_argument("--csv", type=Path, default=None, help="also write the table as CSV here")
     b.add_argument("--no-thesis", action="store_true", help="omit the thesis's Table 2.2 columns")
+    b.add_argument(
+        "--level",
+        default=None,
+        metavar="RHO[,RHO...]",
+        help="robustness datasets: stable = robustness >= RHO (several: one box per level)",
+    )
     _where(b)
     b.set_defaults(func=_bounds)
 
@@ -107,7 +113,16 @@ def _bounds(args: argparse.Namespace) -> int:
     from zmpjax.analysis.bounds import derive_bounds
     from zmpjax.analysis.bounds_table import format_table, write_csv
 
-    bounds = derive_bounds(_load(args))
+    df = _load(args)
+    if args.level is not None:
+        from zmpjax.analysis.bounds_table import at_level, format_levels, parse_levels
+
+        levels = parse_levels(args.level)
+        if len(levels) > 1:
+            print(format_levels(df, levels), end="")
+            return 0
+        df = at_level(df, levels[0])
+    bounds = derive_bounds(df)
     print(format_table(bounds, thesis=not args.no_thesis), end="")
     if args.csv:
         print(f"csv: {write_csv(bounds, args.csv, thesis=not args.no_thesis)}")

@@ -13,7 +13,7 @@ push / P, to within robustness_tol; the thesis's test is robustness ≥ 0.99),
 settle), ``stable`` (robustness ≥ impulse_scale: equal to the binary test's
 ``stable`` by construction, tests/test_robustness.py), ``robustness_capped``
 (no push up to the capture-point bracket failed: a lower bound), ``ss_impulse``
-[kg m/s]. The 3-D scenario has both planes' metrics prefixed ``sagittal_`` /
+[kg m/s], ``worst_zmp_margin`` [m] (the unpushed walk's, as ``cart_walking``'s). The 3-D scenario has both planes' metrics prefixed ``sagittal_`` /
 ``frontal_`` and ``robustness`` = the smaller, ``stable`` = both.
 ``record(params)`` returns the whole profile (push vs time) of one configuration.
 """
@@ -49,6 +49,7 @@ PLANE_METRICS = {
     "stable": "bool",
     "robustness_capped": "bool",
     "ss_impulse": "float",
+    "worst_zmp_margin": "float",
 }
 
 

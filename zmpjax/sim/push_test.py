@@ -18,16 +18,9 @@ for a pattern given as input so that the frontal plane
    CoM does not end (after the settle phase) inside the final RoT; the
    configuration is stable iff no run fails.
 
-``p`` is the params of a cart push-test scenario, a :class:`PushTestParams`:
-the groups ``model`` (:class:`~zmpjax.models.cart_table.CartModel`), ``lqr``
-(:class:`~zmpjax.control.combined.LQRTuning`), ``gait``
-(:class:`~zmpjax.gait.timing.GaitTiming`), ``push`` (:class:`PushTest`),
-``preview`` (:class:`~zmpjax.control.preview.PreviewTuning`), ``gen``
-(:class:`~zmpjax.control.generators.GeneratorTuning`) and the static sizes
-``n_samples``, ``n_preview``, ``n_impulses``, ``max_steps``
-(:func:`push_static_sizes`); each plane adds its step geometry.
-Written for one configuration; the sagittal (``cart_walking``) and frontal
-(``cart_frontal``) scenarios differ only in their pattern.
+``p`` is a :class:`PushTestParams` (groups model, lqr, gait, push, preview, gen
+and the static sizes of :func:`push_static_sizes`); each plane adds its step
+geometry. Written for one configuration.
 """
 
 from __future__ import annotations
@@ -192,9 +185,7 @@ class PushSetup:
 
 
 class PushPlan(NamedTuple):
-    """One configuration's push test before any pushed run (:func:`push_plan`): the
-    pattern and reference of :func:`pushed_runs`, the folded combined law, the
-    controller's reference on the simulation grid, the impulse and its slots."""
+    """One configuration's push test before any run (:func:`push_plan`)."""
 
     pattern: WalkingPattern  # on the generator grid
     sim_pattern: WalkingPattern  # on the simulation grid
@@ -338,13 +329,18 @@ def non_finite_runs(setup: PushSetup) -> Array:
 def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
     """The verdict and summary metrics (:data:`METRICS`) of one configuration's runs.
 
-    stable, n_impulses, n_failed, worst_zmp_margin [m], first_failure_time
-    [s] (NaN if none), first_failure_sign (±1, 0 if none), failure_mode
-    (code into FAILURE_MODES; a run whose state became non-finite is ``non_finite``), zmp_limit_time [s] (longest in one run),
-    final_capture_point [m] (largest deviation from the final foothold at the
-    end, signed), nominal_stable, planned_zmp_error (max |planned − desired
-    ZMP| / r), planned_zmp_margin [m] (negative: the plan leaves the RoT),
-    generator_failures (non-converged generator QPs), impulse [kg m/s].
+    stable, n_impulses, n_failed, worst_zmp_margin [m]: the least distance of the
+    ZMP inside the RoT in the *unpushed* walk (its closed-loop clearance, which the
+    gait and preview tuning set; 0 where even the unpushed walk needs the
+    ZMP-limit force, negative where it leaves the RoT; pushed runs are left out,
+    their ZMP sits on the bound by construction whenever that force acts, issue
+    13), first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
+    failure_mode (code into FAILURE_MODES; a non-finite state is ``non_finite``),
+    zmp_limit_time [s] (longest in one run), final_capture_point [m] (largest
+    deviation from the final foothold at the end, signed), nominal_stable,
+    planned_zmp_error (max |planned − desired ZMP| / r), planned_zmp_margin [m]
+    (negative: the plan leaves the RoT), generator_failures (non-converged
+    generator QPs), impulse [kg m/s].
     model: the :class:`~zmpjax.models.cart_table.CartModel` (for the capture point).
     """
     out, pattern = setup.outcome, setup.pattern
@@ -372,7 +368,7 @@ def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
         stable=~(any_pushed_failure | nominal_failed),
         n_impulses=jnp.sum(pushed_valid).astype(jnp.int32),
         n_failed=jnp.sum(pushed_failed).astype(jnp.int32),
-        worst_zmp_margin=jnp.min(jnp.where(valid, out.min_margin, jnp.inf)),
+        worst_zmp_margin=out.min_margin[-1],  # the unpushed run's
         first_failure_time=jnp.where(any_pushed_failure, t_runs[first], jnp.nan),
         first_failure_sign=jnp.where(any_pushed_failure, sign[first], 0.0).astype(jnp.int32),
         failure_mode=jnp.where(

@@ -62,6 +62,7 @@ class Nominal(NamedTuple):
     v: Array  # CoM velocity [m/s]
     pre_margin: Array  # least ZMP margin [m] of the samples before this one
     failed: Array  # () the unpushed run fails
+    margin: Array  # () its least ZMP margin [m] (the binary test's worst_zmp_margin)
 
 
 def nominal_run(p, plan: PushPlan, final_rot: tuple[Array, Array]) -> Nominal:
@@ -84,7 +85,7 @@ def nominal_run(p, plan: PushPlan, final_rot: tuple[Array, Array]) -> Nominal:
     m = jnp.where(jnp.arange(n) <= plan.end_index, jnp.minimum(zmp - lo, hi - zmp), jnp.inf)
     pre = jnp.concatenate([jnp.full(1, jnp.inf), jax.lax.cummin(m)[:-1]])
     failed = _failed(out.min_margin[0], out.x_end[0], out.x_dot_end[0], final_rot)
-    return Nominal(x, v, pre, failed)
+    return Nominal(x, v, pre, failed, out.min_margin[0])
 
 
 def _failed(margin, x_end, v_end, final_rot):
@@ -215,7 +216,9 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
     into :data:`PHASES`): the earliest slot failing just above it (the positive push
     first); robustness_push [kg m/s] = robustness × P; robust_stable: robustness
     ≥ impulse_scale (the binary verdict); robustness_capped: no push up to the
-    bracket's upper end failed (robustness is then a lower bound).
+    bracket's upper end failed (robustness is then a lower bound); ss_impulse P
+    [kg m/s]; worst_zmp_margin [m]: the unpushed walk's least ZMP margin, as in
+    :func:`~zmpjax.sim.push_test.push_metrics` (the tie-breaker of Table 2.2 boxes).
     """
     plan, nom, fails, hi_lane, _ = _prepare(p, plane)
     scale = p.push.impulse_scale
@@ -261,6 +264,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
         robust_stable=~nom.failed & ok0,
         robustness_capped=~seen & ~nom.failed,
         ss_impulse=plan.ss_impulse,
+        worst_zmp_margin=nom.margin,
     )
 
 

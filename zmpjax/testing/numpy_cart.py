@@ -155,7 +155,7 @@ def _metrics(setup, margin, limit_steps, x_end, v_end) -> dict:
         stable=not failed.any(),
         n_impulses=2 * n,
         n_failed=int(pushed.sum()),
-        worst_zmp_margin=float(margin.min()),
+        worst_zmp_margin=float(margin[-1]),  # the unpushed run's (the last run)
         first_failure_time=float(first_t),
         first_failure_sign=first_sign,
         failure_mode=mode,
