@@ -114,3 +114,31 @@ def test_bad_resolution_is_one_line(bad):
     with pytest.raises(ValueError, match="robustness_tol") as e:
         robustness_params(robustness_tol=bad)
     assert "\n" not in str(e.value)
+
+
+def test_worst_zmp_margin_is_the_unpushed_walks_and_matches_numpy():
+    """issue 13: worst_zmp_margin was 0 in every finite row (the ZMP-limit force holds the
+    ZMP on the bound); it is now the unpushed walk's least margin, checked against the
+    NumPy reference (zmpjax/testing/numpy_cart.py) on gaits where it varies."""
+    from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, static_sizes
+    from zmpjax.testing import numpy_cart as ref
+
+    configs = [
+        dict(double_support=0.5),
+        dict(double_support=0.1, step_time=0.6, com_height=0.5),
+        dict(preview_R=3e-3, double_support=0.2, com_height=0.5),
+        dict(zmp_limit_region="stance", double_support=0.2),
+        dict(lqr_basin="symmetric", accel_step_time=0.0, stop_step_time=0.0, step_size=0.35),
+    ]
+    base = dict(n_steps=1, impulse_every=0.1, settle_time=1.5)
+    rows = [{**base, **c} for c in configs]
+    keys = sorted({k for r in rows for k in r})
+    d = SCENARIO.defaults()
+    cols = SCENARIO.columns({k: np.array([r.get(k, d[k]) for r in rows]) for k in keys}, n=5)
+    out = jax.jit(jax.vmap(cart_walking))(SCENARIO.make_params(cols, static_sizes(cols)))
+    got = np.asarray(out["worst_zmp_margin"])
+    want = np.array([r["worst_zmp_margin"] for r in ref.cart_walking_vectorised(cols)])
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    assert np.ptp(got) > 0.05 and (got > 0.05).sum() >= 3  # informative, not 0 everywhere
+    assert got[3] == 0.0  # stance region: even the unpushed walk sits on the bound
+    assert got[4] < -0.1  # the thesis's symmetric basin: the unpushed walk leaves the RoT

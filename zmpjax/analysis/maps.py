@@ -41,7 +41,10 @@ LABELS = {
     "stable": ("stable fraction", 1.0),
     "worst_zmp_margin": ("worst ZMP margin [m]", 1.0),
     "n_failed": ("failed pushes", 1.0),
+    "robustness": ("robustness (largest push / worst single-support push)", 1.0),
+    "robustness_push": ("largest survivable push [kg m/s]", 1.0),
 }
+ROBUSTNESS_LEVELS = (0.5, 0.8, 0.9, 0.99)  # contour lines of robustness maps (issue 15)
 
 # --kind name: plot_map keyword arguments
 KINDS = {
@@ -49,6 +52,14 @@ KINDS = {
     "ds_map": {"x": "double_support", "y": "step_time"},  # Fig. 2.8
     "ds_speed_map": {"x": "double_support", "y": "speed"},  # Fig. 2.8, speed axis
     "margin_map": {"x": "step_time", "y": "step_size", "value": "worst_zmp_margin", "agg": "min"},
+    # robustness datasets (cart_walking_robustness, issue 15): the least over the averaged axes
+    "robustness_map": {"x": "step_time", "y": "step_size", "value": "robustness", "agg": "min"},
+    "robustness_ds_map": {
+        "x": "double_support",
+        "y": "step_time",
+        "value": "robustness",
+        "agg": "min",
+    },
 }
 
 
@@ -129,9 +140,10 @@ def _iso_speed(ax, x: str, y: str, xs: float, ys: float, speeds: Sequence[float]
 
 def _aggregated(df: pd.DataFrame, used: set[str]) -> list[str]:
     """Swept columns (other than those plotted) that vary: the map averages over them."""
+    from zmpjax.scenarios.cart_robustness import PLANE_METRICS
     from zmpjax.sim.push_test import METRICS
 
-    skip = set(METRICS) | {"config_id", "speed"} | used
+    skip = set(METRICS) | set(PLANE_METRICS) | {"config_id", "speed"} | used
     out = []
     for c in df.columns:
         if c in skip:
@@ -172,6 +184,7 @@ def plot_map(
     iso_speeds: Sequence[float] = ISO_SPEEDS,
     title: str | None = None,
     note: str | None = None,
+    levels: Sequence[float] | None = None,
 ) -> list[Path]:
     """Heat map of ``agg(value)`` over (x, y), one panel per ``panel`` value; PNG + PDF.
 
@@ -180,8 +193,12 @@ def plot_map(
     column (``stable`` is shown as the stable fraction on a fixed 0-1 scale
     with the outline of the fully stable cells); agg: a pandas aggregation
     (``mean``, ``min``, ``max``); title / note: replace the heading / add a
-    line to it (e.g. the row selection). Returns the written paths (png, pdf).
+    line to it (e.g. the row selection); levels: contour lines of a continuous
+    value at these levels (default :data:`ROBUSTNESS_LEVELS` for ``robustness``,
+    drawn through the cell centres). Returns the written paths (png, pdf).
     """
+    if levels is None and value == "robustness":
+        levels = ROBUSTNESS_LEVELS
     df = with_speed(df)
     for col in (x, y, value, *([panel] if panel else [])):
         if col not in df.columns:
@@ -232,6 +249,14 @@ def plot_map(
             segs = _outline(np.isclose(np.nan_to_num(Z, nan=0.0), 1.0), xe, ye)
             if segs:
                 ax.add_collection(LineCollection(segs, colors="black", linewidths=2.4))
+        if levels and not is_stable and len(xv) > 1 and len(yv) > 1 and np.isfinite(Z).any():
+            inside = [lv for lv in levels if vmin < lv < vmax]
+            if inside:
+                cs = ax.contour(
+                    xv * xs, yv * ys, np.ma.masked_invalid(Z), levels=sorted(inside),
+                    colors="white", linewidths=1.4,
+                )  # fmt: skip
+                ax.clabel(cs, fmt=lambda v: f"{v:g}", fontsize=8)
         drawn = _iso_speed(ax, x, y, xs, ys, iso_speeds)
         handles += [h for h in drawn if h.get_label() not in {g.get_label() for g in handles}]
         if len(xv) <= 12 and x != "speed":  # ticks on the swept values (speeds are irregular)
