@@ -21,19 +21,75 @@ G = 9.81
 STAND = dict(n_steps=0, accel_step_time=0.0, stop_step_time=0.0, settle_time=3.0)
 
 
+@pytest.fixture(scope="module")
+def engine_check(tmp_path_factory):
+    """sweeps/engine_check.yaml binary (cart_walking) and as robustness, row-aligned."""
+    tmp = tmp_path_factory.mktemp("engine_check")
+    paths = (
+        run_sweep(ROOT / "sweeps" / "engine_check.yaml", tmp / "binary"),
+        run_sweep(ROOT / "sweeps" / "engine_check_robustness.yaml", tmp / "rob"),
+    )
+    b, r = (load(p).sort_values("config_id").reset_index(drop=True) for p in paths)
+    return b, r, paths
+
+
 @pytest.mark.slow
-def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(tmp_path):
-    binary = load(run_sweep(ROOT / "sweeps" / "engine_check.yaml", tmp_path / "binary"))
-    robust = load(run_sweep(ROOT / "sweeps" / "engine_check_robustness.yaml", tmp_path / "rob"))
-    assert len(binary) == len(robust) == 2160
-    b = binary.sort_values("config_id").reset_index(drop=True)
-    r = robust.sort_values("config_id").reset_index(drop=True)
+def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(engine_check):
+    b, r, _ = engine_check
+    assert len(b) == len(r) == 2160
     for axis in ("com_height", "step_size", "double_support", "impulse_scale"):
         assert np.array_equal(b[axis], r[axis])
     assert 0.2 < b.stable.mean() < 0.8  # both verdicts occur
     assert np.array_equal(b.stable.to_numpy(), r.stable.to_numpy())
     assert np.array_equal((r.robustness >= r.impulse_scale).to_numpy(), b.stable.to_numpy())
     assert not r.robustness_capped.any()
+    # the unpushed walk is the same run in both: its margin is the binary test's
+    np.testing.assert_allclose(r.worst_zmp_margin, b.worst_zmp_margin, rtol=0, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_bounds_at_the_sweeps_level_equal_the_binary_table(engine_check):
+    """``zmpjax bounds --level ρ`` on the robustness dataset = ``zmpjax bounds`` on the
+    binary one at impulse_scale ρ (engine_check: its rows of ρ = 0.5; at 0.99 every
+    row of its short walks fails, the table is empty; ρ = 0.99 on the Table 2.2 grid:
+    benchmarks/bench_robustness.py)."""
+    from zmpjax.analysis.bounds import derive_bounds
+    from zmpjax.analysis.bounds_table import at_level, format_table, level_frame
+
+    b, r, _ = engine_check
+    pick = np.isclose(b.impulse_scale, 0.5)
+    cols = [c for c in b.columns if c in r.columns and c not in ("stable",)]
+    binary = b[pick]
+    robust = at_level(r[pick], 0.5)
+    want, got = derive_bounds(binary[[*cols, "stable"]]), derive_bounds(robust[[*cols, "stable"]])
+    assert not want.empty and want.n_inside < len(binary)  # a real box, limited by failures
+    assert format_table(got) == format_table(want)
+    assert got.box == want.box and got.least_margin == want.least_margin
+    # the level table: higher levels admit fewer rows; 0.5 is the table above
+    f = level_frame(r[pick], (0.3, 0.4, 0.5, 0.7, 0.9))
+    assert list(f.n_stable) == [int((r[pick].robustness >= lv).sum()) for lv in f.level]
+    assert (np.diff(f.n_stable) <= 0).all() and f.n_stable.iloc[0] > f.n_stable.iloc[-1]
+    assert f.n_inside.iloc[2] == want.n_inside
+
+
+@pytest.mark.slow
+def test_bounds_level_bad_input_is_one_line(engine_check, capsys):
+    from zmpjax.cli import main
+
+    ds, rob = engine_check[2]
+    for argv, fragment in [
+        (["bounds", str(ds), "--level", "0.99"], "needs a robustness dataset"),
+        (["bounds", str(ds), "--level", "0"], "a level must be a number > 0"),
+        (["bounds", str(ds), "--level", "abc"], "expected numbers > 0"),
+    ]:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert fragment in err and "\n" not in err and "Traceback" not in err
+    # a level no gait reaches: a clear answer, no traceback; several levels: the level table
+    assert main(["bounds", str(rob), "--level", "50"]) == 0
+    assert "No all-stable box" in capsys.readouterr().out
+    assert main(["bounds", str(rob), "--level", "0.5,0.99"]) == 0
+    assert "| 0.99 |" in capsys.readouterr().out
 
 
 def _zoh_factor(z, h):

@@ -45,6 +45,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     r.set_defaults(func=_reproduce)
 
+    from zmpjax.optimize.design_commands import register as register_design
+
+    register_design(sub)  # zmpjax design (issue 15)
+
 
 def _overrides(config: Path, sets: list[str]) -> dict:
     from zmpjax.config import load_config, parse_yaml

@@ -1,0 +1,15 @@
+# Robustness (issue 15) on the grid of table_2_2.yaml: the largest push each gait takes.
+# Thesis-matching tuning (configs/thesis_match.yaml: preview_R 3e-3).
+# `zmpjax bounds --level 0.99` on it gives that sweep's Table 2.2 exactly.
+# Quick (coarser) variant of ../table_2_2.yaml for zmpjax reproduce --quick.
+# Thesis Table 2.2: the full grid of walking variables (z_c 0.5-0.9 m,
+# step size up to 0.5 m, step time from 0.4 s, double support 10-90 %).
+name: table_2_2_quick_robustness_thesis
+scenario: cart_walking_robustness
+config: ../../configs/thesis_match.yaml
+grid:
+  com_height: {values: [0.5, 0.7, 0.9]}
+  step_size: {values: [0.2, 0.3, 0.45, 0.5]}
+  step_time: {values: [0.4, 0.5, 0.75, 1.0, 1.5]}
+  double_support: {values: [0.1, 0.2, 0.3, 0.4, 0.5, 0.8, 0.9]}
+chunk: 64

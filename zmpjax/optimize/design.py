@@ -1,0 +1,199 @@
+"""Gait design (issue 15): the fastest gaits that survive a required push.
+
+For a robot (a cart config YAML: mass, foot, controller and preview tuning, the
+push test) and a required push — a level ρ (× the worst single-support push
+P = m ω r, eq. 2.25, so the thesis's test is ρ = 0.99) or an impulse [kg m/s] —
+search (com_height, step_size, step_time, double_support) for the fastest gaits
+whose ``robustness`` (:mod:`zmpjax.scenarios.cart_robustness`: the largest push
+every slot and sign survives) meets it, and the Pareto front of walking speed
+vs robustness over every evaluated gait.
+
+Search: nested grids. A coarse grid over the box, then rounds of a pattern
+search about the fastest feasible gaits and the Pareto front: each point's
+axis neighbours at half the previous spacing. Why not a sequential search
+library (Optuna's TPE proposes one point at a time): a vmapped batch of 32
+gaits costs about as much wall time as a few single ones on 2 cores
+(benchmarks/RESULTS.md, "Robustness maps"), and every batch here has one fixed
+size and one set of static sizes (padded with the box's slowest corner gait),
+so the whole design compiles once. Every reported gait is then checked with the
+exact binary push test (``cart_walking`` at impulse_scale = the required level
+for its CoM height): ``verified``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from zmpjax.scenarios import get_scenario
+from zmpjax.sweep.execute import run_batch
+
+AXES = ("com_height", "step_size", "step_time", "double_support")
+BOX = {  # Table 2.2's swept ranges (sweeps/table_2_2.yaml)
+    "com_height": (0.5, 0.9),
+    "step_size": (0.1, 0.5),
+    "step_time": (0.4, 2.0),
+    "double_support": (0.1, 0.9),
+}
+COARSE = {"com_height": 3, "step_size": 4, "step_time": 4, "double_support": 3}
+BATCH = 32
+KMH = 3.6
+
+
+@dataclass
+class Design:
+    """Result of :func:`design`: ``gaits`` every evaluated gait (walking variables,
+    speed [km/h], robustness, robustness_push [kg m/s], weakest_time/phase,
+    feasible, round), ``best`` the fastest feasible gaits (verified), ``pareto``
+    the speed-robustness front, ``requirement`` in words, ``message`` the answer
+    when no gait survives."""
+
+    gaits: pd.DataFrame
+    best: pd.DataFrame
+    pareto: pd.DataFrame
+    requirement: str
+    message: str | None = None
+    info: dict = field(default_factory=dict)
+
+
+def check_request(level, push, speed, box) -> None:
+    """One-line ValueError for a level or push ≤ 0, both or neither, an empty speed
+    range, a box outside the allowed parameter ranges."""
+    if (level is None) == (push is None):
+        raise ValueError("give exactly one of --level RHO and --push P [kg m/s]")
+    value, name = (level, "--level") if level is not None else (push, "--push")
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} {value:g}: must be a number > 0")
+    lo, hi = speed
+    if not (0 <= lo < hi):
+        raise ValueError(f"--speed {lo:g},{hi:g}: need 0 <= min < max [km/h]")
+    for k, (a, b) in box.items():
+        if not a <= b:
+            raise ValueError(f"--{k.replace('_', '-')} {a:g},{b:g}: need min <= max")
+
+
+def _evaluate(config: dict, gaits: np.ndarray, corner: dict) -> pd.DataFrame:
+    """Robustness of the (n, 4) gaits in fixed-size batches padded with ``corner``."""
+    sc = get_scenario("cart_walking_robustness")
+    rows = []
+    for start in range(0, len(gaits), BATCH - 1):
+        part = gaits[start : start + BATCH - 1]
+        pad = np.array([[corner[a] for a in AXES]] * (BATCH - len(part)))
+        batch = np.concatenate([part, pad])
+        cols = {**{k: np.full(BATCH, v) for k, v in config.items()}}
+        cols.update({a: batch[:, i] for i, a in enumerate(AXES)})
+        out = run_batch(sc, cols, record=False)
+        df = pd.DataFrame({a: part[:, i] for i, a in enumerate(AXES)})
+        for k in ("robustness", "robustness_push", "ss_impulse", "weakest_time", "weakest_phase"):
+            df[k] = np.asarray(out[k])[: len(part)]
+        rows.append(df)
+    df = pd.concat(rows, ignore_index=True)
+    df["speed"] = KMH * df.step_size / df.step_time
+    return df
+
+
+def pareto_front(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows not dominated in (speed ↑, robustness ↑), by speed."""
+    d = df.sort_values(["speed", "robustness"], ascending=[False, False])
+    best, keep = -np.inf, []
+    for i, r in zip(d.index, d.robustness):
+        if r > best:
+            keep.append(i)
+            best = r
+    return d.loc[keep].sort_values("speed")
+
+
+def _grid(box: dict, n: dict) -> np.ndarray:
+    axes = [np.linspace(*box[a], n[a]) if box[a][0] < box[a][1] else [box[a][0]] for a in AXES]
+    return np.array(list(itertools.product(*axes)), float)
+
+
+def _neighbours(points: np.ndarray, spacing: np.ndarray, box: dict) -> np.ndarray:
+    out = []
+    lo = np.array([box[a][0] for a in AXES])
+    hi = np.array([box[a][1] for a in AXES])
+    for p in points:
+        for i in range(len(AXES)):
+            for sgn in (-1, 1):
+                q = p.copy()
+                q[i] = np.clip(q[i] + sgn * spacing[i], lo[i], hi[i])
+                out.append(q)
+    return np.unique(np.round(np.array(out), 9), axis=0)
+
+
+def design(
+    config: dict,
+    *,
+    level: float | None = None,
+    push: float | None = None,
+    speed: tuple[float, float] = (0.0, np.inf),
+    box: dict | None = None,
+    rounds: int = 3,
+    top: int = 4,
+    coarse: dict | None = None,
+    log=None,
+) -> Design:
+    """Nested-grid gait design (module docstring). ``config``: flat parameter values
+    (:func:`zmpjax.config.load_config`); ``level`` or ``push`` the requirement;
+    ``speed`` (min, max) [km/h]; ``box``: axis ranges (default :data:`BOX`); ``coarse``:
+    points per axis of the first grid (default :data:`COARSE`)."""
+    box = {**BOX, **(box or {})}
+    check_request(level, push, speed, box)
+    config = {k: v for k, v in config.items() if k not in AXES}
+    sc = get_scenario("cart_walking_robustness")
+    cols = sc.columns({**config, **{a: np.array(box[a]) for a in AXES}}, n=2)
+    sc.check(cols)  # the box's corners are valid gaits (one-line ValueError otherwise)
+    corner = {a: box[a][0] for a in AXES} | {"step_time": box["step_time"][1]}
+    coarse = {**COARSE, **(coarse or {})}
+    spacing = np.array([(box[a][1] - box[a][0]) / max(coarse[a] - 1, 1) for a in AXES])
+    seen = _evaluate(config, _grid(box, coarse), corner).assign(round=0)
+
+    def feasible(df):
+        need = df.robustness >= level if level is not None else df.robustness_push >= push
+        return need & (df.speed >= speed[0]) & (df.speed <= speed[1])
+
+    for k in range(1, rounds + 1):
+        spacing = spacing / 2
+        ok = seen[feasible(seen)]
+        in_range = seen[(seen.speed >= speed[0]) & (seen.speed <= speed[1])]
+        seeds = pd.concat([ok.nlargest(top, "speed"), pareto_front(in_range).tail(top)])
+        cand = _neighbours(seeds[list(AXES)].to_numpy(float), spacing, box)
+        known = {tuple(np.round(r, 9)) for r in seen[list(AXES)].to_numpy(float)}
+        cand = np.array([c for c in cand if tuple(c) not in known])
+        if len(cand) == 0:
+            break
+        seen = pd.concat([seen, _evaluate(config, cand, corner).assign(round=k)], ignore_index=True)
+        if log:
+            log(f"round {k}: {len(cand)} gaits, {int(feasible(seen).sum())} feasible so far")
+    seen["feasible"] = feasible(seen)
+    req = f"robustness >= {level:g}" if level is not None else f"push >= {push:g} kg m/s"
+    in_range = seen[(seen.speed >= speed[0]) & (seen.speed <= speed[1])]
+    front = pareto_front(in_range) if len(in_range) else in_range
+    best = seen[seen.feasible].nlargest(top, "speed").copy()
+    message = None
+    if best.empty:
+        strongest = in_range.robustness_push.max() if len(in_range) else float("nan")
+        message = (
+            f"no gait survives {req} in the speed range {speed[0]:g}-{speed[1]:g} km/h "
+            f"({len(seen)} gaits evaluated; the strongest takes {strongest:.3g} kg m/s)"
+        )
+    else:
+        best["verified"] = _verify(config, best, level, push)
+    return Design(seen, best, front, req, message, dict(n_evaluated=len(seen)))
+
+
+def _verify(config, best, level, push) -> np.ndarray:
+    """The binary push test (``cart_walking``) of each gait at the required level."""
+    sc = get_scenario("cart_walking")
+    n = len(best)
+    cols = {k: np.full(n, v) for k, v in config.items() if k in sc.param_names}
+    cols.update({a: best[a].to_numpy(float) for a in AXES})
+    if level is not None:
+        scale = np.full(n, level)
+    else:  # push / P(z_c), P = m ω r (eq. 2.25)
+        scale = push / best.ss_impulse.to_numpy(float)
+    cols["impulse_scale"] = scale
+    return np.asarray(run_batch(sc, cols, record=False)["stable"], bool)
