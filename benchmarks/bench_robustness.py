@@ -37,7 +37,7 @@ from zmpjax.sweep.engine import run_sweep  # noqa: E402
 from zmpjax.sweep.storage import load  # noqa: E402
 
 
-def _yaml(scenario: str, com_heights: str | None, smoke: bool) -> str:
+def _yaml(scenario: str, com_heights: str | None, smoke: bool, subset=()) -> str:
     src = (ROOT / "sweeps" / "table_2_2.yaml").read_text().splitlines()
     out = []
     for line in src:
@@ -55,6 +55,10 @@ def _yaml(scenario: str, com_heights: str | None, smoke: bool) -> str:
             line = "  step_time: {values: [0.6]}"
         elif smoke and line.strip().startswith("double_support:"):
             line = "  double_support: {values: [0.2, 0.5]}"
+        for item in subset:
+            axis, values = item.split("=", 1)
+            if line.strip().startswith(f"{axis}:"):
+                line = f"  {axis}: {{values: [{values}]}}"
         out.append(line)
     if smoke:
         out.append(
@@ -66,7 +70,7 @@ def _yaml(scenario: str, com_heights: str | None, smoke: bool) -> str:
 
 def _run(scenario: str, tmp: Path, rep: int, args) -> dict:
     path = tmp / f"{scenario}_{rep}.yaml"
-    path.write_text(_yaml(scenario, args.com_heights, args.smoke))
+    path.write_text(_yaml(scenario, args.com_heights, args.smoke, args.subset))
     out = tmp / f"{scenario}_{rep}"
     t0 = time.perf_counter()
     run_sweep(path, out, force=True, resume=False)
@@ -87,6 +91,9 @@ def _uptime() -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--com-heights", default=None, help="comma list: a subset of z_c values")
+    ap.add_argument(
+        "--subset", action="append", default=[], metavar="AXIS=V1,V2", help="values of an axis"
+    )
     ap.add_argument("--reps", type=int, default=1, help="alternated repetitions")
     ap.add_argument("--smoke", action="store_true", help="tiny grid, seconds")
     args = ap.parse_args(argv)

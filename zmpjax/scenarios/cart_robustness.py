@@ -59,7 +59,7 @@ class RobustnessTest:
     """The bisection's resolution; sweep column ``robustness_tol``."""
 
     tol: Array = param(
-        0.005, "", "bisection resolution, x worst single-support push", low=1e-4, high=0.5
+        0.01, "", "bisection resolution, x worst single-support push", low=1e-4, high=0.5
     )
 
 

@@ -29,8 +29,9 @@ stays bounded only if its capture point ξ = x + ẋ/ω satisfies ξ(t) ≤ ω �
 e^{−ω(s−t)} U(s) ds (and likewise below), so a push Δẋ at t survives only if
 Δẋ ≤ ω (ξ_max(t) − ξ(t)); for a standing robot at the foot centre this is
 m ω r, eq. 2.25. It holds for the continuous ZMP; the sampled test can be a
-little more lenient, so the bracket's upper end is BOUND_SAFETY × the bound
-(+0.05 P); a slot that survives even that is reported there with ``capped``.
+little more lenient (measured: up to 1.0 % above it, the zero-order-hold factor
+of tests/test_robustness.py), so the bracket's upper end is BOUND_SAFETY × the
+bound (+0.02 P); a slot that survives even that is reported there, ``capped``.
 
 Bisection assumes survival is monotone in the push size; tests/test_robustness_scan.py
 scans the push size densely on seeded slots and gaits of both tunings and planes.
@@ -51,7 +52,7 @@ from zmpjax.sim.cart import CONTROLLERS, CartReference, Pushes, rollout
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 
 PHASES = ("single_support", "double_support", "acceleration", "stopping", "settle")
-BOUND_SAFETY = 1.25  # the bracket's upper end: this × the capture-point bound (+0.05 P)
+BOUND_SAFETY = 1.05  # the bracket's upper end: this × the capture-point bound (+0.02 P)
 MAX_BISECTIONS = 40
 
 
@@ -201,7 +202,7 @@ def _prepare(p, plane):
     def fails(a):  # a: scalar or (2, n_imp) in units of P
         return lane_failures(p, plan, nom, final_rot, signs * a * unit, p.n_paired)
 
-    hi0 = BOUND_SAFETY * capture_bound(p, plan, nom) + 0.05
+    hi0 = BOUND_SAFETY * capture_bound(p, plan, nom) + 0.02
     valid = jnp.broadcast_to(plan.kick_valid, hi0.shape)
     return plan, nom, fails, jnp.where(valid, hi0, jnp.inf), valid
 

@@ -15,10 +15,16 @@ import time
 from pathlib import Path
 
 from zmpjax._version import __version__
-from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive
+from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive, robustness
 from zmpjax.analysis.report.render import write_report
 
-LATER_PARTS = (chapter3.section, pose.section, predictive.section, frontal.section)
+LATER_PARTS = (
+    chapter3.section,
+    pose.section,
+    predictive.section,
+    frontal.section,
+    robustness.section,
+)
 
 
 def reproduce(
