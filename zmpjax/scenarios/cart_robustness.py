@@ -20,7 +20,6 @@ settle), ``stable`` (robustness ≥ impulse_scale: equal to the binary test's
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -38,7 +37,7 @@ from zmpjax.scenarios.cart_walking_3d import Walking3DParams
 from zmpjax.scenarios.cart_walking_3d import check as check_3d
 from zmpjax.sim.planes import check_frontal, check_sagittal, frontal_plane, sagittal_plane
 from zmpjax.sim.push_test import push_static_sizes
-from zmpjax.sim.robustness import PHASES, robustness_metrics, robustness_profile
+from zmpjax.sim.robustness import PHASES, groups, robustness_metrics, robustness_profile
 
 PLANE_METRICS = {
     "robustness": "float",
@@ -50,6 +49,7 @@ PLANE_METRICS = {
     "robustness_capped": "bool",
     "ss_impulse": "float",
     "worst_zmp_margin": "float",
+    "bisections": "int",
 }
 
 
@@ -64,17 +64,19 @@ class RobustnessTest:
 
 
 def robustness_static_sizes(c: Mapping[str, np.ndarray]) -> dict:
-    """:func:`~zmpjax.sim.push_test.push_static_sizes` plus ``n_paired``: samples of the
-    longest pair of pushed runs sharing one lane (:func:`zmpjax.sim.robustness.lane_failures`)."""
+    """:func:`~zmpjax.sim.push_test.push_static_sizes` plus ``windows``: per slot group
+    of :func:`zmpjax.sim.robustness.lane_failures`, the samples from its first push to
+    the end of the longest configuration."""
+    base = push_static_sizes(c)
     walk = c["accel_step_time"] + c["n_steps"] * c["step_time"] + c["stop_step_time"]
     end = walk + c["settle_time"]
     h = np.asarray(c["preview_T"], float) / np.asarray(c["sim_substeps"])
     every = np.asarray(c["impulse_every"], float)
     E = np.round(end / h)
-    d = np.round(every / h)
-    last = np.floor(walk / every + 1e-9)
-    pair = 2 * E + 2 - d * last + 2
-    return dict(push_static_sizes(c), n_paired=math.ceil(np.max(pair)))
+    wins = tuple(
+        int(np.max(E - np.round(g.start * every / h))) + 1 for g in groups(base["n_impulses"])
+    )
+    return dict(base, windows=wins)
 
 
 def _sagittal(p) -> dict[str, Array]:
@@ -97,7 +99,7 @@ def _register(name, base, plane_fn, check, metrics, choices, record_plane):
     @dataclass(frozen=True)
     class Params(base):
         robust: RobustnessTest = group(RobustnessTest, prefix="robustness_")
-        n_paired: int = static_field()
+        windows: tuple = static_field()
 
     Params.__name__ = Params.__qualname__ = f"{name.title().replace('_', '')}Params"
 

@@ -10,12 +10,14 @@ slot survives, in units of P (``robustness``; the thesis's test is
 
 How (each lever measured in benchmarks/RESULTS.md):
 
-* a pushed run equals the unpushed run until its push, so it starts from the
-  unpushed state at its push sample (one recorded unpushed run; the margin of
-  its earlier samples carries over) instead of from t = 0;
-* the run of slot q and the run of slot m−1−q (m valid slots) share one lane,
-  one after the other: every lane then runs about (end + settle)/h samples
-  instead of 2·end/h (:func:`lane_failures`);
+* a pushed run equals the unpushed run until its push, so the runs start later
+  than t = 0: the slots come in N_GROUPS consecutive groups, and a group's runs
+  start together at its first push sample from the unpushed state there (one
+  recorded unpushed run; the margin of the earlier samples carries over), in the
+  binary test's own loop over the reference from there on. (A first version ran
+  each slot from its own push sample, two slots per lane: fewer samples, but the
+  per-lane reference gathers made every sample ~3× dearer on the CPU than the
+  shared reference of the binary loop; measured in benchmarks/RESULTS.md);
 * the first evaluation is the binary test itself (a = impulse_scale), so the
   binary verdict follows from the result exactly: stable ⇔ robustness ≥
   impulse_scale; the bracket then is [impulse_scale, H] (survived) or
@@ -45,15 +47,14 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control import combined
 from zmpjax.control.zmp_limit import omega
-from zmpjax.models import cart_table
 from zmpjax.sim.cart import CONTROLLERS, CartReference, Pushes, rollout
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 
 PHASES = ("single_support", "double_support", "acceleration", "stopping", "settle")
 BOUND_SAFETY = 1.05  # the bracket's upper end: this × the capture-point bound (+0.02 P)
 MAX_BISECTIONS = 40
+N_GROUPS = 8  # slot groups sharing a start sample (lane_failures)
 
 
 class Nominal(NamedTuple):
@@ -94,73 +95,60 @@ def _failed(margin, x_end, v_end, final_rot):
     return (margin < -ZMP_TOLERANCE) | (x_end < final_rot[0]) | (x_end > final_rot[1]) | bad
 
 
+def groups(n_impulses: int, n_groups: int = N_GROUPS) -> list[range]:
+    """The static slot groups of :func:`lane_failures` (consecutive slots)."""
+    cuts = [g * n_impulses // n_groups for g in range(n_groups + 1)]
+    return [range(cuts[g], cuts[g + 1]) for g in range(n_groups) if cuts[g + 1] > cuts[g]]
+
+
+def windows(p, plan: PushPlan, nom: Nominal) -> list[tuple]:
+    """Per slot group: (first push sample w0, the reference from w0 on (``p.windows``
+    samples, the last one repeated past the end), the nominal state and margin at w0)."""
+    ref = plan.reference
+    n = ref.states.shape[0]
+    out = []
+    for g, length in zip(groups(plan.kick_index.shape[0]), p.windows):
+        w0 = plan.kick_index[g.start]
+        idx = jnp.clip(w0 + jnp.arange(length), 0, n - 1)
+        window = CartReference(
+            ref.states[idx], ref.lower[idx], ref.upper[idx], (ref.band[0][idx], ref.band[1][idx])
+        )
+        out.append((w0, window, (nom.x[w0], nom.v[w0]), nom.pre_margin[w0]))
+    return out
+
+
 def lane_failures(
-    p, plan: PushPlan, nom: Nominal, final_rot: tuple[Array, Array], dv: Array, n_paired: int
+    p, plan: PushPlan, wins: list, final_rot: tuple[Array, Array], dv: Array
 ) -> Array:
     """(2, n_impulses) bool: the run pushed by ``dv`` [m/s] (2, n_impulses), signed,
     row 0 the positive pushes, at each slot fails; slots after the walk never fail.
 
-    Each lane runs slot q from its push sample to the end, then slot m−1−q
-    (module docstring); ``n_paired`` (static) samples cover the longest pair.
+    The slots come in consecutive groups (:func:`groups`); a group's runs start
+    together at its first push sample w0 from the unpushed state there, each kicked
+    at its own sample, in the binary test's own loop (:func:`zmpjax.sim.cart.rollout`)
+    over the reference window from w0 (:func:`windows`); the margin of the samples
+    before w0 is the unpushed run's.
     """
-    n_imp = plan.kick_index.shape[0]
-    Q = (n_imp + 1) // 2
-    m = jnp.sum(plan.kick_valid).astype(jnp.int32)
-    q = jnp.arange(Q)
-    a_ok = 2 * q < m
-    b_idx = m - 1 - q
-    b_ok = b_idx > q
-    b_idx = jnp.clip(b_idx, 0, n_imp - 1)
-    E = plan.end_index
-    kA, kB = plan.kick_index[q], plan.kick_index[b_idx]
-    lenA = E - kA + 1
-
-    def tile(a):  # (Q,) -> (2Q,): both signs
-        return jnp.concatenate([a, a])
-
-    kA, kB, lenA, a_ok2, b_ok2 = map(tile, (kA, kB, lenA, a_ok, b_ok))
-    dvA = jnp.concatenate([dv[0, q], dv[1, q]])
-    dvB = jnp.concatenate([dv[0, b_idx], dv[1, b_idx]])
-    xB0, vB0, preB = nom.x[kB], nom.v[kB] + dvB, nom.pre_margin[kB]
-    ref = plan.reference
-    n = ref.states.shape[0]
-    law, model, h = plan.law, p.model, plan.h
-
-    def step(carry, s):
-        x, v, margin, endA, endB = carry
-        switch = s == lenA
-        x, v = jnp.where(switch, xB0, x), jnp.where(switch, vB0, v)
-        margin = jnp.where(switch, preB, margin)
-        inA = s < lenA
-        k = jnp.where(inA, kA + s, kB + s - lenA)
-        valid = (inA & a_ok2 | ~inA & b_ok2) & (k <= E)
-        kc = jnp.clip(k, 0, n - 1)
-        r = CartReference(
-            ref.states[kc].T, ref.lower[kc], ref.upper[kc], (ref.band[0][kc], ref.band[1][kc])
+    fails = []
+    for g, (w0, window, x0, pre) in zip(groups(plan.kick_index.shape[0]), wins):
+        slots = jnp.arange(g.start, g.stop)
+        at = plan.kick_index[slots] - w0
+        out = rollout(
+            CONTROLLERS["combined"],
+            plan.law,
+            p.model,
+            plan.h,
+            x0,
+            window,
+            Pushes(
+                jnp.concatenate([dv[0, slots], dv[1, slots]]),
+                jnp.concatenate([at, at]),
+                plan.end_index - w0,
+            ),
         )
-        force, _, info = combined.step(law, (), (x, v), r)
-        zmp = info["zmp"]
-        margin = jnp.where(
-            valid, jnp.minimum(margin, jnp.minimum(zmp - r.lower, r.upper - zmp)), margin
-        )
-        at_end = valid & (k == E)
-        now = jnp.stack([margin, x, v])
-        endA = jnp.where(at_end & inA, now, endA)
-        endB = jnp.where(at_end & ~inA, now, endB)
-        x, v = cart_table.step(model, (x, v), force, h)
-        return (x, v, margin, endA, endB), None
-
-    x0, v0, pre0 = nom.x[kA], nom.v[kA] + dvA, nom.pre_margin[kA]
-    nan = jnp.full((3, 2 * Q), jnp.nan)
-    (_, _, _, endA, endB), _ = jax.lax.scan(step, (x0, v0, pre0, nan, nan), jnp.arange(n_paired))
-    failA = _failed(*endA, final_rot) & a_ok2
-    failB = _failed(*endB, final_rot) & b_ok2
-    sign = jnp.repeat(jnp.arange(2), Q)
-    fail = jnp.zeros((2, n_imp), bool)
-    slotA = jnp.where(a_ok2, tile(q), n_imp)  # out of range: dropped
-    slotB = jnp.where(b_ok2, tile(b_idx), n_imp)
-    fail = fail.at[sign, slotA].set(failA, mode="drop")
-    return fail.at[sign, slotB].set(failB, mode="drop")
+        margin = jnp.minimum(out.min_margin, pre)
+        fails.append(_failed(margin, out.x_end, out.x_dot_end, final_rot).reshape(2, -1))
+    return jnp.concatenate(fails, axis=1) & plan.kick_valid[None, :]
 
 
 def capture_bound(p, plan: PushPlan, nom: Nominal) -> Array:
@@ -198,9 +186,11 @@ def _prepare(p, plane):
     nom = nominal_run(p, plan, final_rot)
     signs = jnp.array([[1.0], [-1.0]])
     unit = plan.ss_impulse / p.model.mass  # Δẋ of one P
+    wins = windows(p, plan, nom)
 
     def fails(a):  # a: scalar or (2, n_imp) in units of P
-        return lane_failures(p, plan, nom, final_rot, signs * a * unit, p.n_paired)
+        dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))
+        return lane_failures(p, plan, wins, final_rot, dv)
 
     hi0 = BOUND_SAFETY * capture_bound(p, plan, nom) + 0.02
     valid = jnp.broadcast_to(plan.kick_valid, hi0.shape)
@@ -219,7 +209,8 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
     ≥ impulse_scale (the binary verdict); robustness_capped: no push up to the
     bracket's upper end failed (robustness is then a lower bound); ss_impulse P
     [kg m/s]; worst_zmp_margin [m]: the unpushed walk's least ZMP margin, as in
-    :func:`~zmpjax.sim.push_test.push_metrics` (the tie-breaker of Table 2.2 boxes).
+    :func:`~zmpjax.sim.push_test.push_metrics` (the tie-breaker of Table 2.2 boxes);
+    bisections: evaluations after the first (the binary test's).
     """
     plan, nom, fails, hi_lane, _ = _prepare(p, plane)
     scale = p.push.impulse_scale
@@ -247,7 +238,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
             it + 1,
         )
 
-    lo, hi, last, seen, _ = jax.lax.while_loop(cond, body, (lo, hi, f0, ~ok0, 0))
+    lo, hi, last, seen, n_bisect = jax.lax.while_loop(cond, body, (lo, hi, f0, ~ok0, 0))
     # the weakest slot: the earliest failing just above lo; never failed: the least bound
     n_imp = plan.t_kick.shape[0]
     order = jnp.where(last, 2 * jnp.arange(n_imp)[None, :] + jnp.arange(2)[:, None], 2 * n_imp)
@@ -266,6 +257,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
         robustness_capped=~seen & ~nom.failed,
         ss_impulse=plan.ss_impulse,
         worst_zmp_margin=nom.margin,
+        bisections=jnp.asarray(n_bisect, jnp.int32),
     )
 
 
