@@ -147,14 +147,19 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     profile, weakest = profile_figure(figs, gait)
     std = data["standard"]
     n_above = int((std.robustness > HIGHER_PUSHES.thresholds["level"]).sum())
+    phases = ", ".join(
+        f"{name} {int(k)}" for name, k in std.weakest_phase.astype(str).value_counts().items()
+    )
     ours = (
         f"Standard tuning: {n_above}/{len(std)} gaits take more than m ω r at every moment "
-        f"(max robustness {std.robustness.max():.3f}); the weakest moment is a single-support "
-        f"push in {int((std.weakest_phase == 'single_support').sum())}/{len(std)} gaits, so "
-        "single support caps robustness at the capture-point bound (1.0, plus ≤ 1 % from the "
-        "sampled ZMP limit). Larger pushes survive only at other moments: Fig. 2.9a's gait "
-        f"is weakest at t = {weakest['time']:.2f} s ({weakest['phase']}, sign "
-        f"{weakest['sign']:+d}: {weakest['value']:.3f} × m ω r = {weakest['push']:.1f} kg m/s)."
+        f"(max robustness {std.robustness.max():.4f}, min {std.robustness.min():.3f}). The "
+        f"weakest moment (by phase: {phases}) is where the robot stands on one foot's RoT "
+        "(single support, the start of the acceleration step, the final stance), so the "
+        "capture-point bound of eq. 2.25 caps robustness at 1.0 (plus ≤ 1 % from the sampled "
+        "ZMP limit). Much larger pushes survive at other moments (profile: up to ~3.5 × m ω r "
+        "around the weight shifts). Fig. 2.9a's gait is weakest at t = "
+        f"{weakest['time']:.2f} s ({weakest['phase']}, sign {weakest['sign']:+d}: "
+        f"{weakest['value']:.3f} × m ω r = {weakest['push']:.1f} kg m/s)."
     )
     claims = [HIGHER_PUSHES.judge(dict(n_above=n_above), ours, tuple(profile) + tuple(images))]
     sug = {}
