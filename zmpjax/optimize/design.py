@@ -108,7 +108,7 @@ def pareto_front(df: pd.DataFrame) -> pd.DataFrame:
 
 def _grid(box: dict, n: dict) -> np.ndarray:
     axes = [np.linspace(*box[a], n[a]) if box[a][0] < box[a][1] else [box[a][0]] for a in AXES]
-    return np.round(np.array(list(itertools.product(*axes)), float), 6)
+    return np.round(np.array(list(itertools.product(*axes)), float), 9)
 
 
 def _neighbours(points: np.ndarray, spacing: np.ndarray, box: dict) -> np.ndarray:
@@ -121,7 +121,10 @@ def _neighbours(points: np.ndarray, spacing: np.ndarray, box: dict) -> np.ndarra
                 q = p.copy()
                 q[i] = np.clip(q[i] + sgn * spacing[i], lo[i], hi[i])
                 out.append(q)
-    return np.unique(np.round(np.array(out), 6), axis=0)
+    # on the lattice lo + k·spacing: a point reached from two neighbours is one point
+    step = np.where(spacing > 0, spacing, 1.0)
+    out = np.clip(lo + np.round((np.array(out) - lo) / step) * step, lo, hi)
+    return np.unique(np.round(out, 9), axis=0)
 
 
 def design(
@@ -161,7 +164,7 @@ def design(
         in_range = seen[(seen.speed >= speed[0]) & (seen.speed <= speed[1])]
         seeds = pd.concat([ok.nlargest(top, "speed"), pareto_front(in_range).tail(top)])
         cand = _neighbours(seeds[list(AXES)].to_numpy(float), spacing, box)
-        known = {tuple(np.round(r, 6)) for r in seen[list(AXES)].to_numpy(float)}
+        known = {tuple(np.round(r, 9)) for r in seen[list(AXES)].to_numpy(float)}
         cand = np.array([c for c in cand if tuple(c) not in known])
         if len(cand) == 0:
             break

@@ -93,6 +93,7 @@ def profile_figure(figs: Path, gait: dict) -> tuple[list[Path], dict]:
     )
     ax.legend(fontsize=8, loc="upper right")
     weakest["push"] = weakest["value"] * float(prof["ss_impulse"])
+    weakest["largest"] = float(np.max(np.where(valid, rob, -np.inf)))
     return save_figure(fig, figs, "robustness_profile_fig_2_9a"), weakest
 
 
@@ -156,8 +157,8 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"weakest moment (by phase: {phases}) is where the robot stands on one foot's RoT "
         "(single support, the start of the acceleration step, the final stance), so the "
         "capture-point bound of eq. 2.25 caps robustness at 1.0 (plus ≤ 1 % from the sampled "
-        "ZMP limit). Much larger pushes survive at other moments (profile: up to ~3.5 × m ω r "
-        "around the weight shifts). Fig. 2.9a's gait is weakest at t = "
+        "ZMP limit). Much larger pushes survive at other moments: Fig. 2.9a's gait takes up "
+        f"to {weakest['largest']:.2f} × m ω r around its weight shifts, and is weakest at t = "
         f"{weakest['time']:.2f} s ({weakest['phase']}, sign {weakest['sign']:+d}: "
         f"{weakest['value']:.3f} × m ω r = {weakest['push']:.1f} kg m/s)."
     )
