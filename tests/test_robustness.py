@@ -92,6 +92,15 @@ def test_bounds_level_bad_input_is_one_line(engine_check, capsys):
     assert "| 0.99 |" in capsys.readouterr().out
 
 
+@pytest.mark.slow
+def test_plot_all_on_a_robustness_dataset_adds_the_robustness_maps(engine_check, tmp_path):
+    from zmpjax.cli import main
+
+    assert main(["plot", str(engine_check[2][1]), "--kind", "all", "--out", str(tmp_path)]) == 0
+    for kind in ("step_map", "margin_map", "robustness_map", "robustness_ds_map"):
+        assert (tmp_path / f"{kind}.png").stat().st_size > 10_000
+
+
 def _zoh_factor(z, h):
     """Largest push from the foot centre under the sampled ZMP limit, / (m ω r).
 

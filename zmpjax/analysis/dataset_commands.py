@@ -16,12 +16,15 @@ import pandas as pd
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``plot`` (stability maps, Fig. 2.7/2.8) and ``bounds`` (Table 2.2)."""
-    from zmpjax.analysis.maps import KINDS
+    from zmpjax.analysis.maps import ALL_KINDS
 
     p = sub.add_parser("plot", help="stability maps of a dataset (Fig. 2.7, 2.8) as PNG + PDF")
     p.add_argument("dataset", type=Path, help="sweep dataset folder")
     p.add_argument(
-        "--kind", choices=[*KINDS, "all"], default="step_map", help="which map (default step_map)"
+        "--kind",
+        choices=[*ALL_KINDS, "all"],
+        default="step_map",
+        help="which map (default step_map)",
     )
     p.add_argument(
         "--out", type=Path, default=None, help="output folder (default results/maps/<dataset>)"
@@ -96,12 +99,17 @@ def _load(args: argparse.Namespace) -> pd.DataFrame:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from zmpjax.analysis.maps import KINDS, plot_kind
+    from zmpjax.analysis.maps import ALL_KINDS, plot_kind
 
     df = _load(args)
     out = args.out or Path("results/maps") / args.dataset.resolve().name
     panel = None if args.panel.lower() == "none" else args.panel
-    kinds = list(KINDS) if args.kind == "all" else [args.kind]
+    # all: every kind whose value column the dataset has (robustness maps: robustness datasets)
+    kinds = (
+        [k for k, v in ALL_KINDS.items() if v.get("value", "stable") in df.columns]
+        if args.kind == "all"
+        else [args.kind]
+    )
     for kind in kinds:
         note = f"rows with {', '.join(args.where)}" if args.where else None
         for path in plot_kind(df, kind, out, panel=panel, note=note):

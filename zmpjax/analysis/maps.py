@@ -52,7 +52,9 @@ KINDS = {
     "ds_map": {"x": "double_support", "y": "step_time"},  # Fig. 2.8
     "ds_speed_map": {"x": "double_support", "y": "speed"},  # Fig. 2.8, speed axis
     "margin_map": {"x": "step_time", "y": "step_size", "value": "worst_zmp_margin", "agg": "min"},
-    # robustness datasets (cart_walking_robustness, issue 15): the least over the averaged axes
+}
+# robustness datasets (cart_walking_robustness, issue 15): the least over the averaged axes
+ROBUSTNESS_KINDS = {
     "robustness_map": {"x": "step_time", "y": "step_size", "value": "robustness", "agg": "min"},
     "robustness_ds_map": {
         "x": "double_support",
@@ -61,6 +63,7 @@ KINDS = {
         "agg": "min",
     },
 }
+ALL_KINDS = {**KINDS, **ROBUSTNESS_KINDS}
 
 
 def with_speed(df: pd.DataFrame) -> pd.DataFrame:
@@ -303,7 +306,8 @@ def plot_map(
 def plot_kind(
     df: pd.DataFrame, kind: str, out_dir: str | Path, name: str | None = None, **kw
 ) -> list[Path]:
-    """One of :data:`KINDS` (``step_map`` Fig. 2.7, ``ds_map`` / ``ds_speed_map`` Fig. 2.8, ``margin_map``)."""
-    if kind not in KINDS:
-        raise ValueError(f"unknown map kind {kind!r}; allowed: {', '.join(KINDS)}")
-    return plot_map(df, out_dir=out_dir, name=name or kind, **{**KINDS[kind], **kw})
+    """One of :data:`ALL_KINDS` (``step_map`` Fig. 2.7, ``ds_map`` / ``ds_speed_map`` Fig. 2.8,
+    ``margin_map``; ``robustness_map`` / ``robustness_ds_map`` of robustness datasets)."""
+    if kind not in ALL_KINDS:
+        raise ValueError(f"unknown map kind {kind!r}; allowed: {', '.join(ALL_KINDS)}")
+    return plot_map(df, out_dir=out_dir, name=name or kind, **{**ALL_KINDS[kind], **kw})
