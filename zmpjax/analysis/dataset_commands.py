@@ -16,12 +16,15 @@ import pandas as pd
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``plot`` (stability maps, Fig. 2.7/2.8) and ``bounds`` (Table 2.2)."""
-    from zmpjax.analysis.maps import KINDS
+    from zmpjax.analysis.maps import ALL_KINDS
 
     p = sub.add_parser("plot", help="stability maps of a dataset (Fig. 2.7, 2.8) as PNG + PDF")
     p.add_argument("dataset", type=Path, help="sweep dataset folder")
     p.add_argument(
-        "--kind", choices=[*KINDS, "all"], default="step_map", help="which map (default step_map)"
+        "--kind",
+        choices=[*ALL_KINDS, "all"],
+        default="step_map",
+        help="which map (default step_map)",
     )
     p.add_argument(
         "--out", type=Path, default=None, help="output folder (default results/maps/<dataset>)"
@@ -38,6 +41,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("dataset", type=Path, help="sweep dataset folder")
     b.add_argument("--csv", type=Path, default=None, help="also write the table as CSV here")
     b.add_argument("--no-thesis", action="store_true", help="omit the thesis's Table 2.2 columns")
+    b.add_argument(
+        "--level",
+        default=None,
+        metavar="RHO[,RHO...]",
+        help="robustness datasets: stable = robustness >= RHO (several: one box per level)",
+    )
     _where(b)
     b.set_defaults(func=_bounds)
 
@@ -90,12 +99,17 @@ def _load(args: argparse.Namespace) -> pd.DataFrame:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from zmpjax.analysis.maps import KINDS, plot_kind
+    from zmpjax.analysis.maps import ALL_KINDS, plot_kind
 
     df = _load(args)
     out = args.out or Path("results/maps") / args.dataset.resolve().name
     panel = None if args.panel.lower() == "none" else args.panel
-    kinds = list(KINDS) if args.kind == "all" else [args.kind]
+    # all: every kind whose value column the dataset has (robustness maps: robustness datasets)
+    kinds = (
+        [k for k, v in ALL_KINDS.items() if v.get("value", "stable") in df.columns]
+        if args.kind == "all"
+        else [args.kind]
+    )
     for kind in kinds:
         note = f"rows with {', '.join(args.where)}" if args.where else None
         for path in plot_kind(df, kind, out, panel=panel, note=note):
@@ -107,7 +121,16 @@ def _bounds(args: argparse.Namespace) -> int:
     from zmpjax.analysis.bounds import derive_bounds
     from zmpjax.analysis.bounds_table import format_table, write_csv
 
-    bounds = derive_bounds(_load(args))
+    df = _load(args)
+    if args.level is not None:
+        from zmpjax.analysis.bounds_table import at_level, format_levels, parse_levels
+
+        levels = parse_levels(args.level)
+        if len(levels) > 1:
+            print(format_levels(df, levels), end="")
+            return 0
+        df = at_level(df, levels[0])
+    bounds = derive_bounds(df)
     print(format_table(bounds, thesis=not args.no_thesis), end="")
     if args.csv:
         print(f"csv: {write_csv(bounds, args.csv, thesis=not args.no_thesis)}")
