@@ -51,6 +51,12 @@ HIGHER_PUSHES = ClaimSpec(
     thresholds={"level": 1.0},  # robustness: x the worst single-support push m ω r
     check=lambda f, t: f["n_above"] > 0,
     why="no gait takes more than the worst single-support push at every moment",
+    mechanism=(
+        "tests/test_robustness.py::test_standing_robot_takes_the_capture_point_bound (on one "
+        "foot's RoT the capture-point bound of eq. 2.25 caps the push at m ω r; every gait "
+        "stands on one foot at some moment) and this section's profile figure (other moments "
+        "take several times more)"
+    ),
 )
 SUGGESTED_GAIT = ClaimSpec(
     "§2.3.2: the suggested gait",
