@@ -25,7 +25,9 @@ from jax import Array
 N_DOUBLINGS = 40  # quadratic convergence: ~12 doublings suffice for the preview DARE
 
 
-def dare(A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS) -> Array:
+def dare(
+    A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS, solve=jnp.linalg.solve
+) -> Array:
     """Stabilising solution P of the DARE.
 
     Args:
@@ -33,6 +35,8 @@ def dare(A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS)
       Q: (n, n) state weight (symmetric PSD).  R: (m, m) input weight (SPD),
         or a scalar for m = 1.
       n_doublings: static number of SDA iterations.
+      solve: the linear solver X = solve(A, B) (default ``jnp.linalg.solve``, LAPACK;
+        the MPC passes a plain-XLA one, :func:`zmpjax.control.qp.linalg.solve`).
 
     Returns:
       P: (n, n) symmetric stabilising solution.
@@ -43,13 +47,13 @@ def dare(A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS)
     R = jnp.atleast_2d(jnp.asarray(R, dtype=A.dtype))
     n = A.shape[0]
     eye = jnp.eye(n, dtype=A.dtype)
-    G = B @ jnp.linalg.solve(R, B.T)
+    G = B @ solve(R, B.T)
 
     def doubling(carry, _):
         Ak, Gk, Hk = carry
         W = eye + Gk @ Hk
-        WinvA = jnp.linalg.solve(W, Ak)
-        WinvG = jnp.linalg.solve(W, Gk)
+        WinvA = solve(W, Ak)
+        WinvG = solve(W, Gk)
         A_next = Ak @ WinvA
         G_next = Gk + Ak @ WinvG @ Ak.T
         H_next = Hk + Ak.T @ Hk @ WinvA

@@ -31,7 +31,8 @@ static torque u₀ = H(q, 0):
   ~1e-4 m at 20 kg m/s with no margin);
 * condensed form: the dynamics equalities (3.21, 3.24) are eliminated,
   X = Φ x₀ + Γ U + w, leaving a 4N-variable QP with 2N inequalities
-  (:mod:`zmpjax.control.qp`, qpax). No torque limits (the thesis has none).
+  (:mod:`zmpjax.control.qp`, its default dual active-set backend). No torque limits
+  (the thesis has none).
 
 As a controller (:mod:`zmpjax.sim.protocol`): ``init(ctrl, x0)`` and
 ``step(ctrl, state, x, ref)`` with ref = (x_refs (N, 8), u_refs (N, 4)), the
@@ -39,8 +40,12 @@ reference window the QP sees (:func:`build_qp_tracking`;
 :func:`standing_reference` for a standing pose). The first torque u₀* is
 applied (held) for T_s. A QP that does not converge is
 reported in :class:`MPCInfo` (the scenario counts the run as failed); its
-torque falls back to u_ref so that the rollout stays finite. No warm start:
-qpax's interior point does not take one.
+torque falls back to u_ref so that the rollout stays finite. Warm start: the
+state carries the previous QP's multipliers, whose active set is the first guess
+of the next QP's (:mod:`zmpjax.control.qp.dual`; the solution does not depend on
+it, tests/test_qp.py). The matrix exponential and the terminal Riccati weight use
+plain-XLA linear algebra (:mod:`zmpjax.control.qp.linalg`), so that no batched
+LAPACK call remains in the rollout (they hung sharded over CPU devices).
 """
 
 from __future__ import annotations
@@ -73,9 +78,10 @@ class MPCTuning:
 
     q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²]: cost weights; zmp_margin [m]:
     RoT inset per side; terminal: code into :data:`TERMINALS` (0: Q_N from the
-    DARE, 1: Q_N = Q; a name given here is turned into its code); qp_shortcut
-    (static): try the unconstrained minimiser before the interior point
-    (:mod:`zmpjax.control.qp`), for single, unbatched rollouts only.
+    DARE, 1: Q_N = Q; a name given here is turned into its code); qp_backend
+    (static): the solver of :mod:`zmpjax.control.qp` (``"qpax"`` is the benchmark's
+    baseline); qp_shortcut (static, qpax only): try the unconstrained minimiser
+    first, for single, unbatched rollouts only.
     """
 
     q_angle: Array = param(1e3, "", "MPC weight on angle errors", low=0.0, low_open=True)
@@ -86,8 +92,9 @@ class MPCTuning:
         "dare", "", "MPC terminal weight: DARE cost-to-go or Q_N = Q", choices=TERMINALS
     )
     qp_shortcut: bool = param(
-        False, "", "unconstrained QP minimiser first (single unbatched runs)", static=True
+        False, "", "unconstrained QP minimiser first (qpax backend only)", static=True
     )
+    qp_backend: str = field(default="dual", metadata={"static": True})  # not a sweep column
 
     def __post_init__(self):
         if isinstance(self.terminal, str):  # the declared default is the category's name
@@ -109,9 +116,11 @@ class MPCController:
 
 
 class MPCState(NamedTuple):
-    """Number of QPs solved so far (the controller is otherwise memoryless)."""
+    """Number of QPs solved so far and the last converged QP's multipliers (2N,), the
+    warm start of the next (zeros: none yet)."""
 
     solves: Array
+    lam: Array
 
 
 class MPCInfo(NamedTuple):
@@ -124,7 +133,7 @@ class MPCInfo(NamedTuple):
 
 def init(ctrl: MPCController, x0: tuple[Array, Array]) -> MPCState:
     """No QP solved yet (x0 = (q, q̇), each (4,), unused)."""
-    return MPCState(solves=jnp.asarray(0))
+    return MPCState(solves=jnp.asarray(0), lam=jnp.zeros(2 * ctrl.horizon))
 
 
 def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
@@ -150,7 +159,7 @@ def discretise(A: Array, B: Array, h: Array, ts: Array):
     n, m = B.shape
     Maug = jnp.zeros((n + m + 1, n + m + 1))
     Maug = Maug.at[:n, :n].set(A).at[:n, n : n + m].set(B).at[:n, -1].set(h)
-    E = jax.scipy.linalg.expm(Maug * ts)
+    E = qp.linalg.expm(Maug * ts)
     return E[:n, :n], E[:n, n : n + m], E[:n, -1]
 
 
@@ -159,7 +168,7 @@ def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     t = ctrl.tuning
     Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
-    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), n_doublings=DARE_DOUBLINGS)
+    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, solve=qp.linalg.solve)
     return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 
 
@@ -252,11 +261,16 @@ def step(
     q, q_dot = x
     x_refs, u_refs = ref
     data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
-    return _solve_step(data, state, u_refs[0], ctrl.tuning.qp_shortcut)
+    return _solve_step(data, state, u_refs[0], ctrl.tuning.qp_shortcut, ctrl.tuning.qp_backend)
 
 
-def _solve_step(data: QPData, state: MPCState, fallback: Array, shortcut: bool = False):
-    res = qp.solve(data.P, data.q, data.G, data.h, unconstrained_first=shortcut)
+def _solve_step(
+    data: QPData, state: MPCState, fallback: Array, shortcut: bool = False, backend: str = "dual"
+):
+    res = qp.solve(
+        data.P, data.q, data.G, data.h, state.lam, backend=backend, unconstrained_first=shortcut
+    )
     tau = jnp.where(res.converged, res.x[:4], fallback)
+    lam = jnp.where(res.converged, res.lam, state.lam)
     info = MPCInfo(res.converged, res.iterations, res.max_violation)
-    return tau, MPCState(state.solves + 1), info
+    return tau, MPCState(state.solves + 1, lam), info

@@ -1,0 +1,113 @@
+"""One entry point for the small dense QPs of the MPC (thesis eq. 3.20–3.23) and of the
+ZMP-limited generator (second paper, eq. 12):
+
+    min_x ½ xᵀ P x + qᵀ x   s.t.   G x ≤ h          (P SPD (n, n), G (p, n))
+
+Two backends, the same result type:
+
+* ``"dual"`` (default, :mod:`zmpjax.control.qp.dual`): the dual QP solved by a
+  warm-started primal-dual active set with an interior-point fallback and an exact
+  active-set polish, every answer checked against the KKT conditions; plain XLA
+  operations only (:mod:`zmpjax.control.qp.linalg`), so batched and sharded over
+  several CPU devices it cannot reach the LAPACK custom calls that hung there
+  (NOTES "XLA:CPU hang"). Warm start: ``lam0`` = the previous QP's ``lam``.
+* ``"qpax"`` (:mod:`zmpjax.control.qp.qpax_backend`): qpax's interior point, no
+  warm start (``lam0`` ignored); the benchmark's baseline.
+
+Jittable and vmappable; written for one problem. Callers must check ``converged``
+(``status`` says why not): a QP that did not converge is reported, never used.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.control.qp import dual, qpax_backend
+from zmpjax.control.qp import linalg as linalg
+from zmpjax.control.qp.dual import CONVERGED, INFEASIBLE, MAX_ITER, NOT_CONVEX, STATUS_NAMES
+
+BACKENDS = ("dual", "qpax")
+TOL = dual.TOL
+__all__ = [
+    "BACKENDS",
+    "CONVERGED",
+    "INFEASIBLE",
+    "MAX_ITER",
+    "NOT_CONVEX",
+    "STATUS_NAMES",
+    "QPResult",
+    "linalg",
+    "solve",
+]
+
+
+class QPResult(NamedTuple):
+    """x (n,): minimiser (NaN unless converged); lam (p,): multipliers of G x ≤ h;
+    converged () bool; status () int32 into :data:`STATUS_NAMES` (0 converged, 1
+    iteration cap, 2 infeasible, 3 not convex); iterations () int32 (factorisations
+    of the dual system for ``"dual"``, interior-point iterations for ``"qpax"``);
+    max_violation () of G x ≤ h in the caller's units."""
+
+    x: Array
+    converged: Array
+    iterations: Array
+    max_violation: Array
+    status: Array
+    lam: Array
+
+
+def solve(
+    P: Array,
+    q: Array,
+    G: Array,
+    h: Array,
+    lam0: Array | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    backend: str = "dual",
+    unconstrained_first: bool = False,
+) -> QPResult:
+    """Solve the QP above; returns :class:`QPResult`.
+
+    lam0: (p,) warm start (``"dual"``: the previous solution's ``lam``; its positive
+    entries are the first active-set guess). tol / max_iter: the backend's KKT
+    tolerance and iteration cap (None: its defaults). backend (static): one of
+    :data:`BACKENDS`. unconstrained_first (static, ``"qpax"`` only): return −P⁻¹q when
+    it satisfies G x ≤ h (for a convex QP it is then the minimiser) — the ``"dual"``
+    backend does this by itself (a cold start's first active set is the set of rows
+    −P⁻¹q violates, empty here).
+    """
+    if backend == "dual":
+        r = dual.solve(
+            P,
+            q,
+            G,
+            h,
+            lam0,
+            dual.TOL if tol is None else tol,
+            dual.MAX_ITER if max_iter is None else max_iter,
+        )
+        x, lam, status, iters = r.x, r.lam, r.status, r.iterations
+        ok = status == CONVERGED
+    elif backend == "qpax":
+        tol = qpax_backend.TOL if tol is None else tol
+        max_iter = qpax_backend.MAX_ITER if max_iter is None else max_iter
+        if unconstrained_first:
+            x_u = -linalg.cho_solve(linalg.cholesky(P)[0], q)
+            inside = (jnp.max(G @ x_u - h) <= 0.0) & jnp.all(jnp.isfinite(x_u))
+            x, lam, ok, iters = jax.lax.cond(
+                inside,
+                lambda: (x_u, jnp.zeros_like(h), jnp.array(True), jnp.array(0, jnp.int32)),
+                lambda: qpax_backend.solve(P, q, G, h, tol, max_iter),
+            )
+        else:
+            x, lam, ok, iters = qpax_backend.solve(P, q, G, h, tol, max_iter)
+        status = jnp.where(ok, CONVERGED, MAX_ITER).astype(jnp.int32)
+    else:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    viol = jnp.max(G @ x - h)
+    return QPResult(x, ok, iters, viol, status, lam)
