@@ -24,9 +24,13 @@ closely for a long horizon and small R/Q (tests/test_predictive.py).
     Y_min ≤ F x_k + Φ U_k ≤ Y_max,
 
 with [Y_min, Y_max] the region of trust over the horizon shrunk by a margin on
-each side; one QP per sample through :mod:`zmpjax.control.qp` (qpax). A QP that
-does not converge is reported per sample; its step falls back to the analytic
-input so that the pattern stays finite (never used silently: callers count it).
+each side; one QP per sample through :mod:`zmpjax.control.qp` (its dual active-set
+backend: the Hessian and the constraint matrix are the same at every sample, so
+they are factorised once per configuration, and each QP is warm-started from the
+previous sample's multipliers shifted by one sample, the receding horizon's
+shift). A QP that does not converge is reported per sample; its step falls back
+to the analytic input so that the pattern stays finite (never used silently:
+callers count it).
 
 The horizon is a traced number of samples ``horizon`` ≤ the static size
 ``n_horizon``: rows beyond it get zero weight and no constraint, which makes
@@ -174,8 +178,9 @@ def constrained_reference(
     upper: Array,
     margin: Array = 0.0,
     x0: Array | None = None,
-    tol: float = qp.TOL,
-    max_iter: int = qp.MAX_ITER,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    backend: str = "dual",
 ) -> tuple[Array, Array, Array, Array]:
     """Run the ZMP-limited receding-horizon generator (eq. 12), one QP per sample.
 
@@ -185,6 +190,8 @@ def constrained_reference(
       margin: () inset [m] of the bounds on each side: the QP enforces
         lower + margin ≤ y_{k+j} ≤ upper − margin for j = 1 … horizon.
       x0: (3,) initial CoM state (default at rest at p_ref[0]).
+      tol, max_iter: the QP backend's (None: its defaults). backend (static): one of
+        :data:`zmpjax.control.qp.BACKENDS` (``"qpax"``: the benchmark's baseline).
 
     Returns:
       states (n, 3), jerk (n,), converged (n,) bool per QP, violation (n,) the
@@ -200,17 +207,29 @@ def constrained_reference(
     G = jnp.concatenate([WPhi, -WPhi])
     x0 = jnp.array([p_ref[0], 0.0, 0.0]) if x0 is None else x0
 
-    def step(x, inputs):
+    factor = qp.factor(problem.H, G) if backend == "dual" else None
+
+    def shift(lam):  # row j predicts y_{k+1+j}: at the next sample it is row j − 1
+        hi, lo = lam[:N], lam[N:]
+        return jnp.concatenate([hi[1:], hi[-1:], lo[1:], lo[-1:]])
+
+    def step(carry, inputs):
+        x, lam = carry
         y_ref, y_max, y_min = inputs
         free = problem.F @ x
         q = WPhi.T @ (free - y_ref)
         h = jnp.concatenate(
             [jnp.where(active, y_max - free, y_max), jnp.where(active, free - y_min, -y_min)]
         )
-        res = qp.solve(problem.H, q, G, h, tol=tol, max_iter=max_iter)
+        if backend == "dual":
+            res = qp.solve_factored(factor, q, h, shift(lam), tol=tol, max_iter=max_iter)
+        else:
+            res = qp.solve(problem.H, q, G, h, tol=tol, max_iter=max_iter, backend=backend)
         u_free = -problem.gain @ (free - y_ref)
         u = jnp.where(res.converged, res.x[0], u_free)
-        return A @ x + B * u, (x, u, res.converged, res.max_violation)
+        lam = jnp.where(res.converged, res.lam, lam)
+        return (A @ x + B * u, lam), (x, u, res.converged, res.max_violation)
 
-    _, (states, jerk, converged, violation) = jax.lax.scan(step, x0, (Y_ref, Y_max, Y_min))
+    init = (x0, jnp.zeros(2 * N))
+    _, (states, jerk, converged, violation) = jax.lax.scan(step, init, (Y_ref, Y_max, Y_min))
     return states, jerk, converged, violation

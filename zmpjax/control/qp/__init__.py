@@ -40,8 +40,10 @@ __all__ = [
     "NOT_CONVEX",
     "STATUS_NAMES",
     "QPResult",
+    "factor",
     "linalg",
     "solve",
+    "solve_factored",
 ]
 
 
@@ -58,6 +60,34 @@ class QPResult(NamedTuple):
     max_violation: Array
     status: Array
     lam: Array
+
+
+def factor(P: Array, G: Array) -> dual.Factor:
+    """The ``"dual"`` backend's factorisation of P and G, for :func:`solve_factored`: QPs
+    that share P and G (the ZMP-limited generator's, one per sample) factorise once."""
+    return dual.factor(P, G)
+
+
+def solve_factored(
+    f: dual.Factor,
+    q: Array,
+    h: Array,
+    lam0: Array | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+) -> QPResult:
+    """:func:`solve` (``"dual"`` backend) of the QP whose P and G :func:`factor` gave ``f``."""
+    r = dual.solve_factored(
+        f,
+        q,
+        h,
+        lam0,
+        dual.TOL if tol is None else tol,
+        dual.MAX_ITER if max_iter is None else max_iter,
+    )
+    ok = r.status == CONVERGED
+    viol = jnp.max(f.G @ r.x * f.row_norm - h)
+    return QPResult(r.x, ok, r.iterations, viol, r.status, r.lam)
 
 
 def solve(

@@ -66,17 +66,35 @@ class _Dual(NamedTuple):
     convex: Array  # () bool
 
 
-def _dual(P: Array, q: Array, G: Array, h: Array) -> _Dual:
+class Factor(NamedTuple):
+    """The part of the dual that depends on P and G only (:func:`factor`): reused by
+    every QP with the same P and G (the ZMP-limited generator's, one per sample)."""
+
+    L: Array  # (n, n) Cholesky factor of P / max|P|
+    M: Array  # (n, p) L⁻¹Gᵀ, rows of G scaled to unit norm
+    D: Array  # (p, p) MᵀM
+    G: Array  # (p, n) G, scaled rows
+    row_norm: Array  # (p,)
+    p_scale: Array  # () 1/max|P|
+    convex: Array  # () bool: P positive definite
+
+
+def factor(P: Array, G: Array) -> Factor:
+    """:class:`Factor` of P (n, n) and G (p, n): one n × n Cholesky and one triangular solve."""
     sP = 1.0 / jnp.max(jnp.abs(P))
     rn = jnp.sqrt(jnp.sum(G * G, axis=1))
     rn = jnp.where(rn > 0, rn, 1.0)
-    Gs, hs = G / rn[:, None], h / rn
+    Gs = G / rn[:, None]
     L, min_pivot = la.cholesky(P * sP)
     M = la.solve_lower(L, Gs.T)
-    x_u = -la.cho_solve(L, q * sP)
-    d = hs - Gs @ x_u
     convex = (min_pivot > 1e-14) & jnp.all(jnp.isfinite(L))
-    return _Dual(M.T @ M, d, M, L, x_u, rn * sP, convex)
+    return Factor(L, M, M.T @ M, Gs, rn, sP, convex)
+
+
+def _dual(f: Factor, q: Array, h: Array) -> _Dual:
+    x_u = -la.cho_solve(f.L, q * f.p_scale)
+    d = h / f.row_norm - f.G @ x_u
+    return _Dual(f.D, d, f.M, f.L, x_u, f.row_norm * f.p_scale, f.convex)
 
 
 def _kkt_ok(lam, s, active, tol):
@@ -174,7 +192,20 @@ def solve(
 ) -> DualResult:
     """Solve the QP; ``lam0`` (p,) the previous solution's multipliers (caller's units) to
     warm-start the active set (None: cold). Unbatched; see :func:`zmpjax.control.qp.solve`."""
-    dual = _dual(P, q, G, h)
+    return solve_factored(factor(P, G), q, h, lam0, tol, max_iter, pdas_iter)
+
+
+def solve_factored(
+    f: Factor,
+    q: Array,
+    h: Array,
+    lam0: Array | None = None,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    pdas_iter: int = PDAS_ITER,
+) -> DualResult:
+    """:func:`solve` with P and G given by their :func:`factor`."""
+    dual = _dual(f, q, h)
     p = dual.d.shape[0]
     cold = dual.d < 0
     active0 = cold if lam0 is None else jnp.where(jnp.any(lam0 > 0), lam0 > 0, cold)
