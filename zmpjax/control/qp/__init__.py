@@ -28,7 +28,13 @@ from jax import Array
 
 from zmpjax.control.qp import dual, qpax_backend
 from zmpjax.control.qp import linalg as linalg
-from zmpjax.control.qp.dual import CONVERGED, INFEASIBLE, MAX_ITER, NOT_CONVEX, STATUS_NAMES
+from zmpjax.control.qp.dual import (
+    CONVERGED,
+    INFEASIBLE,
+    ITERATION_CAP,
+    NOT_CONVEX,
+    STATUS_NAMES,
+)
 
 BACKENDS = ("dual", "qpax")
 TOL = dual.TOL
@@ -36,7 +42,7 @@ __all__ = [
     "BACKENDS",
     "CONVERGED",
     "INFEASIBLE",
-    "MAX_ITER",
+    "ITERATION_CAP",
     "NOT_CONVEX",
     "STATUS_NAMES",
     "QPResult",
@@ -136,7 +142,7 @@ def solve(
             )
         else:
             x, lam, ok, iters = qpax_backend.solve(P, q, G, h, tol, max_iter)
-        status = jnp.where(ok, CONVERGED, MAX_ITER).astype(jnp.int32)
+        status = jnp.where(ok, CONVERGED, ITERATION_CAP).astype(jnp.int32)
     else:
         raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
     viol = jnp.max(G @ x - h)

@@ -23,8 +23,8 @@ whose gradient s = Dλ + d = h − G x(λ) is the primal slack. KKT: λ ≥ 0, s
 
 Every answer is accepted only after checking the KKT conditions above on the
 computed λ (never from the iteration's own bookkeeping): ``status`` says converged,
-iteration cap, infeasible (dual ray: λ growing without bound with dᵀλ < 0, the
-Farkas certificate) or not convex (P not positive definite).
+iteration cap, infeasible (the interior point's λ, normalised to v with max v = 1,
+is a Farkas certificate: Gᵀv ≈ 0 and hᵀv < 0) or not convex (P not positive definite).
 
 Scaling: P and q by 1/max|P| and each row of G, h by 1/‖Gᵢ‖, so that the
 tolerance means the same for every problem; λ is returned in the caller's units.
@@ -40,13 +40,13 @@ from jax import Array
 
 from zmpjax.control.qp import linalg as la
 
-CONVERGED, MAX_ITER, INFEASIBLE, NOT_CONVEX = 0, 1, 2, 3
+CONVERGED, ITERATION_CAP, INFEASIBLE, NOT_CONVEX = 0, 1, 2, 3
 STATUS_NAMES = ("converged", "iteration cap", "infeasible", "not convex")
 
 TOL = 1e-9  # KKT tolerance on the scaled problem (slack and multipliers)
 MAX_ITER = 50  # interior-point iterations
 PDAS_ITER = 4  # active-set steps before the interior point
-INFEASIBLE_LAMBDA = 1e10  # scaled multipliers beyond this along dᵀλ < 0: infeasible
+FARKAS_TOL = 1e-8  # |Gᵀv| below and hᵀv under minus this (scaled rows, max v = 1): infeasible
 
 
 class DualResult(NamedTuple):
@@ -149,8 +149,16 @@ def _interior_point(dual: _Dual, tol: float, max_iter: int, skip: Array):
     def cond(c):
         return (c[3] == 0) & (c[2] < max_iter)
 
+    def farkas(lam):
+        """v = λ/max λ ≥ 0 with Gᵀv ≈ 0 and hᵀv < 0: no x has G x ≤ h (scaled rows)."""
+        v = lam / jnp.max(lam)
+        Gtv = dual.L @ (dual.M @ v)  # = Gᵀv (M = L⁻¹Gᵀ)
+        htv = d @ v + dual.x_u @ Gtv
+        return (jnp.max(jnp.abs(Gtv)) <= FARKAS_TOL) & (htv < -FARKAS_TOL)
+
     def body(c):
         lam, s, k, _flag = c
+        old = lam
         r = D @ lam + d - s
         mu = lam @ s / p
         Lk, _ = la.cholesky(D + jnp.diag(s / lam))
@@ -169,8 +177,8 @@ def _interior_point(dual: _Dual, tol: float, max_iter: int, skip: Array):
         done = (jnp.max(jnp.abs(r)) <= tol * (1.0 + jnp.max(jnp.abs(d)))) & (
             lam @ s / p <= 1e-3 * tol
         )
-        infeasible = (jnp.max(lam) > INFEASIBLE_LAMBDA) & (d @ lam < 0)
         bad = ~(jnp.all(jnp.isfinite(lam)) & jnp.all(jnp.isfinite(s)))
+        infeasible = farkas(lam) | (bad & farkas(old))
         flag = jnp.where(done, 1, jnp.where(infeasible, 2, jnp.where(bad, 3, 0)))
         return lam, s, k + 1, flag
 
@@ -220,7 +228,7 @@ def solve_factored(
     ip_done = (flag == 1) & ~ok1
     lam = jnp.where(ok1 | polished, lam3, jnp.where(ip_done, jnp.maximum(lam_ip, 0.0), lam1))
     status = jnp.where(
-        ok1 | polished | ip_done, CONVERGED, jnp.where(flag == 2, INFEASIBLE, MAX_ITER)
+        ok1 | polished | ip_done, CONVERGED, jnp.where(flag == 2, INFEASIBLE, ITERATION_CAP)
     )
     status = jnp.where(dual.convex, status, NOT_CONVEX).astype(jnp.int32)
     x = dual.x_u - la.solve_upper_t(dual.L, dual.M @ lam)
