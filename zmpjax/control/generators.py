@@ -118,10 +118,11 @@ def check_generator(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> 
 
 
 def devices_for_generator(static: Mapping) -> int | None:
-    """Scenario.max_devices of a cart scenario: all devices for preview control, one for
-    the predictive generators (sharded over 2 CPU devices their sweeps hung at 0 % CPU,
-    XLA:CPU, jax 0.10.2; on one device they run)."""
-    return None if static.get("generator", "preview") == "preview" else 1
+    """Scenario.max_devices of a cart scenario: all devices for every generator. (The
+    predictive generators' sweeps once hung at 0 % CPU sharded over 2 CPU devices, in
+    the batched LAPACK calls of their qpax QPs; the QP solver of :mod:`zmpjax.control.qp`
+    uses plain XLA operations, tests/test_qp_hang.py.)"""
+    return None
 
 
 def generator_static(c: Mapping[str, np.ndarray]) -> dict:

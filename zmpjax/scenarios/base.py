@@ -48,8 +48,8 @@ class Scenario:
     # batch tile of the engine's vmap (zmpjax.batching.tiled_vmap); None: the whole chunk at once
     tile: int | None = None
     # most local devices a batch is sharded over (None: all), or a function of the static
-    # sizes giving it. 1 where a qpax QP runs inside the loop: sharded over 2 CPU devices
-    # those while loops hung at 0 % CPU (XLA:CPU, jax 0.10.2)
+    # sizes giving it. Every scenario uses all today: the QP loops that hung sharded over 2
+    # CPU devices (batched LAPACK calls, XLA:CPU, jax 0.10.2) use plain XLA since issue 14
     max_devices: int | Callable[[Any], int | None] | None = None
     # record(params) -> dict of arrays: one configuration's time series (figures read these
     # through zmpjax.sweep.engine.run_one, never re-simulating in analysis/)

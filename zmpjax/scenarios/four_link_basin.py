@@ -184,7 +184,6 @@ SCENARIO = register(
         run=four_link_basin,
         record=record,
         tile=32,  # vmapped MPC rollouts over >= 1024 lanes hung (XLA:CPU); tiles of 32 run
-        max_devices=1,  # sharded over 2 CPU devices the MPC's qpax loops hung (XLA:CPU)
     )
 )
 make_params = SCENARIO.make_params

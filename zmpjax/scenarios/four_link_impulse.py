@@ -146,7 +146,6 @@ SCENARIO = register(
         },
         run=four_link_impulse,
         record=record,
-        max_devices=1,  # not checked sharded over CPU devices (the MPC scenarios hung)
     )
 )
 make_params = SCENARIO.make_params

@@ -214,7 +214,6 @@ SCENARIO = register(
         run=four_link_tracking,
         record=record,
         check=check,
-        max_devices=1,  # not checked sharded over CPU devices (the MPC scenarios hung)
     )
 )
 make_params = SCENARIO.make_params
