@@ -2,7 +2,8 @@
 
 Scenario: the robot at y_c = 0.7 m pushed on the centre of body (impulses
 spread over 5–30 kg m/s across the batch), MPC (N = 15, T_s = 0.02 s, DARE
-terminal weight, qpax) for 2 s with RK4 at 1 ms
+terminal weight; QP backend ``dual`` (zmpjax.control.qp, warm-started) and ``qpax``
+side by side) for 2 s with RK4 at 1 ms
 (:func:`zmpjax.sim.four_link.rollout` with the MPC of the controller registry and
 the moving-reference windows of :func:`zmpjax.sim.four_link.mpc_window`), jit(vmap) per batch;
 compile and execution timed apart. Baseline: the thesis's MATLAB 10.3 s
@@ -14,11 +15,18 @@ QP share: the 100 condensed QPs of one run are built and solved apart
 trajectory), so that execution = linearisation/condensing + QP + plant.
 
 Batch 1 runs one scenario without vmap (as a user would), once per
-``--single-impulses`` value; there the QP's unconstrained-first shortcut
+``--single-impulses`` value; there qpax's unconstrained-first shortcut
 (:func:`zmpjax.control.qp.solve`) skips the interior point whenever the ZMP
-limits are inactive. Under vmap both branches run.
+limits are inactive (the dual backend does that by itself).
+
+QP table (``--qp-table``): time per solve of sampled MPC QPs (60 variables, 30 rows) and
+generator QPs (30 variables, 60 rows) at batch 1 (a ``lax.map`` over the problems, one
+at a time, in one call) and 1024 (tiles of 32), for the dual backend (cold and warm
+started from the previous sample's multipliers), qpax, and quadprog / DAQP called per QP
+from Python (what a user would write).
 
 Usage: python benchmarks/bench_mpc.py [--batches 1 8 64] [--repeats 2] [--single-impulses 5 30]
+       [--backends dual qpax] [--qp-table] [--smoke]
 """
 
 from __future__ import annotations
@@ -66,11 +74,19 @@ def _time(f, args, repeats):
     return out, compile_s, float(np.median(ts))
 
 
-def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = True) -> dict:
+def run(
+    batch: int,
+    repeats: int,
+    single_impulse: float = 5.0,
+    shares: bool = True,
+    backend: str = "dual",
+    n: int = N,
+) -> dict:
     q_pose, v0, refs = _inputs(batch, single_impulse)
-
+    refs = tuple(r[:n] for r in refs)
+    shortcut = batch == 1 and backend == "qpax"
     ctrl = dataclasses.replace(
-        CTRL, tuning=dataclasses.replace(CTRL.tuning, qp_shortcut=batch == 1)
+        CTRL, tuning=dataclasses.replace(CTRL.tuning, qp_shortcut=shortcut, qp_backend=backend)
     )
 
     def one_mpc(v):
@@ -86,7 +102,7 @@ def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = Tr
             mfc.MFCController(),
             (q_pose, v),
             sampled(refs),
-            N,
+            n,
             1,
             DT,
             record=True,
@@ -130,7 +146,7 @@ def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = Tr
         return jax.lax.map(one, (a, b))
 
     def solve(P, q, G, h):
-        solve_one = lanes(lambda d: qp.solve(*d, unconstrained_first=batch == 1))
+        solve_one = lanes(lambda d: qp.solve(*d, backend=backend, unconstrained_first=shortcut))
         return jax.lax.map(solve_one, (P, q, G, h))
 
     data, _, t_build = _time(build, (qf, vf), repeats)
@@ -150,6 +166,124 @@ def run(batch: int, repeats: int, single_impulse: float = 5.0, shares: bool = Tr
     )
 
 
+def sampled_qps(n_runs: int):
+    """(60-variable MPC QPs, 30-variable generator QPs), each a tuple (P, q, G, h) with a
+    leading axis of n_runs · samples, in the samples' order within each run."""
+    q_pose = reference_pose(0.7)
+    refs = (jnp.broadcast_to(q_pose, (N, 4)), jnp.zeros((N, 4)), jnp.zeros((N, 4)))
+    imp = jnp.linspace(0.0, 40.0, n_runs) * jnp.resize(jnp.array([1.0, -1.0]), n_runs)
+
+    def one(p):
+        reference, n_samples = mpc_window(refs, N_SUB, CTRL.horizon)
+        x0 = (q_pose, fl.impulse_velocity(q_pose, p))
+        r = rollout(CONTROLLERS["mpc"], CTRL, x0, reference, n_samples, N_SUB, DT, record=True)
+        q, v = r.trace.q[::N_SUB], r.trace.q_dot[::N_SUB]
+        return jax.vmap(lambda a, b: mpc.build_qp(CTRL, a, b, q_pose))(q, v)
+
+    m = jax.jit(jax.vmap(one))(imp)
+    m = tuple(np.asarray(x).reshape(-1, *x.shape[2:]) for x in m)
+    from zmpjax.control import predictive as pr
+
+    Ng, n = 30, 100
+
+    def gen(step):
+        prob = pr.predictive_problem(0.8, 0.05, 1.0, 1e-3, Ng)
+        k = jnp.arange(n)
+        p_ref = step * jnp.floor(jnp.clip(k - 10, 0, None) / 16)
+        states, *_ = pr.constrained_reference(prob, p_ref, p_ref - 0.1, p_ref + 0.1, 0.02)
+        free = states @ prob.F.T
+        Yr = pr.horizon_window(p_ref, Ng)
+        Yh, Yl = pr.horizon_window(p_ref + 0.08, Ng), pr.horizon_window(p_ref - 0.08, Ng)
+        G = jnp.concatenate([prob.Phi, -prob.Phi])
+        return (
+            jnp.broadcast_to(prob.H, (n, Ng, Ng)),
+            (free - Yr) @ prob.Phi,
+            jnp.broadcast_to(G, (n, 2 * Ng, Ng)),
+            jnp.concatenate([Yh - free, free - Yl], axis=1),
+        )
+
+    g = jax.jit(jax.vmap(gen))(jnp.linspace(0.1, 0.4, n_runs))
+    g = tuple(np.asarray(x).reshape(-1, *x.shape[2:]) for x in g)
+    return m, g
+
+
+def _per_solve(f, args, count, repeats=3):
+    c = jax.jit(f).lower(*args).compile()
+    jax.block_until_ready(c(*args))
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(c(*args))
+        ts.append(time.perf_counter() - t0)
+    return min(ts) / count
+
+
+def qp_table(smoke: bool = False) -> None:
+    """Time per solve [µs]: dual cold / warm, qpax, quadprog and DAQP per QP from Python."""
+    import daqp
+    import quadprog
+
+    n_runs = 2 if smoke else 11
+    mpc_qps, gen_qps = sampled_qps(n_runs)
+    big = 16 if smoke else 1024
+    single = 10 if smoke else 200
+    print(
+        "QPs | vars x rows | batch | dual cold [us] | dual warm [us] | qpax [us] | "
+        "quadprog (Python loop) [us] | DAQP (Python loop) [us] | qpax / dual warm | "
+        "dual factorisations median/p99 cold, warm"
+    )
+    for name, qps in (("MPC", mpc_qps), ("generator", gen_qps)):
+        P, q, G, h = (jnp.asarray(x) for x in qps)
+        cold = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h))
+        prev = jnp.concatenate([jnp.zeros((1, G.shape[1])), cold.lam[:-1]])
+        warm = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h, prev))
+        it_c, it_w = np.asarray(cold.iterations), np.asarray(warm.iterations)
+        for batch in (1, big):
+            sl = slice(0, single if batch == 1 else batch)
+            args = tuple(x[sl] for x in (P, q, G, h))
+            k = args[0].shape[0]
+            if batch == 1:
+
+                def dual_cold(*a):
+                    return jax.lax.map(lambda d: qp.solve(*d).x, a)
+
+                def dual_warm(*a):  # the previous sample's multipliers, as in a rollout
+                    def step(lam, d):
+                        r = qp.solve(*d, lam)
+                        return jnp.where(r.converged, r.lam, lam), r.x
+
+                    return jax.lax.scan(step, jnp.zeros(a[3].shape[1]), a)[1]
+
+                def qpax_(*a):
+                    return jax.lax.map(lambda d: qp.solve(*d, backend="qpax").x, a)
+
+                t_c = _per_solve(dual_cold, args, k)
+                t_w = _per_solve(dual_warm, args, k)
+                t_q = _per_solve(qpax_, args, k)
+            else:
+                lanes = functools.partial(tiled_vmap, tile=TILE)
+                t_c = _per_solve(lanes(lambda d: qp.solve(*d).x), (args,), k)
+                t_w = _per_solve(lanes(lambda d: qp.solve(*d).x), ((*args, prev[sl]),), k)
+                t_q = _per_solve(lanes(lambda d: qp.solve(*d, backend="qpax").x), (args,), k)
+            npa = [np.array(x) for x in args]
+            t0 = time.perf_counter()
+            for i in range(k):
+                quadprog.solve_qp(npa[0][i], -npa[1][i], -npa[2][i].T, -npa[3][i], 0)
+            t_qp = (time.perf_counter() - t0) / k
+            t0 = time.perf_counter()
+            for i in range(k):
+                daqp.solve(npa[0][i], npa[1][i], npa[2][i], npa[3][i])
+            t_da = (time.perf_counter() - t0) / k
+            nv, nr = G.shape[2], G.shape[1]
+            print(
+                f"{name} | {nv} x {nr} | {batch} | {t_c * 1e6:.1f} | {t_w * 1e6:.1f} | "
+                f"{t_q * 1e6:.0f} | {t_qp * 1e6:.1f} | {t_da * 1e6:.1f} | {t_q / t_w:.0f}x | "
+                f"{np.median(it_c):.0f}/{np.percentile(it_c, 99):.0f}, "
+                f"{np.median(it_w):.0f}/{np.percentile(it_w, 99):.0f}",
+                flush=True,
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
@@ -164,26 +298,45 @@ def main() -> None:
     ap.add_argument(
         "--share-max-batch", type=int, default=64, help="measure the QP share up to this batch"
     )
+    ap.add_argument("--backends", nargs="+", default=["dual", "qpax"], choices=qp.BACKENDS)
+    ap.add_argument("--qp-table", action="store_true", help="also the per-solve QP table")
+    ap.add_argument("--no-scenario", action="store_true", help="only the QP table")
+    ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
     a = ap.parse_args()
+    n = N
+    if a.smoke:
+        a.batches, a.repeats, a.single_impulses, a.backends = [2], 1, [5.0], ["dual"]
+        a.share_max_batch, n = 0, 2 * N_SUB
     print(
-        f"jax {jax.__version__}, {os.cpu_count()} CPUs, load {open('/proc/loadavg').read().split()[:3]}"
+        f"jax {jax.__version__}, {os.cpu_count()} CPUs, {jax.local_device_count()} devices, "
+        f"load {open('/proc/loadavg').read().split()[:3]}"
     )
-    print(
-        "batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | MFC per run [ms] | "
-        "condensing share | QP share | QPs converged | all runs' QPs ok | QPs by the shortcut"
-    )
-    cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
-    for b, imp in cases:
-        r = run(
-            b, a.repeats if b <= 64 else 1, imp if imp is not None else 5.0, b <= a.share_max_batch
-        )
-        label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
+    if a.qp_table or a.smoke:
+        qp_table(smoke=a.smoke)
+    if not a.no_scenario:
         print(
-            f"{label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.2f} | {r['mpc_per_run']:.3f} | "
-            f"{10.3 / r['mpc_per_run']:.0f}x | {r['mfc_per_run'] * 1e3:.2f} | {r['build_share']:.0%} | "
-            f"{r['qp_share']:.0%} | {r['converged']:.3f} | {r['all_ok']} | {r['shortcut']:.0%}",
-            flush=True,
+            "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | "
+            "MFC per run [ms] | condensing share | QP share | QPs converged | all runs' QPs ok"
         )
+    cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
+    for backend in [] if a.no_scenario else a.backends:
+        for b, imp in cases:
+            r = run(
+                b,
+                a.repeats if b <= 64 else 1,
+                imp if imp is not None else 5.0,
+                b <= a.share_max_batch,
+                backend,
+                n,
+            )
+            label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
+            print(
+                f"{backend} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
+                f"{r['mpc_per_run']:.4f} | {10.3 / r['mpc_per_run']:.0f}x | "
+                f"{r['mfc_per_run'] * 1e3:.2f} | {r['build_share']:.0%} | {r['qp_share']:.0%} | "
+                f"{r['converged']:.3f} | {r['all_ok']}",
+                flush=True,
+            )
     print(f"load after {open('/proc/loadavg').read().split()[:3]}")
 
 

@@ -114,7 +114,8 @@ TABLE_3_2 = ClaimSpec(
     check=lambda f, t: f["speedup"] >= t["min_speedup"],
     why=lambda f: (
         f"the MPC is {f['speedup']:.0f}× faster than the thesis's, below the 100× target "
-        "on this machine now: the interior-point QP (qpax) dominates where the ZMP limits are active "
+        "on this machine now: the QP (dual active set, zmpjax.control.qp) and the condensing "
+        "dominate where the ZMP limits are active "
         "(benchmarks/RESULTS.md)"
     ),
 )
@@ -318,7 +319,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     claims.append(t_claim)
     intro = (
         "Four-link robot (Table 3.1) with MFC, ATR and MPC (N = 15, T_s = 0.02 s, DARE terminal "
-        "weight, qpax interior point); RK4 at 1 ms. "
+        "weight, warm-started dual active-set QP of zmpjax.control.qp); RK4 at 1 ms. "
         f"{'Tiny' if tiny else 'Quick' if quick else 'Full'} grids; section time "
         f"{time.perf_counter() - t0:.0f} s."
     )

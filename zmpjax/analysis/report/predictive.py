@@ -302,7 +302,8 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     }
     intro = (
         "Generators compared on one 50 ms generator grid (5 ms simulation step, the QP generator "
-        "solves a 32-variable QP per sample with qpax), horizon 1.6 s, Q = 1; bounds of the QP = the "
+        "solves a 32-variable QP per sample with the warm-started dual active-set solver of "
+        "zmpjax.control.qp), horizon 1.6 s, Q = 1; bounds of the QP = the "
         "RoT (support polygon, hull in double support) shrunk by 2 cm. `planned_zmp_margin` is the "
         "least distance of the planned ZMP inside the RoT at the generator samples."
     )
