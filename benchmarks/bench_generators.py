@@ -2,7 +2,8 @@
 
 Generators (zmpjax.control.generators): Kajita's preview control (baseline),
 the second paper's analytic predictive generator (eq. 10) and its ZMP-limited
-QP version (eq. 12, one qpax QP per generator sample). Two workloads, each
+QP version (eq. 12, one QP per generator sample; the dual active-set backend of
+zmpjax.control.qp, and qpax as the baseline row of the reference). Two workloads, each
 ``jit(vmap(...))`` over a batch of gaits, compile (``lower().compile()``) timed
 apart from execution (best of ``--reps`` warm runs):
 
@@ -11,7 +12,7 @@ apart from execution (best of ``--reps`` warm runs):
 * ``push test``: the whole ``cart_walking`` configuration (generator + 363
   pushed runs at 5 ms), the sweep's cost per configuration.
 
-    python benchmarks/bench_generators.py [--batch 16] [--reps 2]
+    python benchmarks/bench_generators.py [--batch 16] [--reps 2] [--no-qpax] [--smoke]
 """
 
 from __future__ import annotations
@@ -22,9 +23,11 @@ import platform
 import time
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 import zmpjax  # noqa: F401  (float64)
+from zmpjax.control import predictive as pr
 from zmpjax.control.generators import GENERATORS, generate_reference
 from zmpjax.gait import walking_pattern
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params
@@ -59,6 +62,30 @@ def reference_only(p):
     return g.planned_zmp, g.qp_failed
 
 
+def reference_qpax(p):
+    """The ZMP-limited generator's reference with the qpax backend (the baseline)."""
+    g_, gen, T = p.gait, p.gen, p.preview.T
+    pat = walking_pattern(
+        T,
+        p.n_samples,
+        p.sagittal.step_size,
+        g_.step_time,
+        g_.double_support,
+        g_.n_steps,
+        p.max_steps,
+        rot_half_width=p.foot.rot_half_width(p.model.safety_margin),
+    )
+    z, g = p.model.com_height, p.model.gravity
+    prob = pr.predictive_problem(
+        z, T, gen.predictive_Q, gen.predictive_R, gen.n_horizon,
+        jnp.round(gen.predictive_horizon / T), g,
+    )  # fmt: skip
+    states, _, conv, _ = pr.constrained_reference(
+        prob, pat.zmp, pat.lower, pat.upper, gen.zmp_bound_margin, backend="qpax"
+    )
+    return states[:, 0], ~conv
+
+
 def timed(fn, params, reps: int) -> tuple[float, float]:
     t0 = time.perf_counter()
     compiled = jax.jit(jax.vmap(fn)).lower(params).compile()
@@ -75,21 +102,32 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--no-qpax", action="store_true", help="leave out the qpax baseline row")
+    ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
     args = ap.parse_args()
+    if args.smoke:
+        args.batch, args.reps, args.no_qpax = 2, 1, True
     load0 = os.getloadavg()
     rows = []
     for gen in GENERATORS:
         params = make_params(columns(gen, args.batch))
         n_gen = params.n_samples
         c_ref, t_ref = timed(reference_only, params, args.reps)
-        c_run, t_run = timed(cart_walking, params, args.reps)
+        if args.smoke:
+            c_run = t_run = float("nan")
+        else:
+            c_run, t_run = timed(cart_walking, params, args.reps)
         rows.append((gen, n_gen, c_ref, t_ref / args.batch, c_run, t_run / args.batch))
+        if gen == "predictive_constrained" and not args.no_qpax:
+            c_q, t_q = timed(reference_qpax, params, args.reps)
+            nan = float("nan")
+            rows.append((gen + " (qpax)", n_gen, c_q, t_q / args.batch, nan, nan))
     load1 = os.getloadavg()
     base_ref, base_run = rows[0][3], rows[0][5]
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, JAX {jax.__version__} "
-        f"{jax.default_backend()}, batch {args.batch}, best of {args.reps}; load average "
-        f"{load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
+        f"{jax.default_backend()}, {jax.local_device_count()} devices, batch {args.batch}, best of "
+        f"{args.reps}; load average {load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
     )
     print(
         "| generator | generator samples | compile ref [s] | reference [ms/cfg] | × preview "
@@ -101,8 +139,8 @@ def main() -> None:
             f"| {gen} | {n} | {c_ref:.1f} | {t_ref * 1e3:.2f} | {t_ref / base_ref:.1f}× "
             f"| {c_run:.1f} | {t_run * 1e3:.1f} | {t_run / base_run:.1f}× |"
         )
-    qp = rows[2]
-    print(f"QP generator: {qp[3] / qp[1] * 1e3:.2f} ms per QP (32 variables, 64 inequalities)")
+    for r in rows[2:]:
+        print(f"{r[0]}: {r[3] / r[1] * 1e3:.3f} ms per QP (32 variables, 64 inequalities)")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,9 @@ import jax.numpy as jnp
 from jax import Array
 
 PIVOT_FLOOR = 1e-300  # a pivot ≤ this is replaced (the result is then checked by the caller)
+UNROLL = (
+    1  # fori_loop unroll: 4 was 2.5x and 60 was 8x slower per QP on the CPU (and slow to compile)
+)
 
 
 def cholesky(A: Array) -> tuple[Array, Array]:
@@ -35,7 +38,7 @@ def cholesky(A: Array) -> tuple[Array, Array]:
         L = jax.lax.dynamic_update_slice(L, col[:, None], (0, k))
         return S - jnp.outer(col, col), L, jnp.minimum(min_pivot, piv)
 
-    _, L, min_pivot = jax.lax.fori_loop(0, n, body, (A, jnp.zeros_like(A), jnp.inf))
+    _, L, min_pivot = jax.lax.fori_loop(0, n, body, (A, jnp.zeros_like(A), jnp.inf), unroll=UNROLL)
     return L, min_pivot
 
 
@@ -53,7 +56,7 @@ def solve_lower(L: Array, B: Array) -> Array:
         col = jnp.where(idx > k, L[:, k], 0.0)
         return R - jnp.outer(col, xk), X
 
-    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)))
+    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)), unroll=UNROLL)
     return X[:, 0] if vec else X
 
 
@@ -72,7 +75,7 @@ def solve_upper_t(L: Array, B: Array) -> Array:
         row = jnp.where(idx < k, L[k, :], 0.0)
         return R - jnp.outer(row, xk), X
 
-    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)))
+    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)), unroll=UNROLL)
     return X[:, 0] if vec else X
 
 
