@@ -5,7 +5,7 @@
 With P = L Lᵀ, x(λ) = x_u − P⁻¹Gᵀλ (x_u = −P⁻¹q the unconstrained minimiser), and the
 dual is the non-negatively constrained QP in p variables
 
-    min_λ ½ λᵀ D λ + dᵀ λ,  λ ≥ 0,   D = M Mᵀ... = (L⁻¹Gᵀ)ᵀ(L⁻¹Gᵀ),  d = h − G x_u,
+    min_λ ½ λᵀ D λ + dᵀ λ,  λ ≥ 0,   D = MᵀM,  M = L⁻¹Gᵀ,  d = h − G x_u = h + Mᵀ L⁻¹q,
 
 whose gradient s = Dλ + d = h − G x(λ) is the primal slack. KKT: λ ≥ 0, s ≥ 0,
 λᵢ sᵢ = 0. Three phases, all plain XLA (:mod:`zmpjax.control.qp.linalg`):
@@ -45,7 +45,7 @@ STATUS_NAMES = ("converged", "iteration cap", "infeasible", "not convex")
 
 TOL = 1e-9  # KKT tolerance on the scaled problem (slack and multipliers)
 MAX_ITER = 50  # interior-point iterations
-PDAS_ITER = 4  # active-set steps before the interior point
+PDAS_ITER = 20  # active-set steps before the interior point (no sampled QP needed more)
 FARKAS_TOL = 1e-8  # |Gᵀv| below and hᵀv under minus this (scaled rows, max v = 1): infeasible
 
 
@@ -61,7 +61,7 @@ class _Dual(NamedTuple):
     d: Array  # (p,)
     M: Array  # (n, p) L⁻¹Gᵀ (scaled rows)
     L: Array  # (n, n)
-    x_u: Array  # (n,)
+    w: Array  # (n,) L⁻¹q, so that x(λ) = −L⁻ᵀ(w + Mλ)
     lam_scale: Array  # (p,) λ_caller = λ_scaled / lam_scale
     convex: Array  # () bool
 
@@ -92,9 +92,9 @@ def factor(P: Array, G: Array) -> Factor:
 
 
 def _dual(f: Factor, q: Array, h: Array) -> _Dual:
-    x_u = -la.cho_solve(f.L, q * f.p_scale)
-    d = h / f.row_norm - f.G @ x_u
-    return _Dual(f.D, d, f.M, f.L, x_u, f.row_norm * f.p_scale, f.convex)
+    w = la.solve_lower(f.L, q * f.p_scale)
+    d = h / f.row_norm + f.M.T @ w
+    return _Dual(f.D, d, f.M, f.L, w, f.row_norm * f.p_scale, f.convex)
 
 
 def _kkt_ok(lam, s, active, tol):
@@ -152,8 +152,9 @@ def _interior_point(dual: _Dual, tol: float, max_iter: int, skip: Array):
     def farkas(lam):
         """v = λ/max λ ≥ 0 with Gᵀv ≈ 0 and hᵀv < 0: no x has G x ≤ h (scaled rows)."""
         v = lam / jnp.max(lam)
-        Gtv = dual.L @ (dual.M @ v)  # = Gᵀv (M = L⁻¹Gᵀ)
-        htv = d @ v + dual.x_u @ Gtv
+        Mv = dual.M @ v
+        Gtv = dual.L @ Mv  # = Gᵀv (M = L⁻¹Gᵀ)
+        htv = d @ v - dual.w @ Mv  # hᵀv = dᵀv − (Mᵀw)ᵀv
         return (jnp.max(jnp.abs(Gtv)) <= FARKAS_TOL) & (htv < -FARKAS_TOL)
 
     def body(c):
@@ -231,6 +232,6 @@ def solve_factored(
         ok1 | polished | ip_done, CONVERGED, jnp.where(flag == 2, INFEASIBLE, ITERATION_CAP)
     )
     status = jnp.where(dual.convex, status, NOT_CONVEX).astype(jnp.int32)
-    x = dual.x_u - la.solve_upper_t(dual.L, dual.M @ lam)
+    x = -la.solve_upper_t(dual.L, dual.w + dual.M @ lam)
     x = jnp.where(status == CONVERGED, x, jnp.nan)
     return DualResult(x=x, lam=lam / dual.lam_scale, status=status, iterations=k1 + k2 + k3)

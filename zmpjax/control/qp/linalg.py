@@ -30,15 +30,17 @@ def cholesky(A: Array) -> tuple[Array, Array]:
     n = A.shape[-1]
     idx = jnp.arange(n)
 
-    def body(k, c):
-        S, L, min_pivot = c
-        piv = S[k, k]
+    def body(k, c):  # rows, not columns: S stays symmetric, row k of Lᵀ = column k of L
+        S, U, min_pivot = c
+        row = S[k]
+        piv = row[k]
         d = jnp.sqrt(jnp.maximum(piv, PIVOT_FLOOR))
-        col = jnp.where(idx >= k, S[:, k] / d, 0.0)
-        L = jax.lax.dynamic_update_slice(L, col[:, None], (0, k))
-        return S - jnp.outer(col, col), L, jnp.minimum(min_pivot, piv)
+        u = jnp.where(idx >= k, row / d, 0.0)
+        U = jax.lax.dynamic_update_slice(U, u[None], (k, 0))
+        return S - jnp.outer(u, u), U, jnp.minimum(min_pivot, piv)
 
-    _, L, min_pivot = jax.lax.fori_loop(0, n, body, (A, jnp.zeros_like(A), jnp.inf), unroll=UNROLL)
+    _, U, min_pivot = jax.lax.fori_loop(0, n, body, (A, jnp.zeros_like(A), jnp.inf), unroll=UNROLL)
+    L = U.T
     return L, min_pivot
 
 
