@@ -236,6 +236,10 @@ def qp_table(smoke: bool = False) -> None:
         P, q, G, h = (jnp.asarray(x) for x in qps)
         cold = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h))
         prev = jnp.concatenate([jnp.zeros((1, G.shape[1])), cold.lam[:-1]])
+        if name == "generator":  # its rows move one sample per QP: shift as the generator does
+            half = prev.shape[1] // 2
+            hi, lo = prev[:, :half], prev[:, half:]
+            prev = jnp.concatenate([hi[:, 1:], hi[:, -1:], lo[:, 1:], lo[:, -1:]], axis=1)
         warm = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h, prev))
         it_c, it_w = np.asarray(cold.iterations), np.asarray(warm.iterations)
         for batch in (1, big):
@@ -247,10 +251,20 @@ def qp_table(smoke: bool = False) -> None:
                 def dual_cold(*a):
                     return jax.lax.map(lambda d: qp.solve(*d).x, a)
 
-                def dual_warm(*a):  # the previous sample's multipliers, as in a rollout
+                shift = name == "generator"
+
+                def dual_warm(
+                    *a, shift=shift
+                ):  # the previous sample's multipliers, as in a rollout
                     def step(lam, d):
                         r = qp.solve(*d, lam)
-                        return jnp.where(r.converged, r.lam, lam), r.x
+                        lam = jnp.where(r.converged, r.lam, lam)
+                        if shift:
+                            h2 = lam.shape[0] // 2
+                            lam = jnp.concatenate(
+                                [lam[1:h2], lam[h2 - 1 : h2], lam[h2 + 1 :], lam[-1:]]
+                            )
+                        return lam, r.x
 
                     return jax.lax.scan(step, jnp.zeros(a[3].shape[1]), a)[1]
 
