@@ -116,7 +116,10 @@ def run(
     lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE)
     args = (v0[0],) if batch == 1 else (v0,)
     (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
-    _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
+    if n < N:  # --smoke: no MFC baseline
+        c_mfc = t_mfc = float("nan")
+    else:
+        _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
     if batch == 1:
         qs, vs, ok = qs[None], vs[None], ok[None]
     if not shares:
@@ -224,7 +227,22 @@ def qp_table(smoke: bool = False) -> None:
     import quadprog
 
     n_runs = 2 if smoke else 11
-    mpc_qps, gen_qps = sampled_qps(n_runs)
+    if smoke:  # random problems of the two shapes: no rollout to compile
+        rng = np.random.default_rng(0)
+
+        def rand(n, p, k=32):
+            A = rng.standard_normal((k, n, n))
+            P = A @ A.transpose(0, 2, 1) + np.eye(n)
+            return (
+                P,
+                rng.standard_normal((k, n)),
+                rng.standard_normal((k, p, n)),
+                rng.random((k, p)),
+            )
+
+        mpc_qps, gen_qps = rand(60, 30), rand(30, 60)
+    else:
+        mpc_qps, gen_qps = sampled_qps(n_runs)
     big = 16 if smoke else 1024
     single = 10 if smoke else 200
     print(
@@ -242,7 +260,7 @@ def qp_table(smoke: bool = False) -> None:
             prev = jnp.concatenate([hi[:, 1:], hi[:, -1:], lo[:, 1:], lo[:, -1:]], axis=1)
         warm = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h, prev))
         it_c, it_w = np.asarray(cold.iterations), np.asarray(warm.iterations)
-        for batch in (1, big):
+        for batch in (1,) if smoke else (1, big):
             sl = slice(0, single if batch == 1 else batch)
             args = tuple(x[sl] for x in (P, q, G, h))
             k = args[0].shape[0]
@@ -319,7 +337,7 @@ def main() -> None:
     a = ap.parse_args()
     n = N
     if a.smoke:
-        a.batches, a.repeats, a.single_impulses, a.backends = [2], 1, [5.0], ["dual"]
+        a.batches, a.repeats, a.single_impulses, a.backends = [1], 1, [5.0], ["dual"]
         a.share_max_batch, n = 0, 2 * N_SUB
     print(
         f"jax {jax.__version__}, {os.cpu_count()} CPUs, {jax.local_device_count()} devices, "
