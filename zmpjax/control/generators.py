@@ -118,11 +118,13 @@ def check_generator(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> 
 
 
 def devices_for_generator(static: Mapping) -> int | None:
-    """Scenario.max_devices of a cart scenario: all devices for every generator. (The
-    predictive generators' sweeps once hung at 0 % CPU sharded over 2 CPU devices, in
-    the batched LAPACK calls of their qpax QPs; the QP solver of :mod:`zmpjax.control.qp`
-    uses plain XLA operations, tests/test_qp_hang.py.)"""
-    return None
+    """Scenario.max_devices of a cart scenario: all devices for preview control, one for
+    the predictive generators. Sharded over 2 CPU devices the full
+    sweeps/predictive_generators.yaml still hung at 0 % CPU after the QP solver became
+    plain XLA (issue 14): the native stack sat in ``jax::QrFactorization`` →
+    ``jax::ParallelBatchMap`` (the batched LAPACK QR of the gain row in
+    :func:`zmpjax.control.predictive.predictive_problem`, once per configuration)."""
+    return None if static.get("generator", "preview") == "preview" else 1
 
 
 def generator_static(c: Mapping[str, np.ndarray]) -> dict:
