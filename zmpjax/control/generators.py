@@ -118,13 +118,12 @@ def check_generator(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> 
 
 
 def devices_for_generator(static: Mapping) -> int | None:
-    """Scenario.max_devices of a cart scenario: all devices for preview control, one for
-    the predictive generators. Sharded over 2 CPU devices the full
-    sweeps/predictive_generators.yaml still hung at 0 % CPU after the QP solver became
-    plain XLA (issue 14): the native stack sat in ``jax::QrFactorization`` →
-    ``jax::ParallelBatchMap`` (the batched LAPACK QR of the gain row in
-    :func:`zmpjax.control.predictive.predictive_problem`, once per configuration)."""
-    return None if static.get("generator", "preview") == "preview" else 1
+    """Scenario.max_devices of a cart scenario: all devices for every generator. (Sharded
+    over 2 CPU devices the predictive generators' sweeps hung at 0 % CPU in batched
+    LAPACK calls — qpax's, then ``jax::QrFactorization`` of the gain row — until the QP
+    solver and :func:`zmpjax.control.predictive.predictive_problem` became plain XLA,
+    issue 14.)"""
+    return None
 
 
 def generator_static(c: Mapping[str, np.ndarray]) -> dict:

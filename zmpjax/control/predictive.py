@@ -120,10 +120,38 @@ def predictive_problem(
     H = Phi.T @ WPhi + (R / Q) * eye
     # k = e₁ᵀ H⁻¹ ΦᵀW from the QR factors of the stacked least-squares matrix
     # M = [WΦ; √(R/Q) I] (H = MᵀM): cond(M) = √cond(H), which keeps small R/Q accurate
+    # (Householder in plain XLA: the batched LAPACK QR hung sharded over 2 CPU devices)
     M = jnp.concatenate([WPhi, jnp.sqrt(R / Q) * eye])
-    Qm, Rm = jnp.linalg.qr(M)
-    gain = jax.scipy.linalg.solve_triangular(Rm, Qm[:n_horizon].T, lower=False)[0]
+    gain = _first_row_of_pinv(M)[:n_horizon]
     return PredictiveProblem(A=A, B=B, F=F, Phi=Phi, weight=weight, H=H, gain=gain)
+
+
+def _first_row_of_pinv(M: Array) -> Array:
+    """e₁ᵀ M⁺ (m,) of a full-column-rank M (m, n): with M = Q R (Householder, plain XLA
+    ops), e₁ᵀ R⁻¹ Q₁ᵀ = (Q [y; 0])ᵀ where Rᵀ y = e₁."""
+    m, n = M.shape
+    idx = jnp.arange(m)
+
+    def reflect(k, c):
+        A, V = c
+        x = jnp.where(idx >= k, A[:, k], 0.0)
+        xk = x[k]
+        alpha = -jnp.where(xk >= 0, 1.0, -1.0) * jnp.sqrt(x @ x)
+        v = x - alpha * (idx == k)
+        v = v / jnp.sqrt(jnp.maximum(v @ v, 1e-300))
+        A = A - 2.0 * jnp.outer(v, v @ A)
+        return A, jax.lax.dynamic_update_slice(V, v[None], (k, 0))
+
+    A, V = jax.lax.fori_loop(0, n, reflect, (M, jnp.zeros((n, m))))
+    Rt = jnp.tril(A[:n].T)
+    y = qp.linalg.solve_lower(Rt, jnp.zeros(n).at[0].set(1.0))
+    z = jnp.concatenate([y, jnp.zeros(m - n)])
+
+    def apply(i, z):  # z ← H_k z for k = n−1 … 0: Q [y; 0] = H_0 ⋯ H_{n−1} [y; 0]
+        v = V[n - 1 - i]
+        return z - 2.0 * v * (v @ z)
+
+    return jax.lax.fori_loop(0, n, apply, z)
 
 
 def closed_loop_radius(problem: PredictiveProblem) -> Array:
