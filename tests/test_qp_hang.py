@@ -75,7 +75,8 @@ def test_batched_cholesky_in_scan_on_two_devices():
 
 def test_mpc_and_generator_sweeps_sharded_over_two_devices_repeatedly(tmp_path):
     """The four-link MPC basin and the QP-generator walking sweep, sharded over both
-    devices, three times each (the hang was intermittent in size, never in outcome)."""
+    devices, three times each. (A chunk of 16 QP-generator configurations hung in the
+    batched LAPACK QR of predictive_problem until it became plain XLA; 4 did not.)"""
     (tmp_path / "mpc.yaml").write_text(
         "name: hang_mpc\nscenario: four_link_basin\n"
         "fixed: {controller: mpc, com_height: 0.7, sim_time: 0.4}\n"
@@ -87,8 +88,8 @@ def test_mpc_and_generator_sweeps_sharded_over_two_devices_repeatedly(tmp_path):
         "fixed: {preview_T: 0.05, sim_substeps: 10, step_time: 1.0, predictive_horizon: 1.6,\n"
         "        zmp_bound_margin: 0.02, generator: predictive_constrained, n_steps: 2,\n"
         "        accel_step_time: 1.5, stop_step_time: 1.5, settle_time: 2.0}\n"
-        "grid:\n  step_size: {values: [0.1, 0.3]}\n  double_support: {values: [0.2, 0.4]}\n"
-        "chunk: 4\n"
+        "grid:\n  step_size: {values: [0.1, 0.2, 0.3, 0.4]}\n"
+        "  double_support: {values: [0.2, 0.4, 0.6, 0.8]}\nchunk: 16\n"
     )
     out = run_two_devices(
         """
@@ -106,7 +107,7 @@ def test_mpc_and_generator_sweeps_sharded_over_two_devices_repeatedly(tmp_path):
     assert "ok" in out
     import pyarrow.dataset as ds
 
-    for name, rows in (("mpc", 64), ("gen", 4)):
+    for name, rows in (("mpc", 64), ("gen", 16)):
         tables = [
             ds.dataset(sorted((tmp_path / f"out_{name}_{i}").rglob("*.parquet"))).to_table()
             for i in range(3)
