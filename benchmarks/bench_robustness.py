@@ -30,11 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from zmpjax.sweep.engine import run_sweep
+from zmpjax.sweep.storage import load
 
-from zmpjax.sweep.engine import run_sweep  # noqa: E402
-from zmpjax.sweep.storage import load  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _yaml(scenario: str, com_heights: str | None, smoke: bool, subset=()) -> str:
