@@ -19,7 +19,7 @@ import pytest
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
 from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
+from zmpjax.testing.toy_scenario import TOY_CLI, TOY_SWEEP, write_sweep
 
 KILL_SWEEP = """\
 name: dask_kill
@@ -123,20 +123,13 @@ def test_unreachable_scheduler_is_one_line_error(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "out").exists()  # nothing written
 
 
-CLIENT = (
-    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
-    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
-    "sys.exit(cli.main(sys.argv[1:]))"
-)
-
-
 def test_killed_client_then_resume_on_the_same_cluster(cluster, tmp_path):
     """SIGKILL the process driving the sweep (the Dask client) mid-run; the cluster
     lives on, the lock dies with the client, and the re-run completes exactly."""
     path = write_sweep(tmp_path, KILL_SWEEP)
     reference = load(engine.run_sweep(path, tmp_path / "local"))
     out = tmp_path / "dask"
-    argv = [sys.executable, "-c", CLIENT, "sweep", str(path), "--out", str(out), "--quiet"]
+    argv = [sys.executable, "-c", TOY_CLI, "sweep", str(path), "--out", str(out), "--quiet"]
     argv += ["--scheduler", cluster.scheduler_address]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120

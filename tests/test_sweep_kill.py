@@ -16,23 +16,10 @@ import pandas as pd
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
 from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from zmpjax.testing.toy_scenario import write_sweep
+from zmpjax.testing.toy_scenario import SLOW_SWEEP, TOY_CLI, write_sweep
 
-# 80 configurations in 20 chunks of ~40 ms each: a window of ~1 s to kill in.
-KILL_SWEEP = """\
-name: kill
-scenario: toy_oscillator
-fixed: {n_steps: 100000, t_end: 2.0}
-grid:
-  omega: {linspace: [1.0, 5.0, 40]}
-  zeta: {values: [0.1, 0.2]}
-chunk: 4
-"""
-CLI = (
-    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
-    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
-    "sys.exit(cli.main(sys.argv[1:]))"
-)
+KILL_SWEEP = SLOW_SWEEP.replace("name: slow", "name: kill")
+CLI = TOY_CLI
 
 
 def _cli(path: Path, out: Path, *extra: str) -> subprocess.Popen:

@@ -16,7 +16,7 @@ from zmpjax.config import ConfigError
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
 from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
-from zmpjax.testing.toy_scenario import TOY_SWEEP, write_sweep
+from zmpjax.testing.toy_scenario import SLOW_SWEEP, TOY_CLI, TOY_SWEEP, write_sweep
 
 HOLD = textwrap.dedent(
     """
@@ -71,32 +71,16 @@ def test_lock_is_released_when_its_holder_is_killed(tmp_path, holder):
     engine.run_sweep(path, out, quiet=True)
 
 
-SLOW = """\
-name: slow
-scenario: toy_oscillator
-fixed: {n_steps: 100000, t_end: 2.0}
-grid:
-  omega: {linspace: [1.0, 5.0, 40]}
-  zeta: {values: [0.1, 0.2]}
-chunk: 4
-"""
-CLI = (
-    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
-    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
-    "sys.exit(cli.main(sys.argv[1:]))"
-)
-
-
 @pytest.mark.parametrize("second", [[], ["--no-resume"], ["--force"]])
 def test_two_concurrent_cli_runs_on_one_folder(tmp_path, second):
     """A second CLI run into a folder a first one is writing (stopped mid-run with
     SIGSTOP meanwhile, so that it cannot finish first) refuses with one line
     naming it, deletes nothing (not with --no-resume or --force either), and the
     first run finishes with exactly the uninterrupted dataset."""
-    path = write_sweep(tmp_path, SLOW)
+    path = write_sweep(tmp_path, SLOW_SWEEP)
     reference = load(engine.run_sweep(path, tmp_path / "reference"))
     out = tmp_path / "out"
-    argv = [sys.executable, "-c", CLI, "sweep", str(path), "--out", str(out), "--quiet"]
+    argv = [sys.executable, "-c", TOY_CLI, "sweep", str(path), "--out", str(out), "--quiet"]
     first = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while len(list(out.glob("part-*.parquet"))) < 2:

@@ -146,3 +146,22 @@ def write_sweep(folder, text: str = TOY_SWEEP, name: str = "toy.yaml"):
     path = folder / name
     path.write_text(text)
     return path
+
+
+SLOW_SWEEP = """\
+name: slow
+scenario: toy_oscillator
+fixed: {n_steps: 100000, t_end: 2.0}
+grid:
+  omega: {linspace: [1.0, 5.0, 40]}
+  zeta: {values: [0.1, 0.2]}
+chunk: 4
+"""
+"""80 configurations in 20 chunks of ~40 ms each: a window of ~1 s to kill or lock in."""
+
+TOY_CLI = (
+    "import sys; from zmpjax.testing import toy_scenario; from zmpjax import cli;"
+    "cli.COMMAND_MODULES = ('zmpjax.sweep.commands',);"
+    "sys.exit(cli.main(sys.argv[1:]))"
+)
+"""``python -c TOY_CLI sweep ...``: the zmpjax CLI in a child process that knows the toy."""
