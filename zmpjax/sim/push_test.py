@@ -204,6 +204,14 @@ class PushPlan(NamedTuple):
     kick_index: Array  # (n_impulses,) simulation samples
     end_index: Array  # () the last sample checked
 
+    def run(self, model, pushes: Pushes, x0=None, reference=None, record: object = False):
+        """The combined law's closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
+        (default: the reference's first state) over ``reference`` (default: all of it)."""
+        x0 = (self.ref[0, 0], self.ref[0, 1]) if x0 is None else x0
+        reference = self.reference if reference is None else reference
+        law = CONTROLLERS["combined"]
+        return rollout(law, self.law, model, self.h, x0, reference, pushes, record)
+
 
 def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -> PushPlan:
     """Steps 1 and the set-up of step 2 of the module docstring (no run yet); arguments
@@ -283,16 +291,7 @@ def pushed_runs(
     kick = jnp.concatenate([jnp.full(n_imp, dv), jnp.full(n_imp, -dv), jnp.zeros(1)])
     kick_at = jnp.concatenate([plan.kick_index, plan.kick_index, jnp.full(1, -1, jnp.int32)])
     ref = plan.ref
-    out = rollout(
-        CONTROLLERS["combined"],
-        plan.law,
-        p.model,
-        plan.h,
-        (ref[0, 0], ref[0, 1]),
-        plan.reference,
-        Pushes(kick, kick_at, plan.end_index),
-        record,
-    )
+    out = plan.run(p.model, Pushes(kick, kick_at, plan.end_index), record=record)
     return PushSetup(
         pattern=plan.pattern,
         sim_pattern=plan.sim_pattern,

@@ -48,7 +48,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.control.zmp_limit import omega
-from zmpjax.sim.cart import CONTROLLERS, CartReference, Pushes, rollout
+from zmpjax.sim.cart import CartReference, Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 
 PHASES = ("single_support", "double_support", "acceleration", "stopping", "settle")
@@ -69,16 +69,8 @@ class Nominal(NamedTuple):
 
 def nominal_run(p, plan: PushPlan, final_rot: tuple[Array, Array]) -> Nominal:
     """The unpushed run of :func:`~zmpjax.sim.push_test.pushed_runs`, recorded."""
-    ref = plan.ref
-    out = rollout(
-        CONTROLLERS["combined"],
-        plan.law,
-        p.model,
-        plan.h,
-        (ref[0, 0], ref[0, 1]),
-        plan.reference,
-        Pushes(jnp.zeros(1), jnp.full(1, -1, jnp.int32), plan.end_index),
-        record=True,
+    out = plan.run(
+        p.model, Pushes(jnp.zeros(1), jnp.full(1, -1, jnp.int32), plan.end_index), record=True
     )
     tr = out.trajectory
     x, v, zmp = tr["x"][:, 0], tr["x_dot"][:, 0], tr["zmp"][:, 0]
@@ -133,19 +125,12 @@ def lane_failures(
     for g, (w0, window, x0, pre) in zip(groups(plan.kick_index.shape[0]), wins):
         slots = jnp.arange(g.start, g.stop)
         at = plan.kick_index[slots] - w0
-        out = rollout(
-            CONTROLLERS["combined"],
-            plan.law,
-            p.model,
-            plan.h,
-            x0,
-            window,
-            Pushes(
-                jnp.concatenate([dv[0, slots], dv[1, slots]]),
-                jnp.concatenate([at, at]),
-                plan.end_index - w0,
-            ),
+        kicks = Pushes(
+            jnp.concatenate([dv[0, slots], dv[1, slots]]),
+            jnp.concatenate([at, at]),
+            plan.end_index - w0,
         )
+        out = plan.run(p.model, kicks, x0=x0, reference=window)
         margin = jnp.minimum(out.min_margin, pre)
         fails.append(_failed(margin, out.x_end, out.x_dot_end, final_rot).reshape(2, -1))
     return jnp.concatenate(fails, axis=1) & plan.kick_valid[None, :]
