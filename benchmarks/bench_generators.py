@@ -46,9 +46,10 @@ def columns(generator: str, batch: int) -> dict:
     return SCENARIO.columns({**SWEEP, **gait, "generator": generator}, n=batch)
 
 
-def reference_only(p):
+def _pattern(p):
+    """The configuration's sagittal walking pattern on the generator grid."""
     g_ = p.gait
-    pat = walking_pattern(
+    return walking_pattern(
         p.preview.T,
         p.n_samples,
         p.sagittal.step_size,
@@ -58,23 +59,18 @@ def reference_only(p):
         p.max_steps,
         rot_half_width=p.foot.rot_half_width(p.model.safety_margin),
     )
+
+
+def reference_only(p):
+    pat = _pattern(p)
     g = generate_reference(p.model, p.preview, p.gen, p.n_preview, pat.zmp, pat.lower, pat.upper)
     return g.planned_zmp, g.qp_failed
 
 
 def reference_qpax(p):
     """The ZMP-limited generator's reference with the qpax backend (the baseline)."""
-    g_, gen, T = p.gait, p.gen, p.preview.T
-    pat = walking_pattern(
-        T,
-        p.n_samples,
-        p.sagittal.step_size,
-        g_.step_time,
-        g_.double_support,
-        g_.n_steps,
-        p.max_steps,
-        rot_half_width=p.foot.rot_half_width(p.model.safety_margin),
-    )
+    gen, T = p.gen, p.preview.T
+    pat = _pattern(p)
     z, g = p.model.com_height, p.model.gravity
     prob = pr.predictive_problem(
         z, T, gen.predictive_Q, gen.predictive_R, gen.n_horizon,
