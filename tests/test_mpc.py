@@ -126,3 +126,76 @@ def test_failed_mpc_qp_is_reported_and_not_used():
     np.testing.assert_allclose(tau, fl.gravity_torque(q0))
     # note: an inset larger than the RoT half-width is *not* infeasible for the linearised
     # rows (they admit m (g + y'') <= 0, a lifted-off foot): the QP has no F_GRF >= 0 row
+
+
+def _sampled_states(n, seed):
+    rng = np.random.default_rng(seed)
+    poses = jax.vmap(reference_pose)(jnp.asarray(rng.uniform(0.55, 0.85, n)))
+    q = poses + rng.normal(0, 0.05, (n, 4))
+    v = jax.vmap(fl.impulse_velocity)(q, jnp.asarray(rng.uniform(-40, 40, n)))
+    return q, v + rng.normal(0, 0.2, (n, 4))
+
+
+def test_terminal_weight_is_scipys_dare():
+    """Q_N by 12 SDA doublings (mpc.DARE_DOUBLINGS) vs SciPy's Schur-method DARE on the
+    discretised linearisations of 40 perturbed, pushed states at CoM heights 0.55–0.85 m."""
+    ctrl = mpc.MPCController()
+    t = ctrl.tuning
+    Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)
+    R = t.r * np.eye(4)
+
+    def one(q, v):
+        A, B, h, *_ = mpc.linearise(q, v)
+        Ad, Bd, _ = mpc.discretise(A, B, h, ctrl.ts)
+        return Ad, Bd, mpc.terminal_weight(ctrl, Ad, Bd)
+
+    Ad, Bd, QN = jax.jit(jax.vmap(one))(*_sampled_states(40, 3))
+    worst = 0.0
+    for i in range(40):
+        ref = scipy.linalg.solve_discrete_are(np.asarray(Ad[i]), np.asarray(Bd[i]), Q, R)
+        worst = max(worst, np.max(np.abs(np.asarray(QN[i]) - ref)) / np.max(np.abs(ref)))
+    assert worst < 1e-10, worst
+
+
+def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
+    """½UᵀPU + qᵀU equals J(U) − J(0) of the horizon simulated step by step in NumPy
+    (x_{k+1} = A_d x_k + B_d u_k + h_d, the cost of eq. 3.17 with the Q_N the MPC uses), and
+    GU − h equals the linearised ZMP rows τ1,k − ξ m (g + S x_k + T u_k + c) of the same
+    simulation; random states, references and torque sequences."""
+    ctrl = mpc.MPCController()
+    N, t = ctrl.horizon, ctrl.tuning
+    m_tot, g = float(fl.total_mass(ctrl.params)), float(ctrl.params.gravity)
+    rng = np.random.default_rng(5)
+    qs, vs = _sampled_states(6, 4)
+    for q, v in zip(qs, vs):
+        x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
+        u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
+        data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
+        A, B, h, S, T, c = (np.asarray(a) for a in mpc.linearise(q, v))
+        Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
+        QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
+        Qd = np.array([t.q_angle] * 4 + [t.q_rate] * 4)
+        xr, ur = np.asarray(x_refs), np.asarray(u_refs)
+        hi, lo = ctrl.rot_hi - t.zmp_margin, ctrl.rot_lo + t.zmp_margin
+
+        def simulate(U):
+            x = np.concatenate([q, v])
+            J, rows_hi, rows_lo = 0.0, [], []
+            for k in range(N):
+                u = U[4 * k : 4 * k + 4]
+                ydd = S @ x + T @ u + c
+                rows_hi.append(u[0] - hi * m_tot * (g + ydd))
+                rows_lo.append(-u[0] + lo * m_tot * (g + ydd))
+                J += t.r * np.sum((u - ur[k]) ** 2)
+                x = Ad @ x + Bd @ u + hd
+                e = x - xr[k]
+                J += e @ (QN if k == N - 1 else np.diag(Qd)) @ e
+            return J, np.array(rows_hi + rows_lo)
+
+        P, qv, G, hv = (np.asarray(a) for a in data)
+        J0, _ = simulate(np.zeros(4 * N))
+        for _ in range(3):
+            U = rng.normal(0, 20.0, 4 * N)
+            J, rows = simulate(U)
+            np.testing.assert_allclose(0.5 * U @ P @ U + qv @ U, J - J0, rtol=1e-9)
+            np.testing.assert_allclose(G @ U - hv, rows, rtol=1e-9, atol=1e-9 * np.max(np.abs(hv)))

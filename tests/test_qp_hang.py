@@ -3,7 +3,8 @@
 Batched LAPACK custom calls (``jnp.linalg.cholesky`` …) inside a ``lax.scan``, vmapped
 and sharded over 2 CPU devices, never returned (0 % CPU) with jax/jaxlib 0.10.2
 (``../shared/repro/batched_cholesky_two_cpu_devices.py``). The QP solver's linear
-algebra (zmpjax.control.qp.linalg) is plain XLA. Each case runs in a subprocess with 2
+algebra (zmpjax.control.qp.linalg) calls LAPACK on one matrix at a time (a
+``lax.map`` over the lanes), which jaxlib runs inline, never on its thread pool. Each case runs in a subprocess with 2
 CPU devices under a watchdog timeout, so a hang fails the test instead of stalling CI.
 """
 

@@ -52,8 +52,8 @@ def dare(
     def doubling(carry, _):
         Ak, Gk, Hk = carry
         W = eye + Gk @ Hk
-        WinvA = solve(W, Ak)
-        WinvG = solve(W, Gk)
+        WinvAG = solve(W, jnp.concatenate([Ak, Gk], axis=1))  # one factorisation of W
+        WinvA, WinvG = WinvAG[:, :n], WinvAG[:, n:]
         A_next = Ak @ WinvA
         G_next = Gk + Ak @ WinvG @ Ak.T
         H_next = Hk + Ak.T @ Hk @ WinvA

@@ -55,6 +55,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.control import qp
@@ -65,7 +66,10 @@ from zmpjax.params import param
 
 TS = 0.02  # s
 HORIZON = 15
-DARE_DOUBLINGS = 30  # SDA converges quadratically; ~1e-12 of SciPy here (tests/test_mpc.py)
+# SDA converges quadratically (error ~ ρ^(2^k), ρ the closed loop's squared spectral radius,
+# ~0.88 here): 8 doublings were within 3e-13 of SciPy on 3,200 perturbed linearisations and
+# 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py)
+DARE_DOUBLINGS = 12
 
 
 TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
@@ -168,7 +172,7 @@ def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     t = ctrl.tuning
     Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
-    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, solve=qp.linalg.solve)
+    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, solve=qp.linalg.gauss_solve)
     return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 
 
@@ -188,6 +192,26 @@ def standing_reference(ctrl: MPCController, q_pose: Array) -> tuple[Array, Array
     x_ref = jnp.concatenate([q_pose, jnp.zeros(4)])
     u_ref = fl.gravity_torque(q_pose, ctrl.params)
     return jnp.broadcast_to(x_ref, (N, 8)), jnp.broadcast_to(u_ref, (N, 4))
+
+
+def _toeplitz_gram(Psi: Array, Qd: Array, QN: Array) -> Array:
+    """Σ_{k=1}^{N−1} Γ_kᵀ diag(Qd) Γ_k + Γ_Nᵀ Q_N Γ_N (nu N, nu N) from the blocks Ψ_m (N, nx, nu).
+
+    Block (i, j) is U_ij + Ψ_{N−1−i}ᵀ Q_N Ψ_{N−1−j} with U_ij = Σ_{k>max(i,j)}^{N−1}
+    Ψ_{k−1−i}ᵀ Q Ψ_{k−1−j}, which satisfies U_ij = U_{i+1,j+1} + T_{N−2−i,N−2−j}
+    (T_ab = Ψ_aᵀ Q Ψ_b): a suffix sum along the diagonals of the flipped T, done in
+    ⌈log₂ N⌉ shifted additions. ~30 k multiply-adds instead of the ~0.4 M of the
+    dense Γᵀ Q Γ (issue 14)."""
+    N, nx, nu = Psi.shape
+    Tf = jnp.einsum("aic,i,bid->abcd", Psi[N - 2 :: -1], Qd, Psi[N - 2 :: -1])  # (N−1)²
+    Tf = jnp.pad(Tf, ((0, 1), (0, 1), (0, 0), (0, 0)))  # U_{N−1,·} = U_{·,N−1} = 0
+    U, shift = Tf, 1
+    while shift < N:  # U_ij ← U_ij + U_{i+s,j+s}: after s = 1, 2, 4, … the whole suffix
+        U = U + jnp.pad(U[shift:, shift:], ((0, shift), (0, shift), (0, 0), (0, 0)))
+        shift *= 2
+    PsiF = Psi[::-1]  # Ψ_{N−1−i}
+    U = U + jnp.einsum("iac,ab,jbd->ijcd", PsiF, QN, PsiF)
+    return jnp.transpose(U, (0, 2, 1, 3)).reshape(N * nu, N * nu)
 
 
 def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
@@ -210,24 +234,26 @@ def build_qp_tracking(
     Ad, Bd, hd = discretise(A, B, h, ctrl.ts)
     nx, nu = Bd.shape
     x0 = jnp.concatenate([q, q_dot])
-    # x_k = Φ_k x0 + Γ_k U + w_k, k = 0..N
-    Phi, Gam, w = [jnp.eye(nx)], [jnp.zeros((nx, nu * N))], [jnp.zeros(nx)]
-    for k in range(N):
-        Gk = Ad @ Gam[-1]
-        Gk = Gk.at[:, k * nu : (k + 1) * nu].add(Bd)
-        Phi.append(Ad @ Phi[-1])
-        Gam.append(Gk)
-        w.append(Ad @ w[-1] + hd)
-    Phi, Gam, w = jnp.stack(Phi), jnp.stack(Gam), jnp.stack(w)  # (N+1, nx, ·)
-    xbar = Phi @ x0 + w  # (N+1, nx): free response
+    # x_k = x̄_k + Γ_k U with the free response x̄_{k+1} = A_d x̄_k + h_d and the block
+    # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d: one (nx, nu + 1) product per step
+    C = [jnp.concatenate([Bd, x0[:, None]], axis=1)]
+    for _ in range(N):
+        C.append((Ad @ C[-1]).at[:, nu].add(hd))
+    Psi = jnp.stack([Ck[:, :nu] for Ck in C[:N]])  # (N, nx, nu)
+    xbar = jnp.stack([Ck[:, nu] for Ck in C])  # (N+1, nx)
+    k_i, j_i = np.arange(N + 1)[:, None], np.arange(N)[None, :]
+    Gam_blocks = jnp.where(
+        (j_i < k_i)[:, :, None, None], Psi[np.clip(k_i - 1 - j_i, 0, N - 1)], 0.0
+    )  # (N+1, N, nx, nu): block j of Γ_k
+    Gam = jnp.transpose(Gam_blocks, (0, 2, 1, 3)).reshape(N + 1, nx, N * nu)
 
     r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
     QN = terminal_weight(ctrl, Ad, Bd)
+    P = 2 * (_toeplitz_gram(Psi, Qd, QN) + r * jnp.eye(nu * N))
     Gx = Gam[1:N]  # (N−1, nx, nu N), k = 1..N−1 (x_0 is fixed)
     ex = xbar[1:N] - x_refs[: N - 1]  # (N−1, nx)
     GN, eN = Gam[N], xbar[N] - x_refs[N - 1]
-    P = 2 * (jnp.einsum("kia,i,kib->ab", Gx, Qd, Gx) + GN.T @ QN @ GN + r * jnp.eye(nu * N))
     qv = 2 * (jnp.einsum("kia,i,ki->a", Gx, Qd, ex) + GN.T @ (QN @ eN) - r * u_refs.reshape(-1))
 
     # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and

@@ -1,15 +1,27 @@
-"""Small dense linear algebra from plain XLA operations (no LAPACK custom calls).
+"""Small dense linear algebra that is safe to batch and shard on the CPU.
 
-On the CPU, ``jnp.linalg.cholesky`` / ``solve`` / ``inv`` and ``jax.scipy.linalg.expm``
-lower to jaxlib's LAPACK custom calls; batched under ``vmap`` and sharded over more
+On the CPU, ``jnp.linalg.cholesky`` / ``solve`` and ``lax.linalg.triangular_solve``
+lower to jaxlib's LAPACK custom calls. Batched under ``vmap`` and sharded over more
 than one CPU device they hung at 0 % CPU (``../shared/repro/
-batched_cholesky_two_cpu_devices.py``, jax 0.10.2; NOTES "XLA:CPU hang"). The
-routines here are ``fori_loop`` loops over the (small) matrix size of fixed-shape masked
-steps — a column, an outer product and a subtraction that XLA fuses — so they compile
-in a fixed time whatever the size (Python-unrolled, a 60-variable solver took 150 s to
-compile), run batched or not, and never leave XLA.
+batched_cholesky_two_cpu_devices.py``; NOTES "XLA:CPU hang"). The cause, in
+jaxlib 0.10.2's ``jaxlib/cpu/lapack_kernels.cc``: a batched call whose work exceeds
+2·10⁵ flop (``GetLapackBatchChunkSize``) is split into chunks scheduled on the
+intra-op thread pool and waited for (``ParallelBatchMap`` → ``BlockingCounter::Wait``)
+from inside a pool thread; with every pool thread running a device's execution,
+nobody runs the chunks. A call on **one** matrix never schedules
+(``chunk_size >= batch_count``: it runs inline), and upstream removed the fan-out
+from open-source builds after 0.10.2 (commit 859992407d).
 
-All take unbatched arguments; ``vmap`` them.
+So every routine here is one LAPACK call on one matrix, wrapped in
+``jax.custom_batching.sequential_vmap``: under ``vmap`` it becomes a ``lax.map`` over
+the lanes, each lane's call unbatched. That keeps LAPACK's speed (a 60 × 60 Cholesky
+~25 µs here against ~570 µs for the ``fori_loop`` rank-one version this replaced,
+benchmarks/RESULTS.md) and cannot reach the thread pool, batched or sharded. The
+engine shards with ``shard_map`` (zmpjax.batching), so the ``lax.map`` runs over
+each device's own lanes. Not differentiable in reverse mode (``custom_vmap``); the
+callers (the QP, the DARE of the MPC) are not differentiated.
+
+All take unbatched arguments; ``vmap`` them. ``expm`` is matmuls only.
 """
 
 from __future__ import annotations
@@ -17,78 +29,56 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 from jax import Array
-
-PIVOT_FLOOR = 1e-300  # a pivot ≤ this is replaced (the result is then checked by the caller)
-UNROLL = (
-    1  # fori_loop unroll: 4 was 2.5x and 60 was 8x slower per QP on the CPU (and slow to compile)
-)
+from jax.custom_batching import sequential_vmap
 
 
+@sequential_vmap
 def cholesky(A: Array) -> tuple[Array, Array]:
-    """Lower Cholesky factor L (n, n) of the SPD matrix A (n, n), right-looking, and the
-    smallest pivot () before its square root (≤ 0: A was not positive definite)."""
-    n = A.shape[-1]
-    idx = jnp.arange(n)
-
-    def body(k, c):  # rows, not columns: S stays symmetric, row k of Lᵀ = column k of L
-        S, U, min_pivot = c
-        row = S[k]
-        piv = row[k]
-        d = jnp.sqrt(jnp.maximum(piv, PIVOT_FLOOR))
-        u = jnp.where(idx >= k, row / d, 0.0)
-        U = jax.lax.dynamic_update_slice(U, u[None], (k, 0))
-        return S - jnp.outer(u, u), U, jnp.minimum(min_pivot, piv)
-
-    _, U, min_pivot = jax.lax.fori_loop(0, n, body, (A, jnp.zeros_like(A), jnp.inf), unroll=UNROLL)
-    L = U.T
+    """Lower Cholesky factor L (n, n) of the SPD matrix A (n, n) (LAPACK ``potrf``) and
+    its smallest pivot min Lₖₖ² (−inf when A is not positive definite: L is NaN)."""
+    L = jax.lax.linalg.cholesky(A, symmetrize_input=False)
+    piv = jnp.diagonal(L) ** 2
+    min_pivot = jnp.where(jnp.all(jnp.isfinite(L)), jnp.min(piv), -jnp.inf)
     return L, min_pivot
 
 
-def solve_lower(L: Array, B: Array) -> Array:
-    """X with L X = B; L (n, n) lower triangular, B (n,) or (n, k)."""
+def _tri(L: Array, B: Array, transpose: bool) -> Array:
     vec = B.ndim == 1
     R = B[:, None] if vec else B
-    n = L.shape[-1]
-    idx = jnp.arange(n)
-
-    def body(k, c):
-        R, X = c
-        xk = R[k] / L[k, k]
-        X = jax.lax.dynamic_update_slice(X, xk[None], (k, 0))
-        col = jnp.where(idx > k, L[:, k], 0.0)
-        return R - jnp.outer(col, xk), X
-
-    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)), unroll=UNROLL)
+    X = jax.lax.linalg.triangular_solve(L, R, left_side=True, lower=True, transpose_a=transpose)
     return X[:, 0] if vec else X
 
 
+@sequential_vmap
+def solve_lower(L: Array, B: Array) -> Array:
+    """X with L X = B; L (n, n) lower triangular, B (n,) or (n, k) (LAPACK ``trsm``)."""
+    return _tri(L, B, False)
+
+
+@sequential_vmap
 def solve_upper_t(L: Array, B: Array) -> Array:
     """X with Lᵀ X = B; L (n, n) lower triangular, B (n,) or (n, k)."""
-    vec = B.ndim == 1
-    R = B[:, None] if vec else B
-    n = L.shape[-1]
-    idx = jnp.arange(n)
-
-    def body(i, c):
-        R, X = c
-        k = n - 1 - i
-        xk = R[k] / L[k, k]
-        X = jax.lax.dynamic_update_slice(X, xk[None], (k, 0))
-        row = jnp.where(idx < k, L[k, :], 0.0)
-        return R - jnp.outer(row, xk), X
-
-    _, X = jax.lax.fori_loop(0, n, body, (R, jnp.zeros_like(R)), unroll=UNROLL)
-    return X[:, 0] if vec else X
+    return _tri(L, B, True)
 
 
+@sequential_vmap
 def cho_solve(L: Array, B: Array) -> Array:
     """X with L Lᵀ X = B."""
-    return solve_upper_t(L, solve_lower(L, B))
+    return _tri(L, _tri(L, B, False), True)
 
 
+@sequential_vmap
 def solve(A: Array, B: Array) -> Array:
-    """X with A X = B for a general square A (n, n): Gaussian elimination with partial
-    pivoting (row swaps as selects), B (n,) or (n, k)."""
+    """X with A X = B for a general square A (n, n), B (n,) or (n, k): LU with partial
+    pivoting (LAPACK ``getrf``)."""
+    return jnp.linalg.solve(A, B)
+
+
+def gauss_solve(A: Array, B: Array) -> Array:
+    """X with A X = B for a small general A (n, n) (n ≲ 10), B (n,) or (n, k): Gaussian
+    elimination with partial pivoting, Python-unrolled (row swaps as selects), so that
+    under ``vmap`` every step is one vectorised operation over the lanes (the DARE's
+    8 × 8 solves: cheaper there than one LAPACK call per lane)."""
     n = A.shape[-1]
     vec = B.ndim == 1
     M = jnp.concatenate([A, B[:, None] if vec else B], axis=1)
@@ -98,7 +88,7 @@ def solve(A: Array, B: Array) -> Array:
         rk, rp = M[k], M[p]
         M = jnp.where((idx == k)[:, None], rp, jnp.where((idx == p)[:, None], rk, M))
         piv = M[k, k]
-        piv = jnp.where(piv == 0.0, PIVOT_FLOOR, piv)
+        piv = jnp.where(piv == 0.0, 1e-300, piv)
         row = M[k] / piv
         factor = jnp.where(idx == k, 0.0, M[:, k])
         M = M - jnp.outer(factor, row)
