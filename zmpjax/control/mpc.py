@@ -55,7 +55,6 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jax import Array
 
 from zmpjax.control import qp
@@ -203,15 +202,16 @@ def _toeplitz_gram(Psi: Array, Qd: Array, QN: Array) -> Array:
     ⌈log₂ N⌉ shifted additions. ~30 k multiply-adds instead of the ~0.4 M of the
     dense Γᵀ Q Γ (issue 14)."""
     N, nx, nu = Psi.shape
-    Tf = jnp.einsum("aic,i,bid->abcd", Psi[N - 2 :: -1], Qd, Psi[N - 2 :: -1])  # (N−1)²
-    Tf = jnp.pad(Tf, ((0, 1), (0, 1), (0, 0), (0, 0)))  # U_{N−1,·} = U_{·,N−1} = 0
-    U, shift = Tf, 1
+    rows = jnp.transpose(Psi, (0, 2, 1)).reshape(N * nu, nx)  # block m: Ψ_mᵀ
+    flip = rows.reshape(N, nu, nx)[::-1].reshape(N * nu, nx)  # block i: Ψ_{N−1−i}ᵀ
+    Tf = (flip[nu:] * Qd) @ flip[nu:].T  # block (i, j): T_{N−2−i, N−2−j}, i, j ≤ N−2
+    U = jnp.pad(Tf, ((0, nu), (0, nu)))  # U_{N−1,·} = U_{·,N−1} = 0
+    shift = 1
     while shift < N:  # U_ij ← U_ij + U_{i+s,j+s}: after s = 1, 2, 4, … the whole suffix
-        U = U + jnp.pad(U[shift:, shift:], ((0, shift), (0, shift), (0, 0), (0, 0)))
+        b = shift * nu
+        U = U + jnp.pad(U[b:, b:], ((0, b), (0, b)))
         shift *= 2
-    PsiF = Psi[::-1]  # Ψ_{N−1−i}
-    U = U + jnp.einsum("iac,ab,jbd->ijcd", PsiF, QN, PsiF)
-    return jnp.transpose(U, (0, 2, 1, 3)).reshape(N * nu, N * nu)
+    return U + flip @ QN @ flip.T
 
 
 def build_qp(ctrl: MPCController, q: Array, q_dot: Array, q_pose: Array) -> QPData:
@@ -241,11 +241,9 @@ def build_qp_tracking(
         C.append((Ad @ C[-1]).at[:, nu].add(hd))
     Psi = jnp.stack([Ck[:, :nu] for Ck in C[:N]])  # (N, nx, nu)
     xbar = jnp.stack([Ck[:, nu] for Ck in C])  # (N+1, nx)
-    k_i, j_i = np.arange(N + 1)[:, None], np.arange(N)[None, :]
-    Gam_blocks = jnp.where(
-        (j_i < k_i)[:, :, None, None], Psi[np.clip(k_i - 1 - j_i, 0, N - 1)], 0.0
-    )  # (N+1, N, nx, nu): block j of Γ_k
-    Gam = jnp.transpose(Gam_blocks, (0, 2, 1, 3)).reshape(N + 1, nx, N * nu)
+    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: static slices, no gather
+    rev = jnp.concatenate([*Psi[::-1], jnp.zeros((nx, nu * N))], axis=1)  # (nx, 2 nu N)
+    Gam = jnp.stack([rev[:, (N - k) * nu : (2 * N - k) * nu] for k in range(N + 1)])
 
     r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])

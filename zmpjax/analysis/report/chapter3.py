@@ -216,6 +216,7 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
     ]
     facts, summary = dict(jaccard_inside=[], outside_counts=[]), []
     for name, df in basins.items():
+        res = f"{df.x0.nunique()} × {df.v0.nunique()}"
         inside = (df.x0 >= ROT[0]) & (df.x0 <= ROT[1])
         for test, st in (
             ("strict", df.stable),
@@ -226,12 +227,12 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
                 both, union = int((c & f).sum()), int((c | f).sum())
                 jac = both / union if union else 1.0
                 lines.append(
-                    f"| {name.upper()} | {test} | {region} | {int(c.sum())} | {int(f.sum())} | "
+                    f"| {name.upper()} ({res} grid) | {test} | {region} | {int(c.sum())} | {int(f.sum())} | "
                     f"{both} | {jac:.2f} |"
                 )
                 if test == "strict":
                     summary.append(
-                        f"{name.upper()} {region}: Jaccard {jac:.2f} ({int(f.sum())} vs "
+                        f"{name.upper()} ({res} grid) {region}: Jaccard {jac:.2f} ({int(f.sum())} vs "
                         f"{int(c.sum())} cart)"
                     )
                     if region == "inside RoT":

@@ -182,54 +182,95 @@ def fig_3_7a(ex, figs: Path) -> list[Path]:
     return save_figure(fig, figs, "fig3_7a_basin_example")
 
 
+FINE_GRID = 1600  # grid points above which Fig. 3.7b draws cells, not markers
+
+
+def _basin_cells(ax, df, strict, tol, color):
+    """A fine basin grid as cells (stable / ZMP within the heel tolerance / unstable) and
+    the simulated cart basin as a contour."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    xs, vs = np.sort(df.x0.unique()), np.sort(df.v0.unique())
+    cat = pd.Series(np.select([strict, tol], [2, 1], 0), index=df.index)
+
+    def grid(values):
+        return (
+            pd.DataFrame({"x0": df.x0, "v0": df.v0, "c": values})
+            .pivot(index="v0", columns="x0", values="c")
+            .reindex(index=vs, columns=xs)
+            .to_numpy(float)
+        )
+
+    cmap = ListedColormap(["white", (*color[:3], 0.35), color])
+    ax.pcolormesh(xs, vs, grid(cat), cmap=cmap, vmin=0, vmax=2, shading="nearest")
+    ax.contour(xs, vs, grid(df.cart_stable.astype(float)), levels=[0.5], colors="k", linewidths=1)
+    return [
+        Patch(color=color, label="four-link stable"),
+        Patch(color=(*color[:3], 0.35), label=f"ZMP ≤ {HEEL_TOLERANCE * 100:.0f} cm outside the RoT"),
+        plt.Line2D([], [], color="k", lw=1, label="cart stable (simulated), boundary"),
+    ]
+
+
 def fig_3_7b(basins: dict[str, pd.DataFrame], figs: Path) -> list[Path]:
-    """Fig. 3.7b: stable initial CoM states (x0, ẋ0) of the four-link controllers vs the cart."""
+    """Fig. 3.7b: stable initial CoM states (x0, ẋ0) of the four-link controllers vs the cart
+    (markers per grid point; cells for grids finer than :data:`FINE_GRID` points)."""
+    from matplotlib.colors import to_rgba
+
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     w = float(omega(0.7))
     x_c, r = fl.ROT_CENTRE, 0.5 * (ROT[1] - ROT[0])
     for ax, (name, df) in zip(axes, basins.items()):
         xs = np.linspace(df.x0.min(), df.x0.max(), 50)
-        ax.fill_between(
-            xs, w * (x_c - r - xs), w * (x_c + r - xs), color="0.85", label="cart basin (eq. 2.25)"
-        )
         strict = df.stable
         tol = df.end_ok & (df.zmp_margin >= -HEEL_TOLERANCE)
-        ax.plot(
-            df.x0[df.cart_stable],
-            df.v0[df.cart_stable],
-            "s",
-            mfc="none",
-            mec="k",
-            ms=7,
-            lw=0.5,
-            label="cart stable (simulated)",
-        )
-        ax.plot(
-            df.x0[tol & ~strict],
-            df.v0[tol & ~strict],
-            "o",
-            color=COLORS[name],
-            mfc="none",
-            ms=5,
-            label=f"four-link {name.upper()}: ZMP ≤ {HEEL_TOLERANCE * 100:.0f} cm outside the RoT",
-        )
-        ax.plot(
-            df.x0[strict],
-            df.v0[strict],
-            "o",
-            color=COLORS[name],
-            ms=4,
-            label=f"four-link {name.upper()} stable",
-        )
+        res = f"{df.x0.nunique()} × {df.v0.nunique()}"
+        if len(df) > FINE_GRID:
+            handles = _basin_cells(ax, df, strict, tol, to_rgba(COLORS[name]))
+            for lo_hi in (x_c - r, x_c + r):
+                ax.plot(xs, w * (lo_hi - xs), color="0.4", ls=":", lw=1)
+            handles.append(plt.Line2D([], [], color="0.4", ls=":", label="cart basin (eq. 2.25)"))
+            ax.legend(handles=handles, fontsize=7, loc="upper right")
+        else:
+            ax.fill_between(
+                xs, w * (x_c - r - xs), w * (x_c + r - xs), color="0.85", label="cart basin (eq. 2.25)"
+            )
+            ax.plot(
+                df.x0[df.cart_stable],
+                df.v0[df.cart_stable],
+                "s",
+                mfc="none",
+                mec="k",
+                ms=7,
+                lw=0.5,
+                label="cart stable (simulated)",
+            )
+            ax.plot(
+                df.x0[tol & ~strict],
+                df.v0[tol & ~strict],
+                "o",
+                color=COLORS[name],
+                mfc="none",
+                ms=5,
+                label=f"four-link {name.upper()}: ZMP ≤ {HEEL_TOLERANCE * 100:.0f} cm outside the RoT",
+            )
+            ax.plot(
+                df.x0[strict],
+                df.v0[strict],
+                "o",
+                color=COLORS[name],
+                ms=4,
+                label=f"four-link {name.upper()} stable",
+            )
+            ax.legend(fontsize=7, loc="upper right")
         for e in ROT:
             ax.axvline(e, color="g", ls="--", lw=1)
         ax.set(
             xlabel="initial x_CoM [m] (about the ankle; dashed: RoT)",
-            title=f"Fig. 3.7b basin, {name.upper()} (y_c = 0.7 m)",
+            title=f"Fig. 3.7b basin, {name.upper()} (y_c = 0.7 m, {res} grid)",
             ylim=(df.v0.min() - 0.1, df.v0.max() + 0.1),
             xlim=(df.x0.min() - 0.02, df.x0.max() + 0.02),
         )
-        ax.legend(fontsize=7, loc="upper right")
     axes[0].set_ylabel("initial ẋ_CoM [m/s]")
     return save_figure(fig, figs, "fig3_7b_basin")
 
