@@ -12,34 +12,93 @@ nobody runs the chunks. A call on **one** matrix never schedules
 (``chunk_size >= batch_count``: it runs inline), and upstream removed the fan-out
 from open-source builds after 0.10.2 (commit 859992407d).
 
-So every routine here is one LAPACK call on one matrix, wrapped in
-``jax.custom_batching.sequential_vmap``: under ``vmap`` it becomes a ``lax.map`` over
-the lanes, each lane's call unbatched. That keeps LAPACK's speed (a 60 × 60 Cholesky
-~25 µs here against ~570 µs for the ``fori_loop`` rank-one version this replaced,
-benchmarks/RESULTS.md) and cannot reach the thread pool, batched or sharded. The
-engine shards with ``shard_map`` (zmpjax.batching), so the ``lax.map`` runs over
-each device's own lanes. Not differentiable in reverse mode (``custom_vmap``); the
-callers (the QP, the DARE of the MPC) are not differentiated.
+So every routine here is wrapped by :func:`inline_batched`: under ``vmap`` the lanes
+are handed to LAPACK in chunks small enough to run inline — as one batched call when
+the batch's estimated work (jaxlib's own ``cost_per_matrix``) stays under 2·10⁵ flop,
+else as a ``lax.map`` over chunks that do (one matrix per call at worst), at every
+``vmap`` level, so that nested ``vmap`` calls cannot multiply a chunk past the bound. That
+keeps LAPACK's speed (a 60 × 60 Cholesky ~25 µs here against ~570 µs for the
+``fori_loop`` rank-one version this replaced, benchmarks/RESULTS.md) and cannot reach
+the thread pool, batched or sharded. The engine shards with ``shard_map``
+(zmpjax.batching), so the ``lax.map`` runs over each device's own lanes. Not
+differentiable in reverse mode (``custom_vmap``); the callers (the QP, the DARE of
+the MPC) are not differentiated.
 
 All take unbatched arguments; ``vmap`` them. ``expm`` is matmuls only.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import jax
 import jax.numpy as jnp
 from jax import Array
-from jax.custom_batching import sequential_vmap
+from jax.custom_batching import custom_vmap
+
+INLINE_FLOP = 200_000  # jaxlib 0.10.x kMinWorkPerTask: a call under it never schedules
 
 
-@sequential_vmap
-def cholesky(A: Array) -> tuple[Array, Array]:
-    """Lower Cholesky factor L (n, n) of the SPD matrix A (n, n) (LAPACK ``potrf``) and
-    its smallest pivot min Lₖₖ² (−inf when A is not positive definite: L is NaN)."""
+def inline_batched(fn: Callable, cost: Callable[..., int]) -> Callable:
+    """``fn`` (one LAPACK call per LAPACK routine it uses, on unbatched arguments) whose
+    ``vmap`` keeps every LAPACK call's batch × ``cost(*args)`` (its flop estimate per
+    matrix, as jaxlib computes it) under :data:`INLINE_FLOP` (module docstring)."""
+
+    def wrap(f: Callable, per_call: int) -> Callable:
+        g = custom_vmap(f)
+
+        @g.def_vmap
+        def rule(axis_size, in_batched, *args):
+            args = [
+                a if b else jnp.broadcast_to(a, (axis_size, *jnp.shape(a)))
+                for a, b in zip(args, in_batched)
+            ]
+            chunk = max(1, (INLINE_FLOP - 1) // per_call)
+            if axis_size <= chunk:  # one call over the whole batch, still inline
+                out = wrap(jax.vmap(f), per_call * axis_size)(*args)
+                return out, jax.tree.map(lambda _: True, out)
+            m = -(-axis_size // chunk)
+            pad = m * chunk - axis_size
+
+            def split(a):
+                a = jnp.concatenate([a, jnp.repeat(a[-1:], pad, axis=0)]) if pad else a
+                return a.reshape(m, chunk, *a.shape[1:])
+
+            inner = wrap(jax.vmap(f), per_call * chunk)
+            out = jax.lax.map(lambda xs: inner(*xs), tuple(split(a) for a in args))
+            out = jax.tree.map(lambda y: y.reshape(m * chunk, *y.shape[2:])[:axis_size], out)
+            return out, jax.tree.map(lambda _: True, out)
+
+        return g
+
+    def call(*args):
+        return wrap(fn, max(1, int(cost(*args))))(*args)
+
+    return call
+
+
+def _cholesky(A: Array) -> tuple[Array, Array]:
     L = jax.lax.linalg.cholesky(A, symmetrize_input=False)
     piv = jnp.diagonal(L) ** 2
     min_pivot = jnp.where(jnp.all(jnp.isfinite(L)), jnp.min(piv), -jnp.inf)
     return L, min_pivot
+
+
+def _n(A: Array) -> int:
+    return A.shape[-1]
+
+
+def _trsm_cost(L: Array, B: Array) -> int:  # jaxlib: y_rows · y_cols · y_rows (left side)
+    return _n(L) * (1 if B.ndim == 1 else B.shape[-1]) * _n(L)
+
+
+_cholesky_batched = inline_batched(_cholesky, lambda A: _n(A) ** 3 // 3)
+
+
+def cholesky(A: Array) -> tuple[Array, Array]:
+    """Lower Cholesky factor L (n, n) of the SPD matrix A (n, n) (LAPACK ``potrf``) and
+    its smallest pivot min Lₖₖ² (−inf when A is not positive definite: L is NaN)."""
+    return _cholesky_batched(A)
 
 
 def _tri(L: Array, B: Array, transpose: bool) -> Array:
@@ -49,29 +108,33 @@ def _tri(L: Array, B: Array, transpose: bool) -> Array:
     return X[:, 0] if vec else X
 
 
-@sequential_vmap
+_lower = inline_batched(lambda L, B: _tri(L, B, False), _trsm_cost)
+_upper_t = inline_batched(lambda L, B: _tri(L, B, True), _trsm_cost)
+_cho = inline_batched(lambda L, B: _tri(L, _tri(L, B, False), True), _trsm_cost)
+_lu_solve = inline_batched(
+    jnp.linalg.solve, lambda A, B: max(_n(A) ** 3, _trsm_cost(A, B))  # getrf: n³, then trsm
+)
+
+
 def solve_lower(L: Array, B: Array) -> Array:
     """X with L X = B; L (n, n) lower triangular, B (n,) or (n, k) (LAPACK ``trsm``)."""
-    return _tri(L, B, False)
+    return _lower(L, B)
 
 
-@sequential_vmap
 def solve_upper_t(L: Array, B: Array) -> Array:
     """X with Lᵀ X = B; L (n, n) lower triangular, B (n,) or (n, k)."""
-    return _tri(L, B, True)
+    return _upper_t(L, B)
 
 
-@sequential_vmap
 def cho_solve(L: Array, B: Array) -> Array:
     """X with L Lᵀ X = B."""
-    return _tri(L, _tri(L, B, False), True)
+    return _cho(L, B)
 
 
-@sequential_vmap
 def solve(A: Array, B: Array) -> Array:
     """X with A X = B for a general square A (n, n), B (n,) or (n, k): LU with partial
     pivoting (LAPACK ``getrf``)."""
-    return jnp.linalg.solve(A, B)
+    return _lu_solve(A, B)
 
 
 def gauss_solve(A: Array, B: Array) -> Array:

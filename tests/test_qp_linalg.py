@@ -1,0 +1,88 @@
+"""zmpjax.control.qp.linalg: values against NumPy, and every LAPACK call small enough for
+jaxlib to run inline (batch × flop estimate < 2·10⁵), whatever the vmap nesting."""
+
+import re
+
+import jax
+import numpy as np
+import pytest
+
+from zmpjax.control.qp import linalg as la
+
+# jaxlib 0.10.2 lapack_kernels.cc cost_per_matrix of each routine, from the operand shapes
+COST = {
+    "potrf": lambda s: s[-1] ** 3 // 3,
+    "getrf": lambda s: s[-1] ** 3,
+    "trsm": None,  # y_rows · y_cols · y_rows: from the right-hand side, see below
+}
+
+
+def lapack_calls(f, *args):
+    """(routine, batch, cost per matrix) of every LAPACK custom call in f's lowering."""
+    calls = []
+    for line in jax.jit(f).lower(*args).as_text().splitlines():
+        m = re.search(r"lapack_d(\w+?)_ffi.*?: \((.*?)\) ->", line)
+        if not m:
+            continue
+        shapes = [
+            [int(d) for d in t.split("x")[:-1]] for t in re.findall(r"tensor<([0-9x]+f64)>", m.group(2))
+        ]
+        name, a = m.group(1), shapes[0]
+        if name == "trsm":
+            y = shapes[1]
+            cost = y[-2] * y[-1] * y[-2]
+        else:
+            cost = COST[name](a)
+        calls.append((name, int(np.prod(a[:-2])), cost))
+    return calls
+
+
+def spd(rng, *shape):
+    n = shape[-1]
+    A = rng.standard_normal(shape)
+    return A @ np.swapaxes(A, -1, -2) + n * np.eye(n)
+
+
+@pytest.mark.parametrize("lanes", [(1,), (40,), (2, 3, 7)])
+@pytest.mark.parametrize("n", [8, 30, 60])
+def test_values_and_inline_batches(lanes, n):
+    rng = np.random.default_rng(n)
+    A = spd(rng, *lanes, n, n)
+    B = rng.standard_normal((*lanes, n, 3))
+    b = rng.standard_normal((*lanes, n))
+    G = rng.standard_normal((*lanes, n, n)) + n * np.eye(n)
+
+    def nest(f):
+        for _ in lanes:
+            f = jax.vmap(f)
+        return f
+
+    L, min_pivot = nest(la.cholesky)(A)
+    np.testing.assert_allclose(L, np.linalg.cholesky(A), atol=1e-12 * n)
+    np.testing.assert_allclose(min_pivot, np.min(np.diagonal(L, axis1=-2, axis2=-1) ** 2, -1), rtol=1e-12)
+    np.testing.assert_allclose(nest(la.cho_solve)(L, B), np.linalg.solve(A, B), atol=1e-12)
+    np.testing.assert_allclose(
+        nest(la.solve_lower)(L, b), np.linalg.solve(L, b[..., None])[..., 0], atol=1e-12
+    )
+    Lt = np.swapaxes(L, -1, -2)
+    np.testing.assert_allclose(nest(la.solve_upper_t)(L, B), np.linalg.solve(Lt, B), atol=1e-12)
+    np.testing.assert_allclose(nest(la.solve)(G, B), np.linalg.solve(G, B), atol=1e-11)
+    np.testing.assert_allclose(nest(la.gauss_solve)(G, B), np.linalg.solve(G, B), atol=1e-11)
+    for f, args in [
+        (la.cholesky, (A,)),
+        (la.cho_solve, (L, B)),
+        (la.solve_lower, (L, b)),
+        (la.solve, (G, B)),
+    ]:
+        calls = lapack_calls(nest(f), *args)
+        assert calls, f
+        for name, batch, cost in calls:
+            assert batch == 1 or batch * cost < 200_000, (f.__name__, name, batch, cost)
+
+
+def test_not_positive_definite_is_flagged():
+    A = np.diag([1.0, -1.0, 2.0])
+    L, min_pivot = la.cholesky(A)
+    assert not np.all(np.isfinite(L)) and min_pivot == -np.inf
+    Ls, mps = jax.vmap(la.cholesky)(np.stack([A, np.eye(3)]))
+    assert mps[0] == -np.inf and mps[1] == 1.0
