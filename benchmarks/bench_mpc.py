@@ -25,8 +25,11 @@ at a time, in one call) and 1024 (tiles of 32), for the dual backend (cold and w
 started from the previous sample's multipliers), qpax, and quadprog / DAQP called per QP
 from Python (what a user would write).
 
+Batches of more than one run are split over ``--devices`` CPU devices (one per core, as
+the CLI does) by ``shard_map`` (zmpjax.batching), each device mapping over its tiles.
+
 Usage: python benchmarks/bench_mpc.py [--batches 1 8 64] [--repeats 2] [--single-impulses 5 30]
-       [--backends dual qpax] [--qp-table] [--smoke]
+       [--backends dual qpax] [--qp-table] [--devices 2] [--smoke]
 """
 
 from __future__ import annotations
@@ -113,7 +116,10 @@ def run(
     # shortcut (zmpjax.control.qp.solve) is a real branch; under vmap both branches run
     # batches run as tiles of TILE lanes (zmpjax.batching): a plain vmap of the MPC rollout
     # over 1024 lanes hung at 0 % CPU (XLA:CPU, jax 0.10.2); 64 lanes ran
-    lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE)
+    shards = jax.local_device_count()  # --devices: the batch split over them (shard_map)
+    lanes = (
+        (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
+    )
     args = (v0[0],) if batch == 1 else (v0,)
     (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
     if n < N:  # --smoke: no MFC baseline
@@ -334,7 +340,11 @@ def main() -> None:
     ap.add_argument("--qp-table", action="store_true", help="also the per-solve QP table")
     ap.add_argument("--no-scenario", action="store_true", help="only the QP table")
     ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
+    ap.add_argument(
+        "--devices", type=int, default=1, help="CPU devices the batches are sharded over"
+    )
     a = ap.parse_args()
+    jax.config.update("jax_num_cpu_devices", a.devices)
     n = N
     if a.smoke:
         a.batches, a.repeats, a.single_impulses, a.backends = [1], 1, [5.0], ["dual"]

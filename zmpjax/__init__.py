@@ -1,7 +1,13 @@
 """zmpjax: JAX-accelerated robustness sweeps of ZMP preview-control walking.
 
 Importing zmpjax enables float64 in JAX (``jax_enable_x64``): the preview
-gains and reference results need it (SPEC §1).
+gains and reference results need it (SPEC §1). It also sets
+``OPENBLAS_NUM_THREADS=1`` unless the environment names a count: jaxlib's CPU LAPACK
+calls go to SciPy's OpenBLAS, which (loaded lazily, on the first LAPACK call) would
+otherwise start its own thread pool; with one JAX device per core (the CLI) its threads
+contended with the devices' and made the four-link MPC on 2 devices as slow as on one
+(26 vs 12 ms per run at batch 256, benchmarks/RESULTS.md issue 14). The matrices here are
+small (n ≤ ~100), where OpenBLAS gains nothing from threads.
 
 Public names (SPEC §6, issue 2): :func:`dare`, :func:`preview_gains`,
 :func:`lqr_gains`, :func:`in_lqr_basin`, :func:`in_zmp_limit_basin`,
@@ -12,7 +18,11 @@ Public names (SPEC §6, issue 2): :func:`dare`, :func:`preview_gains`,
 ``impulse_velocity``, ``reference_pose``).
 """
 
-import jax
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before SciPy's OpenBLAS loads (docstring)
+
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
