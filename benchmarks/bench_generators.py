@@ -12,7 +12,8 @@ apart from execution (best of ``--reps`` warm runs):
 * ``push test``: the whole ``cart_walking`` configuration (generator + 363
   pushed runs at 5 ms), the sweep's cost per configuration.
 
-    python benchmarks/bench_generators.py [--batch 16] [--reps 2] [--no-qpax] [--smoke]
+    python benchmarks/bench_generators.py [--batch 16] [--reps 2] [--no-qpax] [--grid 0.05]
+        [--generators preview predictive_constrained] [--smoke]
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params
 SWEEP = dict(preview_T=0.05, sim_substeps=10, predictive_horizon=1.6, zmp_bound_margin=0.02)
 
 
-def columns(generator: str, batch: int) -> dict:
+def columns(generator: str, batch: int, grid: float = 0.05) -> dict:
     rng = np.random.default_rng(0)
     gait = dict(
         double_support=rng.uniform(0.2, 0.8, batch),
@@ -43,7 +44,9 @@ def columns(generator: str, batch: int) -> dict:
         preview_R=np.full(batch, 1e-3),
         predictive_R=np.full(batch, 1e-3),
     )
-    return SCENARIO.columns({**SWEEP, **gait, "generator": generator}, n=batch)
+    # the generator grid T (--grid); the push test keeps its 5 ms simulation step
+    sweep = dict(SWEEP, preview_T=grid, sim_substeps=max(1, round(grid / 0.005)))
+    return SCENARIO.columns({**sweep, **gait, "generator": generator}, n=batch)
 
 
 def _pattern(p):
@@ -100,13 +103,17 @@ def main() -> None:
     ap.add_argument("--reps", type=int, default=2)
     ap.add_argument("--no-qpax", action="store_true", help="leave out the qpax baseline row")
     ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
+    ap.add_argument("--grid", type=float, default=0.05, help="generator sample time T [s]")
+    ap.add_argument(
+        "--generators", nargs="+", default=list(GENERATORS), choices=GENERATORS, metavar="NAME"
+    )
     args = ap.parse_args()
     if args.smoke:
         args.batch, args.reps, args.no_qpax = 2, 1, True
     load0 = os.getloadavg()
     rows = []
-    for gen in GENERATORS:
-        params = make_params(columns(gen, args.batch))
+    for gen in args.generators:
+        params = make_params(columns(gen, args.batch, args.grid))
         n_gen = params.n_samples
         c_ref, t_ref = timed(reference_only, params, args.reps)
         if args.smoke:
@@ -122,7 +129,8 @@ def main() -> None:
     base_ref, base_run = rows[0][3], rows[0][5]
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, JAX {jax.__version__} "
-        f"{jax.default_backend()}, {jax.local_device_count()} devices, batch {args.batch}, best of "
+        f"{jax.default_backend()}, {jax.local_device_count()} devices, grid {args.grid * 1e3:g} ms, "
+        f"batch {args.batch}, best of "
         f"{args.reps}; load average {load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
     )
     print(
@@ -135,8 +143,9 @@ def main() -> None:
             f"| {gen} | {n} | {c_ref:.1f} | {t_ref * 1e3:.2f} | {t_ref / base_ref:.1f}× "
             f"| {c_run:.1f} | {t_run * 1e3:.1f} | {t_run / base_run:.1f}× |"
         )
-    for r in rows[2:]:
-        print(f"{r[0]}: {r[3] / r[1] * 1e3:.3f} ms per QP (32 variables, 64 inequalities)")
+    for r in rows:
+        if r[0].startswith("predictive_constrained"):
+            print(f"{r[0]}: {r[3] / r[1] * 1e3:.3f} ms per QP ({r[1]} generator samples)")
 
 
 if __name__ == "__main__":

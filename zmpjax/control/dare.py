@@ -36,7 +36,8 @@ def dare(
         or a scalar for m = 1.
       n_doublings: static number of SDA iterations.
       solve: the linear solver X = solve(A, B) (default ``jnp.linalg.solve``, LAPACK;
-        the MPC passes a plain-XLA one, :func:`zmpjax.control.qp.linalg.solve`).
+        the MPC passes :func:`zmpjax.control.qp.linalg.gauss_solve`, unrolled elimination
+        that vectorises across vmap lanes).
 
     Returns:
       P: (n, n) symmetric stabilising solution.

@@ -121,8 +121,8 @@ def devices_for_generator(static: Mapping) -> int | None:
     """Scenario.max_devices of a cart scenario: all devices for every generator. (Sharded
     over 2 CPU devices the predictive generators' sweeps hung at 0 % CPU in batched
     LAPACK calls — qpax's, then ``jax::QrFactorization`` of the gain row — until the QP
-    solver and :func:`zmpjax.control.predictive.predictive_problem` became plain XLA,
-    issue 14.)"""
+    solver's LAPACK calls became inline-sized (:mod:`zmpjax.control.qp.linalg`) and
+    :func:`zmpjax.control.predictive.predictive_problem`'s QR plain XLA, issue 14.)"""
     return None
 
 

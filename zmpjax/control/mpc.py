@@ -43,9 +43,11 @@ reported in :class:`MPCInfo` (the scenario counts the run as failed); its
 torque falls back to u_ref so that the rollout stays finite. Warm start: the
 state carries the previous QP's multipliers, whose active set is the first guess
 of the next QP's (:mod:`zmpjax.control.qp.dual`; the solution does not depend on
-it, tests/test_qp.py). The matrix exponential and the terminal Riccati weight use
-plain-XLA linear algebra (:mod:`zmpjax.control.qp.linalg`), so that no batched
-LAPACK call remains in the rollout (they hung sharded over CPU devices).
+it, tests/test_qp.py). The matrix exponential is matmuls only and the terminal Riccati
+weight's 8 × 8 solves Python-unrolled elimination; the QP's LAPACK calls are kept small
+enough for jaxlib to run inline (:mod:`zmpjax.control.qp.linalg`): larger batched
+calls hung sharded over CPU devices. The condensing uses the block-Toeplitz structure
+of Γ (Ψ_m = A_d^m B_d, :func:`_toeplitz_gram`).
 """
 
 from __future__ import annotations

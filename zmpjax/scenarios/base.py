@@ -49,7 +49,8 @@ class Scenario:
     tile: int | None = None
     # most local devices a batch is sharded over (None: all), or a function of the static
     # sizes giving it. Every scenario uses all today: the QP loops that hung sharded over 2
-    # CPU devices (batched LAPACK calls, XLA:CPU, jax 0.10.2) use plain XLA since issue 14
+    # CPU devices (batched LAPACK calls, XLA:CPU, jax 0.10.2) keep every LAPACK call small
+    # enough for jaxlib to run inline since issue 14 (zmpjax.control.qp.linalg)
     max_devices: int | Callable[[Any], int | None] | None = None
     # record(params) -> dict of arrays: one configuration's time series (figures read these
     # through zmpjax.sweep.engine.run_one, never re-simulating in analysis/)

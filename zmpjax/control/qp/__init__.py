@@ -7,10 +7,11 @@ Two backends, the same result type:
 
 * ``"dual"`` (default, :mod:`zmpjax.control.qp.dual`): the dual QP solved by a
   warm-started primal-dual active set with an interior-point fallback and an exact
-  active-set polish, every answer checked against the KKT conditions; plain XLA
-  operations only (:mod:`zmpjax.control.qp.linalg`), so batched and sharded over
-  several CPU devices it cannot reach the LAPACK custom calls that hung there
-  (NOTES "XLA:CPU hang"). Warm start: ``lam0`` = the previous QP's ``lam``.
+  active-set polish, every answer checked against the KKT conditions; its LAPACK
+  calls (:mod:`zmpjax.control.qp.linalg`) stay small enough for jaxlib to run them
+  inline, so batched and sharded over several CPU devices it cannot reach the
+  thread-pool wait that hung there (NOTES "XLA:CPU hang"). Warm start: ``lam0`` = the
+  previous QP's ``lam``.
 * ``"qpax"`` (:mod:`zmpjax.control.qp.qpax_backend`): qpax's interior point, no
   warm start (``lam0`` ignored); the benchmark's baseline.
 

@@ -8,7 +8,7 @@ dual is the non-negatively constrained QP in p variables
     min_λ ½ λᵀ D λ + dᵀ λ,  λ ≥ 0,   D = MᵀM,  M = L⁻¹Gᵀ,  d = h − G x_u = h + Mᵀ L⁻¹q,
 
 whose gradient s = Dλ + d = h − G x(λ) is the primal slack. KKT: λ ≥ 0, s ≥ 0,
-λᵢ sᵢ = 0. Three phases, all plain XLA (:mod:`zmpjax.control.qp.linalg`):
+λᵢ sᵢ = 0. Three phases (linear algebra: :mod:`zmpjax.control.qp.linalg`):
 
 1. **Active set** (primal-dual active set, Hintermüller–Ito–Kunisch 2002): from a
    guessed set 𝒜 solve D_𝒜𝒜 λ_𝒜 = −d_𝒜 (λ = 0 off 𝒜), then 𝒜 ← {λᵢ − sᵢ > 0}; at most
