@@ -13,7 +13,7 @@ apart from execution (best of ``--reps`` warm runs):
   pushed runs at 5 ms), the sweep's cost per configuration.
 
     python benchmarks/bench_generators.py [--batch 16] [--reps 2] [--no-qpax] [--grid 0.05]
-        [--generators preview predictive_constrained] [--smoke]
+        [--generators preview predictive_constrained] [--qp-grids] [--smoke]
 """
 
 from __future__ import annotations
@@ -97,6 +97,32 @@ def timed(fn, params, reps: int) -> tuple[float, float]:
     return compile_s, best
 
 
+def qp_grids(grids=(0.05, 0.02, 0.01, 0.005), walk_s: float = 6.0) -> None:
+    """Cost of the ZMP-limited generator alone on finer grids: one ``walk_s`` walk (steps
+    of 0.3 m every 1 s), horizon 1.6 s, one QP per sample (dual backend, factorised once,
+    warm-started), unbatched; compile and run timed apart."""
+    print(
+        "| T [ms] | QP (variables × rows) | QPs | compile [s] | run [s] | per QP [ms] | converged | max bound violation [m] |"
+    )
+    print("|---:|---|---:|---:|---:|---:|---|---:|")
+    for T in grids:
+        N, n = round(1.6 / T), round(walk_s / T)
+        prob = pr.predictive_problem(0.8, T, 1.0, 1e-3, N)
+        p_ref = 0.3 * jnp.floor(jnp.clip(jnp.arange(n) * T - 0.5, 0, None) / 1.0)
+        t0 = time.perf_counter()
+        f = jax.jit(lambda p, prob=prob: pr.constrained_reference(prob, p, p - 0.1, p + 0.1, 0.02))
+        f = f.lower(p_ref).compile()
+        c = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        _, _, conv, viol = jax.block_until_ready(f(p_ref))
+        r = time.perf_counter() - t0
+        print(
+            f"| {T * 1e3:g} | {N} × {2 * N} | {n} | {c:.1f} | {r:.2f} | {r / n * 1e3:.3f} | "
+            f"{bool(np.all(conv))} | {float(np.max(viol)):.1e} |",
+            flush=True,
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=16)
@@ -105,9 +131,15 @@ def main() -> None:
     ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
     ap.add_argument("--grid", type=float, default=0.05, help="generator sample time T [s]")
     ap.add_argument(
+        "--qp-grids", action="store_true", help="only the QP generator alone on 50/20/10/5 ms grids"
+    )
+    ap.add_argument(
         "--generators", nargs="+", default=list(GENERATORS), choices=GENERATORS, metavar="NAME"
     )
     args = ap.parse_args()
+    if args.qp_grids:
+        qp_grids((0.05,) if args.smoke else (0.05, 0.02, 0.01, 0.005))
+        return
     if args.smoke:
         args.batch, args.reps, args.no_qpax = 2, 1, True
     load0 = os.getloadavg()

@@ -117,9 +117,7 @@ def run(
     # batches run as tiles of TILE lanes (zmpjax.batching): a plain vmap of the MPC rollout
     # over 1024 lanes hung at 0 % CPU (XLA:CPU, jax 0.10.2); 64 lanes ran
     shards = jax.local_device_count()  # --devices: the batch split over them (shard_map)
-    lanes = (
-        (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
-    )
+    lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
     args = (v0[0],) if batch == 1 else (v0,)
     (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
     if n < N:  # --smoke: no MFC baseline
@@ -254,7 +252,7 @@ def qp_table(smoke: bool = False) -> None:
     print(
         "QPs | vars x rows | batch | dual cold [us] | dual warm [us] | qpax [us] | "
         "quadprog (Python loop) [us] | DAQP (Python loop) [us] | qpax / dual warm | "
-        "dual factorisations median/p99 cold, warm"
+        "dual factorisations median/p99 cold, warm | factor(P, G) alone [us]"
     )
     for name, qps in (("MPC", mpc_qps), ("generator", gen_qps)):
         P, q, G, h = (jnp.asarray(x) for x in qps)
@@ -298,11 +296,15 @@ def qp_table(smoke: bool = False) -> None:
                 t_c = _per_solve(dual_cold, args, k)
                 t_w = _per_solve(dual_warm, args, k)
                 t_q = _per_solve(qpax_, args, k)
+                t_f = _per_solve(
+                    lambda *a: jax.lax.map(lambda d: qp.factor(d[0], d[2]).D, a), args, k
+                )
             else:
                 lanes = functools.partial(tiled_vmap, tile=TILE)
                 t_c = _per_solve(lanes(lambda d: qp.solve(*d).x), (args,), k)
                 t_w = _per_solve(lanes(lambda d: qp.solve(*d).x), ((*args, prev[sl]),), k)
                 t_q = _per_solve(lanes(lambda d: qp.solve(*d, backend="qpax").x), (args,), k)
+                t_f = _per_solve(lanes(lambda d: qp.factor(d[0], d[2]).D), (args,), k)
             npa = [np.array(x) for x in args]
             t0 = time.perf_counter()
             for i in range(k):
@@ -317,7 +319,7 @@ def qp_table(smoke: bool = False) -> None:
                 f"{name} | {nv} x {nr} | {batch} | {t_c * 1e6:.1f} | {t_w * 1e6:.1f} | "
                 f"{t_q * 1e6:.0f} | {t_qp * 1e6:.1f} | {t_da * 1e6:.1f} | {t_q / t_w:.0f}x | "
                 f"{np.median(it_c):.0f}/{np.percentile(it_c, 99):.0f}, "
-                f"{np.median(it_w):.0f}/{np.percentile(it_w, 99):.0f}",
+                f"{np.median(it_w):.0f}/{np.percentile(it_w, 99):.0f} | {t_f * 1e6:.1f}",
                 flush=True,
             )
 

@@ -157,45 +157,48 @@ def test_terminal_weight_is_scipys_dare():
     assert worst < 1e-10, worst
 
 
+def _check_condensed(ctrl, q, v, rng):
+    N, t = ctrl.horizon, ctrl.tuning
+    m_tot, g = float(fl.total_mass(ctrl.params)), float(ctrl.params.gravity)
+    x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
+    u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
+    data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
+    A, B, h, S, T, c = (np.asarray(a) for a in mpc.linearise(q, v))
+    Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
+    QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
+    Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)
+    xr, ur = np.asarray(x_refs), np.asarray(u_refs)
+    hi, lo = ctrl.rot_hi - t.zmp_margin, ctrl.rot_lo + t.zmp_margin
+
+    def simulate(U):
+        x = np.concatenate([q, v])
+        J, rows_hi, rows_lo = 0.0, [], []
+        for k in range(N):
+            u = U[4 * k : 4 * k + 4]
+            ydd = S @ x + T @ u + c
+            rows_hi.append(u[0] - hi * m_tot * (g + ydd))
+            rows_lo.append(-u[0] + lo * m_tot * (g + ydd))
+            J += t.r * np.sum((u - ur[k]) ** 2)
+            x = Ad @ x + Bd @ u + hd
+            e = x - xr[k]
+            J += e @ (QN if k == N - 1 else Q) @ e
+        return J, np.array(rows_hi + rows_lo)
+
+    P, qv, G, hv = (np.asarray(a) for a in data)
+    J0, _ = simulate(np.zeros(4 * N))
+    for _ in range(3):
+        U = rng.normal(0, 20.0, 4 * N)
+        J, rows = simulate(U)
+        np.testing.assert_allclose(0.5 * U @ P @ U + qv @ U, J - J0, rtol=1e-9)
+        np.testing.assert_allclose(G @ U - hv, rows, rtol=1e-9, atol=1e-9 * np.max(np.abs(hv)))
+
+
 def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
     """½UᵀPU + qᵀU equals J(U) − J(0) of the horizon simulated step by step in NumPy
     (x_{k+1} = A_d x_k + B_d u_k + h_d, the cost of eq. 3.17 with the Q_N the MPC uses), and
     GU − h equals the linearised ZMP rows τ1,k − ξ m (g + S x_k + T u_k + c) of the same
     simulation; random states, references and torque sequences."""
     ctrl = mpc.MPCController()
-    N, t = ctrl.horizon, ctrl.tuning
-    m_tot, g = float(fl.total_mass(ctrl.params)), float(ctrl.params.gravity)
     rng = np.random.default_rng(5)
-    qs, vs = _sampled_states(6, 4)
-    for q, v in zip(qs, vs):
-        x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
-        u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
-        data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
-        A, B, h, S, T, c = (np.asarray(a) for a in mpc.linearise(q, v))
-        Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
-        QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
-        Qd = np.array([t.q_angle] * 4 + [t.q_rate] * 4)
-        xr, ur = np.asarray(x_refs), np.asarray(u_refs)
-        hi, lo = ctrl.rot_hi - t.zmp_margin, ctrl.rot_lo + t.zmp_margin
-
-        def simulate(U):
-            x = np.concatenate([q, v])
-            J, rows_hi, rows_lo = 0.0, [], []
-            for k in range(N):
-                u = U[4 * k : 4 * k + 4]
-                ydd = S @ x + T @ u + c
-                rows_hi.append(u[0] - hi * m_tot * (g + ydd))
-                rows_lo.append(-u[0] + lo * m_tot * (g + ydd))
-                J += t.r * np.sum((u - ur[k]) ** 2)
-                x = Ad @ x + Bd @ u + hd
-                e = x - xr[k]
-                J += e @ (QN if k == N - 1 else np.diag(Qd)) @ e
-            return J, np.array(rows_hi + rows_lo)
-
-        P, qv, G, hv = (np.asarray(a) for a in data)
-        J0, _ = simulate(np.zeros(4 * N))
-        for _ in range(3):
-            U = rng.normal(0, 20.0, 4 * N)
-            J, rows = simulate(U)
-            np.testing.assert_allclose(0.5 * U @ P @ U + qv @ U, J - J0, rtol=1e-9)
-            np.testing.assert_allclose(G @ U - hv, rows, rtol=1e-9, atol=1e-9 * np.max(np.abs(hv)))
+    for q, v in zip(*_sampled_states(6, 4)):
+        _check_condensed(ctrl, q, v, rng)

@@ -25,7 +25,8 @@ def lapack_calls(f, *args):
         if not m:
             continue
         shapes = [
-            [int(d) for d in t.split("x")[:-1]] for t in re.findall(r"tensor<([0-9x]+f64)>", m.group(2))
+            [int(d) for d in t.split("x")[:-1]]
+            for t in re.findall(r"tensor<([0-9x]+f64)>", m.group(2))
         ]
         name, a = m.group(1), shapes[0]
         if name == "trsm":
@@ -59,7 +60,9 @@ def test_values_and_inline_batches(lanes, n):
 
     L, min_pivot = nest(la.cholesky)(A)
     np.testing.assert_allclose(L, np.linalg.cholesky(A), atol=1e-12 * n)
-    np.testing.assert_allclose(min_pivot, np.min(np.diagonal(L, axis1=-2, axis2=-1) ** 2, -1), rtol=1e-12)
+    np.testing.assert_allclose(
+        min_pivot, np.min(np.diagonal(L, axis1=-2, axis2=-1) ** 2, -1), rtol=1e-12
+    )
     np.testing.assert_allclose(nest(la.cho_solve)(L, B), np.linalg.solve(A, B), atol=1e-12)
     np.testing.assert_allclose(
         nest(la.solve_lower)(L, b), np.linalg.solve(L, b[..., None])[..., 0], atol=1e-12
@@ -84,5 +87,5 @@ def test_not_positive_definite_is_flagged():
     A = np.diag([1.0, -1.0, 2.0])
     L, min_pivot = la.cholesky(A)
     assert not np.all(np.isfinite(L)) and min_pivot == -np.inf
-    Ls, mps = jax.vmap(la.cholesky)(np.stack([A, np.eye(3)]))
+    _, mps = jax.vmap(la.cholesky)(np.stack([A, np.eye(3)]))
     assert mps[0] == -np.inf and mps[1] == 1.0

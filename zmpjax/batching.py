@@ -32,7 +32,9 @@ def _pad(params: Any, n: int, padded: int) -> Any:
     """Each leaf (n, ...) padded to (padded, ...) by repeating its last row."""
     if padded == n:
         return params
-    return jax.tree.map(lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], padded - n, axis=0)]), params)
+    return jax.tree.map(
+        lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], padded - n, axis=0)]), params
+    )
 
 
 def _tiles(fn: Callable[[Any], Any], tile: int | None) -> Callable[[Any], Any]:

@@ -207,7 +207,9 @@ def _basin_cells(ax, df, strict, tol, color):
     ax.contour(xs, vs, grid(df.cart_stable.astype(float)), levels=[0.5], colors="k", linewidths=1)
     return [
         Patch(color=color, label="four-link stable"),
-        Patch(color=(*color[:3], 0.35), label=f"ZMP ≤ {HEEL_TOLERANCE * 100:.0f} cm outside the RoT"),
+        Patch(
+            color=(*color[:3], 0.35), label=f"ZMP ≤ {HEEL_TOLERANCE * 100:.0f} cm outside the RoT"
+        ),
         plt.Line2D([], [], color="k", lw=1, label="cart stable (simulated), boundary"),
     ]
 
@@ -233,7 +235,11 @@ def fig_3_7b(basins: dict[str, pd.DataFrame], figs: Path) -> list[Path]:
             ax.legend(handles=handles, fontsize=7, loc="upper right")
         else:
             ax.fill_between(
-                xs, w * (x_c - r - xs), w * (x_c + r - xs), color="0.85", label="cart basin (eq. 2.25)"
+                xs,
+                w * (x_c - r - xs),
+                w * (x_c + r - xs),
+                color="0.85",
+                label="cart basin (eq. 2.25)",
             )
             ax.plot(
                 df.x0[df.cart_stable],

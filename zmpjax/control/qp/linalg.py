@@ -112,7 +112,8 @@ _lower = inline_batched(lambda L, B: _tri(L, B, False), _trsm_cost)
 _upper_t = inline_batched(lambda L, B: _tri(L, B, True), _trsm_cost)
 _cho = inline_batched(lambda L, B: _tri(L, _tri(L, B, False), True), _trsm_cost)
 _lu_solve = inline_batched(
-    jnp.linalg.solve, lambda A, B: max(_n(A) ** 3, _trsm_cost(A, B))  # getrf: n³, then trsm
+    jnp.linalg.solve,
+    lambda A, B: max(_n(A) ** 3, _trsm_cost(A, B)),  # getrf: n³, then trsm
 )
 
 
