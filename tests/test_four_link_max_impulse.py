@@ -104,7 +104,13 @@ def test_vmap_equals_per_config():
 def test_static_sizes_and_check():
     cols = mi.SCENARIO.columns({"controller": "atr", "impulse_max": 150.0, "resolution": 0.1}, n=2)
     assert mi.static_sizes(cols) == dict(
-        controller="atr", n_steps=2000, n_bisect=11, mpc_substeps=20, mpc_qp_shortcut=False
+        controller="atr",
+        n_steps=2000,
+        n_bisect=11,
+        mpc_substeps=20,
+        mpc_qp_shortcut=False,
+        mpc_horizon=15,
+        mpc_ts=0.02,
     )
     with pytest.raises(ValueError, match="direction"):
         mi.SCENARIO.columns({"direction": 0})

@@ -202,3 +202,23 @@ def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
     rng = np.random.default_rng(5)
     for q, v in zip(*_sampled_states(6, 4)):
         _check_condensed(ctrl, q, v, rng)
+
+
+def test_horizon_and_sample_time_are_tuning_parameters():
+    """mpc_horizon / mpc_ts (issue 17's screen): the controller reads N and T_s from its
+    tuning, and a T_s that the RK4 step does not divide is refused with its column named."""
+    import pytest
+
+    from zmpjax.scenarios import four_link_max_impulse as mi
+
+    ctrl = mpc.MPCController(mpc.MPCTuning(horizon=20, ts=0.04))
+    assert ctrl.horizon == 20 and ctrl.ts == 0.04
+    assert mpc.init(ctrl, (Q0, jnp.zeros(4))).lam.shape == (40,)
+    data = mpc.build_qp(ctrl, Q0, jnp.zeros(4), Q0)
+    assert data.P.shape == (80, 80) and data.G.shape == (40, 80)
+    cols = mi.SCENARIO.columns(dict(controller="mpc", mpc_ts=0.04, mpc_horizon=20), n=1)
+    st = mi.static_sizes(cols)
+    assert st["mpc_substeps"] == 40 and st["mpc_horizon"] == 20 and st["n_steps"] % 40 == 0
+    bad = mi.SCENARIO.columns(dict(controller="mpc", mpc_ts=0.0215), n=1)
+    with pytest.raises(ValueError, match="mpc_ts"):
+        mi.static_sizes(bad)

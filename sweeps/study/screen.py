@@ -4,6 +4,7 @@ usage: python sweeps/study/screen.py results/study/NAME [FACTOR ...]
 Rows: variant x z_c x T_S; columns f_DS; '#' stable, '.' unstable
 (failure mode z = ZMP exit, c = CoM not recovered).
 """
+
 import sys
 
 import pandas as pd
@@ -21,6 +22,13 @@ t.columns = [f"{c:.1f}" for c in t.columns]
 pd.set_option("display.width", 250, "display.max_columns", 20, "display.max_rows", 500)
 print(t)
 if "planned_zmp_error" in df:
-    print(df.groupby(factors + ["double_support"] if factors else ["double_support"])
-          ["planned_zmp_error"].max().unstack(-1).round(3) if factors else
-          df.groupby("double_support")["planned_zmp_error"].max().round(3))
+    print(
+        df.groupby(factors + ["double_support"] if factors else ["double_support"])[
+            "planned_zmp_error"
+        ]
+        .max()
+        .unstack(-1)
+        .round(3)
+        if factors
+        else df.groupby("double_support")["planned_zmp_error"].max().round(3)
+    )

@@ -83,7 +83,9 @@ class MPCTuning:
 
     q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²]: cost weights; zmp_margin [m]:
     RoT inset per side; terminal: code into :data:`TERMINALS` (0: Q_N from the
-    DARE, 1: Q_N = Q; a name given here is turned into its code); qp_backend
+    DARE, 1: Q_N = Q; a name given here is turned into its code); horizon (static) N and
+    ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts`` (the thesis does
+    not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
     (static): the solver of :mod:`zmpjax.control.qp` (``"qpax"`` is the benchmark's
     baseline); qp_shortcut (static, qpax only): try the unconstrained minimiser
     first, for single, unbatched rollouts only.
@@ -99,6 +101,8 @@ class MPCTuning:
     qp_shortcut: bool = param(
         False, "", "unconstrained QP minimiser first (qpax backend only)", static=True
     )
+    horizon: int = param(HORIZON, "", "MPC horizon N [samples]", low=2, high=60, static=True)
+    ts: float = param(TS, "s", "MPC sample time T_s", low=0.002, high=0.1, static=True)
     qp_backend: str = field(default="dual", metadata={"static": True})  # not a sweep column
 
     def __post_init__(self):
@@ -109,15 +113,23 @@ class MPCTuning:
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class MPCController:
-    """MPC parameters: tuning (:class:`MPCTuning`), rot_lo/rot_hi [m], ts [s], the
-    model; horizon (static)."""
+    """MPC parameters: tuning (:class:`MPCTuning`, also its horizon N and sample time
+    T_s), rot_lo/rot_hi [m], the model."""
 
     tuning: MPCTuning = field(default_factory=MPCTuning)
     rot_lo: Array = ROT[0]
     rot_hi: Array = ROT[1]
-    ts: Array = TS
     params: FourLinkParams = DEFAULT
-    horizon: int = field(default=HORIZON, metadata={"static": True})
+
+    @property
+    def horizon(self) -> int:
+        """N (static), from the tuning."""
+        return self.tuning.horizon
+
+    @property
+    def ts(self) -> Array:
+        """T_s [s], from the tuning."""
+        return self.tuning.ts
 
 
 class MPCState(NamedTuple):

@@ -54,13 +54,14 @@ def control_static(
     c: Mapping[str, np.ndarray], choices: tuple[str, ...], dt: np.ndarray
 ) -> dict[str, Any]:
     """Static fields of the controller columns of a sweep group: ``controller`` (one of
-    ``choices``), ``mpc_substeps`` (RK4 steps per T_s = 0.02 s), ``mpc_qp_shortcut``.
+    ``choices``), ``mpc_substeps`` (RK4 steps per T_s, column ``mpc_ts``, default 0.02 s),
+    ``mpc_qp_shortcut``, ``mpc_horizon``.
 
-    dt: the group's RK4 steps [s], any shape. Raises ValueError if either static column
+    dt: the group's RK4 steps [s], any shape. Raises ValueError if a static column
     has several values, or if for MPC the steps do not divide T_s with one substep count.
     """
     out: dict[str, Any] = {}
-    for name in ("controller", "mpc_qp_shortcut"):
+    for name in ("controller", "mpc_qp_shortcut", "mpc_horizon", "mpc_ts"):
         values = np.unique(np.asarray(c[name]))
         if values.size != 1:
             raise ValueError(f"{name} is static: one value per sweep group")
@@ -68,10 +69,14 @@ def control_static(
     if out["controller"] not in choices:
         raise ValueError(f"controller must be one of {choices}, got {out['controller']!r}")
     dt = np.asarray(dt, float)
-    subs = np.unique(np.round(mpc.TS / dt).astype(int))
-    if out["controller"] == "mpc" and (subs.size != 1 or not np.allclose(subs[0] * dt, mpc.TS)):
+    ts = float(out["mpc_ts"])
+    subs = np.unique(np.round(ts / dt).astype(int))
+    if out["controller"] == "mpc" and (
+        subs.size != 1 or subs[0] < 1 or not np.allclose(subs[0] * dt, ts)
+    ):
         raise ValueError(
-            "controller 'mpc' needs one RK4 step per sweep group dividing T_s = 0.02 s"
+            "controller 'mpc' needs mpc_ts a multiple of the RK4 step sim_dt (one sim_dt "
+            "per sweep group)"
         )
     out["mpc_substeps"] = int(subs[0])
     return out
