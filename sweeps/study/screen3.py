@@ -17,7 +17,7 @@ imp = df.pivot_table(index=factor, columns="com_height", values="max_impulse")
 cart = df.groupby("com_height").cart_max_impulse.first()
 print("largest admissible impulse [kg m/s]; last row: the cart line")
 print(pd.concat([imp, cart.to_frame().T.rename(index={"cart_max_impulse": "cart"})]).round(1))
-print("\nMPC / cart")
+print("\nlargest admissible impulse / cart line")
 print((imp / cart).round(2))
 if "saturated" in df and df.saturated.any():
     print("\nsaturated bisections:", int(df.saturated.sum()))
