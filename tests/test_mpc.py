@@ -3,12 +3,14 @@
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 import scipy.linalg
 import scipy.optimize
 
 from zmpjax.control import mpc, qp
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
+from zmpjax.scenarios import four_link_max_impulse as mi
 
 Q0 = reference_pose(0.7)
 
@@ -207,9 +209,6 @@ def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
 def test_horizon_and_sample_time_are_tuning_parameters():
     """mpc_horizon / mpc_ts (issue 17's screen): the controller reads N and T_s from its
     tuning, and a T_s that the RK4 step does not divide is refused with its column named."""
-    import pytest
-
-    from zmpjax.scenarios import four_link_max_impulse as mi
 
     ctrl = mpc.MPCController(mpc.MPCTuning(horizon=20, ts=0.04))
     assert ctrl.horizon == 20 and ctrl.ts == 0.04

@@ -11,9 +11,9 @@ from zmpjax.control.qp import linalg as la
 
 # jaxlib 0.10.2 lapack_kernels.cc cost_per_matrix of each routine, from the operand shapes
 COST = {
-    "potrf": lambda s: s[-1] ** 3 // 3,
-    "getrf": lambda s: s[-1] ** 3,
-    "trsm": None,  # y_rows · y_cols · y_rows: from the right-hand side, see below
+    "potrf": lambda s: s[0][-1] ** 3 // 3,
+    "getrf": lambda s: s[0][-1] ** 3,
+    "trsm": lambda s: s[1][-2] * s[1][-1] * s[1][-2],  # y_rows · y_cols · y_rows (left side)
 }
 
 
@@ -28,13 +28,8 @@ def lapack_calls(f, *args):
             [int(d) for d in t.split("x")[:-1]]
             for t in re.findall(r"tensor<([0-9x]+f64)>", m.group(2))
         ]
-        name, a = m.group(1), shapes[0]
-        if name == "trsm":
-            y = shapes[1]
-            cost = y[-2] * y[-1] * y[-2]
-        else:
-            cost = COST[name](a)
-        calls.append((name, int(np.prod(a[:-2])), cost))
+        name = m.group(1)
+        calls.append((name, int(np.prod(shapes[0][:-2])), COST[name](shapes)))
     return calls
 
 

@@ -127,7 +127,7 @@ class MPCController:
         return self.tuning.horizon
 
     @property
-    def ts(self) -> Array:
+    def ts(self) -> float:
         """T_s [s], from the tuning."""
         return self.tuning.ts
 

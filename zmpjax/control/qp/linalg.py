@@ -36,6 +36,8 @@ import jax.numpy as jnp
 from jax import Array
 from jax.custom_batching import custom_vmap
 
+from zmpjax.batching import tiled_vmap
+
 INLINE_FLOP = 200_000  # jaxlib 0.10.x kMinWorkPerTask: a call under it never schedules
 
 
@@ -56,17 +58,8 @@ def inline_batched(fn: Callable, cost: Callable[..., int]) -> Callable:
             chunk = max(1, (INLINE_FLOP - 1) // per_call)
             if axis_size <= chunk:  # one call over the whole batch, still inline
                 out = wrap(jax.vmap(f), per_call * axis_size)(*args)
-                return out, jax.tree.map(lambda _: True, out)
-            m = -(-axis_size // chunk)
-            pad = m * chunk - axis_size
-
-            def split(a):
-                a = jnp.concatenate([a, jnp.repeat(a[-1:], pad, axis=0)]) if pad else a
-                return a.reshape(m, chunk, *a.shape[1:])
-
-            inner = wrap(jax.vmap(f), per_call * chunk)
-            out = jax.lax.map(lambda xs: inner(*xs), tuple(split(a) for a in args))
-            out = jax.tree.map(lambda y: y.reshape(m * chunk, *y.shape[2:])[:axis_size], out)
+            else:  # a lax.map over chunks of lanes, each chunk one call (the line above)
+                out = tiled_vmap(lambda xs: g(*xs), chunk)(tuple(args))
             return out, jax.tree.map(lambda _: True, out)
 
         return g
