@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -256,37 +257,45 @@ def test_ground_reaction_matches_mujoco_ankle_force():
         np.testing.assert_allclose(F, f_world[2], rtol=1e-9)
 
 
-@jax.jit
-def _short_force(q, p, eps):
-    """q̇ after a force p/ε on the torso CoM for ε [s], 20 RK4 steps (one compilation for all ε)."""
+JACOBIANS = {"torso": fl.torso_jacobian, "com": fl.com_jacobian}
+
+
+@functools.partial(jax.jit, static_argnames="point")
+def _short_force(q, p, eps, point="torso"):
+    """q̇ after a force p/ε at ``point`` for ε [s], 20 RK4 steps (one compilation per point)."""
     dt = eps / 20
 
     def body(s, _):
         qq, vv = s
-        force = fl.torso_jacobian(qq)[0] * (p / eps)
+        force = JACOBIANS[point](qq)[0] * (p / eps)
         return fl.rk4_step(qq, vv, force, dt), None
 
     (_q1, v1), _ = jax.lax.scan(body, (q, jnp.zeros(4)), None, length=20)
     return v1
 
 
-def test_impulse_map():
+@pytest.mark.parametrize("point", fl.IMPULSE_POINTS)
+def test_impulse_map(point):
     q = reference_pose(0.7)
     p = 20.0
-    dv = fl.impulse_velocity(q, p)
-    # angular momentum about the ankle changes by the moment of the impulse: −y_torso p
-    y3 = fl.link_coms(q)[2, 1]
-    np.testing.assert_allclose(fl.ankle_angular_momentum(q, dv), -y3 * p, rtol=1e-12)
-    # kinetic energy from rest = ½ p (torso velocity)_x
+    dv = fl.impulse_velocity(q, p, point=point)
+    # angular momentum about the ankle changes by the moment of the impulse: −y p at the
+    # height y of the point hit (the torso CoM, or the whole-body CoM: a point-mass push)
+    y = fl.link_coms(q)[2, 1] if point == "torso" else fl.com(q)[1]
+    np.testing.assert_allclose(fl.ankle_angular_momentum(q, dv), -y * p, rtol=1e-12)
+    # kinetic energy from rest = ½ p (velocity of the point)_x
     T, _ = fl.energy(q, dv)
-    np.testing.assert_allclose(T, 0.5 * p * (fl.torso_jacobian(q) @ dv)[0], rtol=1e-12)
-    # finite-time integration of a short, large force F = p/ε on the torso CoM
-    errors = [_rel(_short_force(q, p, eps), dv) for eps in (1e-3, 1e-4)]
+    np.testing.assert_allclose(T, 0.5 * p * (JACOBIANS[point](q) @ dv)[0], rtol=1e-12)
+    # finite-time integration of a short, large force F = p/ε at the point
+    errors = [_rel(_short_force(q, p, eps, point), dv) for eps in (1e-3, 1e-4)]
     print(
-        f"impulse map vs short force: rel. error {errors[0]:.2e} (1 ms), {errors[1]:.2e} (0.1 ms)"
+        f"impulse map ({point}) vs short force: rel. error {errors[0]:.2e} (1 ms), "
+        f"{errors[1]:.2e} (0.1 ms)"
     )
     assert errors[1] < 1e-2
     assert errors[0] / errors[1] > 5  # converges like O(ε)
+    with pytest.raises(ValueError, match="impulse point"):
+        fl.impulse_velocity(q, p, point="hip")
 
 
 # ----------------------------------------------------------------------------- poses
@@ -451,6 +460,11 @@ def test_tracking_scenario_vmap_variants_and_grads(scenarios):
     assert c["stable"] and r["stable"]
     # MFC tracks the Kajita CoM; the ZMP follows the planned ZMP closely
     assert c["com_rms_error"] < 2e-3 and r["com_rms_error"] < 2e-3
+    # ... and its joint reference to microns: what remains is the mapping's own CoM error
+    # (the triangle inequality links the three RMS errors)
+    for m in (c, r):
+        assert m["com_rms_error_mapped"] < 0.05 * m["mapping_rms_error"]
+        assert abs(m["com_rms_error"] - m["mapping_rms_error"]) <= m["com_rms_error_mapped"] + 1e-12
     assert c["zmp_max_dev"] < 0.01 and r["zmp_max_dev"] < 0.01
     # thesis Fig. 3.6: counter rotation -> smaller ZMP peaks, larger counter angular momentum
     assert r["zmp_max_dev"] < c["zmp_max_dev"]

@@ -18,6 +18,10 @@ from zmpjax.analysis.report.claims import ClaimSpec
 
 EPS = 1e-6
 
+# the other facts of the Fig. 3.5b and 3.7b claims (their texts only)
+TRACKING = dict(all_stable=True, rms_ratio_mapped=46.0, rms_mapped_mfc=3e-6, mapping_rms=3e-4)
+BASIN = dict(jaccard_inside_heel=[0.92, 0.99], lost_inside=[("mfc", 2, 2, 2.8), ("mpc", 0, 0, 0)])
+
 # (spec, facts with the measured value just inside its threshold, the same just outside)
 CASES = {
     "Fig. 2.5a": (
@@ -46,15 +50,20 @@ CASES = {
         dict(box=dict(t22.THESIS_TABLE), shown="40 %", at_edge=False, limit=3),
         dict(box={**t22.THESIS_TABLE, "f_lo": 0.3}, shown="30 %", at_edge=False, limit=7),
     ),
-    "Fig. 3.5b": (
+    "Fig. 3.5b lower": (
         c3.FIG_3_5B,
-        dict(all_stable=True, rms_ratio=1 + EPS),
-        dict(all_stable=True, rms_ratio=1 - EPS),
+        dict(TRACKING, rms_ratio=2 + EPS),
+        dict(TRACKING, rms_ratio=2 - EPS),
+    ),
+    "Fig. 3.5b upper": (
+        c3.FIG_3_5B,
+        dict(TRACKING, rms_ratio=4.5 - EPS),
+        dict(TRACKING, rms_ratio=4.5 + EPS),
     ),
     "Fig. 3.7b": (
         c3.FIG_3_7B,
-        dict(jaccard_inside=[0.9, 0.95], outside_counts=[(3, 4)]),
-        dict(jaccard_inside=[0.9 - EPS, 0.95], outside_counts=[(3, 4)]),
+        dict(BASIN, jaccard_inside=[0.9, 0.95], outside_counts=[(3, 4)]),
+        dict(BASIN, jaccard_inside=[0.9 - EPS, 0.95], outside_counts=[(3, 4)]),
     ),
     "Fig. 3.8a cart": (
         c3.FIG_3_8A_CART,

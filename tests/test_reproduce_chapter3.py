@@ -25,7 +25,23 @@ def test_chapter3_section_tiny(tmp_path):
         "fig3_7b_basin.png",
         "fig3_8a_max_impulse.png",
         "fig3_8b_push_response.png",
+        "fig3_8a_max_impulse_thesis_match.png",
+        "fig3_8b_push_response_thesis_match.png",
     }
+    # the thesis-matching variant (configs/thesis_match_four_link.yaml) beside the default
+    variant = {c.figure: c for c in s.claims if c.figure.endswith("thesis-matching variant")}
+    assert set(variant) == {
+        f"{f} — thesis-matching variant"
+        for f in ("Fig. 3.8a ranking", "Fig. 3.8a vs the cart line", "Fig. 3.8b")
+    }
+    manifest = (tmp_path / "data" / "four_link_max_impulse_thesis_match" / "manifest.json").read_text()
+    assert '"impulse_point": "com"' in manifest
+    # a point-mass push is easier than the torso push (ankle momentum −p y_CoM vs −p y_torso)
+    default = next(c for c in s.claims if c.figure == "Fig. 3.8a ranking")
+    assert default.ours != variant["Fig. 3.8a ranking — thesis-matching variant"].ours
+    # every differing chapter-3 claim names the study that measures why
+    for c in s.claims:
+        assert c.agrees or c.mechanism, c.figure
     assert "Jaccard" in s.tables["Fig. 3.7b basin overlap (grid points)"]
     assert "10.3" in s.tables["Table 3.2 run time per scenario"]
     # the ranking is computed from the data (tiny grid: 0.7 m, resolution 2 kg m/s)

@@ -326,10 +326,19 @@ def zmp(q: Array, q_dot: Array, tau: Array, params: FourLinkParams = DEFAULT) ->
     return tau[..., 0] / ground_reaction(q, q_dot, tau, params)
 
 
-def impulse_velocity(q: Array, p: Array, params: FourLinkParams = DEFAULT) -> Array:
+IMPULSE_POINTS = ("torso", "com")  # torso CoM (appendix C's centre of body), whole-body CoM
+
+
+def impulse_velocity(
+    q: Array, p: Array, params: FourLinkParams = DEFAULT, point: str = "torso"
+) -> Array:
     """Joint-velocity jump Δq̇ (4,) [rad/s] from a horizontal impulse p () [kg m/s]
-    on the torso CoM: Δq̇ = M⁻¹ J_c3ᵀ [p, 0] (appendix C, SPEC §3.2)."""
-    J = torso_jacobian(q, params)
+    at ``point`` (:data:`IMPULSE_POINTS`, static): on the torso CoM, Δq̇ = M⁻¹ J_c3ᵀ
+    [p, 0] (appendix C, SPEC §3.2); ``"com"``: on the whole-body CoM, M⁻¹ J_comᵀ [p, 0]
+    (a point-mass push: the ankle angular momentum becomes −p y_CoM, as the cart's)."""
+    if point not in IMPULSE_POINTS:
+        raise ValueError(f"impulse point {point!r}: one of {IMPULSE_POINTS}")
+    J = torso_jacobian(q, params) if point == "torso" else com_jacobian(q, params)
     gen = J[..., 0, :] * jnp.asarray(p)[..., None]  # J_c3ᵀ [p, 0]
     phi = _absolute(q)
     D, _ = _abs_dynamics(phi, [jnp.zeros_like(phi[0])] * N_LINKS, params)

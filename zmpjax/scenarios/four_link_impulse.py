@@ -3,7 +3,8 @@
 The robot stands in the energy-optimised reference pose at CoM height y_c
 (:func:`zmpjax.models.poses.reference_pose`, optionally offset by
 ``pose_offset_1..4``), at rest. At t = 0 a horizontal impulse p hits the
-torso CoM: q̇ ← Δq̇ = M⁻¹ J_c3ᵀ [p, 0] (appendix C). The ``controller`` (MFC,
+torso CoM: q̇ ← Δq̇ = M⁻¹ J_c3ᵀ [p, 0] (appendix C; ``impulse_point`` ``com``: on
+the whole-body CoM instead, a study variant). The ``controller`` (MFC,
 eq. 3.8, by default; ATR or MPC) then holds the pose for ``sim_time``
 (:func:`zmpjax.sim.four_link.rollout`). Metrics: the SPEC §3.4 verdict (ZMP
 inside the RoT at every step, CoM back inside the RoT, joints within
@@ -37,6 +38,7 @@ from zmpjax.sim.four_link import (
     standing,
     verdict,
 )
+from zmpjax.sim.four_link_push import impulse_point_static
 
 CHOICES = ("mfc", "atr", "mpc")
 
@@ -51,6 +53,9 @@ class FourLinkImpulseParams:
     controller: str = param("mfc", "", "four-link controller", choices=CHOICES, static=True)
     com_height: Array = param(0.7, "m", "CoM height y_c of the pose", low=0.55, high=0.85)
     impulse: Array = param(5.0, "kg m/s", "horizontal impulse on the torso CoM", low=-500, high=500)
+    impulse_point: str = param(
+        "torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS, static=True
+    )
     control: ControlTuning = group(ControlTuning)
     sim_dt: Array = param(0.001, "s", "RK4 step", low=1e-4, high=0.005)
     sim_time: Array = param(2.0, "s", "simulated time after the impulse", low=0.1, high=20.0)
@@ -68,14 +73,14 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
         float(np.max(np.asarray(c["sim_time"], float) / np.asarray(c["sim_dt"], float))) - 1e-9
     )
     sub = out["mpc_substeps"] if out["controller"] == "mpc" else 1
-    return dict(out, n_steps=sub * math.ceil(n / sub))
+    return dict(out, **impulse_point_static(c), n_steps=sub * math.ceil(n / sub))
 
 
 def simulate(p: FourLinkImpulseParams):
     """(rollout with its trace, pose q_pose (4,) [rad]) of one push."""
     model = fl.DEFAULT
     q_pose = reference_pose(p.com_height, model) + p.pose.vector()
-    v0 = fl.impulse_velocity(q_pose, p.impulse, model)
+    v0 = fl.impulse_velocity(q_pose, p.impulse, model, p.impulse_point)
     ctrl, n_hold = make_controller(p.controller, p.control, p.sim_dt, p.mpc_substeps, model)
     run = rollout(
         CONTROLLERS[p.controller],

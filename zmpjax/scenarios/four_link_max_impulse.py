@@ -3,7 +3,8 @@
 The robot stands at rest in the energy-optimised reference pose of CoM height
 y_c (:func:`zmpjax.models.poses.reference_pose`, recomputed per height). A
 horizontal impulse ``direction · p`` hits the torso CoM
-(q̇ ← M⁻¹ J_c3ᵀ [p, 0], appendix C) and the ``controller`` holds the pose for
+(q̇ ← M⁻¹ J_c3ᵀ [p, 0], appendix C; ``impulse_point`` ``com``: the whole-body
+CoM instead, a study variant) and the ``controller`` holds the pose for
 ``sim_time`` (RK4 at ``sim_dt``):
 
 * ``mfc``: model-based feedforward control (eq. 3.8, :mod:`zmpjax.control.mfc`);
@@ -58,6 +59,9 @@ class MaxImpulseParams:
     controller: str = param("atr", "", "four-link controller", choices=CHOICES, static=True)
     com_height: Array = param(0.7, "m", "CoM height y_c of the pose", low=0.55, high=0.85)
     direction: Array = param(1, "", "+1 forward (+x) or -1 backward push", low=-1, high=1)
+    impulse_point: str = param(
+        "torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS, static=True
+    )
     impulse_max: Array = param(150.0, "kg m/s", "upper end of the bisection", **POS)
     resolution: Array = param(0.1, "kg m/s", "bisection resolution", low=1e-3, high=10.0)
     control: ControlTuning = group(ControlTuning)
@@ -82,6 +86,7 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
     ratio = np.asarray(c["impulse_max"], float) / np.asarray(c["resolution"], float)
     return dict(
         control_static(c, CHOICES, c["sim_dt"]),
+        **push.impulse_point_static(c),
         n_steps=math.ceil(float(np.max(n)) - 1e-9),
         n_bisect=max(1, math.ceil(math.log2(float(np.max(ratio))) - 1e-9)),
     )
@@ -96,7 +101,15 @@ def survives(p: MaxImpulseParams, impulse: Array, q_pose: Array | None = None) -
         q_pose = reference_pose(p.com_height, fl.DEFAULT)
     ctrl, n_hold = make_controller(p.controller, p.control, p.sim_dt, p.mpc_substeps)
     return push.survives(
-        p.controller, ctrl, q_pose, impulse, p.n_steps, n_hold, p.sim_dt, p.joint_tolerance
+        p.controller,
+        ctrl,
+        q_pose,
+        impulse,
+        p.n_steps,
+        n_hold,
+        p.sim_dt,
+        p.joint_tolerance,
+        point=p.impulse_point,
     )
 
 

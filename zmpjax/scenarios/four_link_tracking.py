@@ -13,8 +13,10 @@
    :func:`zmpjax.sim.four_link.mpc_window`) from the mapped initial pose at
    rest, RK4 at sim_dt (:func:`zmpjax.sim.four_link.rollout`).
 
-Metrics: CoM x RMS error and the max CoM height deviation vs the reference,
-max |ξ − p| (actual vs planned ZMP) and max |ξ − p_desired|, ZMP overshoot
+Metrics: CoM x RMS error and the max CoM height deviation vs the reference;
+the CoM x RMS error vs the CoM of q_ref (``com_rms_error_mapped``: what the
+controller is asked to track) and the mapping's own CoM x RMS error
+(``mapping_rms_error``: CoM of q_ref vs the reference); max |ξ − p| (actual vs planned ZMP) and max |ξ − p_desired|, ZMP overshoot
 beyond the desired step, peak |L| of the ankle angular momentum, the counter
 angular momentum (the CoM-centred angular momentum at the time of the
 ankle-momentum peak, signed positive when it opposes L), smallest ZMP margin,
@@ -128,7 +130,8 @@ def reference(p: FourLinkTrackingParams):
 
 
 def simulate(p: FourLinkTrackingParams, model: fl.FourLinkParams = fl.DEFAULT):
-    """(rollout with its trace, reference (x, ẋ, ẍ, planned, desired), mapping, dt)."""
+    """(rollout with its trace, reference (x, ẋ, ẍ, planned, desired, x of the CoM of
+    q_ref), mapping, dt)."""
     mapping = make_mapping(p.com_height, p.mapping == 1, model, p.pose.vector())
     xs, vs, as_, planned, desired, dt = reference(p)
     refs = mapped(mapping, xs, vs, as_)
@@ -139,14 +142,16 @@ def simulate(p: FourLinkTrackingParams, model: fl.FourLinkParams = fl.DEFAULT):
         ref_at, n = sampled(refs), xs.shape[0]
     x0 = (refs[0][0], refs[1][0])
     run = rollout(CONTROLLERS[p.controller], ctrl, x0, ref_at, n, n_hold, dt, model, True)
-    return run, (xs, vs, as_, planned, desired), mapping, dt
+    com_mapped = jax.vmap(lambda q: fl.com(q, model)[0])(refs[0])
+    return run, (xs, vs, as_, planned, desired, com_mapped), mapping, dt
 
 
 def metrics(p: FourLinkTrackingParams, run: Rollout, ref, q_target: Array) -> dict[str, Array]:
     """Tracking metrics (module docstring) of a recorded rollout against ref
-    (x, ẋ, ẍ, planned, desired), q_target (4,) the final joint reference [rad]."""
+    (x, ẋ, ẍ, planned, desired, CoM x of q_ref), q_target (4,) the final joint
+    reference [rad]."""
     trace, q_end = run.trace, run.q_end
-    xs, _, _, planned, desired = ref
+    xs, _, _, planned, desired, com_mapped = ref
     com_end_x = fl.com(q_end)[0]
     stable, margin, _ = verdict(trace.zmp, q_end, q_target, com_end_x, p.joint_tolerance)
     L, k = trace.ankle_momentum, trace.centroidal_momentum
@@ -155,6 +160,8 @@ def metrics(p: FourLinkTrackingParams, run: Rollout, ref, q_target: Array) -> di
     return dict(
         stable=stable & run.converged,
         com_rms_error=jnp.sqrt(jnp.mean((trace.com[:, 0] - xs) ** 2)),
+        com_rms_error_mapped=jnp.sqrt(jnp.mean((trace.com[:, 0] - com_mapped) ** 2)),
+        mapping_rms_error=jnp.sqrt(jnp.mean((com_mapped - xs) ** 2)),
         com_height_dev=jnp.max(jnp.abs(trace.com[:, 1] - p.com_height)),
         zmp_max_dev=jnp.max(jnp.abs(trace.zmp - planned)),
         zmp_max_dev_desired=jnp.max(jnp.abs(trace.zmp - desired)),
@@ -179,7 +186,7 @@ def record(params: FourLinkTrackingParams) -> dict[str, Array]:
     centroidal_momentum (n,) [kg m²/s]; and every metric of :func:`four_link_tracking`."""
     run, ref, mapping, dt = simulate(params)
     q_target = map_com(mapping, ref[0][-1])[0]
-    xs, _, _, planned, desired = ref
+    xs, _, _, planned, desired, _ = ref
     return dict(
         metrics(params, run, ref, q_target),
         t=jnp.arange(xs.shape[0]) * dt,
@@ -202,6 +209,8 @@ SCENARIO = register(
         metrics={
             "stable": "bool",
             "com_rms_error": "float",
+            "com_rms_error_mapped": "float",
+            "mapping_rms_error": "float",
             "com_height_dev": "float",
             "zmp_max_dev": "float",
             "zmp_max_dev_desired": "float",

@@ -19,6 +19,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.models import four_link as fl
@@ -36,14 +37,16 @@ def survives(
     dt: Array,
     joint_tolerance: Array,
     params: FourLinkParams = fl.DEFAULT,
+    point: str = "torso",
 ) -> Array:
-    """Stable () after a signed impulse [kg m/s] on the torso CoM of pose q_pose (4,) [rad].
+    """Stable () after a signed impulse [kg m/s] on the torso CoM of pose q_pose (4,) [rad]
+    (or on ``point`` of :data:`zmpjax.models.four_link.IMPULSE_POINTS`, static).
 
     name: the controller (:data:`~zmpjax.sim.four_link.CONTROLLERS`), ctrl its
     parameters, holding q_pose; n_steps RK4 steps of dt [s], n_hold per control
     sample (static); joint_tolerance [rad]: final |q − q_pose| bound.
     """
-    v0 = fl.impulse_velocity(q_pose, impulse, params)
+    v0 = fl.impulse_velocity(q_pose, impulse, params, point)
     run = rollout(
         CONTROLLERS[name],
         ctrl,
@@ -76,3 +79,12 @@ def largest_admissible(
 
     zero = jnp.zeros_like(upper)
     return jax.lax.fori_loop(0, n_bisect, bisect, (zero, upper))
+
+
+def impulse_point_static(c) -> dict[str, str]:
+    """``{"impulse_point": ...}``, the static impulse point of a sweep group's columns c
+    (ValueError if it has several values)."""
+    values = np.unique(np.asarray(c["impulse_point"]))
+    if values.size != 1:
+        raise ValueError("impulse_point is static: one value per sweep group")
+    return {"impulse_point": str(values[0])}

@@ -31,8 +31,15 @@ from zmpjax.analysis.report.chapter3_figures import (
     tracking_runs,
 )
 from zmpjax.analysis.report.claims import Claim, ClaimSpec, Section
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir
+from zmpjax.analysis.report.sweeps import (
+    THESIS_MATCH_FOUR_LINK,
+    run_dataset,
+    sweep_dir,
+    variant_sweep,
+)
+from zmpjax.config import load_config
 from zmpjax.models.four_link import ROT
+from zmpjax.scenarios import four_link_impulse as imp
 
 TITLE = "Thesis chapter 3: the four-link robot"
 THESIS_TIMES = {"tracking": (0.45, 10.3), "rejection": (0.46, 14.6)}  # Table 3.2 [s]
@@ -45,15 +52,28 @@ TINY = {
     "grid:\n  x0: {values: [0.07, 0.3]}\n  v0: {values: [-0.9, 0.3]}\nchunk: 4\n",
 }
 
+STUDY = "docs/thesis_match.md, chapter 3"
 FIG_3_5B = ClaimSpec(
     "Fig. 3.5b",
     "Both MFC and MPC track the CoM precisely with the ZMP close to the planned one; "
     "MPC's tracking error is three times MFC's.",
-    thresholds={"min_rms_ratio": 1.0},  # MPC's CoM RMS error / MFC's must exceed it
-    check=lambda f, t: f["all_stable"] and f["rms_ratio"] > t["min_rms_ratio"],
-    why=lambda f: (
-        "MPC tracks at least as well as MFC here" if f["rms_ratio"] <= 1 else "a run is unstable"
+    # MPC's CoM RMS error / MFC's, against the Kajita CoM: "three times", within 1.5×
+    thresholds={"min_rms_ratio": 2.0, "max_rms_ratio": 4.5},
+    check=lambda f, t: (
+        f["all_stable"] and t["min_rms_ratio"] <= f["rms_ratio"] <= t["max_rms_ratio"]
     ),
+    why=lambda f: (
+        "a run is unstable"
+        if not f["all_stable"]
+        else f"against the Kajita CoM both errors are the CoM mapping's own error "
+        f"({f['mapping_rms'] * 1e3:.2f} mm RMS; MFC tracks its joint reference to "
+        f"{f['rms_mapped_mfc'] * 1e6:.0f} µm), so the ratio is {f['rms_ratio']:.1f}; against "
+        f"the CoM of the joint reference each controller is given, MPC's error is "
+        f"{f['rms_ratio_mapped']:.0f}× MFC's. The thesis's 3× lies between: the ratio measures "
+        "the mapping as much as the controllers, and no MPC weight or window screened moves it "
+        "past 1.2× against the Kajita CoM"
+    ),
+    mechanism=f"{STUDY}, Fig. 3.5b screen (sweeps/study/c3_track.yaml, c3_track_window.yaml)",
 )
 FIG_3_7B = ClaimSpec(
     "Fig. 3.7b",
@@ -64,9 +84,19 @@ FIG_3_7B = ClaimSpec(
         all(j >= t["min_jaccard_inside"] for j in f["jaccard_inside"])
         and all(n < c for n, c in f["outside_counts"])
     ),
-    why="the four-link basin is smaller than the cart's inside the RoT too (Jaccard < 0.9): where "
-    "the cart's ZMP sits on the RoT limit (ZMP-limit mode) the four-link ZMP overshoots it by "
-    "millimetres",
+    why=lambda f: (
+        "the four-link basin is smaller than the cart's inside the RoT too (Jaccard < 0.9 under "
+        "the strict ZMP test): "
+        + "; ".join(
+            f"{name.upper()} loses {n} cart-stable starts there, {ok} of them recover (end state "
+            f"within the tolerances) but their ZMP leaves the RoT by {med:.1f} mm (median)"
+            for name, n, ok, med in f["lost_inside"]
+            if n
+        )
+        + "; with the 1 cm heel tolerance the Jaccard is "
+        + ", ".join(f"{j:.2f}" for j in f["jaccard_inside_heel"])
+    ),
+    mechanism=f"{STUDY}, Fig. 3.7b screen (Jaccard per ZMP tolerance, sweeps/study/c3_basin_*.yaml)",
 )
 FIG_3_8A_RANKING = ClaimSpec(
     "Fig. 3.8a ranking",
@@ -79,14 +109,21 @@ FIG_3_8A_RANKING = ClaimSpec(
         else "bisection saturated"
     ),
 )
+PUSH_POINT = (
+    "the push hits the torso CoM (appendix C's centre of body), which gives the ankle ~16 % "
+    "more angular momentum (−p y_torso) than the cart line's point-mass push of the same size "
+    "(−p y_CoM); pushed on the whole-body CoM our MPC is 1.10–1.18× the line at every height "
+    "and ATR and MPC survive 35 kg m/s (thesis-matching variant below)"
+)
 FIG_3_8A_CART = ClaimSpec(
     "Fig. 3.8a vs the cart line",
     "MPC leads to a higher robustness than the cart-on-table model.",
     thresholds={"min_mpc_over_cart": 1.0},
     check=lambda f, t: all(r > t["min_mpc_over_cart"] for r in f["mpc_over_cart"]),
-    why="our MPC (linearised ZMP rows with a 1 mm inset, Q/R weights of zmpjax.control.mpc) stays "
-    "within a few % of the cart line and falls below it at the higher CoM heights; the thesis's "
-    "weights are unknown",
+    why="our MPC stays within a few % of the cart line and falls below it at the higher CoM "
+    f"heights: {PUSH_POINT}; no MPC weight moves the ratio by more than ±0.03",
+    mechanism=f"{STUDY}, impulse-point and MPC screens (sweeps/study/c3_impulse_point.yaml, "
+    "c3_mpc_*.yaml)",
 )
 FIG_3_8B = ClaimSpec(
     "Fig. 3.8b",
@@ -97,9 +134,10 @@ FIG_3_8B = ClaimSpec(
     ),
     why=lambda f: (
         f"ATR's largest admissible impulse stays below {PUSH:.0f} kg m/s at every height "
-        f"(max {max(a for _, a, _ in f['max_impulse_fwd']):.1f}); MPC reaches it only at the lowest "
-        "heights"
+        f"(max {max(a for _, a, _ in f['max_impulse_fwd']):.1f}): {PUSH_POINT}"
     ),
+    mechanism=f"{STUDY}, impulse-point and ATR t_crit screens (sweeps/study/c3_impulse_point.yaml, "
+    "c3_atr_t_crit.yaml)",
 )
 FIG_3_7A = ClaimSpec(
     "Fig. 3.7a",
@@ -119,7 +157,7 @@ TABLE_3_2 = ClaimSpec(
         "(benchmarks/RESULTS.md)"
     ),
     mechanism=(
-        "benchmarks/bench_mpc.py (benchmarks/RESULTS.md: the interior-point QP's share of the MPC"
+        "benchmarks/bench_mpc.py (benchmarks/RESULTS.md: the QP and condensing shares of the MPC"
         " run time)"
     ),
 )
@@ -214,10 +252,20 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
         "| controller | ZMP test | region | cart stable | four-link stable | both | Jaccard |",
         "|---|---|---|---|---|---|---|",
     ]
-    facts, summary = dict(jaccard_inside=[], outside_counts=[]), []
+    facts = dict(jaccard_inside=[], outside_counts=[], jaccard_inside_heel=[], lost_inside=[])
+    summary = []
     for name, df in basins.items():
         res = f"{df.x0.nunique()} × {df.v0.nunique()}"
         inside = (df.x0 >= ROT[0]) & (df.x0 <= ROT[1])
+        lost = df[inside & df.cart_stable & ~df.stable]
+        facts["lost_inside"].append(
+            (
+                name,
+                len(lost),
+                int(lost.end_ok.sum()),
+                float((-lost.zmp_margin).median() * 1e3) if len(lost) else 0.0,
+            )
+        )
         for test, st in (
             ("strict", df.stable),
             (f"{HEEL_TOLERANCE * 100:.0f} cm", df.end_ok & (df.zmp_margin >= -HEEL_TOLERANCE)),
@@ -230,6 +278,8 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
                     f"| {name.upper()} ({res} grid) | {test} | {region} | {int(c.sum())} | {int(f.sum())} | "
                     f"{both} | {jac:.2f} |"
                 )
+                if test != "strict" and region == "inside RoT":
+                    facts["jaccard_inside_heel"].append(jac)
                 if test == "strict":
                     summary.append(
                         f"{name.upper()} ({res} grid) {region}: Jaccard {jac:.2f} ({int(f.sum())} vs "
@@ -274,6 +324,36 @@ def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, 
     return TABLE_3_2.judge(dict(speedup=speedup), ours), "\n".join(rows)
 
 
+VARIANT = "thesis-matching variant: impulse on the whole-body CoM"
+
+
+def variant_claims(out: Path, quick: bool, quiet: bool, tiny: bool, default_images) -> list[Claim]:
+    """Fig. 3.8a/b under the thesis-matching variant (``configs/thesis_match_four_link.yaml``):
+    the same sweep with that base config, the time-domain push with its parameters.
+
+    Only the impulse claims: the variant changes where the push hits, and the basin
+    (Fig. 3.7) and tracking (Fig. 3.5b) runs have no push.
+    """
+    figs = out / "figures"
+    sweep = variant_sweep(
+        _sweep_file("four_link_max_impulse", out, quick, tiny),
+        THESIS_MATCH_FOUR_LINK,
+        out / "sweeps_thesis_match_four_link",
+    )
+    _, df = run_dataset(sweep, out / "data" / "four_link_max_impulse_thesis_match", quiet)
+    known = set(imp.SCENARIO.param_names)
+    push = push_responses(
+        overrides={k: v for k, v in load_config(THESIS_MATCH_FOUR_LINK).items() if k in known}
+    )
+    img_a = tuple(fig_3_8a(df, figs, "_thesis_match", VARIANT))
+    img_b = tuple(fig_3_8b(push, figs, "_thesis_match", VARIANT))
+    judged = [
+        *claims_max_impulse(df, tuple(default_images) + img_a),
+        claim_push(df, push, img_a + img_b),
+    ]
+    return [c.renamed(c.figure + " — thesis-matching variant") for c in judged]
+
+
 def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
     """The chapter-3 part of the report (see the module docstring)."""
     out = Path(out)
@@ -292,12 +372,22 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     img_38a = tuple(fig_3_8a(mi_df, figs))
     img_38b = tuple(fig_3_8b(push, figs))
     ratio = track["rms"]["mpc"] / track["rms"]["mfc"]
+    ratio_mapped = track["rms_mapped"]["mpc"] / track["rms_mapped"]["mfc"]
     all_stable = all(track["stable"].values())
     claims = [
         FIG_3_5B.judge(
-            dict(all_stable=all_stable, rms_ratio=ratio),
-            f"CoM RMS error MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC "
-            f"{track['rms']['mpc'] * 1e3:.2f} mm (ratio {ratio:.1f}); max |ZMP − planned| MFC "
+            dict(
+                all_stable=all_stable,
+                rms_ratio=ratio,
+                rms_ratio_mapped=ratio_mapped,
+                rms_mapped_mfc=track["rms_mapped"]["mfc"],
+                mapping_rms=track["mapping_rms"],
+            ),
+            f"CoM RMS error against the Kajita CoM: MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC "
+            f"{track['rms']['mpc'] * 1e3:.2f} mm (ratio {ratio:.1f}); against the CoM of the "
+            f"joint reference: MFC {track['rms_mapped']['mfc'] * 1e3:.4f} mm, MPC "
+            f"{track['rms_mapped']['mpc'] * 1e3:.3f} mm (ratio {ratio_mapped:.0f}); the mapping's "
+            f"own CoM error {track['mapping_rms'] * 1e3:.2f} mm; max |ZMP − planned| MFC "
             f"{track['zmp_dev']['mfc'] * 1e3:.1f} mm, MPC {track['zmp_dev']['mpc'] * 1e3:.1f} mm; "
             f"both stable: {all_stable}.",
             img_35b,
@@ -322,9 +412,13 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     ]
     t_claim, t_table = table_3_2(track, push, amort)
     claims.append(t_claim)
+    claims += variant_claims(out, quick, quiet, tiny, img_38a)
     intro = (
         "Four-link robot (Table 3.1) with MFC, ATR and MPC (N = 15, T_s = 0.02 s, DARE terminal "
-        "weight, warm-started dual active-set QP of zmpjax.control.qp); RK4 at 1 ms. "
+        "weight, warm-started dual active-set QP of zmpjax.control.qp); RK4 at 1 ms. The "
+        "thesis-matching variant (configs/thesis_match_four_link.yaml, docs/thesis_match.md) "
+        "pushes on the whole-body CoM instead of the torso CoM; its Fig. 3.8 claims follow the "
+        "default's. "
         f"{'Tiny' if tiny else 'Quick' if quick else 'Full'} grids; section time "
         f"{time.perf_counter() - t0:.0f} s."
     )

@@ -64,6 +64,8 @@ def tracking_runs():
         ref=(mfc.com_ref, mfc.planned, mfc.desired),
         traces=traces,
         rms={k: float(tr.com_rms_error) for k, tr in traces.items()},
+        rms_mapped={k: float(tr.com_rms_error_mapped) for k, tr in traces.items()},
+        mapping_rms=float(mfc.mapping_rms_error),
         zmp_dev={k: float(tr.zmp_max_dev) for k, tr in traces.items()},
         stable={k: bool(tr.stable) for k, tr in traces.items()},
         times={"mfc": t_mfc, "mpc": t_mpc},
@@ -87,9 +89,12 @@ def basin_example(x0: float = 0.0, v0: float = 0.65):
     )
 
 
-def push_responses(impulse: float = PUSH, com_height: float = PUSH_HEIGHT):
-    """Fig. 3.8b: responses to one impulse on the centre of body under MFC, ATR and MPC."""
-    base = {"impulse": impulse, "com_height": com_height, "sim_time": T_SIM}
+def push_responses(impulse: float = PUSH, com_height: float = PUSH_HEIGHT, overrides=None):
+    """Fig. 3.8b: responses to one impulse on the centre of body under MFC, ATR and MPC.
+
+    overrides: further ``four_link_impulse`` parameters (a variant's, e.g. ``impulse_point``).
+    """
+    base = {**(overrides or {}), "impulse": impulse, "com_height": com_height, "sim_time": T_SIM}
     mfc, t_mfc = _timed(imp.SCENARIO, {**base, "controller": "mfc"})
     mpc_tr, t_mpc = _timed(imp.SCENARIO, {**base, **MPC_SINGLE})
     atr_tr = SimpleNamespace(**run_one(imp.SCENARIO, {**base, "controller": "atr"}))
@@ -281,8 +286,9 @@ def fig_3_7b(basins: dict[str, pd.DataFrame], figs: Path) -> list[Path]:
     return save_figure(fig, figs, "fig3_7b_basin")
 
 
-def fig_3_8a(df: pd.DataFrame, figs: Path) -> list[Path]:
-    """Fig. 3.8a: largest admissible impulse [kg m/s] vs CoM height per controller and the cart line."""
+def fig_3_8a(df: pd.DataFrame, figs: Path, suffix: str = "", note: str = "") -> list[Path]:
+    """Fig. 3.8a: largest admissible impulse [kg m/s] vs CoM height per controller and the
+    cart line; ``suffix`` ends the file name, ``note`` the title (a variant's)."""
     fig, ax = plt.subplots(figsize=(7, 4.2))
     for ctrl in ("mfc", "atr", "mpc"):
         for d, ls in ((1, "-"), (-1, "--")):
@@ -302,14 +308,16 @@ def fig_3_8a(df: pd.DataFrame, figs: Path) -> list[Path]:
     ax.set(
         xlabel="CoM height y_c [m]",
         ylabel="largest admissible impulse [kg m/s]",
-        title="Fig. 3.8a largest admissible impulse on the centre of body",
+        title="Fig. 3.8a largest admissible impulse on the centre of body"
+        + (f"\n({note})" if note else ""),
     )
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    return save_figure(fig, figs, "fig3_8a_max_impulse")
+    return save_figure(fig, figs, f"fig3_8a_max_impulse{suffix}")
 
 
-def fig_3_8b(push, figs: Path) -> list[Path]:
-    """Fig. 3.8b: ZMP and CoM responses to the 35 kg m/s push (``push_responses``)."""
+def fig_3_8b(push, figs: Path, suffix: str = "", note: str = "") -> list[Path]:
+    """Fig. 3.8b: ZMP and CoM responses to the 35 kg m/s push (``push_responses``);
+    ``suffix`` ends the file name, ``note`` the title (a variant's)."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     t = _t(N)
     for name in ("mfc", "atr", "mpc"):
@@ -323,7 +331,8 @@ def fig_3_8b(push, figs: Path) -> list[Path]:
     a1.set(
         ylabel="CoM x [m]",
         ylim=(-0.3, 0.5),
-        title=f"Fig. 3.8b response to {push['impulse']:.0f} kg m/s on the centre of body (y_c = {push['com_height']} m)",
+        title=f"Fig. 3.8b response to {push['impulse']:.0f} kg m/s on the centre of body (y_c = {push['com_height']} m)"
+        + (f"\n({note})" if note else ""),
     )
     a2.set(xlabel="t [s]", ylabel="ZMP x [m]", ylim=(ROT[0] - 0.06, ROT[1] + 0.06))
-    return save_figure(fig, figs, "fig3_8b_push_response")
+    return save_figure(fig, figs, f"fig3_8b_push_response{suffix}")

@@ -18,6 +18,7 @@ from zmpjax.sweep.storage import load
 
 ROOT = Path(__file__).resolve().parents[3]  # the repository checkout
 THESIS_MATCH = ROOT / "configs" / "thesis_match.yaml"
+THESIS_MATCH_FOUR_LINK = ROOT / "configs" / "thesis_match_four_link.yaml"
 
 
 def sweep_dir(quick: bool) -> Path:
