@@ -16,14 +16,14 @@ factors = sys.argv[2:]
 df["mark"] = df.apply(
     lambda r: "#" if r.stable else ("z" if r.failure_mode == "zmp_exit" else "c"), axis=1
 )
-idx = factors + ["com_height", "step_time"]
+idx = [*factors, "com_height", "step_time"]
 t = df.pivot_table(index=idx, columns="double_support", values="mark", aggfunc="first")
 t.columns = [f"{c:.1f}" for c in t.columns]
 pd.set_option("display.width", 250, "display.max_columns", 20, "display.max_rows", 500)
 print(t)
 if "planned_zmp_error" in df:
     print(
-        df.groupby(factors + ["double_support"] if factors else ["double_support"])[
+        df.groupby([*factors, "double_support"] if factors else ["double_support"])[
             "planned_zmp_error"
         ]
         .max()
