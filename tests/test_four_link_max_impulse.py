@@ -7,7 +7,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from zmpjax.models.four_link import ROT
+from zmpjax.scenarios import four_link_impulse as imp
 from zmpjax.scenarios import four_link_max_impulse as mi
+from zmpjax.sweep.execute import run_one
 
 
 def _params(overrides, n):
@@ -119,3 +122,32 @@ def test_static_sizes_and_check():
         mi.static_sizes(mixed)
     p = mi.make_params(cols)
     assert dataclasses.replace(p, controller="mfc").controller == "mfc"
+
+
+@pytest.mark.parametrize("point", ["torso", "com"])
+def test_mfc_limit_is_the_first_step_zmp(point):
+    """MFC fails at the first control step: its largest admissible impulse is where the
+    first step's ZMP (affine in p, from time-domain records) reaches the RoT edge plus
+    the ZMP-test tolerance (the study's mechanism for the MPC/MFC ratio)."""
+    base = {"controller": "mfc", "com_height": 0.7, "impulse_point": point, "sim_time": 0.2}
+    ps = np.array([2.0, 4.0, 6.0])
+    z0 = np.array([run_one(imp.SCENARIO, {**base, "impulse": p})["zmp"][0] for p in ps])
+    slope, icpt = np.polyfit(ps, z0, 1)
+    assert np.max(np.abs(np.polyval([slope, icpt], ps) - z0)) < 1e-4  # affine to 0.1 mm
+    tols = np.array([0.0, 0.01])
+    predicted = (ROT[1] + tols - icpt) / slope
+    batch = _params(
+        {
+            "controller": "mfc",
+            "com_height": 0.7,
+            "impulse_point": point,
+            "zmp_tolerance": tols,
+            "resolution": 0.02,
+            "impulse_max": 20.0,
+        },
+        2,
+    )
+    found = np.asarray(jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)["max_impulse"])
+    print(point, "first-step prediction", predicted, "bisection", found)
+    np.testing.assert_allclose(found, predicted, atol=0.05)
+    assert found[1] > found[0] * 1.05  # the tolerance helps MFC

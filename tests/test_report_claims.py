@@ -65,6 +65,16 @@ CASES = {
         dict(BASIN, jaccard_inside=[0.9, 0.95], outside_counts=[(3, 4)]),
         dict(BASIN, jaccard_inside=[0.9 - EPS, 0.95], outside_counts=[(3, 4)]),
     ),
+    "Fig. 3.8a ratios, MPC/MFC above": (
+        c3.FIG_3_8A_RATIOS,
+        dict(max_ratio=dict(mpc_mfc=4.9 * 1.1 - EPS, mpc_atr=1.2, atr_mfc=4.5)),
+        dict(max_ratio=dict(mpc_mfc=4.9 * 1.1 + EPS, mpc_atr=1.2, atr_mfc=4.5)),
+    ),
+    "Fig. 3.8a ratios, ATR/MFC below": (
+        c3.FIG_3_8A_RATIOS,
+        dict(max_ratio=dict(mpc_mfc=4.9, mpc_atr=1.2, atr_mfc=4.5 * 0.9 + EPS)),
+        dict(max_ratio=dict(mpc_mfc=4.9, mpc_atr=1.2, atr_mfc=4.5 * 0.9 - EPS)),
+    ),
     "Fig. 3.8a cart": (
         c3.FIG_3_8A_CART,
         dict(mpc_over_cart=[1 + EPS, 1.2]),

@@ -32,9 +32,16 @@ def test_chapter3_section_tiny(tmp_path):
     variant = {c.figure: c for c in s.claims if c.figure.endswith("thesis-matching variant")}
     assert set(variant) == {
         f"{f} — thesis-matching variant"
-        for f in ("Fig. 3.8a ranking", "Fig. 3.8a vs the cart line", "Fig. 3.8b")
+        for f in (
+            "Fig. 3.8a ranking",
+            "Fig. 3.8a ratios",
+            "Fig. 3.8a vs the cart line",
+            "Fig. 3.8b",
+        )
     }
-    manifest = (tmp_path / "data" / "four_link_max_impulse_thesis_match" / "manifest.json").read_text()
+    manifest = (
+        tmp_path / "data" / "four_link_max_impulse_thesis_match" / "manifest.json"
+    ).read_text()
     assert '"impulse_point": "com"' in manifest
     # a point-mass push is easier than the torso push (ankle momentum −p y_CoM vs −p y_torso)
     default = next(c for c in s.claims if c.figure == "Fig. 3.8a ranking")

@@ -12,7 +12,7 @@ CoM instead, a study variant) and the ``controller`` holds the pose for
 * ``mpc``: model predictive control (eq. 3.12–3.25, :mod:`zmpjax.control.mpc`).
 
 Stable means :func:`zmpjax.sim.four_link_push.survives`: the SPEC §3.4
-verdict (ZMP inside the RoT at every step, CoM back inside the RoT and every
+verdict (ZMP inside the RoT at every step, or within ``zmp_tolerance`` of it, CoM back inside the RoT and every
 joint within ``joint_tolerance`` of the pose at the end, all finite), and for
 MPC additionally every QP converged. ``max_impulse`` is found by bisection on
 [0, impulse_max] to ``resolution`` (``n_bisect`` = ⌈log2(impulse_max /
@@ -68,6 +68,9 @@ class MaxImpulseParams:
     sim_dt: Array = param(0.001, "s", "RK4 step", low=1e-4, high=0.005)
     sim_time: Array = param(2.0, "s", "simulated time after the impulse", low=0.1, high=20.0)
     joint_tolerance: Array = param(0.5, "rad", "final |q - q_pose| bound", **POS)
+    zmp_tolerance: Array = param(
+        0.0, "m", "how far the ZMP may leave the RoT (0: strict)", low=0.0, high=0.05
+    )
     n_steps: int = static_field(2000)
     n_bisect: int = static_field(11)
     mpc_substeps: int = static_field(20)  # T_s / sim_dt
@@ -110,6 +113,7 @@ def survives(p: MaxImpulseParams, impulse: Array, q_pose: Array | None = None) -
         p.sim_dt,
         p.joint_tolerance,
         point=p.impulse_point,
+        zmp_tolerance=p.zmp_tolerance,
     )
 
 

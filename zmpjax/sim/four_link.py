@@ -242,19 +242,27 @@ def zmp_margin(zmp: Array, mask: Array | None = None) -> Array:
     return jnp.min(m)
 
 
-def verdict(zmp: Array, q_end: Array, q_target: Array, com_end_x: Array, joint_tolerance: Array):
+def verdict(
+    zmp: Array,
+    q_end: Array,
+    q_target: Array,
+    com_end_x: Array,
+    joint_tolerance: Array,
+    zmp_tolerance: Array = 0.0,
+):
     """(stable (), zmp margin () [m], failure step index () or -1) per SPEC §3.4.
 
     zmp: (n,) ZMP per fine step [m]; q_end, q_target: (4,) [rad]; com_end_x: () [m];
-    joint_tolerance: () [rad].
+    joint_tolerance: () [rad]; zmp_tolerance: () [m] the ZMP may leave the RoT by
+    (0: the strict test; the study's screen of the test, docs/thesis_match.md).
     """
     margin = zmp_margin(zmp)
-    outside = (zmp < ROT[0]) | (zmp > ROT[1])
+    outside = (zmp < ROT[0] - zmp_tolerance) | (zmp > ROT[1] + zmp_tolerance)
     first = jnp.where(jnp.any(outside), jnp.argmax(outside), -1)
     finite = jnp.all(jnp.isfinite(zmp)) & jnp.all(jnp.isfinite(q_end))
     com_back = (com_end_x >= ROT[0]) & (com_end_x <= ROT[1])
     joints_ok = jnp.all(jnp.abs(q_end - q_target) <= joint_tolerance)
-    stable = finite & (margin >= 0) & com_back & joints_ok
+    stable = finite & (margin >= -zmp_tolerance) & com_back & joints_ok
     return stable, margin, first
 
 

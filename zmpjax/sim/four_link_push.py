@@ -38,9 +38,11 @@ def survives(
     joint_tolerance: Array,
     params: FourLinkParams = fl.DEFAULT,
     point: str = "torso",
+    zmp_tolerance: Array = 0.0,
 ) -> Array:
     """Stable () after a signed impulse [kg m/s] on the torso CoM of pose q_pose (4,) [rad]
-    (or on ``point`` of :data:`zmpjax.models.four_link.IMPULSE_POINTS`, static).
+    (or on ``point`` of :data:`zmpjax.models.four_link.IMPULSE_POINTS`, static);
+    zmp_tolerance [m]: how far the ZMP may leave the RoT (0: the strict test).
 
     name: the controller (:data:`~zmpjax.sim.four_link.CONTROLLERS`), ctrl its
     parameters, holding q_pose; n_steps RK4 steps of dt [s], n_hold per control
@@ -58,7 +60,7 @@ def survives(
         params,
     )
     com_end = fl.com(run.q_end, params)
-    stable, _, _ = verdict(run.zmp, run.q_end, q_pose, com_end[0], joint_tolerance)
+    stable, _, _ = verdict(run.zmp, run.q_end, q_pose, com_end[0], joint_tolerance, zmp_tolerance)
     return stable & run.converged
 
 

@@ -65,13 +65,12 @@ FIG_3_5B = ClaimSpec(
     why=lambda f: (
         "a run is unstable"
         if not f["all_stable"]
-        else f"against the Kajita CoM both errors are the CoM mapping's own error "
-        f"({f['mapping_rms'] * 1e3:.2f} mm RMS; MFC tracks its joint reference to "
-        f"{f['rms_mapped_mfc'] * 1e6:.0f} µm), so the ratio is {f['rms_ratio']:.1f}; against "
-        f"the CoM of the joint reference each controller is given, MPC's error is "
-        f"{f['rms_ratio_mapped']:.0f}× MFC's. The thesis's 3× lies between: the ratio measures "
-        "the mapping as much as the controllers, and no MPC weight or window screened moves it "
-        "past 1.2× against the Kajita CoM"
+        else f"the ratio measures our CoM mapping more than the controllers (MFC tracks its "
+        f"joint reference to {f['rms_mapped_mfc'] * 1e6:.0f} µm): against the Kajita CoM both "
+        f"errors are the mapping's own error ({f['mapping_rms'] * 1e3:.2f} mm RMS), so the ratio "
+        f"is {f['rms_ratio']:.1f}, and against the CoM of the joint reference each controller is "
+        f"given MPC's error is {f['rms_ratio_mapped']:.0f}× MFC's. The thesis's 3× lies between, "
+        "and no MPC weight or window screened moves it past 1.2× against the Kajita CoM"
     ),
     mechanism=f"{STUDY}, Fig. 3.5b screen (sweeps/study/c3_track.yaml, c3_track_window.yaml)",
 )
@@ -100,7 +99,7 @@ FIG_3_7B = ClaimSpec(
 )
 FIG_3_8A_RANKING = ClaimSpec(
     "Fig. 3.8a ranking",
-    "MPC > ATR > MFC; MPC up to 4.9× MFC and ~20 % above ATR; ATR up to ~4.5× MFC.",
+    "MPC > ATR > MFC at every CoM height.",
     thresholds={},
     check=lambda f, t: f["ranking"] and not f["saturated"],
     why=lambda f: (
@@ -108,6 +107,24 @@ FIG_3_8A_RANKING = ClaimSpec(
         if not f["ranking"]
         else "bisection saturated"
     ),
+)
+RATIO_NAMES = {"mpc_mfc": "MPC/MFC", "mpc_atr": "MPC/ATR", "atr_mfc": "ATR/MFC"}
+FIG_3_8A_RATIOS = ClaimSpec(
+    "Fig. 3.8a ratios",
+    "MPC increases the robustness by a factor of up to 4.9 compared to MFC and by up to 20 % "
+    "compared to ATR; ATR up to ~4.5× MFC.",
+    # the largest ratio over the sweep's heights and directions, within rel_tol of the thesis's
+    thresholds={"mpc_mfc": 4.9, "mpc_atr": 1.2, "atr_mfc": 4.5, "rel_tol": 0.1},
+    check=lambda f, t: all(abs(f["max_ratio"][k] / t[k] - 1) <= t["rel_tol"] for k in RATIO_NAMES),
+    why=lambda f: (
+        "largest "
+        + ", ".join(f"{RATIO_NAMES[k]} {v:.2f}" for k, v in f["max_ratio"].items())
+        + " (thesis 4.9, 1.2, 4.5, ±10 %): MFC fails at the first control step, where its "
+        "high-gain reaction to the velocity jump (K_d Δq̇) puts the ZMP beyond the RoT, so "
+        "every ratio to MFC follows the ZMP test at the impulse instant; a 1 cm tolerance "
+        "raises MFC's largest impulse by 9–12 % and leaves ATR's and MPC's unchanged"
+    ),
+    mechanism=f"{STUDY}, ZMP-test screen (sweeps/study/c3_zmp_tolerance.yaml)",
 )
 PUSH_POINT = (
     "the push hits the torso CoM (appendix C's centre of body), which gives the ankle ~16 % "
@@ -186,7 +203,7 @@ def _amortised(manifest: dict) -> tuple[float, int]:
 
 
 def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 3.8a from the ``four_link_max_impulse`` dataset: ranking and the cart line."""
+    """Fig. 3.8a from the ``four_link_max_impulse`` dataset: ranking, ratios, the cart line."""
     piv = df.pivot_table(
         index=["com_height", "direction"], columns="controller", values="max_impulse"
     )
@@ -209,6 +226,19 @@ def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
             f"[kg m/s] {rows}. MPC/MFC up to {r_mpc_mfc.max():.1f}×, MPC/ATR "
             f"{r_mpc_atr.min():.2f}–{r_mpc_atr.max():.2f}, ATR/MFC up to {r_atr_mfc.max():.1f}×."
             + (" Some bisections saturated." if ranking["saturated"] else ""),
+            images,
+        ),
+        FIG_3_8A_RATIOS.judge(
+            dict(
+                max_ratio=dict(
+                    mpc_mfc=float(r_mpc_mfc.max()),
+                    mpc_atr=float(r_mpc_atr.max()),
+                    atr_mfc=float(r_atr_mfc.max()),
+                )
+            ),
+            f"Largest over the heights: MPC/MFC {r_mpc_mfc.max():.2f} (at "
+            f"{r_mpc_mfc.idxmax()[0]:.2f} m), MPC/ATR {r_mpc_atr.max():.2f}, ATR/MFC "
+            f"{r_atr_mfc.max():.2f}.",
             images,
         ),
         FIG_3_8A_CART.judge(
