@@ -47,7 +47,7 @@ Interpretations (the thesis leaves them open; each is a choice made here):
   ``basin_horizon`` — the closed loop is linear in e = θ − θ_ref, so its
   trajectory is the constant 2×2 transition matrix applied to (e, ė). This is
   the one-link counterpart of the cart's LQR basin (thesis Appendix A).
-* **PD saturation** (``saturate_pd``, default on): the PD torque is clipped to
+* **PD saturation** (``saturate_pd``, default on; a sweep column): the PD torque is clipped to
   [τ1(ξ_neg), τ1(ξ_pos)], the exact four-link ZMP-limit torques (ξ is
   increasing in τ1 while g + a > 0). The basin is computed for the *lumped*
   pendulum, but right after t_crit joints 2–4 still move, and PD torques
@@ -88,11 +88,13 @@ MFC, ZERO, PENDULUM = 0, 1, 2
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class ATRGains:
-    """ATR's own sweepable group (no column prefix): pendulum PD (eq. 3.10) and t_crit."""
+    """ATR's own sweepable group (no column prefix): pendulum PD (eq. 3.10), t_crit and
+    saturate_pd (module docstring: PD saturation)."""
 
     kp1: Array = param(KP1, "1/s^2", "ATR pendulum PD position gain", low=0.0, low_open=True)
     kd1: Array = param(KD1, "1/s", "ATR pendulum PD velocity gain", low=0.0)
     t_crit: Array = param(T_CRIT, "s", "ATR zero-ankle-torque time", low=0.0, high=0.5)
+    saturate_pd: Array = param(True, "", "clip ATR's PD ankle torque to the ZMP-limit torques")
 
 
 @jax.tree_util.register_dataclass
@@ -103,8 +105,8 @@ class ATRController:
     mfc: MFC gains kp [1/s²], kd [1/s]; gains: pendulum PD kp1 [1/s²], kd1 [1/s]
     and t_crit [s]; dt [s]: control step (the torque is held over it); rot_lo,
     rot_hi [m]: RoT about the ankle; basin_horizon [s]: look-ahead of the
-    PD-basin test; saturate_pd (bool): clip the PD torque to the ZMP-limit
-    torques (module docstring); n_basin (static): its sample count.
+    PD-basin test (gains.saturate_pd: clip the PD torque to the ZMP-limit
+    torques, module docstring); n_basin (static): its sample count.
     """
 
     mfc: MFCGains = field(default_factory=MFCGains)
@@ -113,7 +115,6 @@ class ATRController:
     rot_lo: Array = ROT[0]
     rot_hi: Array = ROT[1]
     basin_horizon: Array = 3.0
-    saturate_pd: Array = True
     params: FourLinkParams = DEFAULT
     n_basin: int = field(default=151, metadata={"static": True})
 
@@ -272,7 +273,7 @@ def step(
     tau_hi = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_hi - LIMIT_INSET, params)
     tau_lo = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_lo + LIMIT_INSET, params)
     tau_lim = jnp.where(forward, tau_hi, tau_lo)
-    tau_pd = jnp.where(ctrl.saturate_pd, jnp.clip(tau_pd, tau_lo, tau_hi), tau_pd)
+    tau_pd = jnp.where(ctrl.gains.saturate_pd, jnp.clip(tau_pd, tau_lo, tau_hi), tau_pd)
     tau1 = jnp.where(mode == ZERO, 0.0, jnp.where(in_basin, tau_pd, tau_lim))
     tau_col, _ = _collocated(q, q_dot, tau1, qdd_rest, params)
 
