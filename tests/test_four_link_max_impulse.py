@@ -114,12 +114,15 @@ def test_static_sizes_and_check():
         mpc_qp_shortcut=False,
         mpc_horizon=15,
         mpc_ts=0.02,
+        impulse_point="torso",
     )
     with pytest.raises(ValueError, match="direction"):
         mi.SCENARIO.columns({"direction": 0})
     mixed = dict(cols, controller=np.array(["atr", "mfc"]))
     with pytest.raises(ValueError, match="static"):
         mi.static_sizes(mixed)
+    with pytest.raises(ValueError, match="impulse_point is static"):
+        mi.static_sizes(dict(cols, impulse_point=np.array(["torso", "com"])))
     p = mi.make_params(cols)
     assert dataclasses.replace(p, controller="mfc").controller == "mfc"
 
