@@ -14,6 +14,17 @@ A fixed number of doublings inside ``lax.scan`` keeps it jittable, vmappable
 time of the preview controller, SPEC §2.1) and differentiable through the
 unrolled iterations. ``scipy.linalg.solve_discrete_are`` is the test
 reference, not the implementation.
+
+:func:`dare_newton` refines a nearby solution P₀ (e.g. the previous sample's, when A and
+B change little between calls) by Newton–Kleinman (Hewer 1971) steps,
+
+    K = (R + BᵀPB)⁻¹ BᵀPA,   A_c = A − BK,   P ← Σ_{j≥0} (A_cᵀ)ʲ (Q + KᵀRK) A_cʲ,
+
+the Stein equation P = A_cᵀPA_c + Q + KᵀRK summed by Smith's doubling
+(X ← X + FᵀXF, F ← F², truncation error ~ρ(A_c)^(2^(k+1))): matmuls only, no solve but
+the m × m one of K. Newton converges quadratically (error ~ ‖P₀ − P‖²) from any P₀ whose
+gain stabilises (A, B); a Smith doubling costs ~4 small operations against ~40 of an
+SDA doubling with its n × n solve, which is what counts for small matrices on the CPU.
 """
 
 from __future__ import annotations
@@ -26,7 +37,13 @@ N_DOUBLINGS = 40  # quadratic convergence: ~12 doublings suffice for the preview
 
 
 def dare(
-    A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS, solve=jnp.linalg.solve
+    A: Array,
+    B: Array,
+    Q: Array,
+    R: Array,
+    n_doublings: int = N_DOUBLINGS,
+    solve=jnp.linalg.solve,
+    tol: float | None = None,
 ) -> Array:
     """Stabilising solution P of the DARE.
 
@@ -38,6 +55,12 @@ def dare(
       solve: the linear solver X = solve(A, B) (default ``jnp.linalg.solve``, LAPACK;
         the MPC passes :func:`zmpjax.control.qp.linalg.gauss_solve`, unrolled elimination
         that vectorises across vmap lanes).
+      tol: None: exactly ``n_doublings`` doublings (``lax.scan``, differentiable). Else a
+        ``lax.while_loop`` that stops after the first doubling whose update
+        max|H_{k+1} − H_k| is at most ``tol`` · max|H_{k+1}|, at the latest after
+        ``n_doublings``. The convergence is quadratic, so an update of ``tol`` = 1e-9 leaves
+        an error of ~tol² (below rounding); under ``vmap`` the loop runs until every lane
+        has stopped (not reverse-differentiable).
 
     Returns:
       P: (n, n) symmetric stabilising solution.
@@ -62,8 +85,22 @@ def dare(
         H_next = 0.5 * (H_next + H_next.T)
         return (A_next, G_next, H_next), None
 
-    (_, _, P), _ = jax.lax.scan(doubling, (A, G, Q), None, length=n_doublings)
-    return P
+    if tol is None:
+        (_, _, P), _ = jax.lax.scan(doubling, (A, G, Q), None, length=n_doublings)
+        return P
+
+    def more(carry):
+        k, _, _, _, change = carry
+        return (k < n_doublings) & (change > tol)
+
+    def body(carry):
+        k, Ak, Gk, Hk, _ = carry
+        (Ak, Gk, H_next), _ = doubling((Ak, Gk, Hk), None)
+        change = jnp.max(jnp.abs(H_next - Hk)) / jnp.max(jnp.abs(H_next))
+        return k + 1, Ak, Gk, H_next, change
+
+    init = (jnp.asarray(0), A, G, Q, jnp.asarray(jnp.inf, A.dtype))
+    return jax.lax.while_loop(more, body, init)[3]
 
 
 def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:
@@ -72,3 +109,39 @@ def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:
     S = R + B.T @ P @ B
     res = A.T @ P @ A - A.T @ P @ B @ jnp.linalg.solve(S, B.T @ P @ A) + Q - P
     return jnp.max(jnp.abs(res)) / jnp.max(jnp.abs(P))
+
+
+def dare_newton(
+    A: Array,
+    B: Array,
+    Q: Array,
+    R: Array,
+    P0: Array,
+    n_newton: int = 2,
+    n_smith: int = 10,
+    solve=jnp.linalg.solve,
+) -> Array:
+    """Stabilising DARE solution P (n, n) by ``n_newton`` Newton–Kleinman steps from P0.
+
+    Args:
+      A, B, Q, R: as :func:`dare` (R (m, m) SPD, or a scalar for m = 1).
+      P0: (n, n) symmetric start, close to the solution (its gain must stabilise A − BK).
+      n_newton: static number of Newton steps (quadratic convergence).
+      n_smith: static number of Smith doublings per Stein solve (2^n_smith terms).
+      solve: the m × m solver of the gain (as in :func:`dare`).
+
+    Returns:
+      P: (n, n) symmetric.
+    """
+    R = jnp.atleast_2d(jnp.asarray(R, dtype=A.dtype))
+    P = P0
+    for _ in range(n_newton):
+        BtP = B.T @ P
+        K = solve(R + BtP @ B, BtP @ A)  # (m, n)
+        F = A - B @ K
+        X = Q + K.T @ R @ K
+        for _ in range(n_smith):
+            X = X + F.T @ X @ F
+            F = F @ F
+        P = 0.5 * (X + X.T)
+    return P

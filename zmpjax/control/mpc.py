@@ -69,8 +69,11 @@ TS = 0.02  # s
 HORIZON = 15
 # SDA converges quadratically (error ~ ρ^(2^k), ρ the closed loop's squared spectral radius,
 # ~0.88 here): 8 doublings were within 3e-13 of SciPy on 3,200 perturbed linearisations and
-# 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py)
+# 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py).
+# The doublings stop once an update is under DARE_TOL (relative; the next error is ~its
+# square): 8-9 about a standing robot, the same Q_N as 12 on real rollouts (issue 14)
 DARE_DOUBLINGS = 12
+DARE_TOL = 1e-8
 
 
 TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
@@ -174,10 +177,15 @@ def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
 def discretise(A: Array, B: Array, h: Array, ts: Array):
     """Zero-order hold: (A_d, B_d, h_d) from the matrix exponential of [[A, B, h], [0, 0, 0]]."""
     n, m = B.shape
-    Maug = jnp.zeros((n + m + 1, n + m + 1))
-    Maug = Maug.at[:n, :n].set(A).at[:n, n : n + m].set(B).at[:n, -1].set(h)
-    E = qp.linalg.expm(Maug * ts)
-    return E[:n, :n], E[:n, n : n + m], E[:n, -1]
+    # the last column of the exponential is linear in h: scaled by a power of two (exact)
+    # so that it does not set the number of squarings (‖h T_s‖₁ ~ 2 ‖A T_s‖₁ here)
+    norm_a = jnp.maximum(jnp.max(jnp.sum(jnp.abs(A), axis=0)), 1.0 / ts)
+    k = jnp.clip(jnp.ceil(jnp.log2(jnp.sum(jnp.abs(h)) / norm_a)), 0, 60)
+    scale = 2.0**-k
+    top = jnp.concatenate([A, B, (h * scale)[:, None]], axis=1) * ts
+    Maug = jnp.concatenate([top, jnp.zeros((m + 1, n + m + 1))])
+    E = qp.linalg.expm(Maug)
+    return E[:n, :n], E[:n, n : n + m], E[:n, -1] / scale
 
 
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
@@ -185,7 +193,9 @@ def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     t = ctrl.tuning
     Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
-    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, solve=qp.linalg.gauss_solve)
+    PN = dare(
+        Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.gauss_solve, DARE_TOL
+    )
     return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 
 

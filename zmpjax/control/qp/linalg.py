@@ -29,6 +29,7 @@ All take unbatched arguments; ``vmap`` them. ``expm`` is matmuls only.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import jax
@@ -154,18 +155,30 @@ def gauss_solve(A: Array, B: Array) -> Array:
     return X[:, 0] if vec else X
 
 
-def expm(A: Array, order: int = 18) -> Array:
+def expm(A: Array, order: int = 16, block: int = 4) -> Array:
     """Matrix exponential by scaling and squaring of a Taylor polynomial (matmuls only).
 
-    The scaling 2^-s brings ‖A‖₁ under 1/2 (s traced, ≤ 30 squarings in a loop); the degree-18 Taylor remainder at norm 1/2 is ~3e-23 relative, far
-    below float64 rounding.
+    The scaling 2^-s brings ‖A‖₁ under 1/2 (s traced, ≤ 30 squarings in a loop); the
+    degree-16 Taylor remainder at norm 1/2 is ~2e-18 relative, below float64 rounding.
+    The polynomial is evaluated by Paterson–Stockmeyer: X², …, X^block, then Horner in
+    X^block over coefficient blocks that are linear combinations of I, X, …, X^(block−1)
+    (elementwise, fused): (block − 1) + order/block = 7 products against the 18 of the
+    plain degree-18 Horner this replaced. On the CPU each small product is a kernel launch, which is what counts.
     """
     n = A.shape[-1]
     norm = jnp.max(jnp.sum(jnp.abs(A), axis=0))
     s = jnp.clip(jnp.ceil(jnp.log2(jnp.maximum(norm, 1e-300) / 0.5)), 0, 30)
     X = A / 2.0**s
-    eye = jnp.eye(n, dtype=A.dtype)
-    E = eye
-    for k in range(order, 0, -1):  # Horner: I + X/1 (I + X/2 (I + …))
-        E = eye + (X @ E) / k
+    pows = [jnp.eye(n, dtype=A.dtype), X]
+    for _ in range(2, block + 1):
+        pows.append(pows[-1] @ X)
+    coef = [1.0 / math.factorial(k) for k in range(order + 1)]
+
+    def chunk(j):  # Σ_{i<block} coef[j·block + i] X^i, the j-th Horner coefficient
+        return sum(coef[j * block + i] * pows[i] for i in range(block) if j * block + i <= order)
+
+    n_chunks = order // block + 1
+    E = chunk(n_chunks - 1)
+    for j in range(n_chunks - 2, -1, -1):
+        E = chunk(j) + pows[block] @ E
     return jax.lax.fori_loop(0, s.astype(jnp.int32), lambda _, E: E @ E, E)
