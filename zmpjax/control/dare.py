@@ -15,16 +15,6 @@ time of the preview controller, SPEC §2.1) and differentiable through the
 unrolled iterations. ``scipy.linalg.solve_discrete_are`` is the test
 reference, not the implementation.
 
-:func:`dare_newton` refines a nearby solution P₀ (e.g. the previous sample's, when A and
-B change little between calls) by Newton–Kleinman (Hewer 1971) steps,
-
-    K = (R + BᵀPB)⁻¹ BᵀPA,   A_c = A − BK,   P ← Σ_{j≥0} (A_cᵀ)ʲ (Q + KᵀRK) A_cʲ,
-
-the Stein equation P = A_cᵀPA_c + Q + KᵀRK summed by Smith's doubling
-(X ← X + FᵀXF, F ← F², truncation error ~ρ(A_c)^(2^(k+1))): matmuls only, no solve but
-the m × m one of K. Newton converges quadratically (error ~ ‖P₀ − P‖²) from any P₀ whose
-gain stabilises (A, B); a Smith doubling costs ~4 small operations against ~40 of an
-SDA doubling with its n × n solve, which is what counts for small matrices on the CPU.
 """
 
 from __future__ import annotations
@@ -110,38 +100,3 @@ def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:
     res = A.T @ P @ A - A.T @ P @ B @ jnp.linalg.solve(S, B.T @ P @ A) + Q - P
     return jnp.max(jnp.abs(res)) / jnp.max(jnp.abs(P))
 
-
-def dare_newton(
-    A: Array,
-    B: Array,
-    Q: Array,
-    R: Array,
-    P0: Array,
-    n_newton: int = 2,
-    n_smith: int = 10,
-    solve=jnp.linalg.solve,
-) -> Array:
-    """Stabilising DARE solution P (n, n) by ``n_newton`` Newton–Kleinman steps from P0.
-
-    Args:
-      A, B, Q, R: as :func:`dare` (R (m, m) SPD, or a scalar for m = 1).
-      P0: (n, n) symmetric start, close to the solution (its gain must stabilise A − BK).
-      n_newton: static number of Newton steps (quadratic convergence).
-      n_smith: static number of Smith doublings per Stein solve (2^n_smith terms).
-      solve: the m × m solver of the gain (as in :func:`dare`).
-
-    Returns:
-      P: (n, n) symmetric.
-    """
-    R = jnp.atleast_2d(jnp.asarray(R, dtype=A.dtype))
-    P = P0
-    for _ in range(n_newton):
-        BtP = B.T @ P
-        K = solve(R + BtP @ B, BtP @ A)  # (m, n)
-        F = A - B @ K
-        X = Q + K.T @ R @ K
-        for _ in range(n_smith):
-            X = X + F.T @ X @ F
-            F = F @ F
-        P = 0.5 * (X + X.T)
-    return P
