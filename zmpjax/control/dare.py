@@ -99,4 +99,3 @@ def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:
     S = R + B.T @ P @ B
     res = A.T @ P @ A - A.T @ P @ B @ jnp.linalg.solve(S, B.T @ P @ A) + Q - P
     return jnp.max(jnp.abs(res)) / jnp.max(jnp.abs(P))
-
