@@ -259,14 +259,27 @@ def build_qp_tracking(
     nx, nu = Bd.shape
     x0 = jnp.concatenate([q, q_dot])
     # x_k = x̄_k + Γ_k U with the free response x̄_{k+1} = A_d x̄_k + h_d and the block
-    # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d: one (nx, nu + 1) product per step
-    C = [jnp.concatenate([Bd, x0[:, None]], axis=1)]
-    for _ in range(N):
-        C.append((Ad @ C[-1]).at[:, nu].add(hd))
-    Psi = jnp.stack([Ck[:, :nu] for Ck in C[:N]])  # (N, nx, nu)
-    xbar = jnp.stack([Ck[:, nu] for Ck in C])  # (N+1, nx)
+    # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d. With Ā = [[A_d, h_d], [0, 1]] and
+    # C_0 = [[B_d, x_0], [0, 1]], C_k = Ā^k C_0 = [[Ψ_k, x̄_k], [0, 1]]: all N + 1 blocks by
+    # ⌈log₂(N + 1)⌉ doublings [C_0 … C_{2^j−1}] → [·, Ā^(2^j) ·] (2 products each, against
+    # the N products and ~7 slicing kernels per step of the sequential recursion; issue 14)
+    Abar = jnp.concatenate(
+        [jnp.concatenate([Ad, hd[:, None]], axis=1), jnp.eye(1, nx + 1, nx, dtype=Ad.dtype)]
+    )
+    Cs = jnp.concatenate(
+        [jnp.concatenate([Bd, x0[:, None]], axis=1), jnp.eye(1, nu + 1, nu, dtype=Ad.dtype)]
+    )  # (nx + 1, nu + 1): block count 1
+    blocks, Apow = 1, Abar
+    while blocks < N + 1:
+        Cs = jnp.concatenate([Cs, Apow @ Cs], axis=1)
+        blocks *= 2
+        if blocks < N + 1:
+            Apow = Apow @ Apow
+    Cs = Cs[:nx, : (N + 1) * (nu + 1)].reshape(nx, N + 1, nu + 1)
+    Psi = jnp.transpose(Cs[:, :N, :nu], (1, 0, 2))  # (N, nx, nu)
+    xbar = Cs[:, :, nu].T  # (N+1, nx)
     # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: static slices, no gather
-    rev = jnp.concatenate([*Psi[::-1], jnp.zeros((nx, nu * N))], axis=1)  # (nx, 2 nu N)
+    rev = jnp.concatenate([Cs[:, N - 1 :: -1, :nu].reshape(nx, N * nu), jnp.zeros((nx, nu * N))], 1)
     Gam = jnp.stack([rev[:, (N - k) * nu : (2 * N - k) * nu] for k in range(N + 1)])
 
     r = ctrl.tuning.r
