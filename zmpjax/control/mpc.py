@@ -194,7 +194,7 @@ def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
     PN = dare(
-        Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.gauss_solve, DARE_TOL
+        Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.small_solve, DARE_TOL
     )
     return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 

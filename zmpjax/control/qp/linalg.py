@@ -155,6 +155,29 @@ def gauss_solve(A: Array, B: Array) -> Array:
     return X[:, 0] if vec else X
 
 
+def _small_solve(A: Array, B: Array) -> Array:
+    return solve(A, B)
+
+
+_small_solve = custom_vmap(_small_solve)
+
+
+@_small_solve.def_vmap
+def _small_solve_vmap(axis_size, in_batched, A, B):
+    A, B = (
+        x if b else jnp.broadcast_to(x, (axis_size, *x.shape)) for x, b in zip((A, B), in_batched)
+    )
+    return jax.vmap(gauss_solve)(A, B), True
+
+
+def small_solve(A: Array, B: Array) -> Array:
+    """X with A X = B for a small general A (n, n) (n ≲ 10), B (n,) or (n, k), partial
+    pivoting either way: one LAPACK call (:func:`solve`) on a single problem, where one
+    call costs less than the 2n kernels of :func:`gauss_solve`; :func:`gauss_solve`
+    under ``vmap``, where its kernels run over all lanes at once (the DARE of the MPC)."""
+    return _small_solve(A, B)
+
+
 def expm(A: Array, order: int = 16, block: int = 4) -> Array:
     """Matrix exponential by scaling and squaring of a Taylor polynomial (matmuls only).
 
