@@ -57,6 +57,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.control import qp
@@ -278,9 +279,11 @@ def build_qp_tracking(
     Cs = Cs[:nx, : (N + 1) * (nu + 1)].reshape(nx, N + 1, nu + 1)
     Psi = jnp.transpose(Cs[:, :N, :nu], (1, 0, 2))  # (N, nx, nu)
     xbar = Cs[:, :, nu].T  # (N+1, nx)
-    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: static slices, no gather
+    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: one gather of static
+    # indices (N + 1 static slices were one kernel each)
     rev = jnp.concatenate([Cs[:, N - 1 :: -1, :nu].reshape(nx, N * nu), jnp.zeros((nx, nu * N))], 1)
-    Gam = jnp.stack([rev[:, (N - k) * nu : (2 * N - k) * nu] for k in range(N + 1)])
+    cols = (N - np.arange(N + 1))[:, None] * nu + np.arange(N * nu)  # (N+1, N nu)
+    Gam = jnp.transpose(rev[:, cols], (1, 0, 2))  # (N+1, nx, N nu)
 
     r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
