@@ -138,9 +138,29 @@ def _sampled_states(n, seed):
     return q, v + rng.normal(0, 0.2, (n, 4))
 
 
+def test_discretisation_is_scipys_expm():
+    """(A_d, B_d, h_d) against SciPy's expm of the unscaled augmented matrix
+    [[A, B, h], [0, 0, 0]] T_s, block by block (the affine column is scaled by a power of
+    two inside), on pushed states and on states of a falling robot (‖A T_s‖₁ to ~10³)."""
+    q, v = _sampled_states(12, 7)
+    rng = np.random.default_rng(8)
+    q = jnp.concatenate([q, q[:4] + rng.normal(0, 0.6, (4, 4))])
+    v = jnp.concatenate([v, 30.0 * rng.normal(size=(4, 4))])
+    lin = jax.jit(jax.vmap(mpc.linearise))(q, v)
+    Ad, Bd, hd = jax.jit(jax.vmap(lambda A, B, h: mpc.discretise(A, B, h, 0.02)))(*lin[:3])
+    for i in range(q.shape[0]):
+        A, B, h = (np.asarray(a[i]) for a in lin[:3])
+        big = np.zeros((13, 13))
+        big[:8, :8], big[:8, 8:12], big[:8, 12] = A, B, h
+        E = scipy.linalg.expm(big * 0.02)
+        for got, ref in [(Ad[i], E[:8, :8]), (Bd[i], E[:8, 8:12]), (hd[i], E[:8, 12])]:
+            assert np.max(np.abs(np.asarray(got) - ref)) <= 1e-12 * np.max(np.abs(ref)), i
+
+
 def test_terminal_weight_is_scipys_dare():
-    """Q_N by 12 SDA doublings (mpc.DARE_DOUBLINGS) vs SciPy's Schur-method DARE on the
-    discretised linearisations of 40 perturbed, pushed states at CoM heights 0.55–0.85 m."""
+    """Q_N by SDA doublings (stopped once an update is under mpc.DARE_TOL, at most
+    mpc.DARE_DOUBLINGS) vs SciPy's Schur-method DARE on the discretised linearisations of
+    40 perturbed, pushed states at CoM heights 0.55–0.85 m."""
     ctrl = mpc.MPCController()
     t = ctrl.tuning
     Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)

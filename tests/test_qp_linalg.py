@@ -6,6 +6,7 @@ import re
 import jax
 import numpy as np
 import pytest
+import scipy.linalg
 
 from zmpjax.control.qp import linalg as la
 
@@ -66,6 +67,11 @@ def test_values_and_inline_batches(lanes, n):
     np.testing.assert_allclose(nest(la.solve_upper_t)(L, B), np.linalg.solve(Lt, B), atol=1e-12)
     np.testing.assert_allclose(nest(la.solve)(G, B), np.linalg.solve(G, B), atol=1e-11)
     np.testing.assert_allclose(nest(la.gauss_solve)(G, B), np.linalg.solve(G, B), atol=1e-11)
+    if n <= 10:  # small_solve: LAPACK on one problem, gauss_solve (no LAPACK) under vmap
+        np.testing.assert_allclose(nest(la.small_solve)(G, B), np.linalg.solve(G, B), atol=1e-11)
+        assert not lapack_calls(nest(la.small_solve), G, B)
+        single = (G.reshape(-1, n, n)[0], B.reshape(-1, n, 3)[0])
+        assert [c[0] for c in lapack_calls(la.small_solve, *single)] == ["getrf", "trsm", "trsm"]
     for f, args in [
         (la.cholesky, (A,)),
         (la.cho_solve, (L, B)),
@@ -84,3 +90,16 @@ def test_not_positive_definite_is_flagged():
     assert not np.all(np.isfinite(L)) and min_pivot == -np.inf
     _, mps = jax.vmap(la.cholesky)(np.stack([A, np.eye(3)]))
     assert mps[0] == -np.inf and mps[1] == 1.0
+
+
+@pytest.mark.parametrize("scale", [1e-3, 0.3, 1.0, 4.0, 40.0, 400.0])
+def test_expm_is_scipys(scale):
+    """Paterson–Stockmeyer Taylor with scaling and squaring vs SciPy's Padé expm, random
+    13 × 13 matrices (the MPC's augmented ZOH size) over the norms its linearisations
+    reach (‖A T_s‖₁ ~ 1.5 standing, up to ~10³ in falling states)."""
+    rng = np.random.default_rng(int(scale * 1000))
+    A = rng.standard_normal((20, 13, 13)) * scale / np.sqrt(13)
+    E = np.asarray(jax.jit(jax.vmap(la.expm))(A))
+    for Ei, Ai in zip(E, A):
+        ref = scipy.linalg.expm(Ai)
+        assert np.max(np.abs(Ei - ref)) / np.max(np.abs(ref)) < 1e-12 * max(1.0, scale)
