@@ -10,6 +10,10 @@ compile and execution timed apart. Baseline: the thesis's MATLAB 10.3 s
 (tracking) / 14.6 s (disturbance rejection) per scenario, and MFC on the same
 scenario in the same process.
 
+Push test (batch 1 only): the same 2 s scenario as the sweeps run it
+(:func:`zmpjax.sim.four_link_push.survives`: standing reference, no trace recorded, the
+verdict), compile and execution apart.
+
 QP share: the 100 condensed QPs of one run are built and solved apart
 (``vmap(build_qp)`` and ``vmap(qp.solve)`` on the batch's states along its
 trajectory), so that execution = linearisation/condensing + QP + plant.
@@ -50,6 +54,7 @@ from zmpjax.control import mfc, mpc, qp
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 from zmpjax.sim.four_link import CONTROLLERS, mpc_window, rollout, sampled
+from zmpjax.sim.four_link_push import survives
 
 DT, N_SUB, N = 1e-3, 20, 2000
 CTRL = mpc.MPCController()
@@ -124,6 +129,12 @@ def run(
         c_mfc = t_mfc = float("nan")
     else:
         _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
+    t_push = float("nan")
+    if batch == 1:  # the push test as the sweeps run it: standing reference, no trace
+        push = functools.partial(survives, "mpc", ctrl, q_pose, n_steps=n, n_hold=N_SUB, dt=DT)
+        _, _, t_push = _time(
+            lambda p: push(p, joint_tolerance=0.5), (jnp.asarray(single_impulse),), repeats
+        )
     if batch == 1:
         qs, vs, ok = qs[None], vs[None], ok[None]
     if not shares:
@@ -135,6 +146,7 @@ def run(
             mpc_per_run=t_mpc / batch,
             compile_mfc=c_mfc,
             mfc_per_run=t_mfc / batch,
+            push_s=t_push,
             build_share=nan,
             qp_share=nan,
             converged=nan,
@@ -165,6 +177,7 @@ def run(
         mpc_per_run=t_mpc / batch,
         compile_mfc=c_mfc,
         mfc_per_run=t_mfc / batch,
+        push_s=t_push,
         build_share=t_build / t_mpc,
         qp_share=t_qp / t_mpc,
         converged=float(np.mean(res.converged)),
@@ -360,7 +373,8 @@ def main() -> None:
     if not a.no_scenario:
         print(
             "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | "
-            "MFC per run [ms] | condensing share | QP share | QPs converged | all runs' QPs ok"
+            "MFC per run [ms] | push test [s] | condensing share | QP share | QPs converged | "
+            "all runs' QPs ok"
         )
     cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
     for backend in [] if a.no_scenario else a.backends:
@@ -377,7 +391,8 @@ def main() -> None:
             print(
                 f"{backend} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
                 f"{r['mpc_per_run']:.4f} | {10.3 / r['mpc_per_run']:.0f}x | "
-                f"{r['mfc_per_run'] * 1e3:.2f} | {r['build_share']:.0%} | {r['qp_share']:.0%} | "
+                f"{r['mfc_per_run'] * 1e3:.2f} | {r['push_s']:.4f} | {r['build_share']:.0%} | "
+                f"{r['qp_share']:.0%} | "
                 f"{r['converged']:.3f} | {r['all_ok']}",
                 flush=True,
             )
