@@ -79,7 +79,7 @@ def _time(f, args, repeats):
         t0 = time.perf_counter()
         jax.block_until_ready(c(*args))
         ts.append(time.perf_counter() - t0)
-    return out, compile_s, float(np.median(ts))
+    return out, compile_s, float(np.median(ts)), float(np.min(ts))  # median, fastest
 
 
 def run(
@@ -124,15 +124,15 @@ def run(
     shards = jax.local_device_count()  # --devices: the batch split over them (shard_map)
     lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
     args = (v0[0],) if batch == 1 else (v0,)
-    (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
+    (qs, vs, ok), c_mpc, t_mpc, t_mpc_min = _time(lanes(one_mpc), args, repeats)
     if n < N:  # --smoke: no MFC baseline
         c_mfc = t_mfc = float("nan")
     else:
-        _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
-    t_push = float("nan")
+        _, c_mfc, t_mfc, _ = _time(lanes(one_mfc), args, repeats)
+    t_push = t_push_min = float("nan")
     if batch == 1:  # the push test as the sweeps run it: standing reference, no trace
         push = functools.partial(survives, "mpc", ctrl, q_pose, n_steps=n, n_hold=N_SUB, dt=DT)
-        _, _, t_push = _time(
+        _, _, t_push, t_push_min = _time(
             lambda p: push(p, joint_tolerance=0.5), (jnp.asarray(single_impulse),), repeats
         )
     if batch == 1:
@@ -147,6 +147,8 @@ def run(
             compile_mfc=c_mfc,
             mfc_per_run=t_mfc / batch,
             push_s=t_push,
+            push_min=t_push_min,
+            mpc_min=t_mpc_min / batch,
             build_share=nan,
             qp_share=nan,
             converged=nan,
@@ -168,8 +170,8 @@ def run(
         solve_one = lanes(lambda d: qp.solve(*d, backend=backend, unconstrained_first=shortcut))
         return jax.lax.map(solve_one, (P, q, G, h))
 
-    data, _, t_build = _time(build, (qf, vf), repeats)
-    res, _, t_qp = _time(solve, tuple(data), repeats)
+    data, _, t_build, _ = _time(build, (qf, vf), repeats)
+    res, _, t_qp, _ = _time(solve, tuple(data), repeats)
     return dict(
         batch=batch,
         compile_mpc=c_mpc,
@@ -178,6 +180,8 @@ def run(
         compile_mfc=c_mfc,
         mfc_per_run=t_mfc / batch,
         push_s=t_push,
+        push_min=t_push_min,
+        mpc_min=t_mpc_min / batch,
         build_share=t_build / t_mpc,
         qp_share=t_qp / t_mpc,
         converged=float(np.mean(res.converged)),
@@ -372,8 +376,8 @@ def main() -> None:
         qp_table(smoke=a.smoke)
     if not a.no_scenario:
         print(
-            "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | "
-            "MFC per run [ms] | push test [s] | condensing share | QP share | QPs converged | "
+            "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] (fastest) | "
+            "vs 10.3 s | MFC per run [ms] | push test [s] (fastest) | condensing share | QP share | QPs converged | "
             "all runs' QPs ok"
         )
     cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
@@ -390,8 +394,9 @@ def main() -> None:
             label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
             print(
                 f"{backend} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
-                f"{r['mpc_per_run']:.4f} | {10.3 / r['mpc_per_run']:.0f}x | "
-                f"{r['mfc_per_run'] * 1e3:.2f} | {r['push_s']:.4f} | {r['build_share']:.0%} | "
+                f"{r['mpc_per_run']:.4f} ({r['mpc_min']:.4f}) | {10.3 / r['mpc_per_run']:.0f}x | "
+                f"{r['mfc_per_run'] * 1e3:.2f} | {r['push_s']:.4f} ({r['push_min']:.4f}) | "
+                f"{r['build_share']:.0%} | "
                 f"{r['qp_share']:.0%} | "
                 f"{r['converged']:.3f} | {r['all_ok']}",
                 flush=True,
