@@ -72,7 +72,7 @@ HORIZON = 15
 # ~0.88 here): 8 doublings were within 3e-13 of SciPy on 3,200 perturbed linearisations and
 # 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py).
 # The doublings stop once an update is under DARE_TOL (relative; the next error is ~its
-# square): 8-9 about a standing robot, the same Q_N as 12 on real rollouts (issue 14)
+# square): 9 about a standing or pushed robot, the same Q_N as 12 there (issue 14)
 DARE_DOUBLINGS = 12
 DARE_TOL = 1e-8
 
