@@ -43,11 +43,15 @@ reported in :class:`MPCInfo` (the scenario counts the run as failed); its
 torque falls back to u_ref so that the rollout stays finite. Warm start: the
 state carries the previous QP's multipliers, whose active set is the first guess
 of the next QP's (:mod:`zmpjax.control.qp.dual`; the solution does not depend on
-it, tests/test_qp.py). The matrix exponential is matmuls only and the terminal Riccati
-weight's 8 × 8 solves Python-unrolled elimination; the QP's LAPACK calls are kept small
+it, tests/test_qp.py). The matrix exponential is matmuls only (Paterson–Stockmeyer); the
+terminal Riccati weight's SDA stops at convergence and its 8 × 8 solves are one LAPACK call
+for a single run, Python-unrolled elimination under ``vmap``
+(:func:`zmpjax.control.qp.linalg.small_solve`); the QP's LAPACK calls are kept small
 enough for jaxlib to run inline (:mod:`zmpjax.control.qp.linalg`): larger batched
 calls hung sharded over CPU devices. The condensing uses the block-Toeplitz structure
-of Γ (Ψ_m = A_d^m B_d, :func:`_toeplitz_gram`).
+of Γ (Ψ_m = A_d^m B_d by doublings of the augmented A_d, :func:`_toeplitz_gram`). On the
+CPU each small operation in the sample loop is a kernel launch (~0.2–0.4 µs), which is
+what these choices count (benchmarks/RESULTS.md, issue 14 third pass).
 """
 
 from __future__ import annotations
