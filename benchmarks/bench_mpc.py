@@ -10,6 +10,10 @@ compile and execution timed apart. Baseline: the thesis's MATLAB 10.3 s
 (tracking) / 14.6 s (disturbance rejection) per scenario, and MFC on the same
 scenario in the same process.
 
+Push test (batch 1 only): the same 2 s scenario as the sweeps run it
+(:func:`zmpjax.sim.four_link_push.survives`: standing reference, no trace recorded, the
+verdict), compile and execution apart.
+
 QP share: the 100 condensed QPs of one run are built and solved apart
 (``vmap(build_qp)`` and ``vmap(qp.solve)`` on the batch's states along its
 trajectory), so that execution = linearisation/condensing + QP + plant.
@@ -50,6 +54,7 @@ from zmpjax.control import mfc, mpc, qp
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 from zmpjax.sim.four_link import CONTROLLERS, mpc_window, rollout, sampled
+from zmpjax.sim.four_link_push import survives
 
 DT, N_SUB, N = 1e-3, 20, 2000
 CTRL = mpc.MPCController()
@@ -74,7 +79,7 @@ def _time(f, args, repeats):
         t0 = time.perf_counter()
         jax.block_until_ready(c(*args))
         ts.append(time.perf_counter() - t0)
-    return out, compile_s, float(np.median(ts))
+    return out, compile_s, float(np.median(ts)), float(np.min(ts))  # median, fastest
 
 
 def run(
@@ -119,11 +124,17 @@ def run(
     shards = jax.local_device_count()  # --devices: the batch split over them (shard_map)
     lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
     args = (v0[0],) if batch == 1 else (v0,)
-    (qs, vs, ok), c_mpc, t_mpc = _time(lanes(one_mpc), args, repeats)
+    (qs, vs, ok), c_mpc, t_mpc, t_mpc_min = _time(lanes(one_mpc), args, repeats)
     if n < N:  # --smoke: no MFC baseline
         c_mfc = t_mfc = float("nan")
     else:
-        _, c_mfc, t_mfc = _time(lanes(one_mfc), args, repeats)
+        _, c_mfc, t_mfc, _ = _time(lanes(one_mfc), args, repeats)
+    t_push = t_push_min = float("nan")
+    if batch == 1:  # the push test as the sweeps run it: standing reference, no trace
+        push = functools.partial(survives, "mpc", ctrl, q_pose, n_steps=n, n_hold=N_SUB, dt=DT)
+        _, _, t_push, t_push_min = _time(
+            lambda p: push(p, joint_tolerance=0.5), (jnp.asarray(single_impulse),), repeats
+        )
     if batch == 1:
         qs, vs, ok = qs[None], vs[None], ok[None]
     if not shares:
@@ -135,6 +146,9 @@ def run(
             mpc_per_run=t_mpc / batch,
             compile_mfc=c_mfc,
             mfc_per_run=t_mfc / batch,
+            push_s=t_push,
+            push_min=t_push_min,
+            mpc_min=t_mpc_min / batch,
             build_share=nan,
             qp_share=nan,
             converged=nan,
@@ -156,8 +170,8 @@ def run(
         solve_one = lanes(lambda d: qp.solve(*d, backend=backend, unconstrained_first=shortcut))
         return jax.lax.map(solve_one, (P, q, G, h))
 
-    data, _, t_build = _time(build, (qf, vf), repeats)
-    res, _, t_qp = _time(solve, tuple(data), repeats)
+    data, _, t_build, _ = _time(build, (qf, vf), repeats)
+    res, _, t_qp, _ = _time(solve, tuple(data), repeats)
     return dict(
         batch=batch,
         compile_mpc=c_mpc,
@@ -165,6 +179,9 @@ def run(
         mpc_per_run=t_mpc / batch,
         compile_mfc=c_mfc,
         mfc_per_run=t_mfc / batch,
+        push_s=t_push,
+        push_min=t_push_min,
+        mpc_min=t_mpc_min / batch,
         build_share=t_build / t_mpc,
         qp_share=t_qp / t_mpc,
         converged=float(np.mean(res.converged)),
@@ -359,8 +376,9 @@ def main() -> None:
         qp_table(smoke=a.smoke)
     if not a.no_scenario:
         print(
-            "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] | vs 10.3 s | "
-            "MFC per run [ms] | condensing share | QP share | QPs converged | all runs' QPs ok"
+            "backend | batch | compile MPC [s] | MPC batch [s] | MPC per run [s] (fastest) | "
+            "vs 10.3 s | MFC per run [ms] | push test [s] (fastest) | condensing share | QP share | QPs converged | "
+            "all runs' QPs ok"
         )
     cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
     for backend in [] if a.no_scenario else a.backends:
@@ -376,8 +394,10 @@ def main() -> None:
             label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
             print(
                 f"{backend} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
-                f"{r['mpc_per_run']:.4f} | {10.3 / r['mpc_per_run']:.0f}x | "
-                f"{r['mfc_per_run'] * 1e3:.2f} | {r['build_share']:.0%} | {r['qp_share']:.0%} | "
+                f"{r['mpc_per_run']:.4f} ({r['mpc_min']:.4f}) | {10.3 / r['mpc_per_run']:.0f}x | "
+                f"{r['mfc_per_run'] * 1e3:.2f} | {r['push_s']:.4f} ({r['push_min']:.4f}) | "
+                f"{r['build_share']:.0%} | "
+                f"{r['qp_share']:.0%} | "
                 f"{r['converged']:.3f} | {r['all_ok']}",
                 flush=True,
             )

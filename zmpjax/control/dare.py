@@ -14,6 +14,7 @@ A fixed number of doublings inside ``lax.scan`` keeps it jittable, vmappable
 time of the preview controller, SPEC §2.1) and differentiable through the
 unrolled iterations. ``scipy.linalg.solve_discrete_are`` is the test
 reference, not the implementation.
+
 """
 
 from __future__ import annotations
@@ -26,7 +27,13 @@ N_DOUBLINGS = 40  # quadratic convergence: ~12 doublings suffice for the preview
 
 
 def dare(
-    A: Array, B: Array, Q: Array, R: Array, n_doublings: int = N_DOUBLINGS, solve=jnp.linalg.solve
+    A: Array,
+    B: Array,
+    Q: Array,
+    R: Array,
+    n_doublings: int = N_DOUBLINGS,
+    solve=jnp.linalg.solve,
+    tol: float | None = None,
 ) -> Array:
     """Stabilising solution P of the DARE.
 
@@ -38,6 +45,12 @@ def dare(
       solve: the linear solver X = solve(A, B) (default ``jnp.linalg.solve``, LAPACK;
         the MPC passes :func:`zmpjax.control.qp.linalg.gauss_solve`, unrolled elimination
         that vectorises across vmap lanes).
+      tol: None: exactly ``n_doublings`` doublings (``lax.scan``, differentiable). Else a
+        ``lax.while_loop`` that stops after the first doubling whose update
+        max|H_{k+1} − H_k| is at most ``tol`` · max|H_{k+1}|, at the latest after
+        ``n_doublings``. The convergence is quadratic, so an update of ``tol`` = 1e-9 leaves
+        an error of ~tol² (below rounding); under ``vmap`` the loop runs until every lane
+        has stopped (not reverse-differentiable).
 
     Returns:
       P: (n, n) symmetric stabilising solution.
@@ -62,8 +75,22 @@ def dare(
         H_next = 0.5 * (H_next + H_next.T)
         return (A_next, G_next, H_next), None
 
-    (_, _, P), _ = jax.lax.scan(doubling, (A, G, Q), None, length=n_doublings)
-    return P
+    if tol is None:
+        (_, _, P), _ = jax.lax.scan(doubling, (A, G, Q), None, length=n_doublings)
+        return P
+
+    def more(carry):
+        k, _, _, _, change = carry
+        return (k < n_doublings) & (change > tol)
+
+    def body(carry):
+        k, Ak, Gk, Hk, _ = carry
+        (Ak, Gk, H_next), _ = doubling((Ak, Gk, Hk), None)
+        change = jnp.max(jnp.abs(H_next - Hk)) / jnp.max(jnp.abs(H_next))
+        return k + 1, Ak, Gk, H_next, change
+
+    init = (jnp.asarray(0), A, G, Q, jnp.asarray(jnp.inf, A.dtype))
+    return jax.lax.while_loop(more, body, init)[3]
 
 
 def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:

@@ -43,11 +43,15 @@ reported in :class:`MPCInfo` (the scenario counts the run as failed); its
 torque falls back to u_ref so that the rollout stays finite. Warm start: the
 state carries the previous QP's multipliers, whose active set is the first guess
 of the next QP's (:mod:`zmpjax.control.qp.dual`; the solution does not depend on
-it, tests/test_qp.py). The matrix exponential is matmuls only and the terminal Riccati
-weight's 8 × 8 solves Python-unrolled elimination; the QP's LAPACK calls are kept small
+it, tests/test_qp.py). The matrix exponential is matmuls only (Paterson–Stockmeyer); the
+terminal Riccati weight's SDA stops at convergence and its 8 × 8 solves are one LAPACK call
+for a single run, Python-unrolled elimination under ``vmap``
+(:func:`zmpjax.control.qp.linalg.small_solve`); the QP's LAPACK calls are kept small
 enough for jaxlib to run inline (:mod:`zmpjax.control.qp.linalg`): larger batched
 calls hung sharded over CPU devices. The condensing uses the block-Toeplitz structure
-of Γ (Ψ_m = A_d^m B_d, :func:`_toeplitz_gram`).
+of Γ (Ψ_m = A_d^m B_d by doublings of the augmented A_d, :func:`_toeplitz_gram`). On the
+CPU each small operation in the sample loop is a kernel launch (~0.2–0.4 µs), which is
+what these choices count (benchmarks/RESULTS.md, issue 14 third pass).
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.control import qp
@@ -69,8 +74,11 @@ TS = 0.02  # s
 HORIZON = 15
 # SDA converges quadratically (error ~ ρ^(2^k), ρ the closed loop's squared spectral radius,
 # ~0.88 here): 8 doublings were within 3e-13 of SciPy on 3,200 perturbed linearisations and
-# 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py)
+# 12 leave room for ρ up to 0.99 (30, the earlier count, cost 2.5x more; tests/test_mpc.py).
+# The doublings stop once an update is under DARE_TOL (relative; the next error is ~its
+# square): 9 about a standing or pushed robot, the same Q_N as 12 there (issue 14)
 DARE_DOUBLINGS = 12
+DARE_TOL = 1e-8
 
 
 TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
@@ -174,10 +182,15 @@ def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
 def discretise(A: Array, B: Array, h: Array, ts: Array):
     """Zero-order hold: (A_d, B_d, h_d) from the matrix exponential of [[A, B, h], [0, 0, 0]]."""
     n, m = B.shape
-    Maug = jnp.zeros((n + m + 1, n + m + 1))
-    Maug = Maug.at[:n, :n].set(A).at[:n, n : n + m].set(B).at[:n, -1].set(h)
-    E = qp.linalg.expm(Maug * ts)
-    return E[:n, :n], E[:n, n : n + m], E[:n, -1]
+    # the last column of the exponential is linear in h: scaled by a power of two (exact)
+    # so that it does not set the number of squarings (‖h T_s‖₁ ~ 2 ‖A T_s‖₁ here)
+    norm_a = jnp.maximum(jnp.max(jnp.sum(jnp.abs(A), axis=0)), 1.0 / ts)
+    k = jnp.clip(jnp.ceil(jnp.log2(jnp.sum(jnp.abs(h)) / norm_a)), 0, 60)
+    scale = 2.0**-k
+    top = jnp.concatenate([A, B, (h * scale)[:, None]], axis=1) * ts
+    Maug = jnp.concatenate([top, jnp.zeros((m + 1, n + m + 1))])
+    E = qp.linalg.expm(Maug)
+    return E[:n, :n], E[:n, n : n + m], E[:n, -1] / scale
 
 
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
@@ -185,7 +198,9 @@ def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     t = ctrl.tuning
     Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
     Q = jnp.diag(Qd)
-    PN = dare(Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, solve=qp.linalg.gauss_solve)
+    PN = dare(
+        Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.small_solve, DARE_TOL
+    )
     return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
 
 
@@ -249,15 +264,30 @@ def build_qp_tracking(
     nx, nu = Bd.shape
     x0 = jnp.concatenate([q, q_dot])
     # x_k = x̄_k + Γ_k U with the free response x̄_{k+1} = A_d x̄_k + h_d and the block
-    # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d: one (nx, nu + 1) product per step
-    C = [jnp.concatenate([Bd, x0[:, None]], axis=1)]
-    for _ in range(N):
-        C.append((Ad @ C[-1]).at[:, nu].add(hd))
-    Psi = jnp.stack([Ck[:, :nu] for Ck in C[:N]])  # (N, nx, nu)
-    xbar = jnp.stack([Ck[:, nu] for Ck in C])  # (N+1, nx)
-    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: static slices, no gather
-    rev = jnp.concatenate([*Psi[::-1], jnp.zeros((nx, nu * N))], axis=1)  # (nx, 2 nu N)
-    Gam = jnp.stack([rev[:, (N - k) * nu : (2 * N - k) * nu] for k in range(N + 1)])
+    # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d. With Ā = [[A_d, h_d], [0, 1]] and
+    # C_0 = [[B_d, x_0], [0, 1]], C_k = Ā^k C_0 = [[Ψ_k, x̄_k], [0, 1]]: all N + 1 blocks by
+    # ⌈log₂(N + 1)⌉ doublings [C_0 … C_{2^j−1}] → [·, Ā^(2^j) ·] (2 products each, against
+    # the N products and ~7 slicing kernels per step of the sequential recursion; issue 14)
+    Abar = jnp.concatenate(
+        [jnp.concatenate([Ad, hd[:, None]], axis=1), jnp.eye(1, nx + 1, nx, dtype=Ad.dtype)]
+    )
+    Cs = jnp.concatenate(
+        [jnp.concatenate([Bd, x0[:, None]], axis=1), jnp.eye(1, nu + 1, nu, dtype=Ad.dtype)]
+    )  # (nx + 1, nu + 1): block count 1
+    blocks, Apow = 1, Abar
+    while blocks < N + 1:
+        Cs = jnp.concatenate([Cs, Apow @ Cs], axis=1)
+        blocks *= 2
+        if blocks < N + 1:
+            Apow = Apow @ Apow
+    Cs = Cs[:nx, : (N + 1) * (nu + 1)].reshape(nx, N + 1, nu + 1)
+    Psi = jnp.transpose(Cs[:, :N, :nu], (1, 0, 2))  # (N, nx, nu)
+    xbar = Cs[:, :, nu].T  # (N+1, nx)
+    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: one gather of static
+    # indices (N + 1 static slices were one kernel each)
+    rev = jnp.concatenate([Cs[:, N - 1 :: -1, :nu].reshape(nx, N * nu), jnp.zeros((nx, nu * N))], 1)
+    cols = (N - np.arange(N + 1))[:, None] * nu + np.arange(N * nu)  # (N+1, N nu)
+    Gam = jnp.transpose(rev[:, cols], (1, 0, 2))  # (N+1, nx, N nu)
 
     r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
