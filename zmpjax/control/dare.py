@@ -14,7 +14,6 @@ A fixed number of doublings inside ``lax.scan`` keeps it jittable, vmappable
 time of the preview controller, SPEC §2.1) and differentiable through the
 unrolled iterations. ``scipy.linalg.solve_discrete_are`` is the test
 reference, not the implementation.
-
 """
 
 from __future__ import annotations
