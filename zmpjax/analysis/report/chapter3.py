@@ -220,6 +220,9 @@ def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
         saturated=bool(df.saturated.any()),
     )
     ratio = piv.mpc / cart
+    # the thesis's ratios: forward pushes (as Fig. 3.8b and the study), over the heights
+    fwd = piv.xs(1, level="direction")
+    f_mpc_mfc, f_mpc_atr, f_atr_mfc = fwd.mpc / fwd.mfc, fwd.mpc / fwd.atr, fwd.atr / fwd.mfc
     return [
         FIG_3_8A_RANKING.judge(
             ranking,
@@ -231,14 +234,15 @@ def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
         FIG_3_8A_RATIOS.judge(
             dict(
                 max_ratio=dict(
-                    mpc_mfc=float(r_mpc_mfc.max()),
-                    mpc_atr=float(r_mpc_atr.max()),
-                    atr_mfc=float(r_atr_mfc.max()),
+                    mpc_mfc=float(f_mpc_mfc.max()),
+                    mpc_atr=float(f_mpc_atr.max()),
+                    atr_mfc=float(f_atr_mfc.max()),
                 )
             ),
-            f"Largest over the heights: MPC/MFC {r_mpc_mfc.max():.2f} (at "
-            f"{r_mpc_mfc.idxmax()[0]:.2f} m), MPC/ATR {r_mpc_atr.max():.2f}, ATR/MFC "
-            f"{r_atr_mfc.max():.2f}.",
+            f"Forward pushes, largest over the heights: MPC/MFC {f_mpc_mfc.max():.2f} (at "
+            f"{f_mpc_mfc.idxmax():.2f} m), MPC/ATR {f_mpc_atr.max():.2f} (at "
+            f"{f_mpc_atr.idxmax():.2f} m), ATR/MFC {f_atr_mfc.max():.2f} (at "
+            f"{f_atr_mfc.idxmax():.2f} m).",
             images,
         ),
         FIG_3_8A_CART.judge(
