@@ -87,8 +87,9 @@ FIG_3_7B = ClaimSpec(
         "the four-link basin is smaller than the cart's inside the RoT too (Jaccard < 0.9 under "
         "the strict ZMP test): "
         + "; ".join(
-            f"{name.upper()} loses {n} cart-stable starts there, {ok} of them recover (end state "
-            f"within the tolerances) but their ZMP leaves the RoT by {med:.1f} mm (median)"
+            f"{name.upper()} loses {n} cart-stable starts there: {ok} recover (end state within "
+            f"the tolerances) with their ZMP beyond the RoT by {med:.1f} mm (median), "
+            f"{n - ok} fall"
             for name, n, ok, med in f["lost_inside"]
             if n
         )
@@ -292,12 +293,13 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
         res = f"{df.x0.nunique()} × {df.v0.nunique()}"
         inside = (df.x0 >= ROT[0]) & (df.x0 <= ROT[1])
         lost = df[inside & df.cart_stable & ~df.stable]
+        recover = lost[lost.end_ok]
         facts["lost_inside"].append(
             (
                 name,
                 len(lost),
-                int(lost.end_ok.sum()),
-                float((-lost.zmp_margin).median() * 1e3) if len(lost) else 0.0,
+                len(recover),
+                float((-recover.zmp_margin).median() * 1e3) if len(recover) else 0.0,
             )
         )
         for test, st in (
