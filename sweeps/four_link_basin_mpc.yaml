@@ -2,8 +2,8 @@
 # CoM state (x0 about the ankle, v0), the cart-on-table closed loop from it as
 # the reference through the counter-rotating mapping, y_c = 0.7 m, 2 s.
 # 101 x 101 = 10,201 runs of 2 s (a researcher's resolution, issue 14; 15 x 15 before
-# the QP solver became cheap): 2 min 48 s on 2 idle cores via the CLI (benchmarks/RESULTS.md,
-# session 5), 4.5 min of execution inside the full `zmpjax reproduce` run (session 6).
+# the QP solver became cheap): 2 min 48 s (session 5) and 3 min 13 s (session 6) on 2 idle
+# cores via the CLI (benchmarks/RESULTS.md).
 name: four_link_basin_mpc
 scenario: four_link_basin
 fixed: {controller: mpc, com_height: 0.7, sim_time: 2.0}
