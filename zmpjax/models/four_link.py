@@ -339,7 +339,7 @@ def impulse_velocity(
     if point not in IMPULSE_POINTS:
         raise ValueError(f"impulse point {point!r}: one of {IMPULSE_POINTS}")
     J = torso_jacobian(q, params) if point == "torso" else com_jacobian(q, params)
-    gen = J[..., 0, :] * jnp.asarray(p)[..., None]  # J_c3ᵀ [p, 0]
+    gen = J[..., 0, :] * jnp.asarray(p)[..., None]  # Jᵀ [p, 0]
     phi = _absolute(q)
     D, _ = _abs_dynamics(phi, [jnp.zeros_like(phi[0])] * N_LINKS, params)
     Q = _torques_to_absolute([gen[..., i] for i in range(N_LINKS)])

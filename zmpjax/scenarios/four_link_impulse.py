@@ -36,9 +36,9 @@ from zmpjax.sim.four_link import (
     make_controller,
     rollout,
     standing,
+    static_value,
     verdict,
 )
-from zmpjax.sim.four_link_push import impulse_point_static
 
 CHOICES = ("mfc", "atr", "mpc")
 
@@ -73,7 +73,9 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
         float(np.max(np.asarray(c["sim_time"], float) / np.asarray(c["sim_dt"], float))) - 1e-9
     )
     sub = out["mpc_substeps"] if out["controller"] == "mpc" else 1
-    return dict(out, **impulse_point_static(c), n_steps=sub * math.ceil(n / sub))
+    return dict(
+        out, impulse_point=static_value(c, "impulse_point"), n_steps=sub * math.ceil(n / sub)
+    )
 
 
 def simulate(p: FourLinkImpulseParams):

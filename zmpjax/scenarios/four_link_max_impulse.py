@@ -12,8 +12,9 @@ CoM instead, a study variant) and the ``controller`` holds the pose for
 * ``mpc``: model predictive control (eq. 3.12–3.25, :mod:`zmpjax.control.mpc`).
 
 Stable means :func:`zmpjax.sim.four_link_push.survives`: the SPEC §3.4
-verdict (ZMP inside the RoT at every step, or within ``zmp_tolerance`` of it, CoM back inside the RoT and every
-joint within ``joint_tolerance`` of the pose at the end, all finite), and for
+verdict (ZMP inside the RoT at every step, or within ``zmp_tolerance`` of it;
+CoM back inside the RoT and every joint within ``joint_tolerance`` of the pose
+at the end; all finite), and for
 MPC additionally every QP converged. ``max_impulse`` is found by bisection on
 [0, impulse_max] to ``resolution`` (``n_bisect`` = ⌈log2(impulse_max /
 resolution)⌉ rollouts, static), assuming stability is monotone in p (the tests
@@ -44,7 +45,7 @@ from zmpjax.models.poses import reference_pose
 from zmpjax.params import group, param, static_field
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim import four_link_push as push
-from zmpjax.sim.four_link import ControlTuning, control_static, make_controller
+from zmpjax.sim.four_link import ControlTuning, control_static, make_controller, static_value
 
 CHOICES = ("mfc", "atr", "mpc")
 POS = dict(low=0.0, low_open=True)
@@ -89,7 +90,7 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
     ratio = np.asarray(c["impulse_max"], float) / np.asarray(c["resolution"], float)
     return dict(
         control_static(c, CHOICES, c["sim_dt"]),
-        **push.impulse_point_static(c),
+        impulse_point=static_value(c, "impulse_point"),
         n_steps=math.ceil(float(np.max(n)) - 1e-9),
         n_bisect=max(1, math.ceil(math.log2(float(np.max(ratio))) - 1e-9)),
     )

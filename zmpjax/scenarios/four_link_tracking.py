@@ -16,8 +16,8 @@
 Metrics: CoM x RMS error and the max CoM height deviation vs the reference;
 the CoM x RMS error vs the CoM of q_ref (``com_rms_error_mapped``: what the
 controller is asked to track) and the mapping's own CoM x RMS error
-(``mapping_rms_error``: CoM of q_ref vs the reference); max |ξ − p| (actual vs planned ZMP) and max |ξ − p_desired|, ZMP overshoot
-beyond the desired step, peak |L| of the ankle angular momentum, the counter
+(``mapping_rms_error``: CoM of q_ref vs the reference); max |ξ − p| (actual
+vs planned ZMP) and max |ξ − p_desired|, ZMP overshoot beyond the desired step, peak |L| of the ankle angular momentum, the counter
 angular momentum (the CoM-centred angular momentum at the time of the
 ankle-momentum peak, signed positive when it opposes L), smallest ZMP margin,
 and the SPEC §3.4 verdict (for MPC also every QP converged). ``record``: the

@@ -50,6 +50,15 @@ class ControlTuning:
     mpc: mpc.MPCTuning = group(mpc.MPCTuning, prefix="mpc_")
 
 
+def static_value(c: Mapping[str, np.ndarray], name: str) -> Any:
+    """The one value of static column ``name`` in a sweep group's columns c (a Python
+    scalar; ValueError if the group holds several)."""
+    values = np.unique(np.asarray(c[name]))
+    if values.size != 1:
+        raise ValueError(f"{name} is static: one value per sweep group")
+    return values[0].item()
+
+
 def control_static(
     c: Mapping[str, np.ndarray], choices: tuple[str, ...], dt: np.ndarray
 ) -> dict[str, Any]:
@@ -60,12 +69,10 @@ def control_static(
     dt: the group's RK4 steps [s], any shape. Raises ValueError if a static column
     has several values, or if for MPC the steps do not divide T_s with one substep count.
     """
-    out: dict[str, Any] = {}
-    for name in ("controller", "mpc_qp_shortcut", "mpc_horizon", "mpc_ts"):
-        values = np.unique(np.asarray(c[name]))
-        if values.size != 1:
-            raise ValueError(f"{name} is static: one value per sweep group")
-        out[name] = values[0].item()
+    out: dict[str, Any] = {
+        name: static_value(c, name)
+        for name in ("controller", "mpc_qp_shortcut", "mpc_horizon", "mpc_ts")
+    }
     if out["controller"] not in choices:
         raise ValueError(f"controller must be one of {choices}, got {out['controller']!r}")
     dt = np.asarray(dt, float)

@@ -19,7 +19,6 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jax import Array
 
 from zmpjax.models import four_link as fl
@@ -81,12 +80,3 @@ def largest_admissible(
 
     zero = jnp.zeros_like(upper)
     return jax.lax.fori_loop(0, n_bisect, bisect, (zero, upper))
-
-
-def impulse_point_static(c) -> dict[str, str]:
-    """``{"impulse_point": ...}``, the static impulse point of a sweep group's columns c
-    (ValueError if it has several values)."""
-    values = np.unique(np.asarray(c["impulse_point"]))
-    if values.size != 1:
-        raise ValueError("impulse_point is static: one value per sweep group")
-    return {"impulse_point": str(values[0])}
