@@ -346,6 +346,9 @@ def main() -> None:
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument(
+        "--large-repeats", type=int, default=1, help="repeats of batches over 64 (~10 s each)"
+    )
+    ap.add_argument(
         "--single-impulses",
         type=float,
         nargs="+",
@@ -385,7 +388,7 @@ def main() -> None:
         for b, imp in cases:
             r = run(
                 b,
-                a.repeats if b <= 64 else 1,
+                a.repeats if b <= 64 else a.large_repeats,
                 imp if imp is not None else 5.0,
                 b <= a.share_max_batch,
                 backend,

@@ -49,13 +49,15 @@ for a single run, Python-unrolled elimination under ``vmap``
 (:func:`zmpjax.control.qp.linalg.small_solve`); the QP's LAPACK calls are kept small
 enough for jaxlib to run inline (:mod:`zmpjax.control.qp.linalg`): larger batched
 calls hung sharded over CPU devices. The condensing uses the block-Toeplitz structure
-of Γ (Ψ_m = A_d^m B_d by doublings of the augmented A_d, :func:`_toeplitz_gram`). On the
+of Γ (Ψ_m = A_d^m B_d by doublings of the augmented A_d, :func:`_toeplitz_gram`);
+Γ itself is never formed (under ``vmap`` writing it cost more than the products). On the
 CPU each small operation in the sample loop is a kernel launch (~0.2–0.4 µs), which is
 what these choices count (benchmarks/RESULTS.md, issue 14 third pass).
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -79,6 +81,22 @@ HORIZON = 15
 # square): 9 about a standing or pushed robot, the same Q_N as 12 there (issue 14)
 DARE_DOUBLINGS = 12
 DARE_TOL = 1e-8
+
+
+@functools.cache
+def _toeplitz_spread(N: int) -> np.ndarray:
+    """(N, N, N) 0/1, [k, j, m] = 1 iff m = k − 1 − j: row k of S Γ_k has S Ψ_{k−1−j} in
+    input block j (static N)."""
+    k, j, m = np.ogrid[:N, :N, :N]
+    return (m == k - 1 - j).astype(float)
+
+
+@functools.cache
+def _diagonal_sum(N: int) -> np.ndarray:
+    """(N, N, N) 0/1, [j, m, k] = 1 iff k = m + j: block j of Σ_k Γ_kᵀ w_k sums
+    Ψ_mᵀ w_{m+j+1} (static N)."""
+    j, m, k = np.ogrid[:N, :N, :N]
+    return (k == m + j).astype(float)
 
 
 TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
@@ -283,27 +301,26 @@ def build_qp_tracking(
     Cs = Cs[:nx, : (N + 1) * (nu + 1)].reshape(nx, N + 1, nu + 1)
     Psi = jnp.transpose(Cs[:, :N, :nu], (1, 0, 2))  # (N, nx, nu)
     xbar = Cs[:, :, nu].T  # (N+1, nx)
-    # Γ_k = columns (N−k)nu … (2N−k)nu of [Ψ_{N−1} … Ψ_0 0 … 0]: one gather of static
-    # indices (N + 1 static slices were one kernel each)
-    rev = jnp.concatenate([Cs[:, N - 1 :: -1, :nu].reshape(nx, N * nu), jnp.zeros((nx, nu * N))], 1)
-    cols = (N - np.arange(N + 1))[:, None] * nu + np.arange(N * nu)  # (N+1, N nu)
-    Gam = jnp.transpose(rev[:, cols], (1, 0, 2))  # (N+1, nx, N nu)
-
+    # Γ_k = [Ψ_{k−1} … Ψ_0 0 …] is never formed: under vmap its (N+1) nx × N nu entries per
+    # problem cost more to write and transpose (~27 µs per lane at batch 1,024) than every
+    # product below. What the QP needs from it is Toeplitz in the block index, so it is
+    # computed on the N blocks Ψ_m and spread by constant 0/1 tensors (issue 14)
     r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
     QN = terminal_weight(ctrl, Ad, Bd)
     P = 2 * (_toeplitz_gram(Psi, Qd, QN) + r * jnp.eye(nu * N))
-    Gx = Gam[1:N]  # (N−1, nx, nu N), k = 1..N−1 (x_0 is fixed)
-    ex = xbar[1:N] - x_refs[: N - 1]  # (N−1, nx)
-    GN, eN = Gam[N], xbar[N] - x_refs[N - 1]
-    qv = 2 * (jnp.einsum("kia,i,ki->a", Gx, Qd, ex) + GN.T @ (QN @ eN) - r * u_refs.reshape(-1))
+    # q: block j = Σ_{k>j} Ψ_{k−1−j}ᵀ w_k, w_k = Q (x̄_k − x_ref,k) (k < N), Q_N (x̄_N − x_ref,N)
+    e = xbar[1:] - x_refs  # (N, nx), k = 1..N
+    wk = jnp.concatenate([e[: N - 1] * Qd, (QN @ e[N - 1])[None]])  # (N, nx)
+    R = jnp.einsum("mib,ki->mbk", Psi, wk)  # (N, nu, N): Ψ_mᵀ w_{k+1}
+    qv = 2 * (jnp.einsum("mbk,jmk->jb", R, _diagonal_sum(N)).reshape(-1) - r * u_refs.reshape(-1))
 
     # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and
-    # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo)
-    sel = jnp.eye(nu * N).reshape(N, nu, nu * N)  # u_k = sel_k U
-    ydd_U = jnp.einsum("i,kia->ka", S, Gam[:N]) + jnp.einsum("j,kja->ka", T, sel)  # (N, nuN)
+    # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo); S x_k = S x̄_k + Σ_{j<k} S Ψ_{k−1−j} u_j
+    ydd_U = jnp.einsum("kjm,mb->kjb", _toeplitz_spread(N), S @ Psi)  # (N, N, nu)
+    ydd_U = (ydd_U + jnp.eye(N)[:, :, None] * T).reshape(N, N * nu)
     ydd_0 = xbar[:N] @ S + c  # (N,)
-    tau1_U = sel[:, 0, :]  # (N, nuN)
+    tau1_U = jnp.asarray(np.eye(N * nu)[::nu])  # (N, nuN): τ1,k = U[k nu]
     hi = ctrl.rot_hi - ctrl.tuning.zmp_margin
     lo = ctrl.rot_lo + ctrl.tuning.zmp_margin
     G_hi = tau1_U - hi * m_tot * ydd_U
