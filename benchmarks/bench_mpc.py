@@ -89,12 +89,19 @@ def run(
     shares: bool = True,
     backend: str = "dual",
     n: int = N,
+    relinearise: int = 1,
 ) -> dict:
     q_pose, v0, refs = _inputs(batch, single_impulse)
     refs = tuple(r[:n] for r in refs)
     shortcut = batch == 1 and backend == "qpax"
     ctrl = dataclasses.replace(
-        CTRL, tuning=dataclasses.replace(CTRL.tuning, qp_shortcut=shortcut, qp_backend=backend)
+        CTRL,
+        tuning=dataclasses.replace(
+            CTRL.tuning,
+            qp_shortcut=shortcut,
+            qp_backend=backend,
+            relinearise_every=relinearise,
+        ),
     )
 
     def one_mpc(v):
@@ -359,6 +366,13 @@ def main() -> None:
         "--share-max-batch", type=int, default=64, help="measure the QP share up to this batch"
     )
     ap.add_argument("--backends", nargs="+", default=["dual", "qpax"], choices=qp.BACKENDS)
+    ap.add_argument(
+        "--relinearise",
+        type=int,
+        nargs="+",
+        default=[1],
+        help="mpc relinearise_every values (dual backend; 1: every sample, the default)",
+    )
     ap.add_argument("--qp-table", action="store_true", help="also the per-solve QP table")
     ap.add_argument("--no-scenario", action="store_true", help="only the QP table")
     ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
@@ -384,19 +398,22 @@ def main() -> None:
             "all runs' QPs ok"
         )
     cases = [(b, imp) for b in a.batches for imp in (a.single_impulses if b == 1 else [None])]
-    for backend in [] if a.no_scenario else a.backends:
+    runs = [(be, k) for be in a.backends for k in (a.relinearise if be == "dual" else [1])]
+    for backend, k in [] if a.no_scenario else runs:
         for b, imp in cases:
             r = run(
                 b,
                 a.repeats if b <= 64 else a.large_repeats,
                 imp if imp is not None else 5.0,
-                b <= a.share_max_batch,
+                b <= a.share_max_batch and k == 1,
                 backend,
                 n,
+                k,
             )
             label = f"1 ({imp:g} kg m/s)" if b == 1 else f"{b} (5-30 kg m/s)"
+            name = backend if k == 1 else f"{backend}, relinearise every {k}"
             print(
-                f"{backend} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
+                f"{name} | {label} | {r['compile_mpc']:.1f} | {r['mpc_s']:.3f} | "
                 f"{r['mpc_per_run']:.4f} ({r['mpc_min']:.4f}) | {10.3 / r['mpc_per_run']:.0f}x | "
                 f"{r['mfc_per_run'] * 1e3:.2f} | {r['push_s']:.4f} ({r['push_min']:.4f}) | "
                 f"{r['build_share']:.0%} | "

@@ -11,6 +11,7 @@ from zmpjax.control import mpc, qp
 from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 from zmpjax.scenarios import four_link_max_impulse as mi
+from zmpjax.sim import four_link as sim
 
 Q0 = reference_pose(0.7)
 
@@ -179,12 +180,22 @@ def test_terminal_weight_is_scipys_dare():
     assert worst < 1e-10, worst
 
 
-def _check_condensed(ctrl, q, v, rng):
+def _check_condensed(ctrl, q, v, rng, start=None):
+    """The QP about (q, v) against NumPy's step-by-step horizon; with start = (q₀, v₀) the
+    QP of that linearisation held and started from (q₀, v₀) (relinearise_every > 1)."""
     N, t = ctrl.horizon, ctrl.tuning
     m_tot, g = float(fl.total_mass(ctrl.params)), float(ctrl.params.gravity)
     x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
     u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
-    data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
+    if start is None:
+        data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
+        x_start = np.concatenate([q, v])
+    else:
+        x_start = np.concatenate(start)
+        lin = mpc.linearisation(ctrl, q, v, powers=True)
+        xbar = mpc.free_response(lin, jnp.asarray(x_start))
+        data = (lin.P, *mpc.qp_vectors(ctrl, lin, xbar, x_refs, u_refs))
+        data = (data[0], data[1], lin.G, data[2])
     A, B, h, S, T, c = (np.asarray(a) for a in mpc.linearise(q, v))
     Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
     QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
@@ -193,7 +204,7 @@ def _check_condensed(ctrl, q, v, rng):
     hi, lo = ctrl.rot_hi - t.zmp_margin, ctrl.rot_lo + t.zmp_margin
 
     def simulate(U):
-        x = np.concatenate([q, v])
+        x = x_start.copy()
         J, rows_hi, rows_lo = 0.0, [], []
         for k in range(N):
             u = U[4 * k : 4 * k + 4]
@@ -224,6 +235,82 @@ def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
     rng = np.random.default_rng(5)
     for q, v in zip(*_sampled_states(6, 4)):
         _check_condensed(ctrl, q, v, rng)
+
+
+def test_held_linearisation_is_the_affine_model_from_the_current_state():
+    """relinearise_every > 1: the QP of a linearisation about (q, v), held and started from
+    a later state (q₀, v₀) (the free response x̄ + A_d^k (x₀ − x_lin)), is the horizon of
+    that affine model simulated from (q₀, v₀) step by step in NumPy (cost and ZMP rows)."""
+    ctrl = mpc.MPCController()
+    rng = np.random.default_rng(9)
+    q, v = _sampled_states(4, 10)
+    for i in range(4):
+        q0 = np.asarray(q[i]) + rng.normal(0, 0.02, 4)
+        v0 = np.asarray(v[i]) + rng.normal(0, 0.3, 4)
+        _check_condensed(ctrl, q[i], v[i], rng, start=(q0, v0))
+
+
+def _quadprog(P, qv, G, h):
+    import quadprog
+
+    P, qv, G, h = (np.array(a, dtype=float) for a in (P, qv, G, h))  # writable copies
+    return quadprog.solve_qp(P, -qv, -G.T, -h, 0)[0]
+
+
+def test_relinearise_every_holds_the_linearisation_for_k_samples():
+    """A 30 kg m/s push, 9 samples with relinearise_every 1 and 3: each torque is the first
+    input of the QP built by hand (linearised every sample, or at samples 0, 3, 6 and held,
+    then started from the sample's state), solved by quadprog, on the rollout's own states;
+    k = 1 is today's controller and k = 3 differs from it on held samples only."""
+    q_pose = reference_pose(0.7)
+    x_refs, u_refs = mpc.standing_reference(mpc.MPCController(), q_pose)
+    v0 = fl.impulse_velocity(q_pose, 30.0)
+    n = 9
+    for k in (1, 3):
+        ctrl = mpc.MPCController(mpc.MPCTuning(relinearise_every=k))
+        run = jax.jit(
+            lambda v, ctrl=ctrl: sim.rollout(
+                sim.CONTROLLERS["mpc"],
+                ctrl,
+                (q_pose, v),
+                sim.constant((x_refs, u_refs)),
+                n,
+                20,
+                1e-3,
+                record=True,
+            )
+        )(v0)
+        assert bool(run.converged)
+        qs, vs, taus = (np.asarray(a[::20]) for a in (run.trace.q, run.trace.q_dot, run.trace.tau))
+        for i in range(n):
+            j = i - i % k  # the sample whose state was the linearisation point
+            lin = mpc.linearisation(ctrl, qs[j], vs[j], powers=True)
+            xbar = mpc.free_response(lin, jnp.concatenate([qs[i], vs[i]]))
+            qv, hv = mpc.qp_vectors(ctrl, lin, xbar, x_refs, u_refs)
+            u = _quadprog(*(np.asarray(a) for a in (lin.P, qv, lin.G, hv)))
+            np.testing.assert_allclose(taus[i], u[:4], rtol=1e-6, atol=1e-6 * np.abs(u).max())
+            if k == 3 and i % k:  # a held sample is not the re-linearised QP
+                fresh = mpc.build_qp_tracking(ctrl, qs[i], vs[i], x_refs, u_refs)
+                assert np.max(np.abs(np.asarray(fresh.P - lin.P))) > 1e-9 * np.abs(lin.P).max()
+
+
+def test_held_linearisation_is_a_branch_under_vmap():
+    """The sample counter is unbatched, so vmapped the re-linearisation stays a ``cond``
+    (skipped on held samples), not a select that computes both branches."""
+    ctrl = mpc.MPCController(mpc.MPCTuning(relinearise_every=4))
+    ref = mpc.standing_reference(ctrl, Q0)
+
+    def one(v, solves):
+        state = mpc.init(ctrl, (Q0, v))._replace(solves=solves)
+        return mpc.step(ctrl, state, (Q0, v), ref)[0]
+
+    def top_level_cond(jaxpr):  # the solver's loops hold conds of their own, deeper down
+        return any(e.primitive.name == "cond" for e in jaxpr.jaxpr.eqns)
+
+    v = jnp.zeros((8, 4))
+    assert top_level_cond(jax.make_jaxpr(jax.vmap(one, in_axes=(0, None)))(v, 5))
+    # the check can fail: a batched counter makes the branch a select of both
+    assert not top_level_cond(jax.make_jaxpr(jax.vmap(one))(v, jnp.arange(8)))
 
 
 def test_horizon_and_sample_time_are_tuning_parameters():

@@ -50,7 +50,12 @@ for a single run, Python-unrolled elimination under ``vmap``
 enough for jaxlib to run inline (:mod:`zmpjax.control.qp.linalg`): larger batched
 calls hung sharded over CPU devices. The condensing uses the block-Toeplitz structure
 of Γ (Ψ_m = A_d^m B_d by doublings of the augmented A_d, :func:`_toeplitz_gram`);
-Γ itself is never formed (under ``vmap`` writing it cost more than the products). On the
+Γ itself is never formed (under ``vmap`` writing it cost more than the products).
+``relinearise_every`` = k > 1 (column ``mpc_relinearise_every``; default 1, every sample)
+holds a linearisation with its QP factorisation for k samples (:func:`step`): on this grid
+the largest admissible impulses of Fig. 3.8a are unchanged for k ≤ 4, but 11–12 of the 899
+basin starts of Fig. 3.7b change verdict for every k ≥ 2
+(``sweeps/study/c3_*_relinearise.yaml``, benchmarks/RESULTS.md issue 14). On the
 CPU each small operation in the sample loop is a kernel launch (~0.2–0.4 µs), which is
 what these choices count (benchmarks/RESULTS.md, issue 14 third pass).
 """
@@ -59,7 +64,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -129,6 +134,9 @@ class MPCTuning:
     )
     horizon: int = param(HORIZON, "", "MPC horizon N [samples]", low=2, high=60, static=True)
     ts: float = param(TS, "s", "MPC sample time T_s", low=0.002, high=0.1, static=True)
+    relinearise_every: int = param(
+        1, "", "MPC samples per linearisation (1: every sample)", low=1, high=10, static=True
+    )
     qp_backend: str = field(default="dual", metadata={"static": True})  # not a sweep column
 
     def __post_init__(self):
@@ -158,12 +166,22 @@ class MPCController:
         return self.tuning.ts
 
 
+class Held(NamedTuple):
+    """What ``relinearise_every`` > 1 keeps between linearisations: the QP's factor
+    (:func:`zmpjax.control.qp.factor` of P, G) and the :class:`Linearisation` without them."""
+
+    factor: Any
+    lin: Linearisation
+
+
 class MPCState(NamedTuple):
-    """Number of QPs solved so far and the last converged QP's multipliers (2N,), the
-    warm start of the next (zeros: none yet)."""
+    """Number of QPs solved so far, the last converged QP's multipliers (2N,), the
+    warm start of the next (zeros: none yet), and the held linearisation (:class:`Held`,
+    None when every sample re-linearises)."""
 
     solves: Array
     lam: Array
+    held: Held | None = None
 
 
 class MPCInfo(NamedTuple):
@@ -175,8 +193,13 @@ class MPCInfo(NamedTuple):
 
 
 def init(ctrl: MPCController, x0: tuple[Array, Array]) -> MPCState:
-    """No QP solved yet (x0 = (q, q̇), each (4,), unused)."""
-    return MPCState(solves=jnp.asarray(0), lam=jnp.zeros(2 * ctrl.horizon))
+    """No QP solved yet (x0 = (q, q̇), each (4,); with ``relinearise_every`` > 1 the
+    shapes of the held linearisation, zeros: the first sample linearises)."""
+    held = None
+    if ctrl.tuning.relinearise_every > 1:
+        shapes = jax.eval_shape(lambda q, v: _linearise_held(ctrl, q, v), *x0)
+        held = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), shapes)
+    return MPCState(solves=jnp.asarray(0), lam=jnp.zeros(2 * ctrl.horizon), held=held)
 
 
 def linearise(q: Array, q_dot: Array, params: FourLinkParams = DEFAULT):
@@ -275,8 +298,33 @@ def build_qp_tracking(
     u_refs: (N, 4) reference torques for k = 0..N−1 (for a standing pose H(q, 0),
     for a moving one the inverse-dynamics torque M q̈_ref + H).
     """
+    lin = linearisation(ctrl, q, q_dot)
+    qv, hv = qp_vectors(ctrl, lin, lin.xbar, x_refs, u_refs)
+    return QPData(P=lin.P, q=qv, G=lin.G, h=hv)
+
+
+class Linearisation(NamedTuple):
+    """The condensed QP's parts from one linearisation about x_lin = (q, q̇)
+    (:func:`linearisation`): P, G depend on the linearisation only; the free response
+    x̄ (N+1, nx) from x_lin; Ψ (N, nx, nu) = A_d^m B_d; Q_N; S (nx,), c () of ÿ = S x +
+    T u + c; with ``powers`` also A_pow (N+1, nx, nx) = A_d^k, so that the free response
+    from another state x₀ is x̄ + A_pow (x₀ − x_lin) (:func:`free_response`)."""
+
+    P: Array
+    G: Array
+    xbar: Array
+    Psi: Array
+    QN: Array
+    S: Array
+    c: Array
+    x_lin: Array
+    A_pow: Array | None
+
+
+def linearisation(ctrl: MPCController, q: Array, q_dot: Array, powers: bool = False):
+    """:class:`Linearisation` of the MPC QP about (q, q̇) (4,); powers (static): keep A_d^k."""
     params, N = ctrl.params, ctrl.horizon
-    m_tot, g = fl.total_mass(params), params.gravity
+    m_tot = fl.total_mass(params)
     A, B, h, S, T, c = linearise(q, q_dot, params)
     Ad, Bd, hd = discretise(A, B, h, ctrl.ts)
     nx, nu = Bd.shape
@@ -285,51 +333,72 @@ def build_qp_tracking(
     # Toeplitz Γ_k = [Ψ_{k−1} … Ψ_0 0 …], Ψ_m = A_d^m B_d. With Ā = [[A_d, h_d], [0, 1]] and
     # C_0 = [[B_d, x_0], [0, 1]], C_k = Ā^k C_0 = [[Ψ_k, x̄_k], [0, 1]]: all N + 1 blocks by
     # ⌈log₂(N + 1)⌉ doublings [C_0 … C_{2^j−1}] → [·, Ā^(2^j) ·] (2 products each, against
-    # the N products and ~7 slicing kernels per step of the sequential recursion; issue 14)
+    # the N products and ~7 slicing kernels per step of the sequential recursion; issue 14);
+    # with ``powers`` C_0 also holds [I; 0], whose blocks are A_d^k
     Abar = jnp.concatenate(
         [jnp.concatenate([Ad, hd[:, None]], axis=1), jnp.eye(1, nx + 1, nx, dtype=Ad.dtype)]
     )
+    cols = [Bd, x0[:, None]] + ([jnp.eye(nx, dtype=Ad.dtype)] if powers else [])
+    w = nu + 1 + (nx if powers else 0)  # columns per block
     Cs = jnp.concatenate(
-        [jnp.concatenate([Bd, x0[:, None]], axis=1), jnp.eye(1, nu + 1, nu, dtype=Ad.dtype)]
-    )  # (nx + 1, nu + 1): block count 1
+        [jnp.concatenate(cols, axis=1), jnp.eye(1, w, nu, dtype=Ad.dtype)]
+    )  # (nx + 1, w): block count 1
     blocks, Apow = 1, Abar
     while blocks < N + 1:
         Cs = jnp.concatenate([Cs, Apow @ Cs], axis=1)
         blocks *= 2
         if blocks < N + 1:
             Apow = Apow @ Apow
-    Cs = Cs[:nx, : (N + 1) * (nu + 1)].reshape(nx, N + 1, nu + 1)
+    Cs = Cs[:nx, : (N + 1) * w].reshape(nx, N + 1, w)
     Psi = jnp.transpose(Cs[:, :N, :nu], (1, 0, 2))  # (N, nx, nu)
     xbar = Cs[:, :, nu].T  # (N+1, nx)
+    A_pow = jnp.transpose(Cs[:, :, nu + 1 :], (1, 0, 2)) if powers else None
     # Γ_k = [Ψ_{k−1} … Ψ_0 0 …] is never formed: under vmap its (N+1) nx × N nu entries per
     # problem cost more to write and transpose (~27 µs per lane at batch 1,024) than every
-    # product below. What the QP needs from it is Toeplitz in the block index, so it is
+    # product here. What the QP needs from it is Toeplitz in the block index, so it is
     # computed on the N blocks Ψ_m and spread by constant 0/1 tensors (issue 14)
-    r = ctrl.tuning.r
     Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
     QN = terminal_weight(ctrl, Ad, Bd)
-    P = 2 * (_toeplitz_gram(Psi, Qd, QN) + r * jnp.eye(nu * N))
-    # q: block j = Σ_{k>j} Ψ_{k−1−j}ᵀ w_k, w_k = Q (x̄_k − x_ref,k) (k < N), Q_N (x̄_N − x_ref,N)
-    e = xbar[1:] - x_refs  # (N, nx), k = 1..N
-    wk = jnp.concatenate([e[: N - 1] * Qd, (QN @ e[N - 1])[None]])  # (N, nx)
-    R = jnp.einsum("mib,ki->mbk", Psi, wk)  # (N, nu, N): Ψ_mᵀ w_{k+1}
-    qv = 2 * (jnp.einsum("mbk,jmk->jb", R, _diagonal_sum(N)).reshape(-1) - r * u_refs.reshape(-1))
+    P = 2 * (_toeplitz_gram(Psi, Qd, QN) + ctrl.tuning.r * jnp.eye(nu * N))
 
     # ZMP rows for k = 0..N−1: τ1,k − ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = hi), and
     # −τ1,k + ξ m (g + S x_k + T u_k + c) ≤ 0 (ξ = lo); S x_k = S x̄_k + Σ_{j<k} S Ψ_{k−1−j} u_j
     ydd_U = jnp.einsum("kjm,mb->kjb", _toeplitz_spread(N), S @ Psi)  # (N, N, nu)
     ydd_U = (ydd_U + jnp.eye(N)[:, :, None] * T).reshape(N, N * nu)
-    ydd_0 = xbar[:N] @ S + c  # (N,)
     tau1_U = jnp.asarray(np.eye(N * nu)[::nu])  # (N, nuN): τ1,k = U[k nu]
-    hi = ctrl.rot_hi - ctrl.tuning.zmp_margin
-    lo = ctrl.rot_lo + ctrl.tuning.zmp_margin
-    G_hi = tau1_U - hi * m_tot * ydd_U
-    h_hi = hi * m_tot * (g + ydd_0)
-    G_lo = -tau1_U + lo * m_tot * ydd_U
-    h_lo = -lo * m_tot * (g + ydd_0)
-    G = jnp.concatenate([G_hi, G_lo])
-    hv = jnp.concatenate([h_hi, h_lo])
-    return QPData(P=0.5 * (P + P.T), q=qv, G=G, h=hv)
+    hi, lo = _rot(ctrl)
+    G = jnp.concatenate([tau1_U - hi * m_tot * ydd_U, -tau1_U + lo * m_tot * ydd_U])
+    return Linearisation(0.5 * (P + P.T), G, xbar, Psi, QN, S, c, x0, A_pow)
+
+
+def _rot(ctrl: MPCController) -> tuple[Array, Array]:
+    """The RoT's ends inset by ``zmp_margin``: (hi, lo) [m]."""
+    return ctrl.rot_hi - ctrl.tuning.zmp_margin, ctrl.rot_lo + ctrl.tuning.zmp_margin
+
+
+def free_response(lin: Linearisation, x0: Array) -> Array:
+    """x̄ (N+1, nx) of the model linearised about x_lin, started at x₀ (nx,) (needs A_pow)."""
+    return lin.xbar + jnp.einsum("kij,j->ki", lin.A_pow, x0 - lin.x_lin)
+
+
+def qp_vectors(
+    ctrl: MPCController, lin: Linearisation, xbar: Array, x_refs: Array, u_refs: Array
+) -> tuple[Array, Array]:
+    """(q (nu N,), h (2N,)) of the QP with linearisation ``lin`` and free response x̄ (N+1, nx)
+    (:func:`build_qp_tracking` for x_refs, u_refs)."""
+    N = ctrl.horizon
+    m_tot, g = fl.total_mass(ctrl.params), ctrl.params.gravity
+    r = ctrl.tuning.r
+    Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
+    # q: block j = Σ_{k>j} Ψ_{k−1−j}ᵀ w_k, w_k = Q (x̄_k − x_ref,k) (k < N), Q_N (x̄_N − x_ref,N)
+    e = xbar[1:] - x_refs  # (N, nx), k = 1..N
+    wk = jnp.concatenate([e[: N - 1] * Qd, (lin.QN @ e[N - 1])[None]])  # (N, nx)
+    R = jnp.einsum("mib,ki->mbk", lin.Psi, wk)  # (N, nu, N): Ψ_mᵀ w_{k+1}
+    qv = 2 * (jnp.einsum("mbk,jmk->jb", R, _diagonal_sum(N)).reshape(-1) - r * u_refs.reshape(-1))
+    ydd_0 = xbar[:N] @ lin.S + lin.c  # (N,)
+    hi, lo = _rot(ctrl)
+    hv = jnp.concatenate([hi * m_tot * (g + ydd_0), -lo * m_tot * (g + ydd_0)])
+    return qv, hv
 
 
 def step(
@@ -342,20 +411,48 @@ def step(
 
     x = (q, q̇), each (4,) [rad, rad/s]; ref = (x_refs (N, 8), u_refs (N, 4)),
     see :func:`build_qp_tracking`. A QP that does not converge falls back to u_refs[0].
+
+    With ``relinearise_every`` = k > 1 the linearisation, its condensed P, G, their QP
+    factorisation and Q_N are computed at every k-th sample and held for the k − 1 after:
+    those samples build only the free response from the current state, q and h (the
+    model stays affine about the held point, :func:`free_response`). The sample counter
+    is the same for every lane of a batch, so under ``vmap`` the branch stays a branch.
     """
     q, q_dot = x
     x_refs, u_refs = ref
-    data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
-    return _solve_step(data, state, u_refs[0], ctrl.tuning.qp_shortcut, ctrl.tuning.qp_backend)
-
-
-def _solve_step(
-    data: QPData, state: MPCState, fallback: Array, shortcut: bool = False, backend: str = "dual"
-):
-    res = qp.solve(
-        data.P, data.q, data.G, data.h, state.lam, backend=backend, unconstrained_first=shortcut
+    t = ctrl.tuning
+    if t.relinearise_every == 1:
+        data = build_qp_tracking(ctrl, q, q_dot, x_refs, u_refs)
+        res = qp.solve(
+            data.P,
+            data.q,
+            data.G,
+            data.h,
+            state.lam,
+            backend=t.qp_backend,
+            unconstrained_first=t.qp_shortcut,
+        )
+        return _next(res, state, u_refs[0], state.held)
+    if t.qp_backend != "dual":
+        raise ValueError("mpc relinearise_every > 1 needs the 'dual' QP backend (its factor)")
+    held = jax.lax.cond(
+        state.solves % t.relinearise_every == 0,
+        lambda: _linearise_held(ctrl, q, q_dot),
+        lambda: state.held,
     )
+    xbar = free_response(held.lin, jnp.concatenate([q, q_dot]))
+    qv, hv = qp_vectors(ctrl, held.lin, xbar, x_refs, u_refs)
+    res = qp.solve_factored(held.factor, qv, hv, state.lam)
+    return _next(res, state, u_refs[0], held)
+
+
+def _linearise_held(ctrl: MPCController, q: Array, q_dot: Array) -> Held:
+    lin = linearisation(ctrl, q, q_dot, powers=True)
+    return Held(qp.factor(lin.P, lin.G), lin._replace(P=None, G=None))
+
+
+def _next(res, state: MPCState, fallback: Array, held: Held | None):
     tau = jnp.where(res.converged, res.x[:4], fallback)
     lam = jnp.where(res.converged, res.lam, state.lam)
     info = MPCInfo(res.converged, res.iterations, res.max_violation)
-    return tau, MPCState(state.solves + 1, lam), info
+    return tau, MPCState(state.solves + 1, lam, held), info

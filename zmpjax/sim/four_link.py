@@ -64,14 +64,20 @@ def control_static(
 ) -> dict[str, Any]:
     """Static fields of the controller columns of a sweep group: ``controller`` (one of
     ``choices``), ``mpc_substeps`` (RK4 steps per T_s, column ``mpc_ts``, default 0.02 s),
-    ``mpc_qp_shortcut``, ``mpc_horizon``.
+    ``mpc_qp_shortcut``, ``mpc_horizon``, ``mpc_relinearise_every``.
 
     dt: the group's RK4 steps [s], any shape. Raises ValueError if a static column
     has several values, or if for MPC the steps do not divide T_s with one substep count.
     """
     out: dict[str, Any] = {
         name: static_value(c, name)
-        for name in ("controller", "mpc_qp_shortcut", "mpc_horizon", "mpc_ts")
+        for name in (
+            "controller",
+            "mpc_qp_shortcut",
+            "mpc_horizon",
+            "mpc_ts",
+            "mpc_relinearise_every",
+        )
     }
     if out["controller"] not in choices:
         raise ValueError(f"controller must be one of {choices}, got {out['controller']!r}")
