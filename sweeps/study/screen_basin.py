@@ -32,14 +32,18 @@ for path in sys.argv[1:]:
     # cart stable, four-link strict-unstable, inside the RoT: by how much and why
     miss = inside & df.cart_stable & ~df.stable
     m = df[miss]
-    over.append({
-        "controller": name,
-        "cart-stable inside RoT": int((inside & df.cart_stable).sum()),
-        "four-link strict fails there": len(m),
-        "of which end state ok": int(m.end_ok.sum()),
-        "ZMP beyond the RoT median [mm]": float(np.median(-m.zmp_margin)) * 1e3 if len(m) else 0.0,
-        "max [mm]": float(np.max(-m.zmp_margin)) * 1e3 if len(m) else 0.0,
-    })
+    over.append(
+        {
+            "controller": name,
+            "cart-stable inside RoT": int((inside & df.cart_stable).sum()),
+            "four-link strict fails there": len(m),
+            "of which end state ok": int(m.end_ok.sum()),
+            "ZMP beyond the RoT median [mm]": float(np.median(-m.zmp_margin)) * 1e3
+            if len(m)
+            else 0.0,
+            "max [mm]": float(np.max(-m.zmp_margin)) * 1e3 if len(m) else 0.0,
+        }
+    )
 pd.set_option("display.width", 200, "display.max_columns", 20)
 print(pd.DataFrame(rows).round(2).to_string(index=False))
 print()
