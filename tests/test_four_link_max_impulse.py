@@ -114,6 +114,7 @@ def test_static_sizes_and_check():
         mpc_qp_shortcut=False,
         mpc_horizon=15,
         mpc_ts=0.02,
+        mpc_relinearise_every=1,
         impulse_point="torso",
     )
     with pytest.raises(ValueError, match="direction"):
