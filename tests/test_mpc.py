@@ -180,6 +180,19 @@ def test_terminal_weight_is_scipys_dare():
     assert worst < 1e-10, worst
 
 
+@jax.jit
+def _model(ctrl, q, v):
+    return mpc.linearise(q, v, ctrl.params)
+
+
+@jax.jit
+def _held_qp(ctrl, q_lin, v_lin, x0, x_refs, u_refs):
+    """(P, q, G, h) of the linearisation about (q_lin, v_lin), started from x0 (8,)."""
+    lin = mpc.linearisation(ctrl, q_lin, v_lin, powers=True)
+    qv, hv = mpc.qp_vectors(ctrl, lin, mpc.free_response(lin, x0), x_refs, u_refs)
+    return lin.P, qv, lin.G, hv
+
+
 def _check_condensed(ctrl, q, v, rng, start=None):
     """The QP about (q, v) against NumPy's step-by-step horizon; with start = (q₀, v₀) the
     QP of that linearisation held and started from (q₀, v₀) (relinearise_every > 1)."""
@@ -188,15 +201,12 @@ def _check_condensed(ctrl, q, v, rng, start=None):
     x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
     u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
     if start is None:
-        data = mpc.build_qp_tracking(ctrl, q, v, x_refs, u_refs)
+        data = jax.jit(lambda *a: mpc.build_qp_tracking(ctrl, *a))(q, v, x_refs, u_refs)
         x_start = np.concatenate([q, v])
     else:
         x_start = np.concatenate(start)
-        lin = mpc.linearisation(ctrl, q, v, powers=True)
-        xbar = mpc.free_response(lin, jnp.asarray(x_start))
-        data = (lin.P, *mpc.qp_vectors(ctrl, lin, xbar, x_refs, u_refs))
-        data = (data[0], data[1], lin.G, data[2])
-    A, B, h, S, T, c = (np.asarray(a) for a in mpc.linearise(q, v))
+        data = _held_qp(ctrl, q, v, x_start, x_refs, u_refs)
+    A, B, h, S, T, c = (np.asarray(a) for a in _model(ctrl, q, v))
     Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
     QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
     Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)
@@ -284,14 +294,15 @@ def test_relinearise_every_holds_the_linearisation_for_k_samples():
         qs, vs, taus = (np.asarray(a[::20]) for a in (run.trace.q, run.trace.q_dot, run.trace.tau))
         for i in range(n):
             j = i - i % k  # the sample whose state was the linearisation point
-            lin = mpc.linearisation(ctrl, qs[j], vs[j], powers=True)
-            xbar = mpc.free_response(lin, jnp.concatenate([qs[i], vs[i]]))
-            qv, hv = mpc.qp_vectors(ctrl, lin, xbar, x_refs, u_refs)
-            u = _quadprog(*(np.asarray(a) for a in (lin.P, qv, lin.G, hv)))
+            x_i = jnp.concatenate([qs[i], vs[i]])
+            P, qv, G, hv = (
+                np.asarray(a) for a in _held_qp(ctrl, qs[j], vs[j], x_i, x_refs, u_refs)
+            )
+            u = _quadprog(P, qv, G, hv)
             np.testing.assert_allclose(taus[i], u[:4], rtol=1e-6, atol=1e-6 * np.abs(u).max())
             if k == 3 and i % k:  # a held sample is not the re-linearised QP
-                fresh = mpc.build_qp_tracking(ctrl, qs[i], vs[i], x_refs, u_refs)
-                assert np.max(np.abs(np.asarray(fresh.P - lin.P))) > 1e-9 * np.abs(lin.P).max()
+                fresh = _held_qp(ctrl, qs[i], vs[i], x_i, x_refs, u_refs)[0]
+                assert np.max(np.abs(np.asarray(fresh) - P)) > 1e-9 * np.abs(P).max()
 
 
 def test_held_linearisation_is_a_branch_under_vmap():
