@@ -183,11 +183,15 @@ def discretise(A: Array, B: Array, h: Array, ts: Array):
     return E[:n, :n], E[:n, n : n + m], E[:n, -1] / scale
 
 
+def _state_weights(t: MPCTuning) -> Array:
+    """diag(Q) (8,): q_angle on the four angles, q_rate on the four rates."""
+    return jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
+
+
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
     """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is 0 (``"dare"``) else Q."""
     t = ctrl.tuning
-    Qd = jnp.concatenate([jnp.full(4, t.q_angle), jnp.full(4, t.q_rate)])
-    Q = jnp.diag(Qd)
+    Q = jnp.diag(_state_weights(t))
     PN = dare(
         Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.small_solve, DARE_TOL
     )
@@ -292,7 +296,7 @@ def linearisation(ctrl: MPCController, q: Array, q_dot: Array, powers: bool = Fa
     # problem cost more to write and transpose (~27 µs per lane at batch 1,024) than every
     # product here. What the QP needs from it is Toeplitz in the block index, so it is
     # computed on the N blocks Ψ_m and spread by constant 0/1 tensors (issue 14)
-    Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
+    Qd = _state_weights(ctrl.tuning)
     QN = terminal_weight(ctrl, Ad, Bd)
     P = 2 * (_toeplitz_gram(Psi, Qd, QN) + ctrl.tuning.r * jnp.eye(nu * N))
 
@@ -324,7 +328,7 @@ def qp_vectors(
     N = ctrl.horizon
     m_tot, g = fl.total_mass(ctrl.params), ctrl.params.gravity
     r = ctrl.tuning.r
-    Qd = jnp.concatenate([jnp.full(4, ctrl.tuning.q_angle), jnp.full(4, ctrl.tuning.q_rate)])
+    Qd = _state_weights(ctrl.tuning)
     # q: block j = Σ_{k>j} Ψ_{k−1−j}ᵀ w_k, w_k = Q (x̄_k − x_ref,k) (k < N), Q_N (x̄_N − x_ref,N)
     e = xbar[1:] - x_refs  # (N, nx), k = 1..N
     wk = jnp.concatenate([e[: N - 1] * Qd, (lin.QN @ e[N - 1])[None]])  # (N, nx)
