@@ -25,7 +25,7 @@ limits are inactive (the dual backend does that by itself).
 
 QP table (``--qp-table``): time per solve of sampled MPC QPs (60 variables, 30 rows) and
 generator QPs (30 variables, 60 rows) at batch 1 (a ``lax.map`` over the problems, one
-at a time, in one call) and 1024 (tiles of 32), for the dual backend (cold and warm
+at a time, in one call) and 1024 (tiles of 32), for the dual and native backends (cold and warm
 started from the previous sample's multipliers), qpax, and quadprog / DAQP called per QP
 from Python (what a user would write).
 
@@ -250,7 +250,8 @@ def _per_solve(f, args, count, repeats=3):
 
 
 def qp_table(smoke: bool = False) -> None:
-    """Time per solve [µs]: dual cold / warm, qpax, quadprog and DAQP per QP from Python."""
+    """Time per solve [µs]: dual and native cold / warm, qpax, quadprog and DAQP per QP
+    from Python."""
     import daqp
     import quadprog
 
@@ -274,15 +275,17 @@ def qp_table(smoke: bool = False) -> None:
     big = 16 if smoke else 1024
     single = 10 if smoke else 200
     print(
-        "QPs | vars x rows | batch | dual cold [us] | dual warm [us] | qpax [us] | "
-        "quadprog (Python loop) [us] | DAQP (Python loop) [us] | qpax / dual warm | "
-        "dual factorisations median/p99 cold, warm | factor(P, G) alone [us]"
+        "QPs | vars x rows | batch | dual cold [us] | dual warm [us] | native cold [us] | "
+        "native warm [us] | qpax [us] | quadprog (Python loop) [us] | DAQP (Python loop) [us] | "
+        "qpax / dual warm | qpax / native warm | dual factorisations median/p99 cold, warm | "
+        "factor(P, G) alone [us]"
     )
     for name, qps in (("MPC", mpc_qps), ("generator", gen_qps)):
         P, q, G, h = (jnp.asarray(x) for x in qps)
         cold = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h))
         prev = jnp.concatenate([jnp.zeros((1, G.shape[1])), cold.lam[:-1]])
-        if name == "generator":  # its rows move one sample per QP: shift as the generator does
+        shift = name == "generator"
+        if shift:  # its rows move one sample per QP: shift as the generator does
             half = prev.shape[1] // 2
             hi, lo = prev[:, :half], prev[:, half:]
             prev = jnp.concatenate([hi[:, 1:], hi[:, -1:], lo[:, 1:], lo[:, -1:]], axis=1)
@@ -292,41 +295,18 @@ def qp_table(smoke: bool = False) -> None:
             sl = slice(0, single if batch == 1 else batch)
             args = tuple(x[sl] for x in (P, q, G, h))
             k = args[0].shape[0]
+            t = {}
+            for be in ("dual", "native"):
+                t[be] = _cold_warm(be, args, prev[sl], k, batch, shift)
             if batch == 1:
-
-                def dual_cold(*a):
-                    return jax.lax.map(lambda d: qp.solve(*d).x, a)
-
-                shift = name == "generator"
-
-                def dual_warm(
-                    *a, shift=shift
-                ):  # the previous sample's multipliers, as in a rollout
-                    def step(lam, d):
-                        r = qp.solve(*d, lam)
-                        lam = jnp.where(r.converged, r.lam, lam)
-                        if shift:
-                            h2 = lam.shape[0] // 2
-                            lam = jnp.concatenate(
-                                [lam[1:h2], lam[h2 - 1 : h2], lam[h2 + 1 :], lam[-1:]]
-                            )
-                        return lam, r.x
-
-                    return jax.lax.scan(step, jnp.zeros(a[3].shape[1]), a)[1]
-
-                def qpax_(*a):
-                    return jax.lax.map(lambda d: qp.solve(*d, backend="qpax").x, a)
-
-                t_c = _per_solve(dual_cold, args, k)
-                t_w = _per_solve(dual_warm, args, k)
-                t_q = _per_solve(qpax_, args, k)
+                t_q = _per_solve(
+                    lambda *a: jax.lax.map(lambda d: qp.solve(*d, backend="qpax").x, a), args, k
+                )
                 t_f = _per_solve(
                     lambda *a: jax.lax.map(lambda d: qp.factor(d[0], d[2]).D, a), args, k
                 )
             else:
                 lanes = functools.partial(tiled_vmap, tile=TILE)
-                t_c = _per_solve(lanes(lambda d: qp.solve(*d).x), (args,), k)
-                t_w = _per_solve(lanes(lambda d: qp.solve(*d).x), ((*args, prev[sl]),), k)
                 t_q = _per_solve(lanes(lambda d: qp.solve(*d, backend="qpax").x), (args,), k)
                 t_f = _per_solve(lanes(lambda d: qp.factor(d[0], d[2]).D), (args,), k)
             npa = [np.array(x) for x in args]
@@ -339,13 +319,43 @@ def qp_table(smoke: bool = False) -> None:
                 daqp.solve(npa[0][i], npa[1][i], npa[2][i], npa[3][i])
             t_da = (time.perf_counter() - t0) / k
             nv, nr = G.shape[2], G.shape[1]
+            (d_c, d_w), (n_c, n_w) = t["dual"], t["native"]
             print(
-                f"{name} | {nv} x {nr} | {batch} | {t_c * 1e6:.1f} | {t_w * 1e6:.1f} | "
-                f"{t_q * 1e6:.0f} | {t_qp * 1e6:.1f} | {t_da * 1e6:.1f} | {t_q / t_w:.0f}x | "
+                f"{name} | {nv} x {nr} | {batch} | {d_c * 1e6:.1f} | {d_w * 1e6:.1f} | "
+                f"{n_c * 1e6:.1f} | {n_w * 1e6:.1f} | {t_q * 1e6:.0f} | {t_qp * 1e6:.1f} | "
+                f"{t_da * 1e6:.1f} | {t_q / d_w:.0f}x | {t_q / n_w:.0f}x | "
                 f"{np.median(it_c):.0f}/{np.percentile(it_c, 99):.0f}, "
                 f"{np.median(it_w):.0f}/{np.percentile(it_w, 99):.0f} | {t_f * 1e6:.1f}",
                 flush=True,
             )
+
+
+def _cold_warm(backend: str, args, prev, k: int, batch: int, shift: bool):
+    """(cold, warm) seconds per solve of ``backend``: at batch 1 a ``lax.map`` (cold) and
+    a ``scan`` carrying the previous multipliers (warm, as in a rollout); batched, tiles
+    of :data:`TILE` lanes warm-started from ``prev`` (the previous sample's λ)."""
+
+    def solve(*d):
+        return qp.solve(*d, backend=backend)
+
+    if batch > 1:
+        lanes = functools.partial(tiled_vmap, tile=TILE)
+        cold = _per_solve(lanes(lambda d: solve(*d).x), (args,), k)
+        return cold, _per_solve(lanes(lambda d: solve(*d).x), ((*args, prev),), k)
+
+    def warm(*a):
+        def step(lam, d):
+            r = solve(*d, lam)
+            lam = jnp.where(r.converged, r.lam, lam)
+            if shift:
+                h2 = lam.shape[0] // 2
+                lam = jnp.concatenate([lam[1:h2], lam[h2 - 1 : h2], lam[h2 + 1 :], lam[-1:]])
+            return lam, r.x
+
+        return jax.lax.scan(step, jnp.zeros(a[3].shape[1]), a)[1]
+
+    cold = _per_solve(lambda *a: jax.lax.map(lambda d: solve(*d).x, a), args, k)
+    return cold, _per_solve(warm, args, k)
 
 
 def main() -> None:

@@ -115,6 +115,7 @@ def test_static_sizes_and_check():
         mpc_horizon=15,
         mpc_ts=0.02,
         mpc_relinearise_every=1,
+        mpc_qp_backend="dual",
         impulse_point="torso",
     )
     with pytest.raises(ValueError, match="direction"):

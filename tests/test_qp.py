@@ -5,12 +5,15 @@ Sampled problems: >= 1,000 QPs from four-link MPC rollouts (pushes 0–40 kg m/s
 CoM heights 0.55–0.85 m) and >= 1,000 from ZMP-limited generator runs (active and
 inactive bounds); constructed ones: degenerate (duplicated and redundant rows, zero
 rows), infeasible, not convex. Also: warm start = cold start, vmap = per problem, no
-recompilation on a second call, and the qpax backend on the same problems.
+recompilation on a second call, and the qpax backend on the same problems. Every check of
+the dual algorithm runs for both of its implementations, ``"dual"`` (XLA operations) and
+``"native"`` (the compiled FFI kernel), against the same references.
 """
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 import quadprog
 
 from zmpjax.batching import tiled_vmap
@@ -20,6 +23,7 @@ from zmpjax.models import four_link as fl
 from zmpjax.models.poses import reference_pose
 
 N_RUNS, N_SAMPLES, SUBSTEPS = 12, 100, 4  # 12 rollouts of 2 s at T_s = 0.02 s
+DUAL_BACKENDS = ("dual", "native")
 
 
 def reference(P, q, G, h):
@@ -39,9 +43,9 @@ def reference(P, q, G, h):
     return x
 
 
-def batch_solve(*args):
+def batch_solve(*args, backend="dual"):
     """qp.solve vmapped tile by tile (16 problems per tile stay in cache)."""
-    return jax.jit(tiled_vmap(lambda a: qp.solve(*a), 16))(args)
+    return jax.jit(tiled_vmap(lambda a: qp.solve(*a, backend=backend), 16))(args)
 
 
 def objective(P, q, x):
@@ -84,22 +88,33 @@ def zmp_rows(ctrl, G, U):
     return G @ U / (fl.total_mass(ctrl.params) * ctrl.params.gravity)
 
 
-def test_mpc_qps_match_quadprog_cold_and_warm():
+@pytest.fixture(scope="module")
+def mpc_case():
+    """The sampled MPC QPs and quadprog's polished reference of each (computed once)."""
     ctrl, data, warm_iters = mpc_samples()
+    refs = [
+        reference(*(a[i] for a in (data.P, data.q, data.G, data.h))) for i in range(len(data.P))
+    ]
+    return ctrl, data, warm_iters, np.array(refs)
+
+
+@pytest.mark.parametrize("backend", DUAL_BACKENDS)
+def test_mpc_qps_match_quadprog_cold_and_warm(mpc_case, backend):
+    ctrl, data, warm_iters, refs = mpc_case
     P, q, G, h = data.P, data.q, data.G, data.h
     n = P.shape[0]
     assert n >= 1000
-    cold = batch_solve(P, q, G, h)
+    cold = batch_solve(P, q, G, h, backend=backend)
     assert np.all(np.asarray(cold.converged))
     # warm start from the solution of the sample before (shifted problems of one rollout)
     prev = np.concatenate([np.zeros((1, G.shape[1])), np.asarray(cold.lam)[:-1]])
-    warm = batch_solve(P, q, G, h, jnp.asarray(prev))
+    warm = batch_solve(P, q, G, h, jnp.asarray(prev), backend=backend)
     assert np.all(np.asarray(warm.converged))
     x_c, x_w = np.asarray(cold.x), np.asarray(warm.x)
     worst_obj = worst_zmp = 0.0
     n_active = 0
     for i in range(n):
-        xr = reference(P[i], q[i], G[i], h[i])
+        xr = refs[i]
         fr = objective(P[i], q[i], xr)
         for x in (x_c[i], x_w[i]):
             worst_obj = max(worst_obj, abs(objective(P[i], q[i], x) - fr) / max(1.0, abs(fr)))
@@ -108,7 +123,7 @@ def test_mpc_qps_match_quadprog_cold_and_warm():
         n_active += np.max(G[i] @ xr - h[i]) > -1e-9
     iters = np.asarray(cold.iterations)
     print(
-        f"MPC: {n} QPs, {n_active} with an active ZMP row; worst rel. objective {worst_obj:.1e}, "
+        f"MPC, {backend}: {n} QPs, {n_active} with an active ZMP row; worst rel. objective {worst_obj:.1e}, "
         f"worst ZMP {worst_zmp:.1e} m; factorisations cold median/p99/max "
         f"{np.median(iters):.0f}/{np.percentile(iters, 99):.0f}/{iters.max()}, warm (in the "
         f"rollout) {np.median(warm_iters):.0f}/{np.percentile(warm_iters, 99):.0f}/{warm_iters.max()}"
@@ -152,24 +167,32 @@ def generator_samples():
     return [np.array(a).reshape(-1, *a.shape[2:]) for a in out]
 
 
-def test_generator_qps_match_quadprog():
+@pytest.fixture(scope="module")
+def generator_case():
+    """The sampled generator QPs and quadprog's polished reference of each (computed once)."""
     H, q, G, h = generator_samples()
+    return (H, q, G, h), np.array([reference(H[i], q[i], G[i], h[i]) for i in range(len(H))])
+
+
+@pytest.mark.parametrize("backend", DUAL_BACKENDS)
+def test_generator_qps_match_quadprog(generator_case, backend):
+    (H, q, G, h), refs = generator_case
     n = H.shape[0]
     assert n >= 1000
-    res = batch_solve(H, q, G, h)
+    res = batch_solve(H, q, G, h, backend=backend)
     assert np.all(np.asarray(res.converged))
     x = np.asarray(res.x)
     worst_obj = worst_zmp = 0.0
     n_active = 0
     for i in range(n):
-        xr = reference(H[i], q[i], G[i], h[i])
+        xr = refs[i]
         fr = objective(H[i], q[i], xr)
         worst_obj = max(worst_obj, abs(objective(H[i], q[i], x[i]) - fr) / max(1.0, abs(fr)))
         worst_zmp = max(worst_zmp, np.max(np.abs(G[i] @ (x[i] - xr))))  # rows in m
         n_active += np.max(G[i] @ xr - h[i]) > -1e-9
     iters = np.asarray(res.iterations)
     print(
-        f"generator: {n} QPs, {n_active} with an active bound; worst rel. objective "
+        f"generator, {backend}: {n} QPs, {n_active} with an active bound; worst rel. objective "
         f"{worst_obj:.1e}, worst ZMP {worst_zmp:.1e} m; factorisations cold median/p99/max "
         f"{np.median(iters):.0f}/{np.percentile(iters, 99):.0f}/{iters.max()}"
     )
@@ -187,9 +210,10 @@ def random_qp(rng, n, p):
     )
 
 
-def test_constructed_degenerate_problems():
+@pytest.mark.parametrize("backend", DUAL_BACKENDS)
+def test_constructed_degenerate_problems(backend):
     rng = np.random.default_rng(5)
-    solve = jax.jit(qp.solve)
+    solve = jax.jit(lambda *a: qp.solve(*a, backend=backend))
     for trial in range(20):
         P, q, G, h = random_qp(rng, 12, 18)
         xr = reference(P, q, G, h)
@@ -206,8 +230,9 @@ def test_constructed_degenerate_problems():
         assert np.all(np.asarray(r.lam) >= 0)
 
 
-def test_constructed_infeasible_and_nonconvex_problems():
-    solve = jax.jit(qp.solve)
+@pytest.mark.parametrize("backend", DUAL_BACKENDS)
+def test_constructed_infeasible_and_nonconvex_problems(backend):
+    solve = jax.jit(lambda *a: qp.solve(*a, backend=backend))
     rng = np.random.default_rng(6)
     for trial in range(10):
         P, q, G, h = random_qp(rng, 8, 10)
@@ -222,22 +247,24 @@ def test_constructed_infeasible_and_nonconvex_problems():
     assert int(r.status) == qp.NOT_CONVEX and not bool(r.converged)
 
 
-def test_vmap_equals_per_problem_and_no_recompilation():
+@pytest.mark.parametrize("backend", DUAL_BACKENDS)
+def test_vmap_equals_per_problem_and_no_recompilation(backend):
     rng = np.random.default_rng(7)
-    batch = [np.stack(a) for a in zip(*[random_qp(rng, 10, 16) for _ in range(16)])]
+    size = 13  # not a multiple of the native kernel's 8 lanes: its last group is padded
+    batch = [np.stack(a) for a in zip(*[random_qp(rng, 10, 16) for _ in range(size)])]
     traces = []
 
     def counted(*a):
         traces.append(1)
-        return qp.solve(*a)
+        return qp.solve(*a, backend=backend)
 
     one = jax.jit(counted)
-    many = jax.jit(jax.vmap(qp.solve))(*batch)
-    for i in range(16):
+    many = jax.jit(jax.vmap(lambda *a: qp.solve(*a, backend=backend)))(*batch)
+    for i in range(size):
         r = one(*(a[i] for a in batch))
         np.testing.assert_allclose(np.asarray(r.x), np.asarray(many.x[i]), rtol=0, atol=1e-12)
         assert int(r.status) == int(many.status[i])
-    assert len(traces) == 1  # 16 calls with new values, one trace and compile
+    assert len(traces) == 1  # 13 calls with new values, one trace and compile
 
 
 def test_qpax_backend_agrees():
@@ -248,3 +275,35 @@ def test_qpax_backend_agrees():
         r = solve(P, q, G, h)
         assert bool(r.converged)
         np.testing.assert_allclose(np.asarray(r.x), reference(P, q, G, h), atol=1e-6)
+
+
+def test_native_equals_dual_to_rounding(mpc_case, generator_case):
+    """The kernel is the dual algorithm step for step: the same status, the same number of
+    factorisations and the same x and λ to rounding, cold and warm, on the sampled QPs."""
+    _ctrl, data, _w, _refs = mpc_case
+    (H, q, G, h), _ = generator_case
+    for args in ((data.P, data.q, data.G, data.h), (H, q, G, h)):
+        prev = np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0)
+        for extra in ((), (jnp.asarray(prev),)):
+            d = batch_solve(*args, *extra, backend="dual")
+            k = batch_solve(*args, *extra, backend="native")
+            np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
+            np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
+            scale = 1 + np.max(np.abs(np.asarray(d.x)))
+            np.testing.assert_allclose(np.asarray(k.x), np.asarray(d.x), rtol=0, atol=1e-9 * scale)
+            lam_scale = 1 + np.max(np.abs(np.asarray(d.lam)))
+            np.testing.assert_allclose(
+                np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale
+            )
+
+
+def test_native_unavailable_is_a_clear_error(monkeypatch, tmp_path):
+    """Without a compiler the backend says so (no silent fallback to another solver)."""
+    from zmpjax.control.qp import native
+
+    monkeypatch.setattr(native, "_state", {})
+    monkeypatch.setattr(native, "_compiler", lambda: None)
+    monkeypatch.setenv("ZMPJAX_CACHE", str(tmp_path))
+    assert not native.available()
+    with pytest.raises(native.NativeUnavailable, match=r"needs a C\+\+ compiler"):
+        qp.solve(np.eye(2), np.ones(2), np.eye(2), np.ones(2), backend="native")

@@ -74,6 +74,46 @@ def test_batched_cholesky_in_scan_on_two_devices():
     assert "ok" in out
 
 
+def test_native_qp_kernel_in_scan_sharded_over_two_devices():
+    """The compiled backend (one FFI kernel per batch, no thread pool) in the same loop,
+    each device running its half of the batch (shard_map as zmpjax.batching calls it), three
+    times; its answers equal the dual backend's."""
+    out = run_two_devices(
+        """
+        import jax
+        jax.config.update("jax_enable_x64", True)
+        import jax.numpy as jnp, numpy as np
+        from jax.sharding import PartitionSpec as P
+        from zmpjax.control import qp
+        assert jax.device_count() == 2
+        B, n, p, steps = 64, 60, 30, 200
+        mesh = jax.sharding.Mesh(np.array(jax.devices()), ("b",))
+        rng = np.random.default_rng(0)
+        A = rng.standard_normal((B, n, n))
+        K = jnp.asarray(A @ A.transpose(0, 2, 1) / n + np.eye(n))
+        G = jnp.asarray(rng.standard_normal((B, p, n)))
+        def run(backend):
+            def lanes(K, G):
+                def body(lam, i):
+                    q = jnp.ones(n) * jnp.sin(0.05 * i)
+                    r = jax.vmap(lambda P, G, l: qp.solve(P, q, G, -0.1 * jnp.ones(p), l,
+                                                          backend=backend))(K, G, lam)
+                    return jnp.where(r.converged[:, None], r.lam, lam), (r.x, r.converged)
+                return jax.lax.scan(body, jnp.zeros((K.shape[0], p)), jnp.arange(steps))[1]
+            f = jax.jit(jax.shard_map(lanes, mesh=mesh, in_specs=(P("b"), P("b")),
+                                      out_specs=(P(None, "b"), P(None, "b")), check_vma=False))
+            return [np.asarray(a) for a in f(K, G)]
+        for _ in range(3):
+            x, ok = run("native")
+        xd, okd = run("dual")
+        assert ok.all() and okd.all()
+        assert np.max(np.abs(x - xd)) <= 1e-9 * (1 + np.max(np.abs(xd)))
+        print("ok")
+        """
+    )
+    assert "ok" in out
+
+
 def test_mpc_and_generator_sweeps_sharded_over_two_devices_repeatedly(tmp_path):
     """The four-link MPC basin and the QP-generator walking sweep, sharded over both
     devices, three times each. (A chunk of 16 QP-generator configurations hung in the

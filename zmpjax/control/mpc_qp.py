@@ -102,8 +102,9 @@ class MPCTuning:
     DARE, 1: Q_N = Q; a name given here is turned into its code); horizon (static) N and
     ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts`` (the thesis does
     not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
-    (static): the solver of :mod:`zmpjax.control.qp` (``"qpax"`` is the benchmark's
-    baseline); qp_shortcut (static, qpax only): try the unconstrained minimiser
+    (static, column ``mpc_qp_backend``): the solver of :mod:`zmpjax.control.qp`
+    (``"dual"``; ``"native"``, the same algorithm compiled, faster batched; ``"qpax"``,
+    the benchmark's baseline); qp_shortcut (static, qpax only): try the unconstrained minimiser
     first, for single, unbatched rollouts only.
     """
 
@@ -122,7 +123,9 @@ class MPCTuning:
     relinearise_every: int = param(
         1, "", "MPC samples per linearisation (1: every sample)", low=1, high=10, static=True
     )
-    qp_backend: str = field(default="dual", metadata={"static": True})  # not a sweep column
+    qp_backend: str = param(
+        "dual", "", "MPC QP solver (zmpjax.control.qp)", choices=qp.BACKENDS, static=True
+    )
 
     def __post_init__(self):
         if isinstance(self.terminal, str):  # the declared default is the category's name

@@ -64,7 +64,7 @@ def control_static(
 ) -> dict[str, Any]:
     """Static fields of the controller columns of a sweep group: ``controller`` (one of
     ``choices``), ``mpc_substeps`` (RK4 steps per T_s, column ``mpc_ts``, default 0.02 s),
-    ``mpc_qp_shortcut``, ``mpc_horizon``, ``mpc_relinearise_every``.
+    ``mpc_qp_shortcut``, ``mpc_horizon``, ``mpc_relinearise_every``, ``mpc_qp_backend``.
 
     dt: the group's RK4 steps [s], any shape. Raises ValueError if a static column
     has several values, or if for MPC the steps do not divide T_s with one substep count.
@@ -77,6 +77,7 @@ def control_static(
             "mpc_horizon",
             "mpc_ts",
             "mpc_relinearise_every",
+            "mpc_qp_backend",
         )
     }
     if out["controller"] not in choices:
@@ -90,6 +91,11 @@ def control_static(
         raise ValueError(
             "controller 'mpc' needs mpc_ts a multiple of the RK4 step sim_dt (one sim_dt "
             "per sweep group)"
+        )
+    if out["mpc_relinearise_every"] > 1 and out["mpc_qp_backend"] != "dual":
+        raise ValueError(
+            "mpc_relinearise_every > 1 needs mpc_qp_backend 'dual' (it holds that backend's "
+            f"factorisation), got {out['mpc_qp_backend']!r}"
         )
     out["mpc_substeps"] = int(subs[0])
     return out

@@ -12,6 +12,11 @@ Two backends, the same result type:
   inline, so batched and sharded over several CPU devices it cannot reach the
   thread-pool wait that hung there (NOTES "XLA:CPU hang"). Warm start: ``lam0`` = the
   previous QP's ``lam``.
+* ``"native"`` (:mod:`zmpjax.control.qp.native`): the same algorithm, step for step, as
+  one compiled XLA FFI kernel with 8 problems per SIMD vector (compiled at first use;
+  needs a C++ compiler, else :class:`~zmpjax.control.qp.native.NativeUnavailable`).
+  Equal to ``"dual"`` to rounding; 3–4× faster batched, slower on a single problem
+  (benchmarks/RESULTS.md).
 * ``"qpax"`` (:mod:`zmpjax.control.qp.qpax_backend`): qpax's interior point, no
   warm start (``lam0`` ignored); the benchmark's baseline.
 
@@ -27,7 +32,7 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.qp import dual, qpax_backend
+from zmpjax.control.qp import dual, native, qpax_backend
 from zmpjax.control.qp import linalg as linalg
 from zmpjax.control.qp.dual import (
     CONVERGED,
@@ -37,7 +42,7 @@ from zmpjax.control.qp.dual import (
     STATUS_NAMES,
 )
 
-BACKENDS = ("dual", "qpax")
+BACKENDS = ("dual", "native", "qpax")
 TOL = dual.TOL
 __all__ = [
     "BACKENDS",
@@ -113,7 +118,7 @@ def solve(
     lam0: (p,) warm start (``"dual"``: the previous solution's ``lam``; its positive
     entries are the first active-set guess). tol / max_iter: the backend's KKT
     tolerance and iteration cap (None: its defaults). backend (static): one of
-    :data:`BACKENDS`. unconstrained_first (static, ``"qpax"`` only): return −P⁻¹q when
+    :data:`BACKENDS` (``"native"`` shares ``"dual"``'s tolerances and warm start). unconstrained_first (static, ``"qpax"`` only): return −P⁻¹q when
     it satisfies G x ≤ h (for a convex QP it is then the minimiser) — the ``"dual"``
     backend does this by itself (a cold start's first active set is the set of rows
     −P⁻¹q violates, empty here).
@@ -129,6 +134,18 @@ def solve(
             dual.MAX_ITER if max_iter is None else max_iter,
         )
         x, lam, status, iters = r.x, r.lam, r.status, r.iterations
+        ok = status == CONVERGED
+    elif backend == "native":
+        x, lam, status, iters = native.solve(
+            P,
+            q,
+            G,
+            h,
+            lam0,
+            dual.TOL if tol is None else tol,
+            dual.MAX_ITER if max_iter is None else max_iter,
+            dual.PDAS_ITER,
+        )
         ok = status == CONVERGED
     elif backend == "qpax":
         tol = qpax_backend.TOL if tol is None else tol

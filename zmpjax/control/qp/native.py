@@ -1,0 +1,148 @@
+"""Backend ``"native"``: the ``"dual"`` algorithm as one compiled XLA FFI kernel.
+
+``native_dual.cc`` (beside this file) is :mod:`zmpjax.control.qp.dual` step for step —
+scaling, Cholesky of P, M = L⁻¹Gᵀ, D = MᵀM, the primal-dual active set, the interior-point
+fallback, the polish, the KKT check and the Farkas certificate — in C++, with 8 problems in
+the lanes of one SIMD vector. Where XLA:CPU runs the dual's ~40 small operations per
+active-set step as separate kernels and LAPACK one matrix per call, the kernel keeps a
+group of 8 problems in cache from P to x (benchmarks/RESULTS.md, issue 14). Its results
+equal the ``"dual"`` backend's to rounding (tests/test_qp_native.py); it calls no LAPACK
+and no thread pool, so it cannot reach the XLA:CPU hang of ``linalg``.
+
+The kernel is compiled at first use with the system's C++ compiler (``$CXX``, else
+``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
+``$ZMPJAX_CACHE`` (default ``~/.cache/zmpjax``) under a name that hashes the source, the
+flags, jaxlib's version and the CPU, so a second process loads it (~3 s the first time).
+Without a compiler :func:`available` is False and :func:`solve` raises
+:class:`NativeUnavailable` with the reason; nothing falls back silently.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import platform
+import shutil
+import subprocess
+import tempfile
+import threading
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+SOURCE = Path(__file__).with_name("native_dual.cc")
+TARGET = "zmpjax_dual_qp"
+FLAGS = ("-O3", "-march=native", "-mprefer-vector-width=512", "-fopenmp-simd", "-std=c++17")
+FLAGS += ("-shared", "-fPIC", "-w")
+
+
+class NativeUnavailable(RuntimeError):
+    """The ``"native"`` QP backend cannot be built or loaded here (the message says why)."""
+
+
+_lock = threading.Lock()
+_state: dict[str, object] = {}
+
+
+def _compiler() -> str | None:
+    for name in (os.environ.get("CXX"), "g++", "c++"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def _cpu_id() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            lines = [ln for ln in f if ln.startswith(("model name", "flags"))][:2]
+    except OSError:
+        lines = []
+    return platform.machine() + "".join(lines)
+
+
+def _library_path(cxx: str) -> Path:
+    key = hashlib.sha256()
+    for part in (SOURCE.read_bytes(), " ".join(FLAGS).encode(), cxx.encode()):
+        key.update(part)
+    key.update(jax.__version__.encode() + _cpu_id().encode())
+    root = Path(os.environ.get("ZMPJAX_CACHE") or Path.home() / ".cache" / "zmpjax")
+    return root / "native" / f"dual_qp_{key.hexdigest()[:16]}.so"
+
+
+def _build(cxx: str, lib: Path) -> None:
+    lib.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+        out = Path(tmp) / lib.name
+        cmd = [cxx, *FLAGS, "-isystem", jax.ffi.include_dir(), "-o", str(out), str(SOURCE)]
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        if run.returncode != 0:
+            last = (run.stderr.strip().splitlines() or ["(no message)"])[-1]
+            raise NativeUnavailable(f"{cxx} could not compile {SOURCE.name}: {last}")
+        os.replace(out, lib)  # atomic: a concurrent process sees the old file or the new
+
+
+def load() -> None:
+    """Build (once per machine) and register the kernel; raises :class:`NativeUnavailable`."""
+    with _lock:
+        if "error" in _state:
+            raise NativeUnavailable(_state["error"])
+        if "lib" in _state:
+            return
+        try:
+            cxx = _compiler()
+            if cxx is None:
+                raise NativeUnavailable(
+                    "QP backend 'native' needs a C++ compiler (set CXX, or install g++)"
+                )
+            lib = _library_path(cxx)
+            if not lib.exists():
+                _build(cxx, lib)
+            handle = ctypes.cdll.LoadLibrary(str(lib))
+            jax.ffi.register_ffi_target(
+                TARGET, jax.ffi.pycapsule(handle.ZmpjaxDualQP), platform="cpu"
+            )
+        except (OSError, NativeUnavailable) as e:
+            _state["error"] = str(e)
+            raise NativeUnavailable(str(e)) from None
+        _state["lib"] = handle
+
+
+def available() -> bool:
+    """Whether the kernel builds and loads here (builds it if needed)."""
+    try:
+        load()
+    except NativeUnavailable:
+        return False
+    return True
+
+
+def solve(
+    P: Array,
+    q: Array,
+    G: Array,
+    h: Array,
+    lam0: Array | None,
+    tol: float,
+    max_iter: int,
+    pdas_iter: int,
+) -> tuple[Array, Array, Array, Array]:
+    """(x, λ, status, iterations) of one QP, as :func:`zmpjax.control.qp.dual.solve`;
+    vmappable (the kernel sees the whole batch: ``vmap_method="broadcast_all"``)."""
+    load()
+    n, p = P.shape[-1], G.shape[-2]
+    lam0 = jnp.zeros(p, P.dtype) if lam0 is None else lam0
+    out = (
+        jax.ShapeDtypeStruct((n,), jnp.float64),
+        jax.ShapeDtypeStruct((p,), jnp.float64),
+        jax.ShapeDtypeStruct((), jnp.int32),
+        jax.ShapeDtypeStruct((), jnp.int32),
+    )
+    call = jax.ffi.ffi_call(TARGET, out, vmap_method="broadcast_all")
+    f64 = (jnp.asarray(a, jnp.float64) for a in (P, q, G, h, lam0))
+    return call(
+        *f64, tol=np.float64(tol), max_iter=np.int64(max_iter), pdas_iter=np.int64(pdas_iter)
+    )
