@@ -3,7 +3,8 @@
 Generators (zmpjax.control.generators): Kajita's preview control (baseline),
 the second paper's analytic predictive generator (eq. 10) and its ZMP-limited
 QP version (eq. 12, one QP per generator sample; the dual active-set backend of
-zmpjax.control.qp, and qpax as the baseline row of the reference). Two workloads, each
+zmpjax.control.qp; rows of the reference with the "native" backend, one solve per QP, and
+with qpax, the baseline). Two workloads, each
 ``jit(vmap(...))`` over a batch of gaits, compile (``lower().compile()``) timed
 apart from execution (best of ``--reps`` warm runs):
 
@@ -70,8 +71,9 @@ def reference_only(p):
     return g.planned_zmp, g.qp_failed
 
 
-def reference_qpax(p):
-    """The ZMP-limited generator's reference with the qpax backend (the baseline)."""
+def reference_qpax(p, backend: str = "qpax"):
+    """The ZMP-limited generator's reference with the qpax backend (the baseline), or
+    another QP backend (``"native"``: one solve per QP, no shared factorisation)."""
     gen, T = p.gen, p.preview.T
     pat = _pattern(p)
     z, g = p.model.com_height, p.model.gravity
@@ -80,9 +82,13 @@ def reference_qpax(p):
         jnp.round(gen.predictive_horizon / T), g,
     )  # fmt: skip
     states, _, conv, _ = pr.constrained_reference(
-        prob, pat.zmp, pat.lower, pat.upper, gen.zmp_bound_margin, backend="qpax"
+        prob, pat.zmp, pat.lower, pat.upper, gen.zmp_bound_margin, backend=backend
     )
     return states[:, 0], ~conv
+
+
+def reference_native(p):
+    return reference_qpax(p, "native")
 
 
 def timed(fn, params, reps: int) -> tuple[float, float]:
@@ -153,10 +159,13 @@ def main() -> None:
         else:
             c_run, t_run = timed(cart_walking, params, args.reps)
         rows.append((gen, n_gen, c_ref, t_ref / args.batch, c_run, t_run / args.batch))
-        if gen == "predictive_constrained" and not args.no_qpax:
-            c_q, t_q = timed(reference_qpax, params, args.reps)
+        if gen == "predictive_constrained":
             nan = float("nan")
-            rows.append((gen + " (qpax)", n_gen, c_q, t_q / args.batch, nan, nan))
+            for name, fn in (("native", reference_native), ("qpax", reference_qpax)):
+                if name == "qpax" and args.no_qpax:
+                    continue
+                c_q, t_q = timed(fn, params, args.reps)
+                rows.append((f"{gen} ({name})", n_gen, c_q, t_q / args.batch, nan, nan))
     load1 = os.getloadavg()
     base_ref, base_run = rows[0][3], rows[0][5]
     print(

@@ -297,13 +297,25 @@ def test_native_equals_dual_to_rounding(mpc_case, generator_case):
             )
 
 
-def test_native_unavailable_is_a_clear_error(monkeypatch, tmp_path):
-    """Without a compiler the backend says so (no silent fallback to another solver)."""
+def test_native_unavailable_is_a_clear_error(monkeypatch, tmp_path, capsys):
+    """Without a compiler the backend says so (no silent fallback to another solver), and a
+    sweep asking for it ends in one line naming the column, before writing anything."""
+    from zmpjax.cli import main
     from zmpjax.control.qp import native
 
     monkeypatch.setattr(native, "_state", {})
     monkeypatch.setattr(native, "_compiler", lambda: None)
-    monkeypatch.setenv("ZMPJAX_CACHE", str(tmp_path))
+    monkeypatch.setenv("ZMPJAX_CACHE", str(tmp_path / "cache"))
     assert not native.available()
     with pytest.raises(native.NativeUnavailable, match=r"needs a C\+\+ compiler"):
         qp.solve(np.eye(2), np.ones(2), np.eye(2), np.ones(2), backend="native")
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        "name: s\nscenario: four_link_basin\n"
+        "fixed: {controller: mpc, sim_time: 0.1, mpc_qp_backend: native}\n"
+        "grid:\n  x0: {values: [0.0, 0.01]}\n"
+    )
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mpc_qp_backend 'native'" in err[0] and "compiler" in err[0], err
+    assert not (tmp_path / "out").exists()

@@ -252,7 +252,9 @@ def constrained_reference(
         if backend == "dual":
             res = qp.solve_factored(factor, q, h, shift(lam), tol=tol, max_iter=max_iter)
         else:
-            res = qp.solve(problem.H, q, G, h, tol=tol, max_iter=max_iter, backend=backend)
+            res = qp.solve(  # qpax ignores the warm start
+                problem.H, q, G, h, shift(lam), tol=tol, max_iter=max_iter, backend=backend
+            )
         u_free = -problem.gain @ (free - y_ref)
         u = jnp.where(res.converged, res.x[0], u_free)
         lam = jnp.where(res.converged, res.lam, lam)

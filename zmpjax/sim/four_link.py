@@ -26,6 +26,7 @@ import numpy as np
 from jax import Array
 
 from zmpjax.control import atr, mfc, mpc
+from zmpjax.control.qp import native
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
 from zmpjax.params import group, param
@@ -67,7 +68,8 @@ def control_static(
     ``mpc_qp_shortcut``, ``mpc_horizon``, ``mpc_relinearise_every``, ``mpc_qp_backend``.
 
     dt: the group's RK4 steps [s], any shape. Raises ValueError if a static column
-    has several values, or if for MPC the steps do not divide T_s with one substep count.
+    has several values, if for MPC the steps do not divide T_s with one substep count, or
+    if its QP backend cannot run here (``"native"`` without a C++ compiler).
     """
     out: dict[str, Any] = {
         name: static_value(c, name)
@@ -92,6 +94,11 @@ def control_static(
             "controller 'mpc' needs mpc_ts a multiple of the RK4 step sim_dt (one sim_dt "
             "per sweep group)"
         )
+    if out["controller"] == "mpc" and out["mpc_qp_backend"] == "native":
+        try:  # builds the kernel now (once per machine), not inside the first compile
+            native.load()
+        except native.NativeUnavailable as e:
+            raise ValueError(f"mpc_qp_backend 'native': {e}; or use 'dual'") from None
     if out["mpc_relinearise_every"] > 1 and out["mpc_qp_backend"] != "dual":
         raise ValueError(
             "mpc_relinearise_every > 1 needs mpc_qp_backend 'dual' (it holds that backend's "

@@ -1,0 +1,12 @@
+# The 101 x 101 MPC basin of sweeps/four_link_basin_mpc.yaml with the compiled QP backend
+# (mpc_qp_backend: native, zmpjax/control/qp/native_dual.cc; needs a C++ compiler).
+# 2026-12-15 on 2 idle cores through the CLI: 75 s wall (dual: 2 min 15 s, run after it);
+# all 10,201 verdicts (stable, qp_ok, end_ok, cart_*) equal to the dual backend's, the ZMP
+# margins of the stable runs within 2e-13 m (benchmarks/RESULTS.md, issue 14, session 8).
+name: c3_basin_mpc_native
+scenario: four_link_basin
+fixed: {controller: mpc, com_height: 0.7, sim_time: 2.0, mpc_qp_backend: native}
+grid:
+  x0: {linspace: [-0.22, 0.36, 101]}
+  v0: {linspace: [-1.4, 1.4, 101]}
+chunk: 1024
