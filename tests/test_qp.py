@@ -48,6 +48,19 @@ def batch_solve(*args, backend="dual"):
     return jax.jit(tiled_vmap(lambda a: qp.solve(*a, backend=backend), 16))(args)
 
 
+def one_solver(backend):
+    """qp.solve of one problem, jitted; for ``"native"`` through ``vmap`` over a batch of
+    one, so that the kernel solves it (unbatched, that backend runs the XLA path)."""
+    if backend != "native":
+        return jax.jit(lambda *a: qp.solve(*a, backend=backend))
+
+    def one(*a):
+        r = jax.vmap(lambda *b: qp.solve(*b, backend=backend))(*(jnp.asarray(x)[None] for x in a))
+        return jax.tree.map(lambda x: x[0], r)
+
+    return jax.jit(one)
+
+
 def objective(P, q, x):
     return 0.5 * x @ P @ x + q @ x
 
@@ -213,7 +226,7 @@ def random_qp(rng, n, p):
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
 def test_constructed_degenerate_problems(backend):
     rng = np.random.default_rng(5)
-    solve = jax.jit(lambda *a: qp.solve(*a, backend=backend))
+    solve = one_solver(backend)
     for trial in range(20):
         P, q, G, h = random_qp(rng, 12, 18)
         xr = reference(P, q, G, h)
@@ -232,7 +245,7 @@ def test_constructed_degenerate_problems(backend):
 
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
 def test_constructed_infeasible_and_nonconvex_problems(backend):
-    solve = jax.jit(lambda *a: qp.solve(*a, backend=backend))
+    solve = one_solver(backend)
     rng = np.random.default_rng(6)
     for trial in range(10):
         P, q, G, h = random_qp(rng, 8, 10)
@@ -265,6 +278,12 @@ def test_vmap_equals_per_problem_and_no_recompilation(backend):
         np.testing.assert_allclose(np.asarray(r.x), np.asarray(many.x[i]), rtol=0, atol=1e-12)
         assert int(r.status) == int(many.status[i])
     assert len(traces) == 1  # 13 calls with new values, one trace and compile
+    if backend == "native":  # each lane of the kernel is independent of the others in its group
+        alone = one_solver(backend)
+        for i in range(size):
+            r = alone(*(a[i] for a in batch))
+            np.testing.assert_array_equal(np.asarray(r.x), np.asarray(many.x[i]))
+            np.testing.assert_array_equal(np.asarray(r.lam), np.asarray(many.lam[i]))
 
 
 def test_qpax_backend_agrees():

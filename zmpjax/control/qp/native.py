@@ -6,8 +6,10 @@ fallback, the polish, the KKT check and the Farkas certificate — in C++, with 
 the lanes of one SIMD vector. Where XLA:CPU runs the dual's ~40 small operations per
 active-set step as separate kernels and LAPACK one matrix per call, the kernel keeps a
 group of 8 problems in cache from P to x (benchmarks/RESULTS.md, issue 14). Its results
-equal the ``"dual"`` backend's to rounding (tests/test_qp_native.py); it calls no LAPACK
-and no thread pool, so it cannot reach the XLA:CPU hang of ``linalg``.
+equal the ``"dual"`` backend's to rounding (tests/test_qp.py); it calls no LAPACK and
+no thread pool, so it cannot reach the XLA:CPU hang of ``linalg``. Batched (``vmap``) the
+kernel gets the whole batch; a single unbatched problem runs the XLA ``"dual"`` path,
+which is faster for one problem (:func:`solve`).
 
 The kernel is compiled at first use with the system's C++ compiler (``$CXX``, else
 ``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
@@ -20,6 +22,7 @@ Without a compiler :func:`available` is False and :func:`solve` raises
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import platform
@@ -33,6 +36,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
+from jax.custom_batching import custom_vmap
+
+from zmpjax.control.qp import dual
 
 SOURCE = Path(__file__).with_name("native_dual.cc")
 TARGET = "zmpjax_dual_qp"
@@ -120,6 +126,41 @@ def available() -> bool:
     return True
 
 
+def _kernel(P, q, G, h, lam0, tol: float, max_iter: int, pdas_iter: int):
+    """The FFI call on a batch (leading axis) of problems."""
+    B, n, p = P.shape[0], P.shape[-1], G.shape[-2]
+    out = (
+        jax.ShapeDtypeStruct((B, n), jnp.float64),
+        jax.ShapeDtypeStruct((B, p), jnp.float64),
+        jax.ShapeDtypeStruct((B,), jnp.int32),
+        jax.ShapeDtypeStruct((B,), jnp.int32),
+    )
+    call = jax.ffi.ffi_call(TARGET, out, vmap_method="broadcast_all")
+    f64 = (jnp.asarray(a, jnp.float64) for a in (P, q, G, h, lam0))
+    return call(
+        *f64, tol=np.float64(tol), max_iter=np.int64(max_iter), pdas_iter=np.int64(pdas_iter)
+    )
+
+
+@functools.cache
+def _solver(tol: float, max_iter: int, pdas_iter: int):
+    def single(P, q, G, h, lam0):
+        r = dual.solve(P, q, G, h, lam0, tol, max_iter, pdas_iter)
+        return r.x, r.lam, r.status, r.iterations
+
+    f = custom_vmap(single)
+
+    @f.def_vmap
+    def rule(axis_size, in_batched, *args):
+        args = [
+            a if b else jnp.broadcast_to(a, (axis_size, *jnp.shape(a)))
+            for a, b in zip(args, in_batched)
+        ]
+        return _kernel(*args, tol, max_iter, pdas_iter), (True, True, True, True)
+
+    return f
+
+
 def solve(
     P: Array,
     q: Array,
@@ -130,19 +171,14 @@ def solve(
     max_iter: int,
     pdas_iter: int,
 ) -> tuple[Array, Array, Array, Array]:
-    """(x, λ, status, iterations) of one QP, as :func:`zmpjax.control.qp.dual.solve`;
-    vmappable (the kernel sees the whole batch: ``vmap_method="broadcast_all"``)."""
+    """(x, λ, status, iterations) of one QP, as :func:`zmpjax.control.qp.dual.solve`.
+
+    Under ``vmap`` the whole batch goes to the kernel in one call (nested ``vmap`` levels
+    fold into it). A single, unbatched problem runs :func:`~zmpjax.control.qp.dual.solve`
+    itself: with one problem the kernel would fill one of its 8 lanes and cost 2× the
+    XLA path (benchmarks/RESULTS.md). Either way the kernel must build (:func:`load`), so
+    that ``"native"`` never depends on how it is called.
+    """
     load()
-    n, p = P.shape[-1], G.shape[-2]
-    lam0 = jnp.zeros(p, P.dtype) if lam0 is None else lam0
-    out = (
-        jax.ShapeDtypeStruct((n,), jnp.float64),
-        jax.ShapeDtypeStruct((p,), jnp.float64),
-        jax.ShapeDtypeStruct((), jnp.int32),
-        jax.ShapeDtypeStruct((), jnp.int32),
-    )
-    call = jax.ffi.ffi_call(TARGET, out, vmap_method="broadcast_all")
-    f64 = (jnp.asarray(a, jnp.float64) for a in (P, q, G, h, lam0))
-    return call(
-        *f64, tol=np.float64(tol), max_iter=np.int64(max_iter), pdas_iter=np.int64(pdas_iter)
-    )
+    lam0 = jnp.zeros(G.shape[-2], jnp.float64) if lam0 is None else lam0
+    return _solver(float(tol), int(max_iter), int(pdas_iter))(P, q, G, h, lam0)
