@@ -271,13 +271,20 @@ def test_vmap_equals_per_problem_and_no_recompilation(backend):
         traces.append(1)
         return qp.solve(*a, backend=backend)
 
+    def counted_batch(*a):
+        traces.append(2)
+        return jax.vmap(lambda *b: qp.solve(*b, backend=backend))(*a)
+
     one = jax.jit(counted)
-    many = jax.jit(jax.vmap(lambda *a: qp.solve(*a, backend=backend)))(*batch)
+    batched = jax.jit(counted_batch)
+    many = batched(*batch)
+    again = batched(*batch[:3], batch[3] + 0.5)  # new values, same shapes
+    assert np.all(np.asarray(again.converged)) and traces == [2]
     for i in range(size):
         r = one(*(a[i] for a in batch))
         np.testing.assert_allclose(np.asarray(r.x), np.asarray(many.x[i]), rtol=0, atol=1e-12)
         assert int(r.status) == int(many.status[i])
-    assert len(traces) == 1  # 13 calls with new values, one trace and compile
+    assert traces == [2, 1]  # 2 batched and 13 single calls with new values: one trace each
     if backend == "native":  # each lane of the kernel is independent of the others in its group
         alone = one_solver(backend)
         for i in range(size):

@@ -13,8 +13,9 @@ which is faster for one problem (:func:`solve`).
 
 The kernel is compiled at first use with the system's C++ compiler (``$CXX``, else
 ``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
-``$ZMPJAX_CACHE`` (default ``~/.cache/zmpjax``) under a name that hashes the source, the
-flags, jaxlib's version and the CPU, so a second process loads it (~3 s the first time).
+``$ZMPJAX_CACHE/native`` (default ``~/.cache/zmpjax``; the system's temporary folder where
+that cannot be made) under a name that hashes the source, the flags, jaxlib's version and
+the CPU, so a second process loads it (~3.5 s the first time).
 Without a compiler :func:`available` is False and :func:`solve` raises
 :class:`NativeUnavailable` with the reason; nothing falls back silently.
 """
@@ -76,7 +77,13 @@ def _library_path(cxx: str) -> Path:
         key.update(part)
     key.update(jax.__version__.encode() + _cpu_id().encode())
     root = Path(os.environ.get("ZMPJAX_CACHE") or Path.home() / ".cache" / "zmpjax")
-    return root / "native" / f"dual_qp_{key.hexdigest()[:16]}.so"
+    folder = root / "native"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:  # a read-only home: the system's temporary folder, per user
+        uid = getattr(os, "getuid", lambda: 0)()
+        folder = Path(tempfile.gettempdir()) / f"zmpjax-native-{uid}"
+    return folder / f"dual_qp_{key.hexdigest()[:16]}.so"
 
 
 def _build(cxx: str, lib: Path) -> None:
