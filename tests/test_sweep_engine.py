@@ -225,3 +225,53 @@ def test_no_resume_recomputes_every_chunk(toy_dataset, tmp_path):
     m = json.loads((out / "manifest.json").read_text())
     assert len(m["runs"]) == 1 and m["runs"][0]["chunks_at_start"] == 0
     pd.testing.assert_frame_equal(load(out), df)
+
+
+def test_resume_of_a_folder_written_before_a_parameter_was_added(tmp_path):
+    """A folder as a zmpjax without the parameter t_end wrote it (manifest and parts
+    without that constant, another identity) resumes under its own identity where t_end
+    is at its declared default, and ends with the rows of a fresh run; with t_end at
+    another value it is refused in one line."""
+    import dataclasses
+
+    from zmpjax.sweep import storage
+    from zmpjax.sweep.schema import load_sweep
+
+    path = write_sweep(tmp_path)
+    sweep = load_sweep(path)
+    assert sweep.constants["t_end"] == 1.0  # the declared default
+    older = dataclasses.replace(
+        sweep, constants={k: v for k, v in sweep.constants.items() if k != "t_end"}
+    )
+    assert older.identity != sweep.identity
+    out = tmp_path / "out"
+    engine.run_sweep(path, out)
+    # rewrite it as the older code wrote it, stopped before its last chunk
+    last = max(storage.done_chunks(out))
+    (out / storage.part_name(last)).unlink()
+    commits = []
+    for i in sorted(storage.done_chunks(out)):
+        f = out / storage.part_name(i)
+        table = pq.read_table(f)
+        meta = json.loads(table.schema.metadata[storage.META_KEY])
+        meta.update(identity=older.identity, constants=older.constants)
+        table = table.replace_schema_metadata({storage.META_KEY: json.dumps(meta).encode()})
+        pq.write_table(table, f)
+        commits.append(
+            json.dumps({"index": i, "rows": table.num_rows, "sha256": storage.file_sha256(f)})
+        )
+    (out / storage.COMMITS).write_text("\n".join(commits) + "\n")
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest.update(identity=older.identity, constants=older.constants, status="incomplete")
+    manifest["chunks"] = [c for c in manifest["chunks"] if c["index"] != last]
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(ConfigError, match="refusing to mix results"):  # t_end not default
+        engine.run_sweep(
+            dataclasses.replace(sweep, constants={**sweep.constants, "t_end": 2.0}), out
+        )
+    engine.run_sweep(path, out)  # today's code: resumes
+    df = load(out)
+    assert df.attrs["complete"] and df.attrs["identity"] == older.identity
+    assert "t_end" not in df.attrs["constants"]
+    fresh = load(engine.run_sweep(path, tmp_path / "fresh"))
+    pd.testing.assert_frame_equal(df, fresh, check_like=True)

@@ -14,6 +14,7 @@ trusts a part only when it checks out against that record.
 from __future__ import annotations
 
 import datetime as dt
+import json
 import platform
 import sys
 import time
@@ -91,8 +92,43 @@ def device_info() -> dict[str, Any]:
     }
 
 
+def _as_json(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, default=str)
+
+
+def made_before_new_defaults(sweep: Sweep, manifest: dict[str, Any]) -> bool:
+    """Whether the folder's sweep (its ``manifest``) is ``sweep``, written by a zmpjax
+    that had fewer parameters: the same text and chunk, every constant it recorded
+    unchanged, and each constant it lacks at its parameter's declared default. A
+    parameter is added with the default that keeps the old behaviour (e.g.
+    ``mpc_qp_backend`` = ``"dual"``), so its rows are this sweep's rows."""
+    old = manifest.get("constants")
+    if (
+        manifest.get("sweep_sha256") != sweep.sha256
+        or manifest.get("chunk") != sweep.chunk
+        or not isinstance(old, dict)
+        or not set(old) <= set(sweep.constants)
+    ):
+        return False
+    for name, value in sweep.constants.items():
+        if name in old:
+            if _as_json(old[name]) != _as_json(value):
+                return False
+        else:
+            try:
+                default = sweep.scenario.param(name).default
+            except KeyError:
+                return False
+            if _as_json(default) != _as_json(value):
+                return False
+    return True
+
+
 class Dataset:
-    """Writer of one sweep's dataset folder: identity checks, parts, manifest."""
+    """Writer of one sweep's dataset folder: identity checks, parts, manifest.
+
+    A folder written before parameters were added to its scenario
+    (:func:`made_before_new_defaults`) resumes under its own identity and constants."""
 
     def __init__(
         self, p: Plan, folder: Path, force: bool, resume: bool = True, batch: int | None = None
@@ -117,6 +153,9 @@ class Dataset:
             else {"index": c.index, "rows": c.rows, "status": "pending"}
             for c in p.grid.chunks
         }
+        self.identity, self.constants = sweep.identity, sweep.constants
+        if old.get("identity") not in (None, sweep.identity):  # made_before_new_defaults
+            self.identity, self.constants = old["identity"], old["constants"]
         self.runs = old.get("runs", [])
         self.run = {
             "started": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
@@ -129,7 +168,7 @@ class Dataset:
         }
         self.columns = column_specs(sweep)
         self.part_meta = {
-            "identity": sweep.identity,
+            "identity": self.identity,
             "sweep_sha256": sweep.sha256,
             "name": sweep.name,
             "scenario": sweep.scenario_name,
@@ -140,7 +179,7 @@ class Dataset:
             "sweep_text": sweep.text,
             "config_path": sweep.config_path,
             "fixed": sweep.fixed,
-            "constants": sweep.constants,
+            "constants": self.constants,
             "columns": self.columns,
             "versions": versions(),
         }
@@ -196,7 +235,7 @@ class Dataset:
                     f"(e.g. {foreign[0].name}); choose an empty or new --out"
                 )
             return "new"
-        if identity == sweep.identity:
+        if identity == sweep.identity or (manifest and made_before_new_defaults(sweep, manifest)):
             return "resume"
         if force:
             return "replace"
@@ -262,7 +301,7 @@ class Dataset:
             "name": sweep.name,
             "scenario": sweep.scenario_name,
             "status": "complete" if complete else "incomplete",
-            "identity": sweep.identity,
+            "identity": self.identity,
             "sweep_sha256": sweep.sha256,
             "sweep_path": sweep.path,
             "sweep_text": sweep.text,
@@ -271,7 +310,7 @@ class Dataset:
             "grid_shape": list(grid.shape),
             "axes": {g.source: {n: g.columns[n].tolist() for n in g.names} for g in sweep.groups},
             "fixed": sweep.fixed,
-            "constants": sweep.constants,
+            "constants": self.constants,
             "chunk": sweep.chunk,
             "batch": self.batch,
             "n_chunks": len(grid.chunks),
