@@ -118,34 +118,20 @@ def solve(
     lam0: (p,) warm start (``"dual"``: the previous solution's ``lam``; its positive
     entries are the first active-set guess). tol / max_iter: the backend's KKT
     tolerance and iteration cap (None: its defaults). backend (static): one of
-    :data:`BACKENDS` (``"native"`` shares ``"dual"``'s tolerances and warm start). unconstrained_first (static, ``"qpax"`` only): return −P⁻¹q when
+    :data:`BACKENDS` (``"native"`` shares ``"dual"``'s tolerances and warm start).
+    unconstrained_first (static, ``"qpax"`` only): return −P⁻¹q when
     it satisfies G x ≤ h (for a convex QP it is then the minimiser) — the ``"dual"``
     backend does this by itself (a cold start's first active set is the set of rows
     −P⁻¹q violates, empty here).
     """
-    if backend == "dual":
-        r = dual.solve(
-            P,
-            q,
-            G,
-            h,
-            lam0,
-            dual.TOL if tol is None else tol,
-            dual.MAX_ITER if max_iter is None else max_iter,
-        )
-        x, lam, status, iters = r.x, r.lam, r.status, r.iterations
-        ok = status == CONVERGED
-    elif backend == "native":
-        x, lam, status, iters = native.solve(
-            P,
-            q,
-            G,
-            h,
-            lam0,
-            dual.TOL if tol is None else tol,
-            dual.MAX_ITER if max_iter is None else max_iter,
-            dual.PDAS_ITER,
-        )
+    if backend in ("dual", "native"):
+        tol = dual.TOL if tol is None else tol
+        max_iter = dual.MAX_ITER if max_iter is None else max_iter
+        if backend == "dual":
+            r = dual.solve(P, q, G, h, lam0, tol, max_iter)
+            x, lam, status, iters = r.x, r.lam, r.status, r.iterations
+        else:
+            x, lam, status, iters = native.solve(P, q, G, h, lam0, tol, max_iter, dual.PDAS_ITER)
         ok = status == CONVERGED
     elif backend == "qpax":
         tol = qpax_backend.TOL if tol is None else tol

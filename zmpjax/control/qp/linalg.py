@@ -42,6 +42,15 @@ from zmpjax.batching import tiled_vmap
 INLINE_FLOP = 200_000  # jaxlib 0.10.x kMinWorkPerTask: a call under it never schedules
 
 
+def batched_args(axis_size: int, in_batched, args) -> list:
+    """The arguments of a ``custom_vmap`` rule, each with the batch axis in front (an
+    unbatched one broadcast to ``axis_size``)."""
+    return [
+        a if b else jnp.broadcast_to(a, (axis_size, *jnp.shape(a)))
+        for a, b in zip(args, in_batched)
+    ]
+
+
 def inline_batched(fn: Callable, cost: Callable[..., int]) -> Callable:
     """``fn`` (one LAPACK call per LAPACK routine it uses, on unbatched arguments) whose
     ``vmap`` keeps every LAPACK call's batch × ``cost(*args)`` (its flop estimate per
@@ -52,10 +61,7 @@ def inline_batched(fn: Callable, cost: Callable[..., int]) -> Callable:
 
         @g.def_vmap
         def rule(axis_size, in_batched, *args):
-            args = [
-                a if b else jnp.broadcast_to(a, (axis_size, *jnp.shape(a)))
-                for a, b in zip(args, in_batched)
-            ]
+            args = batched_args(axis_size, in_batched, args)
             chunk = max(1, (INLINE_FLOP - 1) // per_call)
             if axis_size <= chunk:  # one call over the whole batch, still inline
                 out = wrap(jax.vmap(f), per_call * axis_size)(*args)
@@ -164,9 +170,7 @@ _small_solve = custom_vmap(_small_solve)
 
 @_small_solve.def_vmap
 def _small_solve_vmap(axis_size, in_batched, A, B):
-    A, B = (
-        x if b else jnp.broadcast_to(x, (axis_size, *x.shape)) for x, b in zip((A, B), in_batched)
-    )
+    A, B = batched_args(axis_size, in_batched, (A, B))
     return jax.vmap(gauss_solve)(A, B), True
 
 

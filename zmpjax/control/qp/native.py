@@ -40,6 +40,7 @@ from jax import Array
 from jax.custom_batching import custom_vmap
 
 from zmpjax.control.qp import dual
+from zmpjax.control.qp.linalg import batched_args
 
 SOURCE = Path(__file__).with_name("native_dual.cc")
 TARGET = "zmpjax_dual_qp"
@@ -159,10 +160,7 @@ def _solver(tol: float, max_iter: int, pdas_iter: int):
 
     @f.def_vmap
     def rule(axis_size, in_batched, *args):
-        args = [
-            a if b else jnp.broadcast_to(a, (axis_size, *jnp.shape(a)))
-            for a, b in zip(args, in_batched)
-        ]
+        args = batched_args(axis_size, in_batched, args)
         return _kernel(*args, tol, max_iter, pdas_iter), (True, True, True, True)
 
     return f
