@@ -1,5 +1,7 @@
 """MPC (zmpjax.control.mpc) and its QP wrapper (zmpjax.control.qp) against independent references."""
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -14,6 +16,11 @@ from zmpjax.scenarios import four_link_max_impulse as mi
 from zmpjax.sim import four_link as sim
 
 Q0 = reference_pose(0.7)
+
+
+def _with(ctrl, **tuning):
+    """ctrl with its MPCTuning fields replaced."""
+    return dataclasses.replace(ctrl, tuning=dataclasses.replace(ctrl.tuning, **tuning))
 
 
 def test_linearisation_and_discretisation():
@@ -207,9 +214,13 @@ def _check_condensed(ctrl, q, v, rng, start=None):
         x_start = np.concatenate(start)
         data = _held_qp(ctrl, q, v, x_start, x_refs, u_refs)
     A, B, h, S, T, c = (np.asarray(a) for a in _model(ctrl, q, v))
-    Ad, Bd, hd = (np.asarray(a) for a in mpc.discretise(A, B, h, ctrl.ts))
-    QN = np.asarray(mpc.terminal_weight(ctrl, Ad, Bd))
     Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)
+    # the ZOH and Q_N by SciPy (expm of the augmented matrix, the Schur-method DARE)
+    big = np.zeros((13, 13))
+    big[:8, :8], big[:8, 8:12], big[:8, 12] = A, B, h
+    E = scipy.linalg.expm(big * ctrl.ts)
+    Ad, Bd, hd = E[:8, :8], E[:8, 8:12], E[:8, 12]
+    QN = scipy.linalg.solve_discrete_are(Ad, Bd, Q, t.r * np.eye(4)) if t.terminal == 0 else Q
     xr, ur = np.asarray(x_refs), np.asarray(u_refs)
     hi, lo = ctrl.rot_hi - t.zmp_margin, ctrl.rot_lo + t.zmp_margin
 
@@ -236,15 +247,49 @@ def _check_condensed(ctrl, q, v, rng, start=None):
         np.testing.assert_allclose(G @ U - hv, rows, rtol=1e-9, atol=1e-9 * np.max(np.abs(hv)))
 
 
-def test_condensed_qp_is_the_simulated_cost_and_zmp_rows():
+@pytest.mark.parametrize("backend", ["dual", "native"])
+def test_condensed_qp_is_the_simulated_cost_and_zmp_rows(backend):
     """½UᵀPU + qᵀU equals J(U) − J(0) of the horizon simulated step by step in NumPy
-    (x_{k+1} = A_d x_k + B_d u_k + h_d, the cost of eq. 3.17 with the Q_N the MPC uses), and
-    GU − h equals the linearised ZMP rows τ1,k − ξ m (g + S x_k + T u_k + c) of the same
-    simulation; random states, references and torque sequences."""
-    ctrl = mpc.MPCController()
+    (x_{k+1} = A_d x_k + B_d u_k + h_d with SciPy's ZOH, the cost of eq. 3.17 with SciPy's
+    DARE as Q_N), and GU − h equals the linearised ZMP rows τ1,k − ξ m (g + S x_k + T u_k + c)
+    of the same simulation; random states, references and torque sequences. ``"native"``:
+    the condensing kernel (``mpc_native.cc``), also with Q_N = Q."""
+    ctrl = _with(mpc.MPCController(), qp_backend=backend)
     rng = np.random.default_rng(5)
     for q, v in zip(*_sampled_states(6, 4)):
         _check_condensed(ctrl, q, v, rng)
+    if backend == "native":
+        q, v = _sampled_states(2, 9)
+        _check_condensed(_with(ctrl, terminal="q"), q[0], v[0], rng)
+
+
+def test_native_condensing_equals_the_python_to_rounding():
+    """The kernel's (P, q, G, h) against :func:`mpc.build_qp_tracking`'s XLA path, on 40
+    sampled states, single (unbatched) and under ``vmap``: within 1e-12 of each array's
+    largest entry (the order of some sums differs)."""
+    ctrl = mpc.MPCController()
+    nat = _with(ctrl, qp_backend="native")
+    q, v = _sampled_states(40, 11)
+    rng = np.random.default_rng(12)
+    x_refs = jnp.asarray(np.concatenate([q[0], np.zeros(4)]) + rng.normal(0, 0.02, (15, 8)))
+    u_refs = jnp.asarray(rng.normal(0, 5.0, (15, 4)))
+
+    def build(c):
+        return jax.jit(jax.vmap(lambda a, b: mpc.build_qp_tracking(c, a, b, x_refs, u_refs)))
+
+    ref, got = build(ctrl)(q, v), build(nat)(q, v)
+    single = jax.jit(lambda a, b: mpc.build_qp_tracking(nat, a, b, x_refs, u_refs))
+    for name in ref._fields:
+        r = np.asarray(getattr(ref, name))
+        scale = np.max(np.abs(r), axis=tuple(range(1, r.ndim)), keepdims=True)
+        assert np.max(np.abs(np.asarray(getattr(got, name)) - r) / scale) < 1e-12, name
+    for i in (0, 17, 39):
+        one = single(q[i], v[i])
+        for name in ref._fields:
+            r = np.asarray(getattr(ref, name)[i])
+            np.testing.assert_allclose(
+                np.asarray(getattr(one, name)), r, rtol=0, atol=1e-12 * np.max(np.abs(r))
+            )
 
 
 def test_held_linearisation_is_the_affine_model_from_the_current_state():

@@ -49,16 +49,8 @@ def batch_solve(*args, backend="dual"):
 
 
 def one_solver(backend):
-    """qp.solve of one problem, jitted; for ``"native"`` through ``vmap`` over a batch of
-    one, so that the kernel solves it (unbatched, that backend runs the XLA path)."""
-    if backend != "native":
-        return jax.jit(lambda *a: qp.solve(*a, backend=backend))
-
-    def one(*a):
-        r = jax.vmap(lambda *b: qp.solve(*b, backend=backend))(*(jnp.asarray(x)[None] for x in a))
-        return jax.tree.map(lambda x: x[0], r)
-
-    return jax.jit(one)
+    """qp.solve of one problem, jitted (``"native"``: the kernel's one-problem path)."""
+    return jax.jit(lambda *a: qp.solve(*a, backend=backend))
 
 
 def objective(P, q, x):
@@ -286,11 +278,10 @@ def test_vmap_equals_per_problem_and_no_recompilation(backend):
         assert int(r.status) == int(many.status[i])
     assert traces == [2, 1]  # 2 batched and 13 single calls with new values: one trace each
     if backend == "native":  # each lane of the kernel is independent of the others in its group
-        alone = one_solver(backend)
-        for i in range(size):
-            r = alone(*(a[i] for a in batch))
-            np.testing.assert_array_equal(np.asarray(r.x), np.asarray(many.x[i]))
-            np.testing.assert_array_equal(np.asarray(r.lam), np.asarray(many.lam[i]))
+        for i in range(size):  # the same problem beside another one: the same bits
+            pair = batched(*(np.stack([a[i], a[(i + 5) % size]]) for a in batch))
+            np.testing.assert_array_equal(np.asarray(pair.x[0]), np.asarray(many.x[i]))
+            np.testing.assert_array_equal(np.asarray(pair.lam[0]), np.asarray(many.lam[i]))
 
 
 def test_qpax_backend_agrees():
@@ -313,6 +304,32 @@ def test_native_equals_dual_to_rounding(mpc_case, generator_case):
         for extra in ((), (jnp.asarray(prev),)):
             d = batch_solve(*args, *extra, backend="dual")
             k = batch_solve(*args, *extra, backend="native")
+            np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
+            np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
+            scale = 1 + np.max(np.abs(np.asarray(d.x)))
+            np.testing.assert_allclose(np.asarray(k.x), np.asarray(d.x), rtol=0, atol=1e-9 * scale)
+            lam_scale = 1 + np.max(np.abs(np.asarray(d.lam)))
+            np.testing.assert_allclose(
+                np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale
+            )
+
+
+def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case):
+    """The kernel's one-problem path (W = 1: the factorisation vectorised within the problem,
+    what an unbatched run calls) against the XLA dual path, each QP solved alone: the same
+    status and factorisations, x and λ to rounding, cold and warm."""
+    _ctrl, data, _w, _refs = mpc_case
+    (H, q, G, h), _ = generator_case
+    for args in ((data.P, data.q, data.G, data.h), (H, q, G, h)):
+        args = tuple(jnp.asarray(a) for a in args)
+        prev = jnp.asarray(np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0))
+        for extra in ((), (prev,)):
+            d, k = (
+                jax.jit(lambda *a, b=b: jax.lax.map(lambda x: qp.solve(*x, backend=b), a))(
+                    *args, *extra
+                )
+                for b in ("dual", "native")
+            )
             np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
             np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
             scale = 1 + np.max(np.abs(np.asarray(d.x)))

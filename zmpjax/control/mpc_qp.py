@@ -58,6 +58,7 @@ from jax import Array
 
 from zmpjax.control import qp
 from zmpjax.control.dare import dare
+from zmpjax.control.qp import native
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
 from zmpjax.params import param
@@ -240,9 +241,38 @@ def build_qp_tracking(
     u_refs: (N, 4) reference torques for k = 0..N−1 (for a standing pose H(q, 0),
     for a moving one the inverse-dynamics torque M q̈_ref + H).
     """
+    if ctrl.tuning.qp_backend == "native":
+        return _native_qp(ctrl, q, q_dot, x_refs, u_refs)
     lin = linearisation(ctrl, q, q_dot)
     qv, hv = qp_vectors(ctrl, lin, lin.xbar, x_refs, u_refs)
     return QPData(P=lin.P, q=qv, G=lin.G, h=hv)
+
+
+def _native_qp(ctrl: MPCController, q: Array, q_dot: Array, x_refs: Array, u_refs: Array) -> QPData:
+    """:func:`build_qp_tracking` with everything after :func:`linearise` in one compiled
+    kernel (``mpc_native.cc``, built with the ``"native"`` QP backend): the ZOH, Q_N, the
+    condensing, q and h, ~400 small XLA operations per sample otherwise."""
+    params, N, t = ctrl.params, ctrl.horizon, ctrl.tuning
+    native.load()
+    A, B, h, S, T, c = linearise(q, q_dot, params)
+    nu = B.shape[1]
+    m_tot = fl.total_mass(params)
+    hi, lo = _rot(ctrl)
+    scalars = [ctrl.ts, t.r, t.terminal, hi * m_tot, lo * m_tot, params.gravity]
+    w = jnp.concatenate(
+        [jnp.stack([jnp.asarray(v, jnp.float64) for v in scalars]), _state_weights(t)]
+    )
+    x0 = jnp.concatenate([q, q_dot])
+    f64 = jnp.float64
+    out = (
+        jax.ShapeDtypeStruct((N * nu, N * nu), f64),
+        jax.ShapeDtypeStruct((N * nu,), f64),
+        jax.ShapeDtypeStruct((2 * N, N * nu), f64),
+        jax.ShapeDtypeStruct((2 * N,), f64),
+    )
+    call = jax.ffi.ffi_call(native.MPC_TARGET, out, vmap_method="broadcast_all")
+    args = (A, B, h, S, T, c, x0, x_refs, u_refs, w)
+    return QPData(*call(*(jnp.asarray(a, f64) for a in args)))
 
 
 class Linearisation(NamedTuple):

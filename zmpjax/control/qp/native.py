@@ -8,8 +8,10 @@ active-set step as separate kernels and LAPACK one matrix per call, the kernel k
 group of 8 problems in cache from P to x (benchmarks/RESULTS.md, issue 14). Its results
 equal the ``"dual"`` backend's to rounding (tests/test_qp.py); it calls no LAPACK and
 no thread pool, so it cannot reach the XLA:CPU hang of ``linalg``. Batched (``vmap``) the
-kernel gets the whole batch; a single unbatched problem runs the XLA ``"dual"`` path,
-which is faster for one problem (:func:`solve`).
+kernel gets the whole batch in groups of 8; a single problem (unbatched, or a batch of one)
+runs the kernel's one-problem path (W = 1), whose factorisation is vectorised within the
+problem instead (:func:`solve`). The library also holds the MPC's condensing kernel
+(``zmpjax/control/mpc_native.cc``, :data:`MPC_TARGET`).
 
 The kernel is compiled at first use with the system's C++ compiler (``$CXX``, else
 ``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
@@ -39,11 +41,14 @@ import numpy as np
 from jax import Array
 from jax.custom_batching import custom_vmap
 
-from zmpjax.control.qp import dual
 from zmpjax.control.qp.linalg import batched_args
 
 SOURCE = Path(__file__).with_name("native_dual.cc")
+# the MPC's condensing (zmpjax.control.mpc_qp, backend "native") is built into the same library
+MPC_SOURCE = Path(__file__).parents[1] / "mpc_native.cc"
+SOURCES = (SOURCE, MPC_SOURCE)
 TARGET = "zmpjax_dual_qp"
+MPC_TARGET = "zmpjax_mpc_condense"
 FLAGS = ("-O3", "-march=native", "-mprefer-vector-width=512", "-fopenmp-simd", "-std=c++17")
 FLAGS += ("-shared", "-fPIC", "-w")
 
@@ -74,7 +79,7 @@ def _cpu_id() -> str:
 
 def _library_path(cxx: str) -> Path:
     key = hashlib.sha256()
-    for part in (SOURCE.read_bytes(), " ".join(FLAGS).encode(), cxx.encode()):
+    for part in (*(src.read_bytes() for src in SOURCES), " ".join(FLAGS).encode(), cxx.encode()):
         key.update(part)
     key.update(jax.__version__.encode() + _cpu_id().encode())
     root = Path(os.environ.get("ZMPJAX_CACHE") or Path.home() / ".cache" / "zmpjax")
@@ -91,11 +96,12 @@ def _build(cxx: str, lib: Path) -> None:
     lib.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
         out = Path(tmp) / lib.name
-        cmd = [cxx, *FLAGS, "-isystem", jax.ffi.include_dir(), "-o", str(out), str(SOURCE)]
+        cmd = [cxx, *FLAGS, "-isystem", jax.ffi.include_dir(), "-o", str(out), *map(str, SOURCES)]
         run = subprocess.run(cmd, capture_output=True, text=True)
         if run.returncode != 0:
             last = (run.stderr.strip().splitlines() or ["(no message)"])[-1]
-            raise NativeUnavailable(f"{cxx} could not compile {SOURCE.name}: {last}")
+            names = " and ".join(src.name for src in SOURCES)
+            raise NativeUnavailable(f"{cxx} could not compile {names}: {last}")
         os.replace(out, lib)  # atomic: a concurrent process sees the old file or the new
 
 
@@ -116,9 +122,9 @@ def load() -> None:
             if not lib.exists():
                 _build(cxx, lib)
             handle = ctypes.cdll.LoadLibrary(str(lib))
-            jax.ffi.register_ffi_target(
-                TARGET, jax.ffi.pycapsule(handle.ZmpjaxDualQP), platform="cpu"
-            )
+            for target, symbol in ((TARGET, "ZmpjaxDualQP"), (MPC_TARGET, "ZmpjaxMPCCondense")):
+                fn = getattr(handle, symbol)
+                jax.ffi.register_ffi_target(target, jax.ffi.pycapsule(fn), platform="cpu")
         except (OSError, NativeUnavailable) as e:
             _state["error"] = str(e)
             raise NativeUnavailable(str(e)) from None
@@ -152,9 +158,9 @@ def _kernel(P, q, G, h, lam0, tol: float, max_iter: int, pdas_iter: int):
 
 @functools.cache
 def _solver(tol: float, max_iter: int, pdas_iter: int):
-    def single(P, q, G, h, lam0):
-        r = dual.solve(P, q, G, h, lam0, tol, max_iter, pdas_iter)
-        return r.x, r.lam, r.status, r.iterations
+    def single(P, q, G, h, lam0):  # the kernel's one-problem path (W = 1)
+        out = _kernel(*(a[None] for a in (P, q, G, h, lam0)), tol, max_iter, pdas_iter)
+        return tuple(o[0] for o in out)
 
     f = custom_vmap(single)
 
@@ -179,10 +185,10 @@ def solve(
     """(x, λ, status, iterations) of one QP, as :func:`zmpjax.control.qp.dual.solve`.
 
     Under ``vmap`` the whole batch goes to the kernel in one call (nested ``vmap`` levels
-    fold into it). A single, unbatched problem runs :func:`~zmpjax.control.qp.dual.solve`
-    itself: with one problem the kernel would fill one of its 8 lanes and cost 2× the
-    XLA path (benchmarks/RESULTS.md). Either way the kernel must build (:func:`load`), so
-    that ``"native"`` never depends on how it is called.
+    fold into it), 8 problems per SIMD vector. A single, unbatched problem goes to it as a
+    batch of one, which the kernel solves with its one-problem path: the O(n³) steps
+    vectorised within the problem (2× the XLA path's speed, benchmarks/RESULTS.md). The
+    two paths round differently (results within 1e-9 of ``"dual"`` either way).
     """
     load()
     lam0 = jnp.zeros(G.shape[-2], jnp.float64) if lam0 is None else lam0

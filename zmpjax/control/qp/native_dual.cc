@@ -26,18 +26,218 @@ namespace ffi = xla::ffi;
 
 namespace {
 
-constexpr int W = 8;
+// a lane-layout entry: W doubles (GCC ignores a vector_size that depends on a template
+// parameter, hence the specialisations); W = 1 is one problem, a plain double
+template <int W>
+struct VecT;
+template <>
+struct VecT<8> {
+  typedef double type __attribute__((vector_size(64), aligned(8)));
+};
+template <>
+struct VecT<1> {
+  typedef double type;
+};
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kConverged = 0, kIterationCap = 1, kInfeasible = 2, kNotConvex = 3;
 constexpr double kFarkasTol = 1e-8;  // dual.FARKAS_TOL
 
-// one lane-layout entry: W doubles, loaded and stored unaligned
-typedef double v8 __attribute__((vector_size(8 * W), aligned(8)));
 #define V(ptr) (*reinterpret_cast<v8*>(ptr))
 #define CV(ptr) (*reinterpret_cast<const v8*>(ptr))
 
 #define LANES _Pragma("omp simd") for (int s = 0; s < W; ++s)
+
+// One problem (W = 1): the O(n³) steps of the factorisation vectorised within the problem,
+// 8 rows (or right-hand sides) per AVX-512 vector, in column-major copies padded to a
+// multiple of 8, so that every inner step is a broadcast and independent vector FMAs.
+namespace single {
+
+typedef double v8 __attribute__((vector_size(64), aligned(8)));
+#define SV(ptr) (*reinterpret_cast<v8*>(ptr))
+
+inline int pad8(int n) { return (n + 7) & ~7; }
+
+// out[i0 + 8r] = init[i0 + 8r] − Σ_{k<kn} X[k][i0 + 8r] · y[k·ystride] for R vectors r, with
+// S sets of partial sums so that ≥ 8 FMA chains hide the FMA latency
+template <int R>
+inline void axpy_rows(double* out, const double* init, const double* X, int ld, const double* y,
+                      int ystride, int kn, int i0) {
+  constexpr int S = R == 1 ? 4 : (R <= 4 ? 2 : 1);
+  v8 acc[S][R];
+  for (int r = 0; r < R; ++r) {
+    acc[0][r] = SV(const_cast<double*>(init) + i0 + 8 * r);
+    for (int t = 1; t < S; ++t) acc[t][r] = v8{} * 0.0;
+  }
+  int k = 0;
+  for (; k + S <= kn; k += S)
+    for (int t = 0; t < S; ++t) {
+      const double yk = y[(size_t)(k + t) * ystride];
+      const double* Xk = X + (size_t)(k + t) * ld + i0;
+      for (int r = 0; r < R; ++r) acc[t][r] -= SV(const_cast<double*>(Xk) + 8 * r) * yk;
+    }
+  for (; k < kn; ++k) {
+    const double yk = y[(size_t)k * ystride];
+    const double* Xk = X + (size_t)k * ld + i0;
+    for (int r = 0; r < R; ++r) acc[0][r] -= SV(const_cast<double*>(Xk) + 8 * r) * yk;
+  }
+  for (int r = 0; r < R; ++r) {
+    for (int t = 1; t < S; ++t) acc[0][r] += acc[t][r];
+    SV(out + i0 + 8 * r) = acc[0][r];
+  }
+}
+
+// out[i0 : ld) = init[i0 : ld) − Σ_{k<kn} X[k][i0 : ld) · y[k·ystride], 8 vectors at a time
+inline void axpy_all(double* out, const double* init, const double* X, int ld, const double* y,
+                     int ystride, int kn, int i0) {
+  for (; i0 < ld; i0 += 64) {
+    switch (std::min(8, (ld - i0) / 8)) {
+      case 8: axpy_rows<8>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 7: axpy_rows<7>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 6: axpy_rows<6>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 5: axpy_rows<5>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 4: axpy_rows<4>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 3: axpy_rows<3>(out, init, X, ld, y, ystride, kn, i0); break;
+      case 2: axpy_rows<2>(out, init, X, ld, y, ystride, kn, i0); break;
+      default: axpy_rows<1>(out, init, X, ld, y, ystride, kn, i0); break;
+    }
+  }
+}
+
+// size doubles of v, the first at a 64-byte boundary (so that no vector load splits a cache
+// line); not cleared
+inline double* aligned(std::vector<double>& v, size_t size) {
+  if (v.size() < size + 8) v.resize(size + 8);
+  const uintptr_t a = reinterpret_cast<uintptr_t>(v.data());
+  return v.data() + ((64 - (a & 63)) & 63) / sizeof(double);
+}
+
+// The lower Cholesky factor L (n, n, row-major, zeros above) of the symmetric A (both
+// triangles), its reciprocal pivots invd, and the smallest pivot (−inf and L all NaN where a
+// pivot fails, as Kernel::cholesky). Left-looking by columns on the column-major copy Lc
+// (columns padded to pad8(n)), returned for the column-oriented solves.
+inline double* cholesky(const double* A, double* L, int n, double* min_piv, double* invd,
+                        std::vector<double>& Ab, std::vector<double>& Lb) {
+  const int ld = pad8(n);
+  // no clearing: column j reads the columns k < j of Lc from row j & ~7 on, which column k
+  // has written (rows below n: padding, zero in Ac); L's upper triangle is never read
+  double* Ac = aligned(Ab, (size_t)n * ld);
+  double* Lc = aligned(Lb, (size_t)n * ld);
+  for (int j = 0; j < n; ++j) {  // column j of the symmetric A = its row j
+    std::copy(A + (size_t)j * n, A + (size_t)(j + 1) * n, Ac + (size_t)j * ld);
+    std::fill(Ac + (size_t)j * ld + n, Ac + (size_t)(j + 1) * ld, 0.0);
+  }
+  bool bad = false;
+  double mp = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < n; ++j) {
+    double* col = Lc + (size_t)j * ld;
+    const int i0 = j & ~7;
+    axpy_all(col, Ac + (size_t)j * ld, Lc, ld, Lc + j, ld, j, i0);
+    for (int i = i0; i < j; ++i) col[i] = 0.0;
+    const double d = col[j];
+    bad = bad || !(d > 0.0);
+    mp = std::min(mp, d);
+    col[j] = std::sqrt(d);
+    const double inv = 1.0 / col[j];
+    invd[j] = inv;
+    L[(size_t)j * n + j] = col[j];
+    for (int i = j + 1; i < n; ++i) {
+      col[i] *= inv;
+      L[(size_t)i * n + j] = col[i];
+    }
+  }
+  if (bad) std::fill(L, L + (size_t)n * n, std::numeric_limits<double>::quiet_NaN());
+  *min_piv = bad ? -std::numeric_limits<double>::infinity() : mp;
+  return Lc;
+}
+
+// Mᵀ (m, n) with rows L⁻¹ B_c for the rows B_c of B (m, n), and D = MᵀM (m, m): forward
+// substitution with the m right-hand sides as the vector axis (X (n, pad8(m)) row-major).
+inline double* trsm_gram(const double* L, const double* invd, const double* B, double* MT,
+                         double* D, int n, int m, std::vector<double>& Bb, std::vector<double>& Xb,
+                         std::vector<double>& rowb) {
+  const int ld = pad8(m);
+  double* Bt = aligned(Bb, (size_t)n * ld);
+  double* X = aligned(Xb, (size_t)n * ld);  // every row written whole below
+  for (int i = 0; i < n; ++i) std::fill(Bt + (size_t)i * ld + m, Bt + (size_t)(i + 1) * ld, 0.0);
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < n; ++i) Bt[(size_t)i * ld + c] = B[(size_t)c * n + i];
+  for (int i = 0; i < n; ++i) {
+    double* Xi = X + (size_t)i * ld;
+    axpy_all(Xi, Bt + (size_t)i * ld, X, ld, L + (size_t)i * n, 1, i, 0);
+    const double d = invd[i];
+    for (int c = 0; c < ld; ++c) Xi[c] *= d;
+  }
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < n; ++i) MT[(size_t)c * n + i] = X[(size_t)i * ld + c];
+  // D_a· = Σ_i X_ia X_i·: row a as the vector over b (negated sums of axpy_all, negated back)
+  double* row = aligned(rowb, 2 * (size_t)ld);
+  std::fill(row + ld, row + 2 * ld, 0.0);
+  for (int a = 0; a < m; ++a) {
+    axpy_all(row, row + ld, X, ld, X + a, ld, n, 0);
+    for (int b = 0; b < m; ++b) D[(size_t)a * m + b] = -row[b];
+  }
+  return X;
+}
+
+// max(cur, max_i |x_i|) over len entries, 4 vector maxima at a time
+inline double max_abs(const double* x, int len, double cur) {
+  v8 m[4] = {};
+  int i = 0;
+  for (; i + 32 <= len; i += 32)
+    for (int t = 0; t < 4; ++t) {
+      v8 v = SV(const_cast<double*>(x) + i + 8 * t);
+      v = v < 0.0 ? -v : v;
+      m[t] = m[t] > v ? m[t] : v;
+    }
+  for (int t = 1; t < 4; ++t) m[0] = m[0] > m[t] ? m[0] : m[t];
+  for (int e = 0; e < 8; ++e) cur = std::max(cur, m[0][e]);
+  for (; i < len; ++i) cur = std::max(cur, std::abs(x[i]));
+  return cur;
+}
+
+// max_i x_i over len ≥ 1 entries, 4 vector maxima at a time
+inline double max_of(const double* x, int len) {
+  double cur = x[0];
+  int i = 0;
+  if (len >= 32) {
+    v8 m[4];
+    for (int t = 0; t < 4; ++t) m[t] = SV(const_cast<double*>(x) + 8 * t);
+    for (i = 32; i + 32 <= len; i += 32)
+      for (int t = 0; t < 4; ++t) {
+        const v8 v = SV(const_cast<double*>(x) + i + 8 * t);
+        m[t] = m[t] > v ? m[t] : v;
+      }
+    for (int t = 1; t < 4; ++t) m[0] = m[0] > m[t] ? m[0] : m[t];
+    for (int e = 0; e < 8; ++e) cur = std::max(cur, m[0][e]);
+  }
+  for (; i < len; ++i) cur = std::max(cur, x[i]);
+  return cur;
+}
+
+// Σ_i a_i b_i over len entries, 4 vector partial sums
+inline double dot(const double* a, const double* b, int len) {
+  v8 acc[4] = {};
+  int i = 0;
+  for (; i + 32 <= len; i += 32)
+    for (int t = 0; t < 4; ++t)
+      acc[t] += SV(const_cast<double*>(a) + i + 8 * t) * SV(const_cast<double*>(b) + i + 8 * t);
+  double sum = 0.0;
+  for (; i + 8 <= len; i += 8) acc[0] += SV(const_cast<double*>(a) + i) * SV(const_cast<double*>(b) + i);
+  for (int t = 1; t < 4; ++t) acc[0] += acc[t];
+  for (int e = 0; e < 8; ++e) sum += acc[0][e];
+  for (; i < len; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+#undef SV
+}  // namespace single
+
+// The whole algorithm for W problems at a time: W = 8 (the lanes of one AVX-512 vector)
+// for batches, W = 1 for a single problem (its O(n³) steps vectorised within the problem).
+template <int W>
+struct Kernel {
+  typedef typename VecT<W>::type v8;
 
 // Lower Cholesky factor of the SPD matrix A (n, n; lower triangle read), lane layout,
 // left-looking (Crout), R = 8 rows at a time so that 8 independent sums hide the FMA
@@ -45,7 +245,7 @@ typedef double v8 __attribute__((vector_size(8 * W), aligned(8)));
 // the factorisation failed (a pivot ≤ 0 or NaN, as LAPACK potrf reports it); such a
 // lane's L is all NaN, as jax.lax.linalg.cholesky gives.
 template <int R>
-inline void crout_rows(const double* A, double* L, int n, int i, int j, const double* inv) {
+static inline void crout_rows(const double* A, double* L, int n, int i, int j, const double* inv) {
   const double* Lj = L + (size_t)j * n * W;
   v8 acc[R];
   for (int r = 0; r < R; ++r) acc[r] = CV(A + ((size_t)(i + r) * n + j) * W);
@@ -57,7 +257,7 @@ inline void crout_rows(const double* A, double* L, int n, int i, int j, const do
   for (int r = 0; r < R; ++r) V(L + ((size_t)(i + r) * n + j) * W) = acc[r] * iv;
 }
 
-void cholesky(const double* A, double* L, int n, double* min_piv, double* invd) {
+static void cholesky(const double* A, double* L, int n, double* min_piv, double* invd) {
   bool bad[W];
   double inv[W];
   LANES { min_piv[s] = kInf; bad[s] = false; }
@@ -99,7 +299,7 @@ void cholesky(const double* A, double* L, int n, double* min_piv, double* invd) 
 // blocks of RI rows × RC right-hand sides, so that each pair of loads (a row entry of L, an
 // entry of X) feeds RI·RC/(RI + RC) independent FMAs; then the block's own triangle.
 template <int RI, int RC>
-inline void trsm_block(const double* L, const double* invd, const double* B, double* X, int n,
+static inline void trsm_block(const double* L, const double* invd, const double* B, double* X, int n,
                        int i0, int c0) {
   v8 acc[RI][RC];
   for (int a = 0; a < RI; ++a)
@@ -127,21 +327,21 @@ inline void trsm_block(const double* L, const double* invd, const double* B, dou
 }
 
 template <int RC>
-inline void trsm_cols(const double* L, const double* invd, const double* B, double* X, int n,
+static inline void trsm_cols(const double* L, const double* invd, const double* B, double* X, int n,
                       int c0) {
   int i = 0;
   for (; i + 3 < n; i += 4) trsm_block<4, RC>(L, invd, B, X, n, i, c0);
   for (; i < n; ++i) trsm_block<1, RC>(L, invd, B, X, n, i, c0);
 }
 
-void trsm(const double* L, const double* invd, const double* B, double* X, int n, int m) {
+static void trsm(const double* L, const double* invd, const double* B, double* X, int n, int m) {
   int c = 0;
   for (; c + 3 < m; c += 4) trsm_cols<4>(L, invd, B, X, n, c);
   for (; c < m; ++c) trsm_cols<1>(L, invd, B, X, n, c);
 }
 
 // y = L⁻¹ b (forward substitution), b and y (n) may alias; two partial sums per row.
-void solve_lower(const double* L, const double* invd, const double* b, double* y, int n) {
+static void solve_lower(const double* L, const double* invd, const double* b, double* y, int n) {
   for (int i = 0; i < n; ++i) {
     const double* Li = L + (size_t)i * n * W;
     double a0[W], a1[W];
@@ -159,7 +359,7 @@ void solve_lower(const double* L, const double* invd, const double* b, double* y
 
 // y = L⁻ᵀ b (backward substitution on Lᵀ), b and y (n) may alias: column-oriented, the
 // updates of every row below run as independent vector operations.
-void solve_upper_t(const double* L, const double* invd, const double* b, double* y, int n) {
+static void solve_upper_t(const double* L, const double* invd, const double* b, double* y, int n) {
   for (int i = 0; i < n; ++i) LANES y[i * W + s] = b[i * W + s];
   for (int i = n - 1; i >= 0; --i) {
     const double* Li = L + (size_t)i * n * W;
@@ -170,7 +370,7 @@ void solve_upper_t(const double* L, const double* invd, const double* b, double*
 
 // y = A x for a (p, p) A stored in full, 8 rows at a time.
 template <int R>
-inline void gemv_rows(const double* A, const double* x, double* y, int p, int a) {
+static inline void gemv_rows(const double* A, const double* x, double* y, int p, int a) {
   v8 acc[R] = {};
   for (int b = 0; b < p; ++b) {
     const v8 xb = CV(x + b * W);
@@ -179,7 +379,7 @@ inline void gemv_rows(const double* A, const double* x, double* y, int p, int a)
   for (int r = 0; r < R; ++r) V(y + (a + r) * W) = acc[r];
 }
 
-void symv(const double* A, const double* x, double* y, int p) {
+static void symv(const double* A, const double* x, double* y, int p) {
   int a = 0;
   for (; a + 7 < p; a += 8) gemv_rows<8>(A, x, y, p, a);
   for (; a + 3 < p; a += 4) gemv_rows<4>(A, x, y, p, a);
@@ -189,7 +389,7 @@ void symv(const double* A, const double* x, double* y, int p) {
 // D = Mᵀ M from the rows of Mᵀ (p, n): D_ab = Σ_i Mᵀ_ai Mᵀ_bi in blocks of 4 × 4 entries
 // (8 loads for 16 FMAs), the blocks on and below the diagonal, then mirrored.
 template <int RA, int RB>
-inline void gram_block(const double* MT, double* D, int n, int p, int a0, int b0) {
+static inline void gram_block(const double* MT, double* D, int n, int p, int a0, int b0) {
   v8 acc[RA][RB] = {};
   for (int i = 0; i < n; ++i) {
     v8 mb[RB];
@@ -204,13 +404,13 @@ inline void gram_block(const double* MT, double* D, int n, int p, int a0, int b0
 }
 
 template <int RA>
-inline void gram_rows(const double* MT, double* D, int n, int p, int a0) {
+static inline void gram_rows(const double* MT, double* D, int n, int p, int a0) {
   int b = 0;  // columns up to the block's last row (past the diagonal: mirrored over below)
   for (; b < a0 + RA && b + 3 < p; b += 4) gram_block<RA, 4>(MT, D, n, p, a0, b);
   for (; b < a0 + RA; ++b) gram_block<RA, 1>(MT, D, n, p, a0, b);
 }
 
-void gram(const double* MT, double* D, int n, int p) {
+static void gram(const double* MT, double* D, int n, int p) {
   int a = 0;
   for (; a + 3 < p; a += 4) gram_rows<4>(MT, D, n, p, a);
   for (; a < p; ++a) gram_rows<1>(MT, D, n, p, a);
@@ -225,6 +425,7 @@ struct Group {
   int n = 0, p = 0;
   std::vector<double> P, G, L, MT, D, K, Lk, q, h, w, d, rn, Linv, Lkinv;
   std::vector<int> idx;
+  std::vector<double> s1, s2, s3, s4;  // W = 1: the column-major copies of single::
   std::vector<double> lam, sl, act, lam1, lam3, lam_ip, s_ip, tmp, tmp2, dl_a, ds_a, dl, ds, r;
   double sP[W], maxD[W];
   bool convex[W];
@@ -244,7 +445,11 @@ struct Group {
 
 // dual.factor and dual._dual: scale P by 1/max|P| and the rows of G, h to unit norm, then
 // L, Mᵀ = (L⁻¹Gᵀ)ᵀ, D = MᵀM, w = L⁻¹q·sP, d = h/‖G_i‖ + Mᵀw.
-void factor(Group& g) {
+static void factor(Group& g) {
+  if constexpr (W == 1) {
+    factor_one(g);
+    return;
+  }
   const int n = g.n, p = g.p;
   // max|P| over the lower triangle, all that the Cholesky reads (dual.py: over all of P,
   // the same for the symmetric P of every caller)
@@ -270,11 +475,11 @@ void factor(Group& g) {
   }
   double mp[W];
   cholesky(g.P.data(), g.L.data(), n, mp, g.Linv.data());
+  trsm(g.L.data(), g.Linv.data(), g.G.data(), g.MT.data(), n, p);
+  gram(g.MT.data(), g.D.data(), n, p);
   // every entry of L enters its row's pivot, so a non-finite L has made a pivot fail
   // (mp = -inf): the pivot test is dual.py's `min_pivot > 1e-14 & all(isfinite(L))`
   LANES g.convex[s] = mp[s] > 1e-14;
-  trsm(g.L.data(), g.Linv.data(), g.G.data(), g.MT.data(), n, p);
-  gram(g.MT.data(), g.D.data(), n, p);
   LANES g.maxD[s] = -kInf;
   for (size_t e = 0; e < (size_t)p * p; ++e) LANES g.maxD[s] = std::max(g.maxD[s], g.D[e * W + s]);
   for (int i = 0; i < n; ++i) LANES g.tmp2[i * W + s] = g.q[i * W + s] * g.sP[s];
@@ -288,13 +493,50 @@ void factor(Group& g) {
   }
 }
 
+// factor for W = 1, the same steps with single::'s vectorised kernels: the O(n²) scans and
+// dot products as 4 independent vector chains, the solve with L column-oriented.
+static void factor_one(Group& g) {
+  const int n = g.n, p = g.p, ld = single::pad8(n);
+  // P holds both triangles here (to_lanes_lower mirrors for W = 1): max|P| as dual.py
+  g.sP[0] = 1.0 / single::max_abs(g.P.data(), n * n, 0.0);
+  for (int e = 0; e < n * n; ++e) g.P[e] *= g.sP[0];
+  for (int c = 0; c < p; ++c) {
+    double* Gc = &g.G[(size_t)c * n];
+    const double nr = std::sqrt(single::dot(Gc, Gc, n));
+    g.rn[c] = nr > 0.0 ? nr : 1.0;
+    const double inv = 1.0 / g.rn[c];
+    for (int i = 0; i < n; ++i) Gc[i] *= inv;
+  }
+  double mp[1];
+  const double* Lc = single::cholesky(g.P.data(), g.L.data(), n, mp, g.Linv.data(), g.s1, g.s2);
+  g.convex[0] = mp[0] > 1e-14;  // as in factor
+  const double* X = single::trsm_gram(g.L.data(), g.Linv.data(), g.G.data(), g.MT.data(),
+                                      g.D.data(), n, p, g.s1, g.s3, g.s4);
+  g.maxD[0] = single::max_of(g.D.data(), p * p);
+  // w = L⁻¹ q sP by the columns of L (Lc column-major, columns padded to ld)
+  const int lp = single::pad8(p);
+  double* b = single::aligned(g.s4, (size_t)ld + lp);
+  for (int i = 0; i < n; ++i) b[i] = g.q[i] * g.sP[0];
+  for (int k = 0; k < n; ++k) {
+    const double yk = b[k] * g.Linv[k];
+    g.w[k] = yk;
+    const double* Lk = Lc + (size_t)k * ld;
+    for (int i = k + 1; i < n; ++i) b[i] -= Lk[i] * yk;
+  }
+  // d = h / ‖G_i‖ + Mᵀ w (X = Mᵀ transposed, (n, lp))
+  double* md = b + ld;
+  std::fill(md, md + lp, 0.0);
+  single::axpy_all(md, md, X, lp, g.w.data(), 1, n, 0);  // −Mᵀw
+  for (int c = 0; c < p; ++c) g.d[c] = g.h[c] / g.rn[c] - md[c];
+}
+
 // dual._active_set_step on the active set act (1/0): λ into lam, slack s = Dλ + d into sl,
 // ok[s] whether the KKT conditions hold (dual._kkt_ok) and K_𝒜𝒜 is well conditioned.
 // dual.py factorises the whole p × p matrix K = [D_𝒜𝒜 on 𝒜, identity elsewhere]; its
 // identity rows add exact zeros to every sum, so factorising only D_𝒜𝒜 — each lane's active
 // rows gathered to the front (idx), the lanes with fewer padded by identity rows — gives
 // the same numbers at (m/p)³ of the cost, m the group's largest active set.
-void active_set_step(Group& g, const double* act, double tol, bool* ok) {
+static void active_set_step(Group& g, const double* act, double tol, bool* ok) {
   const int p = g.p;
   int cnt[W];
   int m = 0;
@@ -341,7 +583,7 @@ void active_set_step(Group& g, const double* act, double tol, bool* ok) {
 
 // dual._pdas: active-set steps from act until the KKT check passes, at most iters; lanes
 // with ok[s] already set keep lam_io. On return lam_io = max(λ, 0), k[s] += steps.
-void pdas(Group& g, double* act, double tol, int iters, double* lam_io, bool* ok, int* k) {
+static void pdas(Group& g, double* act, double tol, int iters, double* lam_io, bool* ok, int* k) {
   const int p = g.p;
   int steps[W];
   LANES steps[s] = 0;
@@ -373,7 +615,7 @@ void pdas(Group& g, double* act, double tol, int iters, double* lam_io, bool* ok
 }
 
 // min over i with dv_i < 0 of −v_i/dv_i (inf if none): dual._interior_point's step_to_boundary.
-void step_to_boundary(const double* v, const double* dv, int p, double* out) {
+static void step_to_boundary(const double* v, const double* dv, int p, double* out) {
   LANES out[s] = kInf;
   for (int a = 0; a < p; ++a)
     LANES {
@@ -383,7 +625,7 @@ void step_to_boundary(const double* v, const double* dv, int p, double* out) {
 }
 
 // Farkas certificate of dual._interior_point.farkas on λ = lam.
-void farkas(Group& g, const double* lam, bool* out) {
+static void farkas(Group& g, const double* lam, bool* out) {
   const int n = g.n, p = g.p;
   double vmax[W];
   LANES vmax[s] = -kInf;
@@ -422,7 +664,7 @@ void farkas(Group& g, const double* lam, bool* out) {
 }
 
 // dual._interior_point for the lanes with flag[s] == 0; returns λ, s, k, flag in place.
-void interior_point(Group& g, double tol, int max_iter, int* flag, int* kk) {
+static void interior_point(Group& g, double tol, int max_iter, int* flag, int* kk) {
   const int p = g.p;
   double* lam = g.lam_ip.data();
   double* sv = g.s_ip.data();
@@ -531,7 +773,7 @@ void interior_point(Group& g, double tol, int max_iter, int* flag, int* kk) {
 
 // dual.solve_factored(dual.factor(P, G), q, h, lam0, …) on one group; writes the outputs of
 // lanes [0, w) at problem b0.
-void solve_group(Group& g, const double* lam0, double tol, int max_iter, int pdas_iter,
+static void solve_group(Group& g, const double* lam0, double tol, int max_iter, int pdas_iter,
                  double* x_out, double* lam_out, int32_t* status_out, int32_t* iter_out,
                  int64_t b0, int w) {
   const int n = g.n, p = g.p;
@@ -602,7 +844,7 @@ void solve_group(Group& g, const double* lam0, double tol, int max_iter, int pda
 
 // Copy lanes [b0, b0 + w) of a (B, rows, cols) array into lane layout (padding lanes repeat
 // the group's first problem, so they stay well posed).
-void to_lanes(const double* src, double* dst, size_t size, int64_t b0, int w) {
+static void to_lanes(const double* src, double* dst, size_t size, int64_t b0, int w) {
   const double* rows[W];
   for (int s = 0; s < W; ++s) rows[s] = src + (b0 + (s < w ? s : 0)) * size;
   for (size_t e = 0; e < size; ++e)
@@ -610,7 +852,13 @@ void to_lanes(const double* src, double* dst, size_t size, int64_t b0, int w) {
 }
 
 // The lower triangle of lanes [b0, b0 + w) of a (B, n, n) array into lane layout.
-void to_lanes_lower(const double* src, double* dst, int n, int64_t b0, int w) {
+static void to_lanes_lower(const double* src, double* dst, int n, int64_t b0, int w) {
+  if constexpr (W == 1) {  // the lower triangle, mirrored: factor_one reads rows as columns
+    const double* m = src + b0 * (size_t)n * n;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) dst[(size_t)i * n + j] = dst[(size_t)j * n + i] = m[(size_t)i * n + j];
+    return;
+  }
   const double* m[W];
   for (int s = 0; s < W; ++s) m[s] = src + (b0 + (s < w ? s : 0)) * (size_t)n * n;
   for (int i = 0; i < n; ++i)
@@ -618,6 +866,32 @@ void to_lanes_lower(const double* src, double* dst, int n, int64_t b0, int w) {
       const size_t e = (size_t)i * n + j;
       for (int s = 0; s < W; ++s) dst[e * W + s] = m[s][e];
     }
+}
+
+};  // struct Kernel
+
+// Groups of W problems through Kernel<W>.
+template <int W>
+void solve_all(ffi::Buffer<ffi::F64>& P, ffi::Buffer<ffi::F64>& q, ffi::Buffer<ffi::F64>& G,
+               ffi::Buffer<ffi::F64>& h, ffi::Buffer<ffi::F64>& lam0, double tol,
+               int64_t max_iter, int64_t pdas_iter, ffi::ResultBuffer<ffi::F64>& x,
+               ffi::ResultBuffer<ffi::F64>& lam, ffi::ResultBuffer<ffi::S32>& status,
+               ffi::ResultBuffer<ffi::S32>& iters, int n, int p, int64_t B) {
+  using K = Kernel<W>;
+  thread_local typename K::Group g;
+  thread_local std::vector<double> l0;
+  if (g.n != n || g.p != p || g.P.empty()) g.resize(n, p);
+  l0.resize((size_t)p * W);
+  for (int64_t b0 = 0; b0 < B; b0 += W) {
+    const int w = (int)std::min<int64_t>(W, B - b0);
+    K::to_lanes_lower(P.typed_data(), g.P.data(), n, b0, w);
+    K::to_lanes(G.typed_data(), g.G.data(), (size_t)p * n, b0, w);
+    K::to_lanes(q.typed_data(), g.q.data(), (size_t)n, b0, w);
+    K::to_lanes(h.typed_data(), g.h.data(), (size_t)p, b0, w);
+    K::to_lanes(lam0.typed_data(), l0.data(), (size_t)p, b0, w);
+    K::solve_group(g, l0.data(), tol, (int)max_iter, (int)pdas_iter, x->typed_data(),
+                   lam->typed_data(), status->typed_data(), iters->typed_data(), b0, w);
+  }
 }
 
 ffi::Error DualQP(ffi::Buffer<ffi::F64> P, ffi::Buffer<ffi::F64> q, ffi::Buffer<ffi::F64> G,
@@ -635,20 +909,10 @@ ffi::Error DualQP(ffi::Buffer<ffi::F64> P, ffi::Buffer<ffi::F64> q, ffi::Buffer<
       (int64_t)q.element_count() != B * n || (int64_t)h.element_count() != B * p ||
       (int64_t)lam0.element_count() != B * p)
     return ffi::Error(ffi::ErrorCode::kInvalidArgument, "zmpjax_dual_qp: inconsistent shapes");
-  thread_local Group g;
-  thread_local std::vector<double> l0;
-  if (g.n != n || g.p != p || g.P.empty()) g.resize(n, p);
-  l0.resize((size_t)p * W);
-  for (int64_t b0 = 0; b0 < B; b0 += W) {
-    const int w = (int)std::min<int64_t>(W, B - b0);
-    to_lanes_lower(P.typed_data(), g.P.data(), n, b0, w);
-    to_lanes(G.typed_data(), g.G.data(), (size_t)p * n, b0, w);
-    to_lanes(q.typed_data(), g.q.data(), (size_t)n, b0, w);
-    to_lanes(h.typed_data(), g.h.data(), (size_t)p, b0, w);
-    to_lanes(lam0.typed_data(), l0.data(), (size_t)p, b0, w);
-    solve_group(g, l0.data(), tol, (int)max_iter, (int)pdas_iter, x->typed_data(),
-                lam->typed_data(), status->typed_data(), iters->typed_data(), b0, w);
-  }
+  if (B == 1)  // one problem: W = 1, vectorised within it
+    solve_all<1>(P, q, G, h, lam0, tol, max_iter, pdas_iter, x, lam, status, iters, n, p, B);
+  else
+    solve_all<8>(P, q, G, h, lam0, tol, max_iter, pdas_iter, x, lam, status, iters, n, p, B);
   return ffi::Error::Success();
 }
 
