@@ -6,10 +6,15 @@
 //
 // On XLA:CPU these are ~400 small operations per sample, each a kernel launch of
 // 0.2–0.4 µs whatever its arithmetic (~130 µs per sample for one unbatched run); here they
-// are ~120 k multiply-adds on one problem at a time, in cache. The same mathematics as the
-// Python (the tests compare the two to rounding, and Q_N with SciPy); the order of some
-// sums differs: the free response and Ψ_m = A_d^m B_d are the plain recursion (the Python
-// uses doublings, fewer kernels), the Gram's suffix sums run one diagonal step at a time.
+// are ~40 k multiply-adds on one problem at a time, in cache. The state has 8 entries, so a
+// row of an 8 × 8 matrix, or 8 columns of a wider one, is one AVX-512 vector.
+//
+// The same mathematics as the Python (the tests compare the two to rounding, and the QP
+// with SciPy's ZOH and DARE); the order of some sums differs: the free response and
+// Ψ_m = A_d^m B_d are the plain recursion (the Python uses doublings, fewer kernels); the
+// exponential uses the structure [[F, B h], [0, 0]] of the augmented matrix (every product
+// is an 8 × 8 times an 8 × 13 block); the Gram of the condensed Hessian is formed on Ψ in
+// reversed block order, so that its block Toeplitz suffix sums are row shifts.
 //
 // Compiled with native_dual.cc by zmpjax/control/qp/native.py.
 #include <algorithm>
@@ -25,178 +30,213 @@ namespace {
 
 constexpr int kDareDoublings = 12;  // mpc_qp.DARE_DOUBLINGS
 constexpr double kDareTol = 1e-8;   // mpc_qp.DARE_TOL
+constexpr int NX = 8, NU = 4;       // the four-link robot's state and input sizes
 
-// C (m, n) = A (m, k) B (k, n), row-major with leading dimensions; C may not alias.
-void mm(const double* A, int lda, const double* B, int ldb, double* C, int ldc, int m, int k,
-        int n) {
-  for (int i = 0; i < m; ++i) {
-    double* Ci = C + (size_t)i * ldc;
-    for (int j = 0; j < n; ++j) Ci[j] = 0.0;
-    for (int l = 0; l < k; ++l) {
-      const double a = A[(size_t)i * lda + l];
-      const double* Bl = B + (size_t)l * ldb;
-      for (int j = 0; j < n; ++j) Ci[j] += a * Bl[j];
-    }
-  }
+typedef double v8 __attribute__((vector_size(64), aligned(8)));
+#define LD(p) (*reinterpret_cast<const v8*>(p))
+#define ST(p) (*reinterpret_cast<v8*>(p))
+
+struct M8 {  // an 8 × 8 matrix, one vector per row
+  v8 r[8];
+};
+
+inline M8 load(const double* a, int lda) {
+  M8 m;
+  for (int i = 0; i < 8; ++i) m.r[i] = LD(a + (size_t)i * lda);
+  return m;
 }
 
-// C (m, n) = Aᵀ B with A (k, m), B (k, n).
-void mtm(const double* A, int lda, const double* B, int ldb, double* C, int ldc, int m, int k,
-         int n) {
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) C[(size_t)i * ldc + j] = 0.0;
-  for (int l = 0; l < k; ++l) {
-    const double* Al = A + (size_t)l * lda;
-    const double* Bl = B + (size_t)l * ldb;
-    for (int i = 0; i < m; ++i) {
-      const double a = Al[i];
-      double* Ci = C + (size_t)i * ldc;
-      for (int j = 0; j < n; ++j) Ci[j] += a * Bl[j];
-    }
+inline M8 mul(const M8& A, const M8& B) {  // A B
+  M8 C;
+  for (int i = 0; i < 8; ++i) {
+    v8 acc = B.r[0] * A.r[i][0];
+    for (int l = 1; l < 8; ++l) acc += B.r[l] * A.r[i][l];
+    C.r[i] = acc;
   }
+  return C;
 }
 
-// X (n, r) with A X = B (n, r), A (n, n) general: Gaussian elimination with partial
-// pivoting on [A | B] (qp.linalg.gauss_solve; a zero pivot is replaced by 1e-300 as there).
-template <int n, int r>
-void gauss_solve(const double* A, const double* B, double* X, std::vector<double>& M) {
-  const int w = n + r;
-  M.resize((size_t)n * w);
-  for (int i = 0; i < n; ++i) {
-    std::copy(A + (size_t)i * n, A + (size_t)(i + 1) * n, M.begin() + (size_t)i * w);
-    std::copy(B + (size_t)i * r, B + (size_t)(i + 1) * r, M.begin() + (size_t)i * w + n);
+inline M8 tmul(const M8& A, const M8& B) {  // Aᵀ B
+  M8 C;
+  for (int i = 0; i < 8; ++i) {
+    v8 acc = B.r[0] * A.r[0][i];
+    for (int l = 1; l < 8; ++l) acc += B.r[l] * A.r[l][i];
+    C.r[i] = acc;
   }
-  for (int k = 0; k < n; ++k) {
+  return C;
+}
+
+inline M8 transpose(const M8& A) {
+  M8 T;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) T.r[i][j] = A.r[j][i];
+  return T;
+}
+
+inline M8 sym(const M8& X, const M8& D) {  // X + ½(D + Dᵀ)
+  const M8 Dt = transpose(D);
+  M8 S;
+  for (int i = 0; i < 8; ++i) S.r[i] = X.r[i] + 0.5 * (D.r[i] + Dt.r[i]);
+  return S;
+}
+
+inline double hmax(v8 v) {
+  double m = v[0];
+  for (int e = 1; e < 8; ++e) m = std::max(m, v[e]);
+  return m;
+}
+
+inline v8 vabs(v8 v) { return v < 0.0 ? -v : v; }
+
+// W⁻¹ X1, W⁻¹ X2 in place: Gaussian elimination with partial pivoting on [W | X1 | X2]
+// (qp.linalg.gauss_solve: the first largest pivot, a zero pivot replaced by 1e-300).
+inline void solve2(M8 W, M8& X1, M8& X2) {
+  for (int k = 0; k < 8; ++k) {
     int p = k;
-    for (int i = k + 1; i < n; ++i)
-      if (std::abs(M[(size_t)i * w + k]) > std::abs(M[(size_t)p * w + k])) p = i;
-    if (p != k)
-      for (int j = 0; j < w; ++j) std::swap(M[(size_t)k * w + j], M[(size_t)p * w + j]);
-    double piv = M[(size_t)k * w + k];
+    double best = std::abs(W.r[k][k]);
+    for (int i = k + 1; i < 8; ++i)
+      if (std::abs(W.r[i][k]) > best) {
+        best = std::abs(W.r[i][k]);
+        p = i;
+      }
+    if (p != k) {
+      std::swap(W.r[k], W.r[p]);
+      std::swap(X1.r[k], X1.r[p]);
+      std::swap(X2.r[k], X2.r[p]);
+    }
+    double piv = W.r[k][k];
     piv = piv == 0.0 ? 1e-300 : piv;
     const double inv = 1.0 / piv;
-    double* Mk = &M[(size_t)k * w];
-    for (int j = k; j < w; ++j) Mk[j] *= inv;
-    for (int i = 0; i < n; ++i) {
+    W.r[k] *= inv;
+    X1.r[k] *= inv;
+    X2.r[k] *= inv;
+    for (int i = 0; i < 8; ++i) {
       if (i == k) continue;
-      double* Mi = &M[(size_t)i * w];
-      const double f = Mi[k];
-      for (int j = k; j < w; ++j) Mi[j] -= f * Mk[j];
+      const double f = W.r[i][k];
+      W.r[i] -= f * W.r[k];
+      X1.r[i] -= f * X1.r[k];
+      X2.r[i] -= f * X2.r[k];
     }
-  }
-  for (int i = 0; i < n; ++i)
-    std::copy(M.begin() + (size_t)i * w + n, M.begin() + (size_t)(i + 1) * w, X + (size_t)i * r);
-}
-
-// exp(A) (n, n) by scaling and squaring of the degree-16 Taylor polynomial, evaluated by
-// Paterson–Stockmeyer in X⁴ (qp.linalg.expm).
-template <int n>
-void expm(const double* A, double* E, std::vector<double>& work) {
-  const size_t nn = (size_t)n * n;
-  work.resize(7 * nn);
-  double* X[5] = {nullptr, &work[0], &work[nn], &work[2 * nn], &work[3 * nn]};
-  double* C = &work[4 * nn];
-  double* T = &work[5 * nn];
-  double norm = 0.0;
-  for (int j = 0; j < n; ++j) {
-    double col = 0.0;
-    for (int i = 0; i < n; ++i) col += std::abs(A[(size_t)i * n + j]);
-    norm = std::max(norm, col);
-  }
-  const double s = std::clamp(std::ceil(std::log2(std::max(norm, 1e-300) / 0.5)), 0.0, 30.0);
-  const double scale = std::ldexp(1.0, -(int)s);
-  for (size_t e = 0; e < nn; ++e) X[1][e] = A[e] * scale;
-  for (int k = 2; k <= 4; ++k) mm(X[k - 1], n, X[1], n, X[k], n, n, n, n);
-  double coef[17];
-  coef[0] = 1.0;
-  for (int k = 1; k <= 16; ++k) coef[k] = coef[k - 1] / k;
-  auto chunk = [&](int j, double* out) {  // Σ_{i<4} coef[4j + i] X^i
-    for (size_t e = 0; e < nn; ++e) out[e] = 0.0;
-    for (int i = 0; i < 4 && 4 * j + i <= 16; ++i) {
-      const double c = coef[4 * j + i];
-      if (i == 0)
-        for (int d = 0; d < n; ++d) out[(size_t)d * n + d] += c;
-      else
-        for (size_t e = 0; e < nn; ++e) out[e] += c * X[i][e];
-    }
-  };
-  chunk(4, E);
-  for (int j = 3; j >= 0; --j) {
-    mm(X[4], n, E, n, T, n, n, n, n);
-    chunk(j, C);
-    for (size_t e = 0; e < nn; ++e) E[e] = C[e] + T[e];
-  }
-  for (int k = 0; k < (int)s; ++k) {
-    mm(E, n, E, n, T, n, n, n, n);
-    std::copy(T, T + nn, E);
   }
 }
 
 // The stabilising DARE solution of (A, B, diag(Qd), r I) by the structure-preserving
 // doubling of dare.py, stopping after the first update under kDareTol (relative).
-template <int nx, int nu>
-void dare(const double* A, const double* B, const double* Qd, double r, double* P,
-          std::vector<double>& work, std::vector<double>& lu) {
-  const size_t nn = (size_t)nx * nx;
-  work.resize(10 * nn);
-  double *Ak = &work[0], *Gk = &work[nn], *Hk = &work[2 * nn], *W = &work[3 * nn];
-  double *AG = &work[4 * nn], *X = &work[6 * nn], *T1 = &work[8 * nn], *T2 = &work[9 * nn];
-  std::copy(A, A + nn, Ak);
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < nx; ++j) {
+M8 dare(const M8& A, const double* B, const double* Qd, double r) {
+  M8 Ak = A, Gk, Hk;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) {
       double acc = 0.0;
-      for (int b = 0; b < nu; ++b) acc += B[(size_t)i * nu + b] * (B[(size_t)j * nu + b] / r);
-      Gk[(size_t)i * nx + j] = acc;
-      Hk[(size_t)i * nx + j] = i == j ? Qd[i] : 0.0;
+      for (int b = 0; b < NU; ++b) acc += B[i * NU + b] * (B[j * NU + b] / r);
+      Gk.r[i][j] = acc;
+      Hk.r[i][j] = i == j ? Qd[i] : 0.0;
     }
   for (int it = 0; it < kDareDoublings; ++it) {
-    mm(Gk, nx, Hk, nx, W, nx, nx, nx, nx);
-    for (int d = 0; d < nx; ++d) W[(size_t)d * nx + d] += 1.0;
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < nx; ++j) {
-        AG[(size_t)i * 2 * nx + j] = Ak[(size_t)i * nx + j];
-        AG[(size_t)i * 2 * nx + nx + j] = Gk[(size_t)i * nx + j];
-      }
-    gauss_solve<nx, 2 * nx>(W, AG, X, lu);  // [W⁻¹A_k, W⁻¹G_k] (nx, 2nx)
-    // H_{k+1} = H_k + A_kᵀ H_k W⁻¹A_k
-    mm(Hk, nx, X, 2 * nx, T1, nx, nx, nx, nx);
-    mtm(Ak, nx, T1, nx, T2, nx, nx, nx, nx);
-    double change = 0.0, hmax = 0.0;
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < nx; ++j) {
-        const double hn = Hk[(size_t)i * nx + j] +
-                          0.5 * (T2[(size_t)i * nx + j] + T2[(size_t)j * nx + i]);
-        T1[(size_t)i * nx + j] = hn;
-        change = std::max(change, std::abs(hn - Hk[(size_t)i * nx + j]));
-        hmax = std::max(hmax, std::abs(hn));
-      }
-    // G_{k+1} = G_k + A_k W⁻¹G_k A_kᵀ, A_{k+1} = A_k W⁻¹A_k
-    mm(Ak, nx, X + nx, 2 * nx, T2, nx, nx, nx, nx);
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < nx; ++j) {
-        double acc = 0.0;
-        for (int l = 0; l < nx; ++l) acc += T2[(size_t)i * nx + l] * Ak[(size_t)j * nx + l];
-        W[(size_t)i * nx + j] = acc;  // A_k W⁻¹G_k A_kᵀ
-      }
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < nx; ++j)
-        Gk[(size_t)i * nx + j] += 0.5 * (W[(size_t)i * nx + j] + W[(size_t)j * nx + i]);
-    mm(Ak, nx, X, 2 * nx, T2, nx, nx, nx, nx);
-    std::copy(T2, T2 + nn, Ak);
-    std::copy(T1, T1 + nn, Hk);
-    if (!(change > kDareTol * hmax)) break;  // dare.py: continue while change / max > tol
+    M8 W = mul(Gk, Hk);
+    for (int d = 0; d < 8; ++d) W.r[d][d] += 1.0;
+    M8 WA = Ak, WG = Gk;
+    solve2(W, WA, WG);                              // W⁻¹A_k, W⁻¹G_k
+    const M8 H = sym(Hk, tmul(Ak, mul(Hk, WA)));    // H_k + A_kᵀ H_k W⁻¹A_k
+    Gk = sym(Gk, mul(mul(Ak, WG), transpose(Ak)));  // G_k + A_k W⁻¹G_k A_kᵀ
+    Ak = mul(Ak, WA);                               // A_k W⁻¹A_k
+    v8 ch = vabs(H.r[0] - Hk.r[0]), hm = vabs(H.r[0]);
+    for (int i = 1; i < 8; ++i) {
+      const v8 c = vabs(H.r[i] - Hk.r[i]), a = vabs(H.r[i]);
+      ch = ch > c ? ch : c;
+      hm = hm > a ? hm : a;
+    }
+    Hk = H;
+    if (!(hmax(ch) > kDareTol * hmax(hm))) break;  // dare.py: continue while change > tol
   }
-  std::copy(Hk, Hk + nn, P);
+  return Hk;
+}
+
+struct Top {  // the top 8 rows of a 13 × 13 [[F, B h], [0, α I]]: columns 0–7 and 8–15
+  v8 lo[8], hi[8];
+};
+
+// top(X Y) + α_Y [0 | X_hi] for X, Y of the form above with X's bottom block zero: the
+// product's top rows are X_F Y_top + X_(B h) α_Y I
+inline Top prod(const Top& X, const Top& Y, double alpha_y) {
+  Top C;
+  for (int i = 0; i < 8; ++i) {
+    v8 lo = Y.lo[0] * X.lo[i][0], hi = Y.hi[0] * X.lo[i][0];
+    for (int l = 1; l < 8; ++l) {
+      lo += Y.lo[l] * X.lo[i][l];
+      hi += Y.hi[l] * X.lo[i][l];
+    }
+    C.lo[i] = lo;
+    C.hi[i] = hi + alpha_y * X.hi[i];
+  }
+  return C;
+}
+
+// exp of M = [[F, B h], [0, 0]] (13 × 13, given by its top rows; bottom block zero) by
+// scaling and squaring of the degree-16 Taylor polynomial in Paterson–Stockmeyer form in X⁴
+// (qp.linalg.expm): every product is prod() above. Returns the top rows [Φ | Γ].
+Top expm(const Top& M) {
+  v8 col = vabs(M.lo[0]), colh = vabs(M.hi[0]);
+  for (int i = 1; i < 8; ++i) {
+    col += vabs(M.lo[i]);
+    colh += vabs(M.hi[i]);
+  }
+  const double norm = std::max(hmax(col), hmax(colh));  // the 1-norm of the 13 × 13 matrix
+  const double s = std::clamp(std::ceil(std::log2(std::max(norm, 1e-300) / 0.5)), 0.0, 30.0);
+  const double scale = std::ldexp(1.0, -(int)s);
+  Top X[5];
+  for (int i = 0; i < 8; ++i) {
+    X[0].lo[i] = v8{} * 0.0;
+    X[0].lo[i][i] = 1.0;
+    X[0].hi[i] = v8{} * 0.0;
+    X[1].lo[i] = M.lo[i] * scale;
+    X[1].hi[i] = M.hi[i] * scale;
+  }
+  for (int k = 2; k <= 4; ++k) X[k] = prod(X[k - 1], X[1], 0.0);  // X's bottom block is zero
+  double coef[17];
+  coef[0] = 1.0;
+  for (int k = 1; k <= 16; ++k) coef[k] = coef[k - 1] / k;
+  // E = chunk(4) = c16 I; then E ← chunk(j) + X⁴ E for j = 3 … 0, chunk(j) = Σ_{i<4} c_{4j+i} X^i
+  Top E;
+  for (int i = 0; i < 8; ++i) {
+    E.lo[i] = coef[16] * X[0].lo[i];
+    E.hi[i] = v8{} * 0.0;
+  }
+  double alpha = coef[16];  // E's bottom-right block is α I
+  for (int j = 3; j >= 0; --j) {
+    Top C = prod(X[4], E, alpha);
+    for (int i = 0; i < 8; ++i)
+      for (int d = 0; d < 4; ++d) {
+        C.lo[i] += coef[4 * j + d] * X[d].lo[i];
+        C.hi[i] += coef[4 * j + d] * X[d].hi[i];
+      }
+    E = C;
+    alpha = coef[4 * j];
+  }
+  for (int k = 0; k < (int)s; ++k) E = prod(E, E, alpha);  // α = c0 = 1
+  return E;
 }
 
 struct Work {
-  std::vector<double> M, E, Psi, xbar, QN, T, U, QPsi, wk, lu, ew, dw;
+  std::vector<double> Zf, Wf, Y, Tq, Tt, U, buf;
 };
 
-// One problem. w: [ts, r, terminal code, hi·m_tot, lo·m_tot, g, Qd (nx)]. The state and
-// input sizes are template parameters, so that the compiler unrolls and vectorises their
-// loops (the four-link robot's 8 and 4; 3× faster than with run-time sizes).
-template <int nx, int nu>
+inline double* aligned(std::vector<double>& v, size_t size) {  // at a 64-byte boundary
+  if (v.size() < size + 8) v.resize(size + 8);
+  const uintptr_t a = reinterpret_cast<uintptr_t>(v.data());
+  return v.data() + ((64 - (a & 63)) & 63) / sizeof(double);
+}
+
+// out[0, nc·8) (+)= Σ_i s_i X_i[0, nc·8) over the 8 rows X_i (stride ld) of X
+inline void rows_combination(double* out, const double* X, int ld, const double* s, int nc,
+                             bool accumulate) {
+  for (int c = 0; c < nc; ++c) {
+    v8 acc = accumulate ? LD(out + 8 * c) : v8{} * 0.0;
+    for (int i = 0; i < 8; ++i) acc += LD(X + (size_t)i * ld + 8 * c) * s[i];
+    ST(out + 8 * c) = acc;
+  }
+}
+
+// One problem. w: [ts, r, terminal code, hi·m_tot, lo·m_tot, g, Qd (8)].
 void condense(const double* A, const double* Bm, const double* h, const double* S,
               const double* Tu, double c, const double* x0, const double* x_refs,
               const double* u_refs, const double* w, int N, double* P, double* q, double* G,
@@ -206,152 +246,149 @@ void condense(const double* A, const double* Bm, const double* h, const double* 
   const double* Qd = w + 6;
   // zero-order hold: exp of [[A, B, h·2^-k], 0] T_s, h scaled so that it does not set the
   // number of squarings (mpc_qp.discretise)
-  constexpr int na = nx + nu + 1;
   double norm_a = 1.0 / ts, hsum = 0.0;
-  for (int j = 0; j < nx; ++j) {
+  for (int j = 0; j < NX; ++j) {
     double col = 0.0;
-    for (int i = 0; i < nx; ++i) col += std::abs(A[(size_t)i * nx + j]);
+    for (int i = 0; i < NX; ++i) col += std::abs(A[i * NX + j]);
     norm_a = std::max(norm_a, col);
   }
-  for (int i = 0; i < nx; ++i) hsum += std::abs(h[i]);
+  for (int i = 0; i < NX; ++i) hsum += std::abs(h[i]);
   const double kk = std::clamp(std::ceil(std::log2(hsum / norm_a)), 0.0, 60.0);
   const double hscale = std::ldexp(1.0, -(int)kk);
-  k.M.assign((size_t)na * na, 0.0);
-  k.E.resize((size_t)na * na);
-  for (int i = 0; i < nx; ++i) {
-    double* Mi = &k.M[(size_t)i * na];
-    for (int j = 0; j < nx; ++j) Mi[j] = A[(size_t)i * nx + j] * ts;
-    for (int j = 0; j < nu; ++j) Mi[nx + j] = Bm[(size_t)i * nu + j] * ts;
-    Mi[nx + nu] = h[i] * hscale * ts;
+  Top M;
+  for (int i = 0; i < NX; ++i) {
+    M.lo[i] = LD(A + i * NX) * ts;
+    M.hi[i] = v8{} * 0.0;
+    for (int j = 0; j < NU; ++j) M.hi[i][j] = Bm[i * NU + j] * ts;
+    M.hi[i][NU] = h[i] * hscale * ts;
   }
-  expm<nx + nu + 1>(k.M.data(), k.E.data(), k.ew);
-  std::vector<double> Ad(nx * nx), Bd(nx * nu), hd(nx);
-  for (int i = 0; i < nx; ++i) {
-    for (int j = 0; j < nx; ++j) Ad[i * nx + j] = k.E[(size_t)i * na + j];
-    for (int j = 0; j < nu; ++j) Bd[i * nu + j] = k.E[(size_t)i * na + nx + j];
-    hd[i] = k.E[(size_t)i * na + nx + nu] / hscale;
+  const Top E = expm(M);
+  M8 Ad;
+  double Bd[NX * NU], hd[NX];
+  for (int i = 0; i < NX; ++i) {
+    Ad.r[i] = E.lo[i];
+    for (int j = 0; j < NU; ++j) Bd[i * NU + j] = E.hi[i][j];
+    hd[i] = E.hi[i][NU] / hscale;
   }
-  // terminal weight
-  k.QN.assign((size_t)nx * nx, 0.0);
+  M8 QN;
   if (terminal_dare) {
-    dare<nx, nu>(Ad.data(), Bd.data(), Qd, r, k.QN.data(), k.dw, k.lu);
+    QN = dare(Ad, Bd, Qd, r);
   } else {
-    for (int i = 0; i < nx; ++i) k.QN[(size_t)i * nx + i] = Qd[i];
-  }
-  // Ψ_m = A_d^m B_d (N, nx, nu), free response x̄ (N+1, nx)
-  k.Psi.resize((size_t)N * nx * nu);
-  k.xbar.resize((size_t)(N + 1) * nx);
-  std::copy(Bd.begin(), Bd.end(), k.Psi.begin());
-  std::copy(x0, x0 + nx, k.xbar.begin());
-  for (int m = 1; m < N; ++m)
-    mm(Ad.data(), nx, &k.Psi[(size_t)(m - 1) * nx * nu], nu, &k.Psi[(size_t)m * nx * nu], nu, nx,
-       nx, nu);
-  for (int m = 1; m <= N; ++m) {
-    const double* xp = &k.xbar[(size_t)(m - 1) * nx];
-    for (int i = 0; i < nx; ++i) {
-      double acc = hd[i];
-      for (int j = 0; j < nx; ++j) acc += Ad[i * nx + j] * xp[j];
-      k.xbar[(size_t)m * nx + i] = acc;
+    for (int i = 0; i < NX; ++i) {
+      QN.r[i] = v8{} * 0.0;
+      QN.r[i][i] = Qd[i];
     }
   }
-  // P = 2 (Σ_{k=1}^{N−1} Γ_kᵀ Q Γ_k + Γ_Nᵀ Q_N Γ_N + r I): block (i, j) =
-  // Σ_{k>max(i,j)}^{N−1} Ψ_{k−1−i}ᵀ Q Ψ_{k−1−j} + Ψ_{N−1−i}ᵀ Q_N Ψ_{N−1−j} (mpc_qp._toeplitz_gram)
-  const int nU = N * nu;
-  const size_t bs = (size_t)nx * nu;
-  k.QPsi.resize((size_t)N * bs);  // Q Ψ_m, then Q_N Ψ_m
-  for (int m = 0; m < N; ++m)
-    for (int i = 0; i < nx; ++i)
-      for (int b = 0; b < nu; ++b) k.QPsi[m * bs + i * nu + b] = Qd[i] * k.Psi[m * bs + i * nu + b];
-  // T_ab = Ψ_aᵀ Q Ψ_b (a, b < N − 1) in an (N nu, N nu) array indexed by the blocks
-  k.T.assign((size_t)nU * nU, 0.0);
-  for (int a = 0; a + 1 < N; ++a)
-    for (int b = 0; b <= a; ++b)
-      mtm(&k.Psi[a * bs], nu, &k.QPsi[b * bs], nu, &k.T[(size_t)a * nu * nU + b * nu], nU, nu, nx,
-          nu);
-  // U_ij = U_{i+1,j+1} + T_{N−2−i, N−2−j}, U_{N−1,·} = 0, for j ≤ i; then the terminal term
-  k.U.assign((size_t)nU * nU, 0.0);
-  for (int i = N - 2; i >= 0; --i)
-    for (int j = 0; j <= i; ++j) {
-      const int a = N - 2 - i, b = N - 2 - j;  // a ≤ b: T_ab = T_baᵀ
-      for (int x = 0; x < nu; ++x)
-        for (int y = 0; y < nu; ++y) {
-          const double t = k.T[(size_t)(b * nu + y) * nU + a * nu + x];
-          const double prev = k.U[(size_t)((i + 1) * nu + x) * nU + (j + 1) * nu + y];
-          k.U[(size_t)(i * nu + x) * nU + j * nu + y] = prev + t;
-        }
-    }
-  for (int m = 0; m < N; ++m)
-    mm(k.QN.data(), nx, &k.Psi[m * bs], nu, &k.QPsi[m * bs], nu, nx, nx, nu);
-  for (int i = 0; i < N; ++i)
-    for (int j = 0; j <= i; ++j) {
-      double blk[64];
-      mtm(&k.Psi[(size_t)(N - 1 - i) * bs], nu, &k.QPsi[(size_t)(N - 1 - j) * bs], nu, blk, nu, nu,
-          nx, nu);
-      for (int x = 0; x < nu; ++x)
-        for (int y = 0; y < nu; ++y) {
-          const double v = 2.0 * (k.U[(size_t)(i * nu + x) * nU + j * nu + y] + blk[x * nu + y]);
-          P[(size_t)(i * nu + x) * nU + j * nu + y] = v;
-        }
-    }
-  for (int a = 0; a < nU; ++a) {  // the diagonal blocks' upper halves are computed too
-    P[(size_t)a * nU + a] += 2.0 * r;
-    for (int b = 0; b < a; ++b) {
-      const int bi = a / nu, bj = b / nu;
-      if (bi == bj) {
-        const double v = 0.5 * (P[(size_t)a * nU + b] + P[(size_t)b * nU + a]);
-        P[(size_t)a * nU + b] = v;
-        P[(size_t)b * nU + a] = v;
-      } else {
-        P[(size_t)b * nU + a] = P[(size_t)a * nU + b];
+  // Zf (8, ld): Ψ_m = A_d^m B_d in column block N−1−m (reversed), ld = 4N rounded up to 8
+  const int nU = N * NU, nc = (nU + 7) / 8, ld = 8 * nc;
+  double* Zf = aligned(k.Zf, (size_t)NX * ld);
+  for (int i = 0; i < NX; ++i) std::fill(Zf + (size_t)i * ld + nU, Zf + (size_t)(i + 1) * ld, 0.0);
+  for (int i = 0; i < NX; ++i)
+    for (int b = 0; b < NU; ++b) Zf[(size_t)i * ld + (N - 1) * NU + b] = Bd[i * NU + b];
+  for (int m = 1; m < N; ++m) {
+    const int src = (N - m) * NU, dst = (N - 1 - m) * NU;
+    for (int i = 0; i < NX; ++i)
+      for (int b = 0; b < NU; ++b) {
+        double acc = 0.0;
+        for (int l = 0; l < NX; ++l) acc += Ad.r[i][l] * Zf[(size_t)l * ld + src + b];
+        Zf[(size_t)i * ld + dst + b] = acc;
       }
-    }
   }
+  // free response x̄ (N+1, 8)
+  double* xbar = aligned(k.buf, (size_t)(N + 1) * NX + 2 * (size_t)ld);
+  const M8 AdT = transpose(Ad);  // row l: column l of A_d
+  for (int i = 0; i < NX; ++i) xbar[i] = x0[i];
+  for (int m = 1; m <= N; ++m) {
+    v8 acc = LD(hd);
+    for (int l = 0; l < NX; ++l) acc += AdT.r[l] * xbar[(m - 1) * NX + l];
+    ST(xbar + m * NX) = acc;
+  }
+  // Gram: block (i, j) of P/2 − r I is U_ij + Ψ_{N−1−i}ᵀ Q_N Ψ_{N−1−j} with
+  // U_ij = U_{i+1,j+1} + Ψ_{N−2−i}ᵀ Q Ψ_{N−2−j}, U = 0 in the last block row and column
+  // (mpc_qp._toeplitz_gram). With Zf's reversed blocks, Tq = Zfᵀ Q Zf and Tt = Zfᵀ Q_N Zf
+  // are in P's block order and U_ij = U_{i+1,j+1} + Tq_{i+1,j+1}: a row shifted by one block.
+  double* Wf = aligned(k.Wf, (size_t)NX * ld);  // diag(√Qd) Zf: Tq = Wfᵀ Wf exactly symmetric
+  double* Y = aligned(k.Y, (size_t)NX * ld);    // Q_N Zf
+  for (int i = 0; i < NX; ++i) {
+    const double sq = std::sqrt(Qd[i]);
+    for (int cc = 0; cc < nc; ++cc) ST(Wf + (size_t)i * ld + 8 * cc) = LD(Zf + (size_t)i * ld + 8 * cc) * sq;
+    double qn[NX];
+    for (int l = 0; l < NX; ++l) qn[l] = QN.r[i][l];
+    rows_combination(Y + (size_t)i * ld, Zf, ld, qn, nc, false);
+  }
+  double* U = aligned(k.U, (size_t)(nU + NU) * ld + 8);
+  double* Tq = aligned(k.Tq, (size_t)ld);
+  std::fill(U + (size_t)(nU - NU) * ld, U + (size_t)(nU + NU) * ld + 8, 0.0);  // U's last block row
+  for (int a = nU - 1; a >= 0; --a) {
+    double* Ua = U + (size_t)a * ld;
+    if (a < nU - NU) {  // U_a· = U_{a+4}·(shifted by 4) + Tq_{a+4}·(shifted by 4)
+      double s[NX];
+      for (int i = 0; i < NX; ++i) s[i] = Wf[(size_t)i * ld + a + NU];
+      rows_combination(Tq, Wf, ld, s, nc, false);
+      const double* Un = U + (size_t)(a + NU) * ld;
+      for (int b = 0; b + NU < nU; ++b) Ua[b] = Un[b + NU] + Tq[b + NU];
+      for (int b = nU - NU; b < ld; ++b) Ua[b] = 0.0;
+    }
+    // P's row a: 2 (U_a· + (Zfᵀ Q_N Zf)_a·) + 2 r e_a
+    double s[NX];
+    for (int i = 0; i < NX; ++i) s[i] = Zf[(size_t)i * ld + a];
+    double* row = Tq;  // Tq is consumed above
+    rows_combination(row, Y, ld, s, nc, false);
+    for (int b = 0; b < nU; ++b) P[(size_t)a * nU + b] = 2.0 * (Ua[b] + row[b]);
+    P[(size_t)a * nU + a] += 2.0 * r;
+  }
+  for (int a = 0; a < nU; ++a)  // ½(P + Pᵀ), as the Python
+    for (int b = 0; b < a; ++b) {
+      const double v = 0.5 * (P[(size_t)a * nU + b] + P[(size_t)b * nU + a]);
+      P[(size_t)a * nU + b] = P[(size_t)b * nU + a] = v;
+    }
   // ZMP rows k = 0..N−1: ÿ_k = S x̄_k + c + Σ_{j<k} S Ψ_{k−1−j} u_j + T u_k;
   // G = [τ1 − hi m ÿ_U; −τ1 + lo m ÿ_U], h = [hi m (g + ÿ_0); −lo m (g + ÿ_0)]
-  std::vector<double> SPsi((size_t)N * nu);
-  for (int m = 0; m < N; ++m)
-    for (int b = 0; b < nu; ++b) {
-      double acc = 0.0;
-      for (int i = 0; i < nx; ++i) acc += S[i] * k.Psi[m * bs + i * nu + b];
-      SPsi[m * nu + b] = acc;
-    }
+  double* SPf = xbar + (size_t)(N + 1) * NX;  // S Ψ in Zf's reversed block order
+  rows_combination(SPf, Zf, ld, S, nc, false);
   for (int kr = 0; kr < N; ++kr) {
     double* Gh = G + (size_t)kr * nU;
     double* Gl = G + (size_t)(N + kr) * nU;
-    for (int col = 0; col < nU; ++col) {
-      const int j = col / nu, b = col % nu;
-      const double y = j < kr ? SPsi[(kr - 1 - j) * nu + b] : (j == kr ? Tu[b] : 0.0);
-      const double tau = col == kr * nu ? 1.0 : 0.0;
-      Gh[col] = tau - hi_m * y;
-      Gl[col] = -tau + lo_m * y;
+    const double* y = SPf + (N - kr) * NU;  // columns j < kr: S Ψ_{kr−1−j}
+    for (int col = 0; col < kr * NU; ++col) {
+      Gh[col] = -hi_m * y[col];
+      Gl[col] = lo_m * y[col];
     }
+    for (int b = 0; b < NU; ++b) {
+      const double tau = b == 0 ? 1.0 : 0.0;
+      Gh[kr * NU + b] = tau - hi_m * Tu[b];
+      Gl[kr * NU + b] = -tau + lo_m * Tu[b];
+    }
+    for (int col = (kr + 1) * NU; col < nU; ++col) Gh[col] = Gl[col] = 0.0;
     double ydd0 = c;
-    for (int i = 0; i < nx; ++i) ydd0 += k.xbar[(size_t)kr * nx + i] * S[i];
+    for (int i = 0; i < NX; ++i) ydd0 += xbar[kr * NX + i] * S[i];
     hv[kr] = hi_m * (g + ydd0);
     hv[N + kr] = -lo_m * (g + ydd0);
   }
-  // q: block j = 2 (Σ_{m ≤ N−1−j} Ψ_mᵀ w_{m+j} − r u_ref,j), w_i = Q (x̄_{i+1} − x_ref,i)
-  // (i < N − 1), Q_N (x̄_N − x_ref,N−1) (mpc_qp.qp_vectors)
-  k.wk.resize((size_t)N * nx);
-  for (int i = 0; i < N; ++i)
-    for (int a = 0; a < nx; ++a) k.wk[i * nx + a] = k.xbar[(size_t)(i + 1) * nx + a] - x_refs[i * nx + a];
-  {
-    std::vector<double> last(k.wk.end() - nx, k.wk.end());
-    for (int a = 0; a < nx; ++a) {
-      double acc = 0.0;
-      for (int b = 0; b < nx; ++b) acc += k.QN[(size_t)a * nx + b] * last[b];
-      k.wk[(size_t)(N - 1) * nx + a] = acc;
+  // q: block j = 2 (Σ_{k ≥ j} Ψ_{k−j}ᵀ w_k − r u_ref,j), w_k = Q (x̄_{k+1} − x_ref,k)
+  // (k < N − 1), Q_N (x̄_N − x_ref,N−1) (mpc_qp.qp_vectors); Ψ_{k−j} is Zf's block N−1−k+j
+  double* qv = SPf + ld;
+  std::fill(qv, qv + ld, 0.0);
+  for (int kr = 0; kr < N; ++kr) {
+    double e[NX], wk[NX];
+    for (int i = 0; i < NX; ++i) e[i] = xbar[(kr + 1) * NX + i] - x_refs[kr * NX + i];
+    for (int i = 0; i < NX; ++i) {
+      if (kr < N - 1) {
+        wk[i] = Qd[i] * e[i];
+      } else {
+        double acc = 0.0;
+        for (int l = 0; l < NX; ++l) acc += QN.r[i][l] * e[l];
+        wk[i] = acc;
+      }
     }
-    for (int i = 0; i + 1 < N; ++i)
-      for (int a = 0; a < nx; ++a) k.wk[i * nx + a] *= Qd[a];
+    const int off = (N - 1 - kr) * NU;
+    for (int col = 0; col < (kr + 1) * NU; ++col) {
+      double acc = 0.0;
+      for (int i = 0; i < NX; ++i) acc += wk[i] * Zf[(size_t)i * ld + off + col];
+      qv[col] += acc;
+    }
   }
-  for (int j = 0; j < N; ++j)
-    for (int b = 0; b < nu; ++b) {
-      double acc = 0.0;
-      for (int m = 0; m + j < N; ++m)
-        for (int i = 0; i < nx; ++i) acc += k.Psi[m * bs + i * nu + b] * k.wk[(m + j) * nx + i];
-      q[j * nu + b] = 2.0 * (acc - r * u_refs[j * nu + b]);
-    }
+  for (int col = 0; col < nU; ++col) q[col] = 2.0 * (qv[col] - r * u_refs[col]);
 }
 
 ffi::Error Condense(ffi::Buffer<ffi::F64> A, ffi::Buffer<ffi::F64> B, ffi::Buffer<ffi::F64> h,
@@ -365,22 +402,22 @@ ffi::Error Condense(ffi::Buffer<ffi::F64> A, ffi::Buffer<ffi::F64> B, ffi::Buffe
   if (bd.size() < 2 || rd.size() < 2)
     return ffi::Error(ffi::ErrorCode::kInvalidArgument, "zmpjax_mpc_condense: bad shapes");
   const int nx = (int)bd[bd.size() - 2], nu = (int)bd.back(), N = (int)rd[rd.size() - 2];
-  const int64_t nb = (int64_t)(c.element_count());
-  if ((int64_t)A.element_count() != nb * nx * nx || (int64_t)h.element_count() != nb * nx ||
-      (int64_t)x_refs.element_count() != nb * N * nx ||
-      (int64_t)u_refs.element_count() != nb * N * nu ||
-      (int64_t)w.element_count() != nb * (6 + nx))
-    return ffi::Error(ffi::ErrorCode::kInvalidArgument, "zmpjax_mpc_condense: inconsistent shapes");
-  if (nx != 8 || nu != 4)
+  if (nx != NX || nu != NU)
     return ffi::Error(ffi::ErrorCode::kInvalidArgument,
                       "zmpjax_mpc_condense: built for 8 states and 4 inputs");
+  const int64_t nb = (int64_t)(c.element_count());
+  if ((int64_t)A.element_count() != nb * NX * NX || (int64_t)h.element_count() != nb * NX ||
+      (int64_t)x_refs.element_count() != nb * N * NX ||
+      (int64_t)u_refs.element_count() != nb * N * NU ||
+      (int64_t)w.element_count() != nb * (6 + NX))
+    return ffi::Error(ffi::ErrorCode::kInvalidArgument, "zmpjax_mpc_condense: inconsistent shapes");
   thread_local Work k;
-  const int nU = N * nu, p = 2 * N;
+  const int nU = N * NU, p = 2 * N;
   for (int64_t b = 0; b < nb; ++b)
-    condense<8, 4>(A.typed_data() + b * nx * nx, B.typed_data() + b * nx * nu, h.typed_data() + b * nx,
-             S.typed_data() + b * nx, T.typed_data() + b * nu, c.typed_data()[b],
-             x0.typed_data() + b * nx, x_refs.typed_data() + b * N * nx,
-             u_refs.typed_data() + b * N * nu, w.typed_data() + b * (6 + nx), N,
+    condense(A.typed_data() + b * NX * NX, B.typed_data() + b * NX * NU, h.typed_data() + b * NX,
+             S.typed_data() + b * NX, T.typed_data() + b * NU, c.typed_data()[b],
+             x0.typed_data() + b * NX, x_refs.typed_data() + b * N * NX,
+             u_refs.typed_data() + b * N * NU, w.typed_data() + b * (6 + NX), N,
              P->typed_data() + b * nU * nU, q->typed_data() + b * nU,
              G->typed_data() + b * p * nU, hv->typed_data() + b * p, k);
   return ffi::Error::Success();
@@ -390,17 +427,17 @@ ffi::Error Condense(ffi::Buffer<ffi::F64> A, ffi::Buffer<ffi::F64> B, ffi::Buffe
 
 XLA_FFI_DEFINE_HANDLER_SYMBOL(ZmpjaxMPCCondense, Condense,
                               ffi::Ffi::Bind()
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // A (…, nx, nx)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // B (…, nx, nu)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // h (…, nx)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // S (…, nx)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // T (…, nu)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // A (…, 8, 8)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // B (…, 8, 4)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // h (…, 8)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // S (…, 8)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // T (…, 4)
                                   .Arg<ffi::Buffer<ffi::F64>>()  // c (…)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // x0 (…, nx)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // x_refs (…, N, nx)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // u_refs (…, N, nu)
-                                  .Arg<ffi::Buffer<ffi::F64>>()  // w (…, 6 + nx)
-                                  .Ret<ffi::Buffer<ffi::F64>>()   // P (…, N nu, N nu)
-                                  .Ret<ffi::Buffer<ffi::F64>>()   // q (…, N nu)
-                                  .Ret<ffi::Buffer<ffi::F64>>()   // G (…, 2N, N nu)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // x0 (…, 8)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // x_refs (…, N, 8)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // u_refs (…, N, 4)
+                                  .Arg<ffi::Buffer<ffi::F64>>()  // w (…, 14)
+                                  .Ret<ffi::Buffer<ffi::F64>>()   // P (…, 4N, 4N)
+                                  .Ret<ffi::Buffer<ffi::F64>>()   // q (…, 4N)
+                                  .Ret<ffi::Buffer<ffi::F64>>()   // G (…, 2N, 4N)
                                   .Ret<ffi::Buffer<ffi::F64>>()); // h (…, 2N)
