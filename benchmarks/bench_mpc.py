@@ -18,6 +18,9 @@ QP share: the 100 condensed QPs of one run are built and solved apart
 (``vmap(build_qp)`` and ``vmap(qp.solve)`` on the batch's states along its
 trajectory), so that execution = linearisation/condensing + QP + plant.
 
+Backend ``native`` (``--backends native``): the compiled QP kernel and the compiled
+condensing (zmpjax/control/mpc_native.cc); batch 1 is its one-problem path.
+
 Batch 1 runs one scenario without vmap (as a user would), once per
 ``--single-impulses`` value; there qpax's unconstrained-first shortcut
 (:func:`zmpjax.control.qp.solve`) skips the interior point whenever the ZMP

@@ -43,6 +43,8 @@ block-Toeplitz structure of Γ (Ψ_m by doublings of the augmented A_d,
 :func:`_toeplitz_gram`); Γ itself is never formed (under ``vmap`` writing it cost more
 than the products). On the CPU each small operation in the sample loop is a kernel
 launch (~0.2–0.4 µs), which is what these choices count (benchmarks/RESULTS.md, issue 14).
+With the ``"native"`` QP backend everything after :func:`linearise` — ZOH, Q_N, condensing,
+q and h — is one compiled kernel instead (``mpc_native.cc``, :func:`_native_qp`).
 """
 
 from __future__ import annotations
@@ -104,8 +106,10 @@ class MPCTuning:
     ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts`` (the thesis does
     not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
     (static, column ``mpc_qp_backend``): the solver of :mod:`zmpjax.control.qp`
-    (``"dual"``; ``"native"``, the same algorithm compiled, faster batched; ``"qpax"``,
-    the benchmark's baseline); qp_shortcut (static, qpax only): try the unconstrained minimiser
+    (``"dual"``; ``"native"``, the same algorithm compiled, and with it the condensing
+    after the linearisation (:func:`build_qp_tracking`): the same QP to rounding, ~2×
+    faster for one run and batched; ``"qpax"``, the benchmark's baseline); qp_shortcut
+    (static, qpax only): try the unconstrained minimiser
     first, for single, unbatched rollouts only.
     """
 

@@ -10,8 +10,11 @@
 // index innermost ([row][col][lane]), so that every arithmetic line below is one 8-wide
 // vector operation and the lanes never branch apart: a loop runs until its slowest lane of
 // the group is done, the others keep their values (what vmap does to dual.py's while loops,
-// on 8 lanes instead of a tile's 32). No thread pool, no LAPACK: it runs on the calling
-// thread (the XLA:CPU hang of NOTES cannot happen here).
+// on 8 lanes instead of a tile's 32). A single problem (a batch of one: an unbatched MPC
+// run) takes the same code with W = 1, except that its factorisation (namespace single)
+// puts 8 rows or right-hand sides of the one problem in each vector instead. No thread
+// pool, no LAPACK: it runs on the calling thread (the XLA:CPU hang of NOTES cannot happen
+// here).
 //
 // Compiled at first use by zmpjax/control/qp/native.py (g++ -O3 -march=native).
 #include <algorithm>
