@@ -192,6 +192,9 @@ def _model(ctrl, q, v):
     return mpc.linearise(q, v, ctrl.params)
 
 
+_build = jax.jit(mpc.build_qp_tracking)  # ctrl is a pytree: one compile per backend
+
+
 @jax.jit
 def _held_qp(ctrl, q_lin, v_lin, x0, x_refs, u_refs):
     """(P, q, G, h) of the linearisation about (q_lin, v_lin), started from x0 (8,)."""
@@ -208,7 +211,7 @@ def _check_condensed(ctrl, q, v, rng, start=None):
     x_refs = jnp.asarray(np.concatenate([q, np.zeros(4)]) + rng.normal(0, 0.02, (N, 8)))
     u_refs = jnp.asarray(fl.gravity_torque(q) + rng.normal(0, 1.0, (N, 4)))
     if start is None:
-        data = jax.jit(lambda *a: mpc.build_qp_tracking(ctrl, *a))(q, v, x_refs, u_refs)
+        data = _build(ctrl, q, v, x_refs, u_refs)
         x_start = np.concatenate([q, v])
     else:
         x_start = np.concatenate(start)

@@ -320,16 +320,15 @@ def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case)
     status and factorisations, x and λ to rounding, cold and warm."""
     _ctrl, data, _w, _refs = mpc_case
     (H, q, G, h), _ = generator_case
+    solvers = {  # one problem per call; λ₀ = 0 is the cold start
+        b: jax.jit(lambda *a, b=b: jax.lax.map(lambda x: qp.solve(*x, backend=b), a))
+        for b in ("dual", "native")
+    }
     for args in ((data.P, data.q, data.G, data.h), (H, q, G, h)):
         args = tuple(jnp.asarray(a) for a in args)
         prev = jnp.asarray(np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0))
-        for extra in ((), (prev,)):
-            d, k = (
-                jax.jit(lambda *a, b=b: jax.lax.map(lambda x: qp.solve(*x, backend=b), a))(
-                    *args, *extra
-                )
-                for b in ("dual", "native")
-            )
+        for lam0 in (jnp.zeros_like(prev), prev):
+            d, k = (solvers[b](*args, lam0) for b in ("dual", "native"))
             np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
             np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
             scale = 1 + np.max(np.abs(np.asarray(d.x)))

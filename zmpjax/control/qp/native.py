@@ -47,6 +47,7 @@ SOURCE = Path(__file__).with_name("native_dual.cc")
 # the MPC's condensing (zmpjax.control.mpc_qp, backend "native") is built into the same library
 MPC_SOURCE = Path(__file__).parents[1] / "mpc_native.cc"
 SOURCES = (SOURCE, MPC_SOURCE)
+HEADERS = (Path(__file__).with_name("native_single.h"),)  # included by native_dual.cc
 TARGET = "zmpjax_dual_qp"
 MPC_TARGET = "zmpjax_mpc_condense"
 FLAGS = ("-O3", "-march=native", "-mprefer-vector-width=512", "-fopenmp-simd", "-std=c++17")
@@ -79,7 +80,8 @@ def _cpu_id() -> str:
 
 def _library_path(cxx: str) -> Path:
     key = hashlib.sha256()
-    for part in (*(src.read_bytes() for src in SOURCES), " ".join(FLAGS).encode(), cxx.encode()):
+    files = (*SOURCES, *HEADERS)
+    for part in (*(f.read_bytes() for f in files), " ".join(FLAGS).encode(), cxx.encode()):
         key.update(part)
     key.update(jax.__version__.encode() + _cpu_id().encode())
     root = Path(os.environ.get("ZMPJAX_CACHE") or Path.home() / ".cache" / "zmpjax")
