@@ -293,6 +293,12 @@ def test_native_condensing_equals_the_python_to_rounding():
             np.testing.assert_allclose(
                 np.asarray(getattr(one, name)), r, rtol=0, atol=1e-12 * np.max(np.abs(r))
             )
+    for horizon, ts, terminal in ((2, 0.02, "q"), (37, 0.004, "dare")):  # other shapes
+        c = _with(ctrl, horizon=horizon, ts=ts, terminal=terminal)
+        xr, ur = mpc.standing_reference(c, q[5])
+        r, k = (_build(b, q[5], v[5], xr, ur) for b in (c, _with(c, qp_backend="native")))
+        for a, b in zip(r, k):
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * np.max(np.abs(np.asarray(a))))
 
 
 def test_held_linearisation_is_the_affine_model_from_the_current_state():
