@@ -17,7 +17,7 @@ The kernel is compiled at first use with the system's C++ compiler (``$CXX``, el
 ``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
 ``$ZMPJAX_CACHE/native`` (default ``~/.cache/zmpjax``; the system's temporary folder where
 that cannot be made) under a name that hashes the source, the flags, jaxlib's version and
-the CPU, so a second process loads it (~3.5 s the first time).
+the CPU, so a second process loads it (~12 s the first time, both kernels).
 Without a compiler :func:`available` is False and :func:`solve` raises
 :class:`NativeUnavailable` with the reason; nothing falls back silently.
 """
