@@ -217,7 +217,7 @@ Top expm(const Top& M) {
 }
 
 struct Work {
-  std::vector<double> Zf, Wf, Y, Tq, Tt, U, buf;
+  std::vector<double> Zf, Wf, Y, Tq, U, buf;
 };
 
 inline double* aligned(std::vector<double>& v, size_t size) {  // at a 64-byte boundary
