@@ -294,6 +294,17 @@ def test_qpax_backend_agrees():
         np.testing.assert_allclose(np.asarray(r.x), reference(P, q, G, h), atol=1e-6)
 
 
+def assert_same_solution(k, d):
+    """k (native) and d (dual) QPResults: the same status and number of factorisations,
+    x and λ within 1e-9 of their scale."""
+    np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
+    np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
+    scale = 1 + np.max(np.abs(np.asarray(d.x)))
+    np.testing.assert_allclose(np.asarray(k.x), np.asarray(d.x), rtol=0, atol=1e-9 * scale)
+    lam_scale = 1 + np.max(np.abs(np.asarray(d.lam)))
+    np.testing.assert_allclose(np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale)
+
+
 def test_native_equals_dual_to_rounding(mpc_case, generator_case):
     """The kernel is the dual algorithm step for step: the same status, the same number of
     factorisations and the same x and λ to rounding, cold and warm, on the sampled QPs."""
@@ -304,14 +315,7 @@ def test_native_equals_dual_to_rounding(mpc_case, generator_case):
         for extra in ((), (jnp.asarray(prev),)):
             d = batch_solve(*args, *extra, backend="dual")
             k = batch_solve(*args, *extra, backend="native")
-            np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
-            np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
-            scale = 1 + np.max(np.abs(np.asarray(d.x)))
-            np.testing.assert_allclose(np.asarray(k.x), np.asarray(d.x), rtol=0, atol=1e-9 * scale)
-            lam_scale = 1 + np.max(np.abs(np.asarray(d.lam)))
-            np.testing.assert_allclose(
-                np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale
-            )
+            assert_same_solution(k, d)
 
 
 def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case):
@@ -329,14 +333,7 @@ def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case)
         prev = jnp.asarray(np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0))
         for lam0 in (jnp.zeros_like(prev), prev):
             d, k = (solvers[b](*args, lam0) for b in ("dual", "native"))
-            np.testing.assert_array_equal(np.asarray(k.status), np.asarray(d.status))
-            np.testing.assert_array_equal(np.asarray(k.iterations), np.asarray(d.iterations))
-            scale = 1 + np.max(np.abs(np.asarray(d.x)))
-            np.testing.assert_allclose(np.asarray(k.x), np.asarray(d.x), rtol=0, atol=1e-9 * scale)
-            lam_scale = 1 + np.max(np.abs(np.asarray(d.lam)))
-            np.testing.assert_allclose(
-                np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale
-            )
+            assert_same_solution(k, d)
 
 
 def test_native_unavailable_is_a_clear_error(monkeypatch, tmp_path, capsys):

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "qp/native_single.h"
 #include "xla/ffi/api/ffi.h"
 
 namespace ffi = xla::ffi;
@@ -220,11 +221,7 @@ struct Work {
   std::vector<double> Zf, Wf, Y, Tq, U, buf;
 };
 
-inline double* aligned(std::vector<double>& v, size_t size) {  // at a 64-byte boundary
-  if (v.size() < size + 8) v.resize(size + 8);
-  const uintptr_t a = reinterpret_cast<uintptr_t>(v.data());
-  return v.data() + ((64 - (a & 63)) & 63) / sizeof(double);
-}
+using single::aligned;  // buffers at a 64-byte boundary (qp/native_single.h)
 
 // out[0, nc·8) (+)= Σ_i s_i X_i[0, nc·8) over the 8 rows X_i (stride ld) of X
 inline void rows_combination(double* out, const double* X, int ld, const double* s, int nc,
