@@ -13,8 +13,10 @@ from typing import Any
 
 import yaml
 
-DATA = Path(__file__).parent / "data"
-DEFAULT_CART_CONFIG = DATA / "atlas_cart.yaml"
+DATA = Path(__file__).parent / "data"  # package data: shipped in the wheel (pyproject.toml)
+CONFIGS = DATA / "configs"  # the base configs; the checkout's configs/ links here
+SWEEPS = DATA / "sweeps"  # the sweep files; the checkout's sweeps/ links here
+DEFAULT_CART_CONFIG = CONFIGS / "atlas_cart.yaml"
 
 
 class ConfigError(ValueError):

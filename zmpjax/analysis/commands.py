@@ -43,6 +43,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--out", type=Path, default=None, help="output folder (default results/reproduce[_quick])"
     )
     r.add_argument("--quiet", action="store_true", help="no progress (step lines on stderr, bars)")
+    r.add_argument(
+        "--sweeps",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="read the sweep files from DIR, a copy of the packaged sweeps/ (quick ones in "
+        "DIR/quick; default: the files shipped with zmpjax)",
+    )
     r.set_defaults(func=_reproduce)
 
     from zmpjax.optimize.design_commands import register as register_design
@@ -113,6 +121,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     out = args.out or Path("results/reproduce_quick" if args.quick else "results/reproduce")
     quiet = args.quiet or not sys.stderr.isatty()
-    report = reproduce(out, quick=args.quick, quiet=quiet, progress=not args.quiet)
+    report = reproduce(
+        out, quick=args.quick, quiet=quiet, progress=not args.quiet, sweep_root=args.sweeps
+    )
     print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

@@ -4,7 +4,7 @@
 A walk is an acceleration step, ``n_steps`` regular steps of ``step_time``
 with the double-support fraction ``double_support``, a stopping step and a
 settle phase; :class:`GaitTiming` declares these sweepable parameters once
-(defaults from ``zmpjax/data/atlas_cart.yaml``) and with them the RoT
+(defaults from ``zmpjax/data/configs/atlas_cart.yaml``) and with them the RoT
 definition ``zmp_limit_region``. The sagittal pattern
 (:func:`zmpjax.gait.walking_pattern`) adds :class:`SagittalGait` (step size), the frontal one (:func:`zmpjax.gait.frontal.frontal_pattern`)
 :class:`LateralGait` (step width, foot width, first support foot).

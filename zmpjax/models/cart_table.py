@@ -8,7 +8,7 @@ height z_c, input the horizontal force F held constant over each step:
 
 An impulse p is a velocity jump Δẋ = p/m (eq. 2.3–2.4). :class:`CartModel`
 declares the model's sweepable parameters (thesis Table 2.1, defaults from
-``zmpjax/data/atlas_cart.yaml``), shared whole by every cart scenario and both
+``zmpjax/data/configs/atlas_cart.yaml``), shared whole by every cart scenario and both
 planes.
 """
 

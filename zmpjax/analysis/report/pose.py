@@ -15,12 +15,12 @@ from pathlib import Path
 
 from zmpjax.analysis.pose_figures import save_pose_figures
 from zmpjax.analysis.report.claims import ClaimSpec, Section
-from zmpjax.analysis.report.sweeps import ROOT
+from zmpjax.config import CONFIGS
 from zmpjax.optimize.config import PoseOptConfig, load_pose_config
 from zmpjax.optimize.run import run_optimisation
 
 TITLE = "Beyond the thesis: pose optimisation"
-CONFIG = ROOT / "configs" / "optimize_pose.yaml"
+CONFIG = CONFIGS / "optimize_pose.yaml"
 
 OUTLOOK = ClaimSpec(
     "Outlook §4.2 (MFC, y_c 0.7 m)",

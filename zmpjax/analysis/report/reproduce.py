@@ -22,6 +22,7 @@ from zmpjax._version import __version__
 from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive, robustness
 from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.steps import STEPS, step
+from zmpjax.analysis.report.sweeps import use_sweeps
 
 LATER_PARTS = (
     chapter3.section,
@@ -39,6 +40,7 @@ def reproduce(
     sweeps: str | Path | None = None,
     sections=None,
     progress: bool = False,
+    sweep_root: str | Path | None = None,
 ) -> Path:
     """Run every part of the report into ``out``; return the path of ``report.md``.
 
@@ -46,12 +48,15 @@ def reproduce(
     :data:`chapter2.SWEEPS` (default ``sweeps/`` or ``sweeps/quick/``).
     ``sections``: the part functions after chapter 2 (default :data:`LATER_PARTS`).
     ``progress``: name each step and its duration on stderr (``quiet`` is for bars).
+    ``sweep_root``: a copy of the packaged sweep folder to read every part's sweep files
+    from (:func:`.sweeps.use_sweeps`; default the files shipped with zmpjax).
     """
     out = Path(out)
     t0 = time.perf_counter()
     was, STEPS.enabled = STEPS.enabled, progress
     try:
-        return _reproduce(out, quick, quiet, sweeps, sections, t0)
+        with use_sweeps(sweep_root):
+            return _reproduce(out, quick, quiet, sweeps, sections, t0)
     finally:
         STEPS.enabled = was
 

@@ -1,29 +1,55 @@
 """Where the report's sweep files live and how a part runs one into its dataset.
 
+The sweep files and base configs are package data (``zmpjax/data/sweeps``,
+``zmpjax/data/configs``; the checkout's ``sweeps/`` and ``configs/`` link there),
+so ``zmpjax reproduce`` runs from an installed wheel in any folder;
+:func:`use_sweeps` points the report at a user's own copy (``--sweeps DIR``).
 Every part reads its data from sweep datasets under ``OUT/data/<name>``
 (resumable: a re-run skips finished chunks).
 """
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 
 import pandas as pd
 import yaml
 
 from zmpjax.analysis.report.steps import step
-from zmpjax.config import read_yaml
+from zmpjax.config import CONFIGS, SWEEPS, read_yaml
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 
-ROOT = Path(__file__).resolve().parents[3]  # the repository checkout
-THESIS_MATCH = ROOT / "configs" / "thesis_match.yaml"
-THESIS_MATCH_FOUR_LINK = ROOT / "configs" / "thesis_match_four_link.yaml"
+THESIS_MATCH = CONFIGS / "thesis_match.yaml"
+THESIS_MATCH_FOUR_LINK = CONFIGS / "thesis_match_four_link.yaml"
+_ROOT = [SWEEPS]  # the sweep folder in use: the packaged one unless use_sweeps() says otherwise
+
+
+@contextlib.contextmanager
+def use_sweeps(root: str | Path | None) -> Iterator[None]:
+    """Within the block, read the report's sweep files from ``root`` (None: the packaged ones).
+
+    ``root`` has the layout of ``zmpjax/data/sweeps``: the full grids at its top, the
+    quick ones under ``root/quick``; ValueError (one line) where that folder is missing.
+    """
+    if root is None:
+        yield
+        return
+    root = Path(root)
+    if not root.is_dir():
+        raise ValueError(f"--sweeps {root}: not a folder (expected a copy of sweeps/)")
+    _ROOT.append(root)
+    try:
+        yield
+    finally:
+        _ROOT.pop()
 
 
 def sweep_dir(quick: bool) -> Path:
     """The folder of the sweep files: ``sweeps/`` or ``sweeps/quick/`` with ``quick``."""
-    root = ROOT / "sweeps"
+    root = _ROOT[-1]
     return root / "quick" if quick else root
 
 

@@ -1,1 +1,0 @@
-../zmpjax/data/atlas_cart.yaml
