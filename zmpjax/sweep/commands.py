@@ -11,8 +11,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` and ``show`` verbs to the ``zmpjax`` parser."""
@@ -81,6 +79,8 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from zmpjax.sweep.storage import load
 
     df = load(args.dataset)
