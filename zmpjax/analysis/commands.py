@@ -51,6 +51,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="read the sweep files from DIR, a copy of the packaged sweeps/ (quick ones in "
         "DIR/quick; default: the files shipped with zmpjax)",
     )
+    r.add_argument(
+        "--tiny",
+        action="store_true",
+        help="every part on tiny grids (about a minute a part): checks that an installation "
+        "runs the whole pipeline; its verdicts mean nothing",
+    )
+    r.add_argument(
+        "--part",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="run only this part (repeatable): chapter2, chapter3, pose, predictive, frontal, "
+        "robustness",
+    )
     r.set_defaults(func=_reproduce)
 
     from zmpjax.optimize.design_commands import register as register_design
@@ -119,10 +133,17 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     from zmpjax.analysis.report.reproduce import reproduce
 
-    out = args.out or Path("results/reproduce_quick" if args.quick else "results/reproduce")
+    tier = "_tiny" if args.tiny else "_quick" if args.quick else ""
+    out = args.out or Path(f"results/reproduce{tier}")
     quiet = args.quiet or not sys.stderr.isatty()
     report = reproduce(
-        out, quick=args.quick, quiet=quiet, progress=not args.quiet, sweep_root=args.sweeps
+        out,
+        quick=args.quick or args.tiny,
+        quiet=quiet,
+        progress=not args.quiet,
+        sweep_root=args.sweeps,
+        tiny=args.tiny,
+        parts=tuple(args.part) if args.part else None,
     )
     print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

@@ -21,7 +21,13 @@ from zmpjax.analysis.bounds_table import format_table
 from zmpjax.analysis.cart_figures import single_support_figures
 from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.report.claims import Claim, ClaimSpec, Facts, Section, frac
-from zmpjax.analysis.report.sweeps import THESIS_MATCH, run_dataset, sweep_dir, variant_sweep
+from zmpjax.analysis.report.sweeps import (
+    THESIS_MATCH,
+    run_dataset,
+    sweep_dir,
+    tiny_sweeps,
+    variant_sweep,
+)
 from zmpjax.analysis.report.table_2_2 import table_claims
 from zmpjax.analysis.walking_figures import fig_2_6a, fig_2_9
 from zmpjax.config import load_config
@@ -301,15 +307,23 @@ def _maps(data: dict[str, pd.DataFrame], names, figs: Path, suffix: str = "", no
     }
 
 
-def section(out: Path, *, quick: bool, quiet: bool, sweeps: Path | None = None) -> Section:
+def section(
+    out: Path, *, quick: bool, quiet: bool, sweeps: Path | None = None, tiny: bool = False
+) -> Section:
     """The chapter-2 part: sweeps, figures, the claims and Table 2.2 (default and variant).
 
     ``sweeps``: a folder holding the sweep files of :data:`SWEEPS` (default
-    ``sweep_dir(quick)``; tests pass tiny ones). ``timings["sweeps"]``: seconds
-    spent in the default sweeps.
+    ``sweep_dir(quick)``); ``tiny``: two values an axis and short walks
+    (:func:`.sweeps.tiny_sweeps`). ``timings["sweeps"]``: seconds spent in the default
+    sweeps.
     """
-    folder = Path(sweeps) if sweeps is not None else sweep_dir(quick)
     out = Path(out)
+    if sweeps is not None:
+        folder = Path(sweeps)
+    elif tiny:
+        folder = tiny_sweeps(SWEEPS, out / "sweeps_tiny")
+    else:
+        folder = sweep_dir(quick)
     figs = out / "figures"
     t0 = time.perf_counter()
     data = {n: run_dataset(folder / f"{n}.yaml", out / "data" / n, quiet)[1] for n in SWEEPS}

@@ -74,6 +74,33 @@ def variant_sweep(source: Path, config: Path, folder: Path, suffix: str = "_thes
     return target
 
 
+TINY_WALK = dict(n_steps=1, settle_time=1.5, impulse_every=0.25)  # short walks of tiny sweeps
+
+
+def tiny_sweeps(names: tuple[str, ...], folder: Path) -> Path:
+    """Tiny copies of ``sweeps/quick/<name>.yaml`` in ``folder``: every axis cut to two
+    values, one-step walks pushed every 0.25 s (a check that the pipeline runs, seconds a
+    sweep; its verdicts mean nothing)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    quick = sweep_dir(True)
+    for name in names:
+        spec = read_yaml(quick / f"{name}.yaml")
+        spec["config"] = str((quick / spec["config"]).resolve())
+        for axis, rule in spec.get("grid", {}).items():
+            if "values" in rule:
+                rule["values"] = rule["values"][:2] if axis != "double_support" else [0.3, 0.5]
+            elif "linspace" in rule:
+                a, b, _ = rule["linspace"]
+                rule["linspace"] = [a, b, 2]
+        if spec["scenario"] == "cart_walking":
+            spec["fixed"] = {**(spec.get("fixed") or {}), **TINY_WALK}
+            if name != "fig_2_9":
+                spec["fixed"]["accel_step_time"] = 1.5
+        spec["chunk"] = 8
+        (folder / f"{name}.yaml").write_text(yaml.safe_dump(spec))
+    return folder
+
+
 def tiny_sweep(name: str, out: Path, fixed: dict, grid: dict) -> Path:
     """A small version of ``sweeps/quick/<name>.yaml`` for tests, written under ``out/sweeps``.
 
