@@ -255,9 +255,8 @@ def _per_solve(f, args, count, repeats=3):
 def qp_table(smoke: bool = False) -> None:
     """Time per solve [µs]: dual and native cold / warm, qpax, quadprog and DAQP per QP
     from Python."""
-    import daqp
-    import quadprog
-
+    quadprog = _optional("quadprog", "quadprog (Python loop)")
+    daqp = _optional("daqp", "DAQP (Python loop)")
     n_runs = 2 if smoke else 11
     if smoke:  # random problems of the two shapes: no rollout to compile
         rng = np.random.default_rng(0)
@@ -313,24 +312,48 @@ def qp_table(smoke: bool = False) -> None:
                 t_q = _per_solve(lanes(lambda d: qp.solve(*d, backend="qpax").x), (args,), k)
                 t_f = _per_solve(lanes(lambda d: qp.factor(d[0], d[2]).D), (args,), k)
             npa = [np.array(x) for x in args]
-            t0 = time.perf_counter()
-            for i in range(k):
-                quadprog.solve_qp(npa[0][i], -npa[1][i], -npa[2][i].T, -npa[3][i], 0)
-            t_qp = (time.perf_counter() - t0) / k
-            t0 = time.perf_counter()
-            for i in range(k):
-                daqp.solve(npa[0][i], npa[1][i], npa[2][i], npa[3][i])
-            t_da = (time.perf_counter() - t0) / k
+            t_qp = _python_loop(quadprog and _quadprog_solve(quadprog), npa)
+            t_da = _python_loop(daqp and (lambda d: daqp.solve(*d)), npa)
             nv, nr = G.shape[2], G.shape[1]
             (d_c, d_w), (n_c, n_w) = t["dual"], t["native"]
             print(
                 f"{name} | {nv} x {nr} | {batch} | {d_c * 1e6:.1f} | {d_w * 1e6:.1f} | "
-                f"{n_c * 1e6:.1f} | {n_w * 1e6:.1f} | {t_q * 1e6:.0f} | {t_qp * 1e6:.1f} | "
-                f"{t_da * 1e6:.1f} | {t_q / d_w:.0f}x | {t_q / n_w:.0f}x | "
+                f"{n_c * 1e6:.1f} | {n_w * 1e6:.1f} | {t_q * 1e6:.0f} | {_us(t_qp)} | "
+                f"{_us(t_da)} | {t_q / d_w:.0f}x | {t_q / n_w:.0f}x | "
                 f"{np.median(it_c):.0f}/{np.percentile(it_c, 99):.0f}, "
                 f"{np.median(it_w):.0f}/{np.percentile(it_w, 99):.0f} | {t_f * 1e6:.1f}",
                 flush=True,
             )
+
+
+def _optional(module: str, column: str):
+    """An optional baseline's module, or None after one line saying its column is empty."""
+    try:
+        return __import__(module)
+    except ImportError:
+        print(f"# {column}: not measured, {module} is not installed (pip install {module})")
+        return None
+
+
+def _quadprog_solve(quadprog):
+    """quadprog's form of a QP (P, q, G, h): min ½xᵀPx − aᵀx s.t. Cᵀx ≥ b, a = −q, C = −Gᵀ."""
+    return lambda d: quadprog.solve_qp(d[0], -d[1], -d[2].T, -d[3], 0)
+
+
+def _python_loop(solve, qps) -> float | None:
+    """Seconds per call of ``solve((P, q, G, h))`` over the stacked ``qps`` (None where the
+    solver is missing)."""
+    if not solve:
+        return None
+    k = qps[0].shape[0]
+    t0 = time.perf_counter()
+    for i in range(k):
+        solve(tuple(a[i] for a in qps))
+    return (time.perf_counter() - t0) / k
+
+
+def _us(seconds: float | None) -> str:
+    return "n/a" if seconds is None else f"{seconds * 1e6:.1f}"
 
 
 def _cold_warm(backend: str, args, prev, k: int, batch: int, shift: bool):
