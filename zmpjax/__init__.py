@@ -1,7 +1,10 @@
 """zmpjax: JAX-accelerated robustness sweeps of ZMP preview-control walking.
 
 Importing zmpjax enables float64 in JAX (``jax_enable_x64``): the preview
-gains and reference results need it (SPEC §1). It also sets
+gains and reference results need it (SPEC §1). It does so without importing JAX
+(~2.4 s CPU, issue 26): where JAX is already imported it updates JAX's config, else it
+sets ``JAX_ENABLE_X64=1``, which JAX reads when it is first imported. Every submodule
+(``import zmpjax.sweep.engine``) runs this file first, so JAX comes later. It also sets
 ``OPENBLAS_NUM_THREADS=1`` unless the environment names a count: jaxlib's CPU LAPACK
 calls go to SciPy's OpenBLAS, which (loaded lazily, on the first LAPACK call) would
 otherwise start its own thread pool; with one JAX device per core (the CLI) its threads
@@ -16,36 +19,45 @@ Public names (SPEC §6, issue 2): :func:`dare`, :func:`preview_gains`,
 :func:`cart_single_support`, :func:`load`, and the four-link model
 :mod:`zmpjax.four_link` (``mass_matrix``, ``bias``, ``com``, ``zmp``,
 ``impulse_velocity``, ``reference_pose``).
+
+The public names are resolved on first use (PEP 562: :data:`_PUBLIC` says which module
+holds each), so ``import zmpjax`` and the command line's parser import neither JAX nor
+pandas: ``zmpjax --help`` answers in a fraction of a second.
 """
 
+import importlib
 import os
+import sys
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before SciPy's OpenBLAS loads (docstring)
+os.environ["JAX_ENABLE_X64"] = "1"  # read by JAX when first imported (also by Dask workers)
+if "jax" in sys.modules:
+    sys.modules["jax"].config.update("jax_enable_x64", True)
 
-import jax
+from zmpjax._version import __version__
 
-jax.config.update("jax_enable_x64", True)
-
-from zmpjax import four_link  # noqa: E402
-from zmpjax._version import __version__  # noqa: E402
-from zmpjax.control.basins import in_lqr_basin_explicit  # noqa: E402
-from zmpjax.control.dare import dare  # noqa: E402
-from zmpjax.control.lqr import in_lqr_basin, lqr_gains, lqr_zmp_peak  # noqa: E402
-from zmpjax.control.preview import PreviewGains, preview_gains, preview_reference  # noqa: E402
-from zmpjax.control.zmp_limit import (  # noqa: E402
-    capture_point,
-    in_zmp_limit_basin,
-    max_single_support_impulse,
-)
-from zmpjax.gait import walking_pattern  # noqa: E402
-from zmpjax.scenarios import get_scenario, scenario_names  # noqa: E402
-from zmpjax.scenarios.cart_single_support import cart_single_support  # noqa: E402
-from zmpjax.scenarios.cart_walking import (  # noqa: E402
-    CartWalkingParams,
-    cart_walking,
-    cart_walking_params,
-)
-from zmpjax.sweep.storage import load  # noqa: E402
+_PUBLIC: dict[str, str] = {
+    "CartWalkingParams": "zmpjax.scenarios.cart_walking",
+    "PreviewGains": "zmpjax.control.preview",
+    "capture_point": "zmpjax.control.zmp_limit",
+    "cart_single_support": "zmpjax.scenarios.cart_single_support",
+    "cart_walking": "zmpjax.scenarios.cart_walking",
+    "cart_walking_params": "zmpjax.scenarios.cart_walking",
+    "dare": "zmpjax.control.dare",
+    "get_scenario": "zmpjax.scenarios",
+    "in_lqr_basin": "zmpjax.control.lqr",
+    "in_lqr_basin_explicit": "zmpjax.control.basins",
+    "in_zmp_limit_basin": "zmpjax.control.zmp_limit",
+    "load": "zmpjax.sweep.storage",
+    "lqr_gains": "zmpjax.control.lqr",
+    "lqr_zmp_peak": "zmpjax.control.lqr",
+    "max_single_support_impulse": "zmpjax.control.zmp_limit",
+    "preview_gains": "zmpjax.control.preview",
+    "preview_reference": "zmpjax.control.preview",
+    "scenario_names": "zmpjax.scenarios",
+    "walking_pattern": "zmpjax.gait",
+}
+"""Public name -> the module that defines it (``four_link`` is the submodule itself)."""
 
 __all__ = [
     "CartWalkingParams",
@@ -70,3 +82,19 @@ __all__ = [
     "scenario_names",
     "walking_pattern",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """A public name of :data:`_PUBLIC` (or ``four_link``), imported on first use."""
+    if name == "four_link":
+        value = importlib.import_module("zmpjax.four_link")
+    elif name in _PUBLIC:
+        value = getattr(importlib.import_module(_PUBLIC[name]), name)
+    else:
+        raise AttributeError(f"module 'zmpjax' has no attribute {name!r}")
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

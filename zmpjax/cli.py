@@ -4,6 +4,11 @@ Each verb lives with the code it drives (``zmpjax/sweep/commands.py``,
 ``zmpjax/analysis/commands.py``); this module only assembles them. Every
 user error (bad YAML, unknown key, value out of range, missing file) ends as
 one line on stderr and exit status 2.
+
+Building the parser imports no JAX, NumPy or pandas (each verb module imports
+what its handler needs inside it), so ``--help`` and a mistyped command answer at
+once; JAX is configured (:func:`use_all_cpu_cores`) only once a verb that runs it
+has been parsed.
 """
 
 from __future__ import annotations
@@ -20,6 +25,9 @@ COMMAND_MODULES = (
     "zmpjax.analysis.dataset_commands",
     "zmpjax.optimize.commands",
 )
+
+HOST_VERBS = frozenset({"show"})
+"""Verbs that run no JAX: :func:`main` does not import it for them."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,7 +48,9 @@ def use_all_cpu_cores() -> None:
     XLA runs one computation's elementwise loops on one core; the engine
     splits each chunk over the local devices (cart_walking: ~2x on 2 cores).
     Skipped if the user chose a count (``JAX_NUM_CPU_DEVICES`` or XLA_FLAGS)
-    or JAX's backend has already started; accelerators are unaffected.
+    or JAX's backend has already started; accelerators are unaffected. It imports JAX
+    (~2.4 s CPU), so :func:`main` calls it only for a parsed verb that runs JAX, before the
+    verb starts JAX's backend.
     """
     import jax
 
@@ -60,9 +70,10 @@ def use_all_cpu_cores() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one verb (``argv`` default: ``sys.argv[1:]``); user errors end as one line, exit 2."""
-    use_all_cpu_cores()
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command not in HOST_VERBS:
+        use_all_cpu_cores()
     try:
         return int(args.func(args) or 0)
     except (ValueError, KeyError, FileNotFoundError) as err:

@@ -9,14 +9,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``plot`` (stability maps, Fig. 2.7/2.8) and ``bounds`` (Table 2.2)."""
-    from zmpjax.analysis.maps import ALL_KINDS
+    from zmpjax.analysis.map_kinds import ALL_KINDS
 
     p = sub.add_parser("plot", help="stability maps of a dataset (Fig. 2.7, 2.8) as PNG + PDF")
     p.add_argument("dataset", type=Path, help="sweep dataset folder")
@@ -63,6 +64,9 @@ def _where(parser: argparse.ArgumentParser) -> None:
 
 def select(df: pd.DataFrame, where: list[str]) -> pd.DataFrame:
     """Rows of ``df`` matching every ``KEY=VALUE`` (numbers compared with np.isclose)."""
+    import numpy as np
+    import pandas as pd
+
     for item in where:
         if "=" not in item:
             raise ValueError(f"--where {item!r}: expected KEY=VALUE")

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import LineCollection
 
+from zmpjax.analysis.map_kinds import ALL_KINDS, KINDS, ROBUSTNESS_KINDS  # noqa: F401  (API)
 from zmpjax.analysis.plotting import save_figure
 
 KMH = 3.6
@@ -45,25 +46,6 @@ LABELS = {
     "robustness_push": ("largest survivable push [kg m/s]", 1.0),
 }
 ROBUSTNESS_LEVELS = (0.5, 0.8, 0.9, 0.99)  # contour lines of robustness maps (issue 15)
-
-# --kind name: plot_map keyword arguments
-KINDS = {
-    "step_map": {"x": "step_time", "y": "step_size"},  # Fig. 2.7
-    "ds_map": {"x": "double_support", "y": "step_time"},  # Fig. 2.8
-    "ds_speed_map": {"x": "double_support", "y": "speed"},  # Fig. 2.8, speed axis
-    "margin_map": {"x": "step_time", "y": "step_size", "value": "worst_zmp_margin", "agg": "min"},
-}
-# robustness datasets (cart_walking_robustness, issue 15): the least over the averaged axes
-ROBUSTNESS_KINDS = {
-    "robustness_map": {"x": "step_time", "y": "step_size", "value": "robustness", "agg": "min"},
-    "robustness_ds_map": {
-        "x": "double_support",
-        "y": "step_time",
-        "value": "robustness",
-        "agg": "min",
-    },
-}
-ALL_KINDS = {**KINDS, **ROBUSTNESS_KINDS}
 
 
 def with_speed(df: pd.DataFrame) -> pd.DataFrame:
