@@ -18,6 +18,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("sweep", type=Path, help="sweep file, e.g. sweeps/table_2_2.yaml")
     p.add_argument("--out", type=Path, default=None, help="dataset folder (default results/<name>)")
     p.add_argument("--chunk", type=int, default=None, help="configurations per call and per part")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="fix a parameter the sweep does not sweep, as if the file said it under fixed: "
+        "(repeatable; part of the dataset's identity)",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address")
     where.add_argument(
@@ -49,14 +57,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _sweep(args: argparse.Namespace) -> int:
     from zmpjax.sweep.engine import run_sweep
+    from zmpjax.sweep.schema import parse_sets
     from zmpjax.sweep.storage import read_manifest
 
+    overrides = parse_sets(args.set)
     if args.local_cluster is not None and args.local_cluster < 1:
         raise ValueError(f"--local-cluster {args.local_cluster}: must be >= 1 workers")
     folder = run_sweep(
         args.sweep,
         args.out,
         chunk=args.chunk,
+        overrides=overrides,
         force=args.force,
         resume=args.resume,
         quiet=args.quiet,

@@ -96,16 +96,27 @@ def _as_json(value: Any) -> str:
     return json.dumps(value, sort_keys=True, default=str)
 
 
+def describe_sets(overrides: dict[str, Any]) -> str:
+    """``--set`` overrides as a user typed them (``--set n_steps=2``), or ``no --set``."""
+    if not overrides:
+        return "no --set"
+    return " ".join(
+        f"--set {k}={v if isinstance(v, str) else json.dumps(v)}" for k, v in overrides.items()
+    )
+
+
 def made_before_new_defaults(sweep: Sweep, manifest: dict[str, Any]) -> bool:
     """Whether the folder's sweep (its ``manifest``) is ``sweep``, written by a zmpjax
-    that had fewer parameters: the same text and chunk, every constant it recorded
-    unchanged, and each constant it lacks at its parameter's declared default. A
+    that had fewer parameters: the same text, chunk and ``--set`` overrides, every
+    constant it recorded unchanged, and each constant it lacks at its parameter's
+    declared default. A
     parameter is added with the default that keeps the old behaviour (e.g.
     ``mpc_qp_backend`` = ``"dual"``), so its rows are this sweep's rows."""
     old = manifest.get("constants")
     if (
         manifest.get("sweep_sha256") != sweep.sha256
         or manifest.get("chunk") != sweep.chunk
+        or _as_json(manifest.get("overrides") or {}) != _as_json(sweep.overrides)
         or not isinstance(old, dict)
         or not set(old) <= set(sweep.constants)
     ):
@@ -179,6 +190,7 @@ class Dataset:
             "sweep_text": sweep.text,
             "config_path": sweep.config_path,
             "fixed": sweep.fixed,
+            "overrides": sweep.overrides,
             "constants": self.constants,
             "columns": self.columns,
             "versions": versions(),
@@ -247,6 +259,9 @@ class Dataset:
                 what = f"results of a different text of sweep {sweep.name!r}"
             elif manifest.get("chunk") != sweep.chunk:
                 what = f"results with chunk {manifest.get('chunk')} (now {sweep.chunk})"
+            elif _as_json(manifest.get("overrides") or {}) != _as_json(sweep.overrides):
+                was, now = manifest.get("overrides") or {}, sweep.overrides
+                what = f"results made with {describe_sets(was)} (now {describe_sets(now)})"
             else:
                 what = "results made with different base-config values"
         raise ConfigError(
@@ -310,6 +325,7 @@ class Dataset:
             "grid_shape": list(grid.shape),
             "axes": {g.source: {n: g.columns[n].tolist() for n in g.names} for g in sweep.groups},
             "fixed": sweep.fixed,
+            "overrides": sweep.overrides,
             "constants": self.constants,
             "chunk": sweep.chunk,
             "batch": self.batch,

@@ -101,6 +101,7 @@ def run_sweep(
     out: str | Path | None = None,
     *,
     chunk: int | None = None,
+    overrides: dict[str, Any] | None = None,
     force: bool = False,
     resume: bool = True,
     quiet: bool = True,
@@ -113,7 +114,10 @@ def run_sweep(
 
     ``sweep``: a sweep YAML path or a :class:`Sweep`; ``out``: dataset folder
     (default ``results/<name>``); ``chunk`` overrides the file's chunk size;
-    ``force`` deletes a dataset of a different sweep in ``out`` instead of
+    ``overrides`` ({parameter: value}, ``zmpjax sweep --set``) replace or extend the
+    file's ``fixed`` values: the dataset is the one of the sweep whose file says them
+    under ``fixed``, and they are part of its identity (a resume with other overrides,
+    or none, is refused like one of another sweep); ``force`` deletes a dataset of a different sweep in ``out`` instead of
     refusing; ``resume=False`` recomputes every chunk of the same sweep
     instead of skipping finished ones; ``quiet`` hides the progress bar (it
     is shown only when stderr is a terminal anyway). ``scheduler`` (a Dask
@@ -127,9 +131,9 @@ def run_sweep(
     written.
     """
     if not isinstance(sweep, Sweep):
-        sweep = load_sweep(sweep, chunk=chunk)
+        sweep = load_sweep(sweep, chunk=chunk, overrides=overrides)
     else:
-        sweep = sweep.with_chunk(chunk)
+        sweep = sweep.with_chunk(chunk).with_overrides(overrides)
     p = plan(sweep)
     folder = Path(out) if out is not None else default_out(sweep)
     Dataset.check_folder(p, folder, force)  # refuse before connecting or writing anything

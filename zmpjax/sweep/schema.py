@@ -14,6 +14,10 @@ A sweep file names a scenario, a base config, fixed overrides and grid axes::
       - {accel_step_time: [2.5, 0.0], stop_step_time: [2.5, 0.0]}
     chunk: 512
 
+``--set KEY=VALUE`` on the command line (:func:`parse_sets`) adds to or replaces
+``fixed`` entries (``overrides``): the resolved sweep is the one whose file says
+those values under ``fixed``, and the overrides are part of its identity.
+
 Everything is checked here, before anything is traced or written: pydantic
 checks the structure (unknown keys, types of ``name``/``chunk`` ...), then
 each value is checked against the scenario's :class:`~zmpjax.scenarios.Param`
@@ -27,14 +31,15 @@ import difflib
 import hashlib
 import importlib
 import math
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
 
-from zmpjax.config import ConfigError, load_config, read_yaml
+from zmpjax.config import ConfigError, load_config, parse_yaml, read_yaml
 from zmpjax.scenarios import get_scenario, scenario_names
 from zmpjax.scenarios.base import Param, Scenario
 from zmpjax.sweep.axes import MAX_CONFIGS, axis_values, coerce_values, no_repeats
@@ -92,10 +97,12 @@ class Sweep:
     registry, so a scenario registered outside ``zmpjax.scenarios`` (a test's)
     works on a worker that can import its module.
     ``constants`` holds every scenario parameter that is not swept (scenario
-    default < base config < ``fixed``); ``groups`` are the grid axes in file
-    order (``grid`` axes, then ``zip`` groups). ``sha256`` hashes the sweep
-    file text; ``identity`` hashes everything that decides the dataset rows
-    (text, resolved constants, chunk), so a changed config file also counts.
+    default < base config < ``fixed`` < ``--set``); ``groups`` are the grid axes in
+    file order (``grid`` axes, then ``zip`` groups). ``fixed`` holds the file's
+    ``fixed`` values with the command line's ``overrides`` (``--set``, validated)
+    merged in. ``sha256`` hashes the sweep file text; ``identity`` hashes
+    everything that decides the dataset rows and columns (text, resolved
+    constants, chunk, overrides), so a changed config file or ``--set`` also counts.
     """
 
     path: str
@@ -108,6 +115,7 @@ class Sweep:
     constants: dict[str, Any]
     groups: tuple[AxisGroup, ...]
     chunk: int
+    overrides: dict[str, Any] = field(default_factory=dict)
 
     @property
     def scenario_name(self) -> str:
@@ -135,11 +143,19 @@ class Sweep:
 
     @property
     def identity(self) -> str:
-        """sha256 (hex) of sweep text, resolved constants and chunk: what decides the rows."""
-        payload = repr(
-            (self.sha256, sorted((k, repr(v)) for k, v in self.constants.items()), self.chunk)
+        """sha256 (hex) of sweep text, resolved constants, chunk and ``--set`` overrides:
+        what decides the rows. Without overrides the payload is the one datasets were
+        written under before ``--set`` existed, so they resume under the same identity;
+        with them, a ``--set`` that repeats a constant's value still differs (its
+        parameter becomes a fixed column)."""
+        payload: tuple[Any, ...] = (
+            self.sha256,
+            sorted((k, repr(v)) for k, v in self.constants.items()),
+            self.chunk,
         )
-        return hashlib.sha256(payload.encode()).hexdigest()
+        if self.overrides:
+            payload += (sorted((k, repr(v)) for k, v in self.overrides.items()),)
+        return hashlib.sha256(repr(payload).encode()).hexdigest()
 
     def with_chunk(self, chunk: int | None) -> Sweep:
         """The same sweep with a different chunk size (``--chunk``)."""
@@ -150,6 +166,21 @@ class Sweep:
                 f"{self.path}: --chunk {chunk}: must be an integer in [1, {MAX_CHUNK}]"
             )
         return Sweep(**{**self.__dict__, "chunk": int(chunk)})
+
+    def with_overrides(self, overrides: Mapping[str, Any] | None) -> Sweep:
+        """The sweep resolved again from its text with ``overrides`` (``--set``) added to
+        its own; ConfigError (one line) for an unknown, swept or invalid one."""
+        if not overrides:
+            return self
+        base = Path(self.path).parent
+        return resolve(
+            parse_yaml(self.text, self.path),
+            self.path,
+            self.text,
+            base_dir=base,
+            chunk=self.chunk,
+            overrides={**self.overrides, **overrides},
+        )
 
 
 def _unpickle_sweep(scenario: str, module: str, state: dict[str, Any]) -> Sweep:
@@ -188,12 +219,29 @@ def _param(scenario: Scenario, name: str, where: str) -> Param:
         raise ConfigError(f"{where}: {err.args[0]}") from None
 
 
-def load_sweep(path: str | Path, chunk: int | None = None) -> Sweep:
-    """Read and validate a sweep file; raise :class:`ConfigError` (one line) on any problem."""
+def parse_sets(items: Iterable[str]) -> dict[str, Any]:
+    """``--set KEY=VALUE`` items -> ``{KEY: value}``, each value parsed as YAML with the
+    project's loader (as ``zmpjax simulate --set``); a later item wins. Keys and values
+    are checked against the scenario by :func:`resolve`."""
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
+        key, raw = item.split("=", 1)
+        out[key.strip()] = parse_yaml(raw, f"--set {item!r}")
+    return out
+
+
+def load_sweep(
+    path: str | Path, chunk: int | None = None, overrides: Mapping[str, Any] | None = None
+) -> Sweep:
+    """Read and validate a sweep file, with ``overrides`` ({parameter: value}, from
+    ``--set``) merged into its ``fixed``; raise :class:`ConfigError` (one line) on any
+    problem."""
     path = Path(path)
     data = read_yaml(path)
     text = path.read_text()
-    return resolve(data, str(path), text, base_dir=path.parent, chunk=chunk)
+    return resolve(data, str(path), text, base_dir=path.parent, chunk=chunk, overrides=overrides)
 
 
 def _known_parameters() -> set[str]:
@@ -202,9 +250,19 @@ def _known_parameters() -> set[str]:
 
 
 def resolve(
-    data: Any, path: str, text: str, base_dir: Path | None = None, chunk: int | None = None
+    data: Any,
+    path: str,
+    text: str,
+    base_dir: Path | None = None,
+    chunk: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
 ) -> Sweep:
-    """Validate parsed sweep ``data`` (from file ``path``, text ``text``) into a :class:`Sweep`."""
+    """Validate parsed sweep ``data`` (from file ``path``, text ``text``) into a :class:`Sweep`.
+
+    ``overrides`` ({parameter: value}, ``--set``) replace or extend the file's ``fixed``
+    before its values are checked, with the same checks and messages (located at
+    ``--set NAME`` instead of ``fixed.NAME``); a swept parameter cannot be overridden.
+    """
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: top level must be a mapping with name, scenario, grid ...")
     try:
@@ -268,10 +326,17 @@ def resolve(
     if not groups:
         raise ConfigError(f"{path}: grid: no axes; give at least one grid axis or zip group")
 
+    overrides = dict(overrides or {})
+    given = {**spec.fixed, **overrides}  # an override keeps a fixed key's place in the file
     fixed: dict[str, Any] = {}
-    for name, v in spec.fixed.items():
-        where = f"{path}: fixed.{name}"
+    for name, v in given.items():
+        where = f"{path}: --set {name}" if name in overrides else f"{path}: fixed.{name}"
         p = _param(scenario, name, where)
+        if name in swept and name in overrides:
+            raise ConfigError(
+                f"{where}: {name} is swept in {swept[name]}; --set fixes only a parameter "
+                "the sweep does not sweep (change its axis in the file instead)"
+            )
         if name in swept:
             raise ConfigError(
                 f"{where}: {name} is also swept in {swept[name]}; keep one of the two"
@@ -300,5 +365,6 @@ def resolve(
         constants=constants,
         groups=tuple(groups),
         chunk=spec.chunk,
+        overrides={name: fixed[name] for name in overrides},
     )
     return sweep.with_chunk(chunk)
