@@ -60,7 +60,6 @@ from jax import Array
 
 from zmpjax.control import qp
 from zmpjax.control.dare import dare
-from zmpjax.control.qp import native
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import DEFAULT, ROT, FourLinkParams
 from zmpjax.params import param
@@ -256,6 +255,8 @@ def _native_qp(ctrl: MPCController, q: Array, q_dot: Array, x_refs: Array, u_ref
     """:func:`build_qp_tracking` with everything after :func:`linearise` in one compiled
     kernel (``mpc_native.cc``, built with the ``"native"`` QP backend): the ZOH, Q_N, the
     condensing, q and h, ~400 small XLA operations per sample otherwise."""
+    from zmpjax.control.qp import native
+
     params, N, t = ctrl.params, ctrl.horizon, ctrl.tuning
     native.load()
     A, B, h, S, T, c = linearise(q, q_dot, params)

@@ -26,7 +26,6 @@ import numpy as np
 from jax import Array
 
 from zmpjax.control import atr, mfc, mpc
-from zmpjax.control.qp import native
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
 from zmpjax.params import group, param
@@ -95,6 +94,8 @@ def control_static(
             "per sweep group)"
         )
     if out["controller"] == "mpc" and out["mpc_qp_backend"] == "native":
+        from zmpjax.control.qp import native
+
         try:  # builds the kernel now (once per machine), not inside the first compile
             native.load()
         except native.NativeUnavailable as e:

@@ -21,7 +21,9 @@ Two backends, the same result type:
   warm start (``lam0`` ignored); the benchmark's baseline.
 
 Jittable and vmappable; written for one problem. Callers must check ``converged``
-(``status`` says why not): a QP that did not converge is reported, never used.
+(``status`` says why not): a QP that did not converge is reported, never used. The
+``"native"`` and ``"qpax"`` backends' modules (and qpax) are imported when first chosen,
+not with this package (issue 26).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.control.qp import dual, native, qpax_backend
+from zmpjax.control.qp import dual
 from zmpjax.control.qp import linalg as linalg
 from zmpjax.control.qp.dual import (
     CONVERGED,
@@ -131,9 +133,13 @@ def solve(
             r = dual.solve(P, q, G, h, lam0, tol, max_iter)
             x, lam, status, iters = r.x, r.lam, r.status, r.iterations
         else:
+            from zmpjax.control.qp import native
+
             x, lam, status, iters = native.solve(P, q, G, h, lam0, tol, max_iter, dual.PDAS_ITER)
         ok = status == CONVERGED
     elif backend == "qpax":
+        from zmpjax.control.qp import qpax_backend
+
         tol = qpax_backend.TOL if tol is None else tol
         max_iter = qpax_backend.MAX_ITER if max_iter is None else max_iter
         if unconstrained_first:
