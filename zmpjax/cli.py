@@ -24,9 +24,10 @@ COMMAND_MODULES = (
     "zmpjax.analysis.commands",
     "zmpjax.analysis.dataset_commands",
     "zmpjax.optimize.commands",
+    "zmpjax.sweep.files_commands",
 )
 
-HOST_VERBS = frozenset({"show"})
+HOST_VERBS = frozenset({"show", "init"})
 """Verbs that run no JAX: :func:`main` does not import it for them."""
 
 
