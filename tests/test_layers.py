@@ -27,10 +27,14 @@ Edge = tuple[str, str, int]  # (importing module, imported module, line)
 
 
 def package_modules(root: Path, package: str) -> dict[str, Path]:
-    """Dotted name -> file of every module of ``root/package`` (packages by __init__)."""
+    """Dotted name -> file of every module of ``root/package`` (packages by __init__; the
+    package data under ``data/`` holds sweep files and the study screens' scripts, no
+    modules)."""
     out = {}
     for path in sorted((root / package).rglob("*.py")):
         parts = list(path.relative_to(root).with_suffix("").parts)
+        if parts[1:2] == ["data"]:
+            continue
         if parts[-1] == "__init__":
             parts.pop()
         out[".".join(parts)] = path
