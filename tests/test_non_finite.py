@@ -1,8 +1,16 @@
 """A push test whose state becomes non-finite is unstable with its own failure mode (issue 13).
 
 A near-zero mass or gravity is inside the allowed ranges (both only need to be > 0) but
-makes the LQR gains and the capture point overflow; such a configuration used to be
+makes the state or the capture point overflow; such a configuration used to be
 reported stable with ``final_capture_point: nan``.
+
+A mass of 1e-6 kg overflows by construction: the LQR's K_p = √(q_x/R) = 1000 N/m does not
+scale with the mass, so the closed loop's ω² = K_p/m = 1e9 s⁻² and each 5 ms step
+multiplies the state by ~3e4 (NaN after ~70 steps) whatever the CPU's rounding. A gravity
+of 0.001 m/s² (ω = √(g/z_c) ≈ 0.035 rad/s) sits on the edge: the state overflows on some
+CPUs (AVX-512) and stays finite on others (AVX2: the capture point ends 18 m and 7 m
+from the foothold). Either way the run is a failure, never stable: non-finite with its
+own mode, or finite and far outside the foot with a physical failure mode.
 """
 
 import numpy as np
@@ -17,10 +25,17 @@ from zmpjax.sweep.engine import run_one
 @pytest.mark.parametrize("override", [{"mass": 1e-6}, {"gravity": 0.001}])
 def test_non_finite_runs_are_never_stable(scenario, override):
     m = run_one(zj.get_scenario(scenario), override, record=False)
-    assert np.isnan(m["final_capture_point"])  # the physics did overflow
     assert not m["stable"]
-    assert FAILURE_MODES[int(m["failure_mode"])] == "non_finite"
-    assert m["n_failed"] == m["n_impulses"]
+    cp = float(m["final_capture_point"])
+    if "mass" in override:  # non-finite by construction (module docstring)
+        assert np.isnan(cp)
+    if not np.isfinite(cp):  # the physics did overflow: its own mode, every push fails
+        assert FAILURE_MODES[int(m["failure_mode"])] == "non_finite"
+        assert m["n_failed"] == m["n_impulses"]
+    else:  # finite but diverged: far outside the foot, a physical failure mode
+        assert abs(cp) > 1.0
+        assert FAILURE_MODES[int(m["failure_mode"])] in ("zmp_exit", "com_not_recovered")
+        assert 0 < m["n_failed"] <= m["n_impulses"]
 
 
 def test_finite_runs_keep_their_verdict():
