@@ -13,6 +13,9 @@ a run killed at any moment leaves only complete parts and a complete
 manifest. The parts are the truth about which chunks are done; the manifest
 is rewritten from them on every run. Each part carries the sweep's identity,
 parameters and provenance in its parquet schema metadata.
+
+Reading is in two layers: :func:`read_table` (pyarrow and NumPy only, no pandas, no
+JAX: what ``zmpjax show`` needs, ~0.4 s to import) and :func:`load` (the DataFrame).
 """
 
 from __future__ import annotations
@@ -25,13 +28,14 @@ import re
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
-import pyarrow.dataset as pads
 import pyarrow.parquet as pq
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 MANIFEST = "manifest.json"
 COMMITS = "commits.jsonl"  # appended (and fsynced) each time a part is committed
@@ -280,14 +284,57 @@ def _check_manifest(folder: Path, manifest: dict, meta: dict, part: str) -> None
             )
 
 
-def load(path: str | Path) -> pd.DataFrame:
-    """Load a sweep dataset folder as a DataFrame, one row per finished configuration.
+def _bits(buffer: pa.Buffer, offset: int, n: int) -> np.ndarray:
+    """``n`` bits of an Arrow bitmap from bit ``offset`` on, as a bool array."""
+    bits = np.unpackbits(np.frombuffer(buffer, np.uint8), bitorder="little")
+    return bits[offset : offset + n].astype(bool)
 
-    Columns: ``config_id`` (grid index, int64), one per swept or fixed
-    parameter and one per metric, typed bool / int64 / float64 / category.
-    Rows are sorted by ``config_id``. ``df.attrs`` holds the sweep metadata
-    (name, scenario, sweep text and hashes, grid size, constants, axes,
-    versions, device, ``complete``).
+
+def _dtype(t: pa.DataType) -> np.dtype:
+    if pa.types.is_boolean(t):
+        return np.dtype(bool)
+    kind = "f" if pa.types.is_floating(t) else "i" if pa.types.is_signed_integer(t) else "u"
+    return np.dtype(f"{kind}{t.bit_width // 8}")
+
+
+def numpy_column(column: pa.Array | pa.ChunkedArray) -> tuple[np.ndarray, np.ndarray]:
+    """``(values, valid)`` of a numeric or bool Arrow column, (rows,) each, read from its
+    buffers (pyarrow's ``to_numpy`` imports pandas, ~0.7 s, wherever it is installed);
+    ``values`` at null rows are unspecified. A dictionary column gives its indices."""
+    chunks = column.chunks if isinstance(column, pa.ChunkedArray) else [column]
+    t = column.type.index_type if pa.types.is_dictionary(column.type) else column.type
+    values, valid = [np.zeros(0, _dtype(t))], [np.zeros(0, bool)]
+    for chunk in chunks:
+        if pa.types.is_dictionary(chunk.type):
+            chunk = chunk.indices
+        n, offset = len(chunk), chunk.offset
+        if not n:
+            continue
+        mask, data = chunk.buffers()[:2]
+        valid.append(_bits(mask, offset, n) if chunk.null_count else np.ones(n, bool))
+        if pa.types.is_boolean(t):
+            values.append(_bits(data, offset, n))
+        else:
+            dtype = _dtype(t)
+            values.append(np.frombuffer(data, dtype, count=n, offset=offset * dtype.itemsize))
+    return np.concatenate(values), np.concatenate(valid)
+
+
+def _read_part(path: str) -> pa.Table:
+    # ParquetFile, not pq.read_table: that one imports pyarrow.dataset and pandas (~1 s)
+    with pq.ParquetFile(path) as f:
+        return f.read()
+
+
+def read_table(path: str | Path) -> tuple[pa.Table, dict[str, Any]]:
+    """A sweep dataset folder's rows as one Arrow table and its metadata, with
+    pyarrow and NumPy alone (``zmpjax show``; :func:`load` builds its DataFrame on it).
+
+    Rows are sorted by ``config_id``; the columns are those of the parts (categories
+    as dictionary arrays). The metadata dict is :func:`load`'s ``df.attrs``. Raises
+    FileNotFoundError / ValueError / ConfigError (one line) for a missing folder, a
+    folder that is no dataset, duplicated rows or a manifest that disagrees with the
+    parts; pyarrow's error (an ``ArrowInvalid`` is a ValueError) for a damaged part.
     """
     folder = Path(path)
     if not folder.is_dir():
@@ -298,27 +345,48 @@ def load(path: str | Path) -> pd.DataFrame:
         raise ValueError(f"{folder}: not a zmpjax dataset (no manifest.json, no part-*.parquet)")
     if parts:
         files = [str(folder / part_name(i)) for i in parts]
-        table = pads.dataset(files, format="parquet").to_table()
+        table = pa.concat_tables([_read_part(f) for f in files], promote_options="default")
         meta = json.loads((pq.read_schema(files[0]).metadata or {}).get(META_KEY, b"{}"))
-        df = table.to_pandas()
+        table = table.replace_schema_metadata(None)
     else:
         meta = {k: manifest[k] for k in ("columns",) if k in manifest}
-        df = pd.DataFrame({"config_id": pd.Series([], dtype=np.int64)})
-    for name, spec in meta.get("columns", {}).items():
-        if spec["kind"] == "category":
-            df[name] = pd.Categorical(
-                df[name] if name in df else [], categories=list(spec.get("choices") or ())
-            )
-    df = df.sort_values("config_id", kind="stable").reset_index(drop=True)
-    if df["config_id"].duplicated().any():
+        empty = pa.Array.from_buffers(pa.int64(), 0, [None, pa.py_buffer(b"")])
+        table = pa.table({"config_id": empty})
+    ids = numpy_column(table.column("config_id"))[0]
+    if np.any(ids[1:] < ids[:-1]):
+        order = np.argsort(ids, kind="stable").astype(np.int64)
+        take = pa.Array.from_buffers(pa.int64(), len(order), [None, pa.py_buffer(order)])
+        table, ids = table.take(take), ids[order]
+    if np.any(ids[1:] == ids[:-1]):
         raise ValueError(f"{folder}: duplicated config_id rows; the dataset is corrupt")
     if parts and manifest is not None:
         _check_manifest(folder, manifest, meta, part_name(parts[0]))
     attrs = {**(manifest or {}), **meta}  # the parts are the truth
     attrs.pop("chunks", None)
     attrs.pop("chunk_index", None)
-    attrs["n_rows"] = attrs["rows_done"] = len(df)
+    attrs["n_rows"] = attrs["rows_done"] = table.num_rows
     attrs["chunks_done"] = len(parts)
-    attrs["complete"] = len(df) == attrs.get("grid_size", -1)
+    attrs["complete"] = table.num_rows == attrs.get("grid_size", -1)
+    return table, attrs
+
+
+def load(path: str | Path) -> pd.DataFrame:
+    """Load a sweep dataset folder as a DataFrame, one row per finished configuration.
+
+    Columns: ``config_id`` (grid index, int64), one per swept or fixed
+    parameter and one per metric, typed bool / int64 / float64 / category.
+    Rows are sorted by ``config_id``. ``df.attrs`` holds the sweep metadata
+    (name, scenario, sweep text and hashes, grid size, constants, axes,
+    versions, device, ``complete``).
+    """
+    import pandas as pd
+
+    table, attrs = read_table(path)
+    df = table.to_pandas()
+    for name, spec in attrs.get("columns", {}).items():
+        if spec["kind"] == "category":
+            df[name] = pd.Categorical(
+                df[name] if name in df else [], categories=list(spec.get("choices") or ())
+            )
     df.attrs = attrs
     return df
