@@ -9,7 +9,9 @@ folder (a small cart_walking grid with a category axis, 6 chunks) are
 substituted. The dataset must equal the in-process run of the same file:
 verdicts, categories and integers exactly, floats to 1e-12 (batch layouts
 differ: NOTES.md), computed by both workers, and the workers must have
-written the shared compilation cache.
+written the shared compilation cache. ``dask`` and ``zmpjax`` are the test
+environment's console scripts (its ``bin/``), so the test passes with the
+virtualenv not activated (CI runs its python by path).
 """
 
 from __future__ import annotations
@@ -18,15 +20,16 @@ import json
 import os
 import re
 import shlex
-import shutil
 import signal
 import socket
 import subprocess
+import sysconfig
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 import yaml
 
 from zmpjax.sweep import engine
@@ -69,9 +72,16 @@ def substitute(argv: list[str], port: int, sweep: Path, out: Path) -> list[str]:
     if argv[:2] == ["zmpjax", "sweep"]:
         argv[2] = str(sweep)
         argv[argv.index("--out") + 1] = str(out)
-    exe = shutil.which(argv[0])
-    assert exe, f"{argv[0]!r} is not on PATH (pip install -e '.[dev]')"
-    return [exe, *argv[1:]]
+    return [console_script(argv[0]), *argv[1:]]
+
+
+def console_script(name: str) -> str:
+    """The console script ``name`` of the environment running the tests (its ``bin/``,
+    next to ``sys.executable`` in a virtualenv): the one a user with that environment
+    activated runs, found without the environment's ``bin/`` on PATH."""
+    exe = Path(sysconfig.get_path("scripts")) / name
+    assert exe.is_file(), f"{exe} is missing (pip install -e '.[dev]')"
+    return str(exe)
 
 
 def wait_for_workers(address: str, n: int, timeout: float = 90) -> None:
@@ -100,6 +110,7 @@ def stop(proc: subprocess.Popen) -> None:
             proc.wait()
 
 
+@pytest.mark.spawns
 def test_readme_cluster_commands_on_localhost(tmp_path):
     scheduler, worker, sweep_cmd = readme_commands()
     assert scheduler[:2] == ["dask", "scheduler"] and worker[:2] == ["dask", "worker"]
