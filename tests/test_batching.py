@@ -42,6 +42,7 @@ def test_equals_vmap(n, tile):
     _check(n, tile, 1)
 
 
+@pytest.mark.spawns
 def test_sharded_equals_vmap():
     """Over 2 and 3 CPU devices (shard_map), batches that do not divide evenly; in a
     subprocess, which can choose its device count."""

@@ -19,6 +19,7 @@ def test_there_are_benchmarks():
     assert len(BENCHMARKS) >= 6, BENCHMARKS
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 @pytest.mark.parametrize("bench", BENCHMARKS, ids=[b.stem for b in BENCHMARKS])
 def test_benchmark_smoke_mode_runs(bench):

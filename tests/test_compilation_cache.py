@@ -14,6 +14,7 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
 
 from zmpjax.sweep.storage import load
 from zmpjax.testing.toy_scenario import write_sweep
@@ -46,6 +47,7 @@ def _run(path, out, cache, tile="none") -> int:
     return int(r.stdout.split("exports")[-1])
 
 
+@pytest.mark.spawns
 def test_second_process_loads_instead_of_tracing(tmp_path):
     path, cache = write_sweep(tmp_path), tmp_path / "cache"
     assert _run(path, tmp_path / "a", cache) == 2  # two static groups (n_steps 100, 300)

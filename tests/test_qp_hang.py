@@ -14,6 +14,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 WATCHDOG_S = 420  # a run takes ~1-2 min on 2 idle cores (compiles included)
 
@@ -37,6 +39,7 @@ def run_two_devices(code: str, tmp_path: Path | None = None) -> str:
     return out.stdout
 
 
+@pytest.mark.spawns
 def test_batched_cholesky_in_scan_on_two_devices():
     """The 25-line reproduction with the solver's Cholesky in place of jnp.linalg's, and
     the whole QP solve in the same loop."""
@@ -74,6 +77,7 @@ def test_batched_cholesky_in_scan_on_two_devices():
     assert "ok" in out
 
 
+@pytest.mark.spawns
 def test_native_qp_kernel_in_scan_sharded_over_two_devices():
     """The compiled backend (one FFI kernel per batch, no thread pool) in the same loop,
     each device running its half of the batch (shard_map as zmpjax.batching calls it), three
@@ -114,6 +118,7 @@ def test_native_qp_kernel_in_scan_sharded_over_two_devices():
     assert "ok" in out
 
 
+@pytest.mark.spawns
 def test_mpc_and_generator_sweeps_sharded_over_two_devices_repeatedly(tmp_path):
     """The four-link MPC basin and the QP-generator walking sweep, sharded over both
     devices, three times each. (A chunk of 16 QP-generator configurations hung in the

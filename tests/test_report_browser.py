@@ -26,6 +26,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pytest
+
 WIDTH, HEIGHT = 1280, 900
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", f"--window-size={WIDTH},{HEIGHT}"]
@@ -135,6 +137,7 @@ def _wide_report(tmp_path: Path) -> Path:
     return html
 
 
+@pytest.mark.browser
 def test_report_in_headless_chromium(tmp_path):
     html = _wide_report(tmp_path)
     shot = tmp_path / "report_screenshot.png"

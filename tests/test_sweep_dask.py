@@ -40,6 +40,7 @@ def cluster():
         yield c
 
 
+@pytest.mark.spawns
 def test_dask_rows_identical_to_in_process(cluster, tmp_path):
     path = write_sweep(tmp_path, TOY_SWEEP.replace("chunk: 10", "chunk: 4"))
     local = load(engine.run_sweep(path, tmp_path / "local"))
@@ -57,6 +58,7 @@ def test_dask_rows_identical_to_in_process(cluster, tmp_path):
     assert 0 < run["configs_per_second"] <= m["rows_done"] / run["wall_seconds"] + 0.05  # 1 decimal
 
 
+@pytest.mark.spawns
 def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
     path = write_sweep(tmp_path, KILL_SWEEP)
     reference = load(engine.run_sweep(path, tmp_path / "local"))
@@ -95,6 +97,7 @@ def test_dask_sweep_survives_a_killed_worker(cluster, tmp_path):
         os.kill(victim, 0)  # it really is gone
 
 
+@pytest.mark.spawns
 def test_cli_local_cluster_option(tmp_path, monkeypatch, capsys):
     from zmpjax import cli
 
@@ -123,6 +126,7 @@ def test_unreachable_scheduler_is_one_line_error(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "out").exists()  # nothing written
 
 
+@pytest.mark.spawns
 def test_killed_client_then_resume_on_the_same_cluster(cluster, tmp_path):
     """SIGKILL the process driving the sweep (the Dask client) mid-run; the cluster
     lives on, the lock dies with the client, and the re-run completes exactly."""

@@ -187,6 +187,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
     assert capsys.readouterr().err == ""
 
 
+@pytest.mark.spawns
 @pytest.mark.parametrize("tile, max_devices", [(None, None), (2, None), (None, 1)])
 def test_two_devices_shard_the_batch(toy_dataset, tmp_path, tile, max_devices):
     """Sharded over 2 devices, whole or in tiles of 2 (5 rows per device: padded to 6), or

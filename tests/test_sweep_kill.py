@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from zmpjax.sweep import engine
 from zmpjax.sweep.storage import load
@@ -46,6 +47,7 @@ def _kill_when(proc: subprocess.Popen, out: Path, n_parts: int) -> int:
     return _parts(out)
 
 
+@pytest.mark.spawns
 def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     path = write_sweep(tmp_path, KILL_SWEEP)
     reference = load(engine.run_sweep(path, tmp_path / "reference"))
@@ -94,6 +96,7 @@ def _wait_below(proc: subprocess.Popen, out: Path, n_parts: int) -> None:
         time.sleep(0.0005)
 
 
+@pytest.mark.spawns
 def test_sigkill_during_no_resume_then_resume_is_exact(tmp_path):
     """--no-resume deletes the old parts first: killed while deleting, and killed
     again while recomputing, the next plain run still ends with every row once."""

@@ -44,6 +44,7 @@ def holder(tmp_path):
     proc.stdout.close()
 
 
+@pytest.mark.spawns
 def test_second_writer_refuses_naming_the_holder(tmp_path, holder):
     out, proc = holder
     path = write_sweep(tmp_path, TOY_SWEEP)
@@ -52,6 +53,7 @@ def test_second_writer_refuses_naming_the_holder(tmp_path, holder):
     assert not list(out.glob("part-*.parquet"))  # it wrote nothing
 
 
+@pytest.mark.spawns
 def test_cli_second_writer_is_one_line_exit_2(tmp_path, holder, capsys):
     out, proc = holder
     path = write_sweep(tmp_path, TOY_SWEEP)
@@ -60,6 +62,7 @@ def test_cli_second_writer_is_one_line_exit_2(tmp_path, holder, capsys):
     assert rc == 2 and len(err) == 1 and f"pid {proc.pid}" in err[0]
 
 
+@pytest.mark.spawns
 def test_lock_is_released_when_its_holder_is_killed(tmp_path, holder):
     out, proc = holder
     os.kill(proc.pid, signal.SIGKILL)
@@ -71,6 +74,7 @@ def test_lock_is_released_when_its_holder_is_killed(tmp_path, holder):
     engine.run_sweep(path, out, quiet=True)
 
 
+@pytest.mark.spawns
 @pytest.mark.parametrize("second", [[], ["--no-resume"], ["--force"]])
 def test_two_concurrent_cli_runs_on_one_folder(tmp_path, second):
     """A second CLI run into a folder a first one is writing (stopped mid-run with
