@@ -68,6 +68,12 @@ def test_set_gives_the_dataset_of_the_file_that_fixes_it(tmp_path, capsys, sets,
     assert read_manifest(tmp_path / "file")["overrides"] == {}
     assert m["sweep_text"] == BASE  # the file as it is; the overrides are recorded beside it
     assert by_set.attrs["overrides"] == m["overrides"]  # in every part's metadata too
+    capsys.readouterr()
+    assert cli.main(["show", str(tmp_path / "set")]) == 0
+    shown = " ".join(f"--set {s}" for s in sets)
+    assert f"\noverrides: {shown}\n" in capsys.readouterr().out
+    assert cli.main(["show", str(tmp_path / "file")]) == 0
+    assert "overrides" not in capsys.readouterr().out
 
 
 def test_resume_with_another_set_or_none_is_refused_in_one_line(tmp_path, capsys):

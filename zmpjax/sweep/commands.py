@@ -96,7 +96,7 @@ def _show(args: argparse.Namespace) -> int:
     DataFrame gives (same row order, so the same float sums)."""
     import numpy as np
 
-    from zmpjax.sweep.storage import numpy_column, read_table
+    from zmpjax.sweep.storage import describe_sets, numpy_column, read_table
 
     table, a = read_table(args.dataset)
     n = table.num_rows
@@ -115,6 +115,8 @@ def _show(args: argparse.Namespace) -> int:
             file=out,
         )
     print(f"sha256: {a.get('sweep_sha256')}", file=out)
+    if a.get("overrides"):  # made with zmpjax sweep --set
+        print(f"overrides: {describe_sets(a['overrides'])}", file=out)
     cols = a.get("columns", {})
     present = set(table.column_names)
 

@@ -96,15 +96,6 @@ def _as_json(value: Any) -> str:
     return json.dumps(value, sort_keys=True, default=str)
 
 
-def describe_sets(overrides: dict[str, Any]) -> str:
-    """``--set`` overrides as a user typed them (``--set n_steps=2``), or ``no --set``."""
-    if not overrides:
-        return "no --set"
-    return " ".join(
-        f"--set {k}={v if isinstance(v, str) else json.dumps(v)}" for k, v in overrides.items()
-    )
-
-
 def made_before_new_defaults(sweep: Sweep, manifest: dict[str, Any]) -> bool:
     """Whether the folder's sweep (its ``manifest``) is ``sweep``, written by a zmpjax
     that had fewer parameters: the same text, chunk and ``--set`` overrides, every
@@ -260,8 +251,8 @@ class Dataset:
             elif manifest.get("chunk") != sweep.chunk:
                 what = f"results with chunk {manifest.get('chunk')} (now {sweep.chunk})"
             elif _as_json(manifest.get("overrides") or {}) != _as_json(sweep.overrides):
-                was, now = manifest.get("overrides") or {}, sweep.overrides
-                what = f"results made with {describe_sets(was)} (now {describe_sets(now)})"
+                was = storage.describe_sets(manifest.get("overrides") or {})
+                what = f"results made with {was} (now {storage.describe_sets(sweep.overrides)})"
             else:
                 what = "results made with different base-config values"
         raise ConfigError(

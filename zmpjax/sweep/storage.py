@@ -107,6 +107,16 @@ def read_manifest(folder: str | Path, damaged: str = "raise") -> dict[str, Any] 
     return manifest
 
 
+def describe_sets(overrides: dict[str, Any]) -> str:
+    """A dataset's ``--set`` overrides as a user types them (``--set n_steps=2``), or
+    ``no --set`` (refusals to resume, ``zmpjax show``)."""
+    if not overrides:
+        return "no --set"
+    return " ".join(
+        f"--set {k}={v if isinstance(v, str) else json.dumps(v)}" for k, v in overrides.items()
+    )
+
+
 def append_commit(folder: Path, index: int, rows: int, sha256: str) -> None:
     """Record a committed part (its chunk index, row count and SHA-256) in
     ``commits.jsonl``: one appended, fsynced line, O(1) however many chunks."""
