@@ -140,6 +140,7 @@ def test_numpy_column_matches_pyarrow(array):
     assert list(map(repr, got)) == list(map(repr, expected))  # repr: nan equals nan
 
 
+@pytest.mark.spawns
 def test_show_imports_neither_jax_nor_pandas(dataset):
     """The acceptance check of issue 26 point 3, in a fresh interpreter."""
     code = (
