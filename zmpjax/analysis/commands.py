@@ -65,6 +65,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run only this part (repeatable): chapter2, chapter3, pose, predictive, frontal, "
         "robustness",
     )
+    r.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        metavar="N",
+        help="parts run at once, one process each (default: the CPU cores, at most 2; 1: "
+        "one after the other)",
+    )
     r.set_defaults(func=_reproduce)
 
     from zmpjax.optimize.design_commands import register as register_design
@@ -128,6 +136,15 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def default_jobs() -> int:
+    """Parts of ``zmpjax reproduce`` run at once: the usable cores, at most 2 (each part's
+    sweeps already shard over every core; a second part compiles while the first runs)."""
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(2, cores or 1))
+
+
 def _reproduce(args: argparse.Namespace) -> int:
     import sys
 
@@ -144,6 +161,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         sweep_root=args.sweeps,
         tiny=args.tiny,
         parts=tuple(args.part) if args.part else None,
+        jobs=args.jobs if args.jobs is not None else default_jobs(),
     )
     print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

@@ -97,7 +97,7 @@ class ClaimSpec:
             self.agrees(facts),
             why,
             tuple(images),
-            self.thresholds,
+            dict(self.thresholds),  # a plain dict: a claim crosses process boundaries (pickle)
             self.mechanism,
         )
 

@@ -17,10 +17,12 @@ names itself on stderr when it starts and says how long it took
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from zmpjax._version import __version__
 from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive, robustness
+from zmpjax.analysis.report.claims import Section
 from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.steps import STEPS, step
 from zmpjax.analysis.report.sweeps import use_sweeps
@@ -37,6 +39,10 @@ LATER_PARTS = tuple(PARTS.values())[1:]
 TIERS = {False: "Full", True: "Quick (coarse grids)"}
 
 
+COST = ("chapter3", "robustness", "chapter2", "pose", "frontal", "predictive")
+"""The parts, longest first (quick run, 2 cores): the order they are handed to workers."""
+
+
 def reproduce(
     out: str | Path = "results/reproduce",
     quick: bool = False,
@@ -47,6 +53,7 @@ def reproduce(
     sweep_root: str | Path | None = None,
     tiny: bool = False,
     parts: tuple[str, ...] | None = None,
+    jobs: int = 1,
 ) -> Path:
     """Run every part of the report into ``out``; return the path of ``report.md``.
 
@@ -59,44 +66,110 @@ def reproduce(
     ``tiny``: every part on tiny grids (seconds a sweep; a check that an installation
     runs the whole pipeline, its verdicts mean nothing). ``parts``: names of
     :data:`PARTS` to run (default all; ValueError naming the known ones).
+    ``jobs``: parts run at once, each in its own process (:func:`run_parts`); 1: one
+    after the other in this process.
     """
     unknown = sorted(set(parts or ()) - set(PARTS))
     if unknown:
         raise ValueError(f"--part {unknown[0]}: unknown; known: {', '.join(PARTS)}")
+    if jobs < 1:
+        raise ValueError(f"--jobs {jobs}: must be >= 1")
     out = Path(out)
     t0 = time.perf_counter()
+    if sections is None:
+        sections = [f for name, f in PARTS.items() if name != "chapter2"]
+    todo = [*([chapter2.section] if parts is None or "chapter2" in parts else []), *sections]
+    if parts is not None:
+        todo = [f for f in todo if _name(f) in parts]
+    how = PartRun(out, quick, quiet, tiny, sweeps, sweep_root, progress)
     was, STEPS.enabled = STEPS.enabled, progress
     try:
         with use_sweeps(sweep_root):
-            return _reproduce(out, quick, quiet, sweeps, sections, tiny, parts, t0)
+            done = run_parts(todo, how, jobs)
+            return _render(out, quick, tiny, done, t0)
     finally:
         STEPS.enabled = was
 
 
-def _label(part) -> str:
-    return "part " + part.__module__.rsplit(".", 1)[-1]
+def _name(part) -> str:
+    return part.__module__.rsplit(".", 1)[-1]
 
 
-def _reproduce(out: Path, quick, quiet, sweeps, sections, tiny, parts, t0: float) -> Path:
-    if sections is None:
-        sections = [f for name, f in PARTS.items() if name != "chapter2"]
-    if parts is not None:
-        sections = [f for f in sections if f.__module__.rsplit(".", 1)[-1] in parts]
-    done, header = [], ""
-    if parts is None or "chapter2" in parts:
-        with step("part chapter2"):
-            done.append(chapter2.section(out, quick=quick, quiet=quiet, sweeps=sweeps, tiny=tiny))
+@dataclass(frozen=True)
+class PartRun:
+    """How every part of one report runs (the arguments of :func:`reproduce`)."""
+
+    out: Path
+    quick: bool
+    quiet: bool
+    tiny: bool = False
+    sweeps: str | Path | None = None  # chapter 2's sweep folder (tests)
+    root: str | Path | None = None  # the sweep folder in use (:func:`.sweeps.use_sweeps`)
+    progress: bool = False
+
+
+def run_part(part, how: PartRun) -> tuple[Section, float]:
+    """One part (in this process or a worker's): its section and wall seconds."""
+    STEPS.enabled = how.progress
+    kwargs: dict = dict(quick=how.quick, quiet=how.quiet)
+    if part is chapter2.section:
+        kwargs["sweeps"] = how.sweeps
+    if how.tiny:
+        kwargs["tiny"] = True
+    t0 = time.perf_counter()
+    with use_sweeps(how.root), step(f"part {_name(part)}"):
+        section = part(how.out, **kwargs)
+    return section, time.perf_counter() - t0
+
+
+def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
+    """Each part's (section, seconds), in ``todo``'s order.
+
+    With ``jobs`` > 1 the parts run in that many worker processes (spawned: JAX is not
+    fork-safe), longest first (:data:`COST`): XLA compiles a function on one core, and
+    the report is mostly compilation, so two parts compiling at once use both cores.
+    Every part writes its own datasets and figures, and each worker has this process's
+    CPU devices (``JAX_NUM_CPU_DEVICES`` in its environment: JAX reads it when the worker
+    imports it), so the datasets are those of a run in one process.
+    """
+    if jobs == 1 or len(todo) <= 1:
+        return [run_part(part, how) for part in todo]
+    import concurrent.futures
+    import multiprocessing
+    import os
+
+    import jax
+
+    order = sorted(todo, key=lambda f: COST.index(_name(f)) if _name(f) in COST else -1)
+    pool = concurrent.futures.ProcessPoolExecutor(
+        max_workers=min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn")
+    )
+    was = os.environ.get("JAX_NUM_CPU_DEVICES")
+    os.environ["JAX_NUM_CPU_DEVICES"] = str(len(jax.devices("cpu")))
+    try:
+        futures = {part: pool.submit(run_part, part, how) for part in order}
+        return [futures[part].result() for part in todo]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        if was is None:
+            os.environ.pop("JAX_NUM_CPU_DEVICES", None)
+        else:
+            os.environ["JAX_NUM_CPU_DEVICES"] = was
+
+
+def _render(out: Path, quick: bool, tiny: bool, done, t0: float) -> Path:
+    sections = [section for section, _ in done]
+    header = ""
+    first = sections[0] if sections else None
+    if first is not None and first.title == chapter2.TITLE:
         header = (
-            f"Chapter 2 took {time.perf_counter() - t0:.0f} s (its sweeps "
-            f"{done[0].timings['sweeps']:.0f} s). " + chapter2.HEADER
+            f"Chapter 2 took {done[0][1]:.0f} s (its sweeps {first.timings['sweeps']:.0f} s). "
+            + chapter2.HEADER
         )
-    for part in sections:
-        with step(_label(part)):
-            done.append(part(out, quick=quick, quiet=quiet, **({"tiny": True} if tiny else {})))
     tier = "Tiny (an installation check; verdicts mean nothing)" if tiny else TIERS[quick]
     header = (
         f"{tier} run, zmpjax {__version__}; whole run {time.perf_counter() - t0:.0f} s. " + header
     )
     with step("render report.md and report.html"):
-        md, _ = write_report(out, header, done)
+        md, _ = write_report(out, header, sections)
     return md

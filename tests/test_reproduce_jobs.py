@@ -1,0 +1,57 @@
+"""``zmpjax reproduce --jobs 2``: parts in worker processes give the report of one process.
+
+The workers are spawned processes with this process's CPU device count, so a part's
+datasets are those it writes in process, bit for bit, and the sections come back in
+the report's order whatever order the workers finish in.
+"""
+
+from __future__ import annotations
+
+import os
+
+import jax
+import numpy as np
+import pytest
+
+from zmpjax.analysis.report import frontal
+from zmpjax.analysis.report.claims import Claim, Section
+from zmpjax.analysis.report.reproduce import PartRun, run_parts
+from zmpjax.sweep.storage import load
+
+
+def where_am_i(out, *, quick, quiet, tiny=False):
+    """A part that says which process ran it and what JAX saw there."""
+    facts = f"{os.getpid()} {len(jax.devices('cpu'))} {jax.numpy.zeros(1).dtype}"
+    return Section("where", [Claim("pid", "", facts, True)], timings={"tiny": float(tiny)})
+
+
+@pytest.mark.spawns
+def test_parts_run_in_workers_with_this_processes_devices(tmp_path):
+    how = PartRun(tmp_path, quick=True, quiet=True, tiny=True)
+    done = run_parts([where_am_i, where_am_i], how, jobs=2)
+    assert len(done) == 2
+    for section, seconds in done:
+        pid, devices, dtype = section.claims[0].ours.split()
+        assert int(pid) != os.getpid() and seconds >= 0
+        assert int(devices) == len(jax.devices("cpu")) and dtype == "float64"
+        assert section.timings == {"tiny": 1.0}
+
+
+@pytest.mark.slow
+@pytest.mark.spawns
+def test_a_part_in_a_worker_writes_the_datasets_of_one_process(tmp_path):
+    alone = run_parts([frontal.section], PartRun(tmp_path / "alone", True, True, True), jobs=1)
+    pooled = run_parts(
+        [frontal.section, where_am_i], PartRun(tmp_path / "pooled", True, True, True), jobs=2
+    )
+    assert pooled[1][0].title == "where"  # the report's order, not the finishing order
+    a, b = (load(tmp_path / k / "data" / frontal.NAME) for k in ("alone", "pooled"))
+    assert len(a) == len(b) > 0
+    for col in a.columns:
+        x, y = a[col].to_numpy(), b[col].to_numpy()
+        if x.dtype.kind == "f":
+            np.testing.assert_array_equal(x, y, err_msg=col)  # bit for bit, NaN included
+        else:
+            assert (x == y).all(), col
+    claims = [(c.figure, c.agrees, c.ours) for c in alone[0][0].claims]
+    assert claims == [(c.figure, c.agrees, c.ours) for c in pooled[0][0].claims]
