@@ -1,7 +1,78 @@
-"""Shared test setup: float64 JAX (imported through zmpjax), headless matplotlib."""
+"""Shared test setup: float64 JAX, headless matplotlib, a persistent compilation cache,
+and the datasets that several test files read.
+
+Compilation cache: XLA compiles dominate the suite's time, and the same programs are
+compiled again by the processes that tests start (``python -m zmpjax.cli``, Dask
+workers, benchmark smoke runs) and by the next run. JAX's persistent compilation cache
+is set here, before any compile, to ``<rootdir>/.pytest_cache/jax/<CPU kind>``
+(:func:`zmpjax.sweep.xcache.machine_key`: XLA:CPU code is specific to the host's
+instruction set, NOTES.md), for this process through ``jax.config`` and for every child
+process through the environment: JAX's own variables (``JAX_COMPILATION_CACHE_DIR`` …,
+read when a child imports jax) and ``ZMPJAX_COMPILATION_CACHE`` (the folder Dask
+workers use, :func:`zmpjax.sweep.distributed.cache_dir`; its ``<CPU kind>`` subfolder
+is the same one). A cache entry is keyed by the program, the compile options, the XLA
+flags and the JAX version, so a hit is the executable XLA would build. A
+``ZMPJAX_COMPILATION_CACHE`` set by the caller wins; ``off`` turns the cache off.
+Tests that check the cache itself (test_compilation_cache, test_cluster_cli) pass
+their own folders.
+"""
+
+from __future__ import annotations
 
 import os
+from pathlib import Path
+
+import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import zmpjax  # noqa: F401  (enables jax_enable_x64)
+import jax
+
+import zmpjax  # noqa: F401  (jax_enable_x64, OPENBLAS_NUM_THREADS=1)
+from zmpjax.sweep.xcache import machine_key
+
+ROOT = Path(__file__).resolve().parents[1]
+ENGINE_CHECK = ROOT / "sweeps" / "engine_check.yaml"
+CACHE_ENV = "ZMPJAX_COMPILATION_CACHE"  # zmpjax.sweep.distributed.CACHE_ENV
+# compiles quicker than this are not written (nor worth a file each); the suite's long
+# compiles (push tests, MPC, QP) take 1-30 s
+MIN_COMPILE_S = 0.5
+
+
+def _use_compilation_cache() -> Path | None:
+    value = os.environ.get(CACHE_ENV, "")
+    if value.lower() == "off":
+        return None
+    base = Path(value).expanduser() if value else ROOT / ".pytest_cache" / "jax"
+    folder = base / machine_key()
+    folder.mkdir(parents=True, exist_ok=True)
+    os.environ[CACHE_ENV] = str(base)
+    os.environ["JAX_COMPILATION_CACHE_DIR"] = str(folder)
+    os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] = str(MIN_COMPILE_S)
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", MIN_COMPILE_S)
+    return folder
+
+
+COMPILATION_CACHE = _use_compilation_cache()
+
+
+@pytest.fixture(scope="session")
+def engine_check_cli(tmp_path_factory):
+    """``zmpjax sweep sweeps/engine_check.yaml`` (2,160 cart_walking configurations) run
+    once per session as a user runs it, in a new process from the checkout: (its
+    dataset folder, the completed process). tests/test_sweep_cart.py checks the run,
+    tests/test_robustness.py compares the robustness sweep of the same grid with it."""
+    import subprocess
+    import sys
+
+    out = tmp_path_factory.mktemp("engine_check") / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "zmpjax.cli", "sweep", str(ENGINE_CHECK), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr
+    return out, proc

@@ -22,17 +22,19 @@ STAND = dict(n_steps=0, accel_step_time=0.0, stop_step_time=0.0, settle_time=3.0
 
 
 @pytest.fixture(scope="module")
-def engine_check(tmp_path_factory):
-    """sweeps/engine_check.yaml binary (cart_walking) and as robustness, row-aligned."""
-    tmp = tmp_path_factory.mktemp("engine_check")
+def engine_check(engine_check_cli, tmp_path_factory):
+    """sweeps/engine_check.yaml binary (cart_walking; the session's CLI run, conftest.py)
+    and as robustness (in process), row-aligned."""
+    tmp = tmp_path_factory.mktemp("engine_check_robustness")
     paths = (
-        run_sweep(ROOT / "sweeps" / "engine_check.yaml", tmp / "binary"),
+        engine_check_cli[0],
         run_sweep(ROOT / "sweeps" / "engine_check_robustness.yaml", tmp / "rob"),
     )
     b, r = (load(p).sort_values("config_id").reset_index(drop=True) for p in paths)
     return b, r, paths
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(engine_check):
     b, r, _ = engine_check
@@ -47,6 +49,7 @@ def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(engine_
     np.testing.assert_allclose(r.worst_zmp_margin, b.worst_zmp_margin, rtol=0, atol=1e-12)
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_bounds_at_the_sweeps_level_equal_the_binary_table(engine_check):
     """``zmpjax bounds --level ρ`` on the robustness dataset = ``zmpjax bounds`` on the
@@ -72,6 +75,7 @@ def test_bounds_at_the_sweeps_level_equal_the_binary_table(engine_check):
     assert f.n_inside.iloc[2] == want.n_inside
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_bounds_level_bad_input_is_one_line(engine_check, capsys):
     from zmpjax.cli import main
@@ -92,6 +96,7 @@ def test_bounds_level_bad_input_is_one_line(engine_check, capsys):
     assert "| 0.99 |" in capsys.readouterr().out
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_plot_all_on_a_robustness_dataset_adds_the_robustness_maps(engine_check, tmp_path):
     from zmpjax.cli import main

@@ -5,9 +5,6 @@ once, and its rows equal per-configuration (unbatched) scenario results."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import jax
@@ -19,25 +16,16 @@ from zmpjax.scenarios import get_scenario
 from zmpjax.sweep.storage import load
 
 ROOT = Path(__file__).parents[1]
-SWEEP = ROOT / "sweeps" / "engine_check.yaml"
 
 
 @pytest.fixture(scope="module")
-def dataset(tmp_path_factory):
-    out = tmp_path_factory.mktemp("engine_check") / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "zmpjax.cli", "sweep", str(SWEEP), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        cwd=ROOT,
-        env={**os.environ},
-    )
-    assert proc.returncode == 0, proc.stderr
+def dataset(engine_check_cli):
+    out, proc = engine_check_cli  # the CLI run (conftest.py), shared with test_robustness.py
     assert proc.stderr == ""  # no progress bar off a terminal
     return out, load(out)
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_engine_check_runs_complete_and_compiles_once(dataset):
     out, df = dataset
@@ -78,6 +66,7 @@ def _assert_row_equals(df, i: int, out: dict) -> None:
             assert got.item() == want, name
 
 
+@pytest.mark.spawns
 @pytest.mark.slow
 def test_engine_check_rows_equal_per_configuration_runs(dataset):
     out, df = dataset
