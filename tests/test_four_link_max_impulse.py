@@ -7,7 +7,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
+from zmpjax.models.poses import reference_pose
 from zmpjax.scenarios import four_link_impulse as imp
 from zmpjax.scenarios import four_link_max_impulse as mi
 from zmpjax.sweep.execute import run_one
@@ -116,17 +118,29 @@ def test_static_sizes_and_check():
         mpc_ts=0.02,
         mpc_relinearise_every=1,
         mpc_qp_backend="dual",
-        impulse_point="torso",
     )
     with pytest.raises(ValueError, match="direction"):
         mi.SCENARIO.columns({"direction": 0})
     mixed = dict(cols, controller=np.array(["atr", "mfc"]))
     with pytest.raises(ValueError, match="static"):
         mi.static_sizes(mixed)
-    with pytest.raises(ValueError, match="impulse_point is static"):
-        mi.static_sizes(dict(cols, impulse_point=np.array(["torso", "com"])))
+    # the impulse point is a traced category: both points share one compiled sweep group
+    both = dict(cols, impulse_point=np.array(["torso", "com"]))
+    assert mi.static_sizes(both) == mi.static_sizes(cols)
     p = mi.make_params(cols)
     assert dataclasses.replace(p, controller="mfc").controller == "mfc"
+
+
+def test_traced_impulse_point_is_the_named_one():
+    """The sweep's category code (traced) selects the Jacobian the name selects: equal to
+    rounding (XLA fuses the program with both Jacobians differently, ~1e-16 rad/s), and
+    the two points differ by far more."""
+    q = reference_pose(0.7, fl.DEFAULT)
+    for code, name in enumerate(fl.IMPULSE_POINTS):
+        named = jax.jit(lambda p, n=name: fl.impulse_velocity(q, p, fl.DEFAULT, n))(12.5)
+        traced = jax.jit(lambda p, c: fl.impulse_velocity(q, p, fl.DEFAULT, c))(12.5, code)
+        np.testing.assert_allclose(np.asarray(traced), np.asarray(named), rtol=1e-14, atol=1e-15)
+    assert not np.allclose(*(fl.impulse_velocity(q, 12.5, fl.DEFAULT, n) for n in ("torso", "com")))
 
 
 @pytest.mark.parametrize("point", ["torso", "com"])

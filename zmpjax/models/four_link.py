@@ -330,15 +330,21 @@ IMPULSE_POINTS = ("torso", "com")  # torso CoM (appendix C's centre of body), wh
 
 
 def impulse_velocity(
-    q: Array, p: Array, params: FourLinkParams = DEFAULT, point: str = "torso"
+    q: Array, p: Array, params: FourLinkParams = DEFAULT, point: str | Array = "torso"
 ) -> Array:
     """Joint-velocity jump Δq̇ (4,) [rad/s] from a horizontal impulse p () [kg m/s]
-    at ``point`` (:data:`IMPULSE_POINTS`, static): on the torso CoM, Δq̇ = M⁻¹ J_c3ᵀ
-    [p, 0] (appendix C, SPEC §3.2); ``"com"``: on the whole-body CoM, M⁻¹ J_comᵀ [p, 0]
-    (a point-mass push: the ankle angular momentum becomes −p y_CoM, as the cart's)."""
-    if point not in IMPULSE_POINTS:
-        raise ValueError(f"impulse point {point!r}: one of {IMPULSE_POINTS}")
-    J = torso_jacobian(q, params) if point == "torso" else com_jacobian(q, params)
+    at ``point``: on the torso CoM, Δq̇ = M⁻¹ J_c3ᵀ [p, 0] (appendix C, SPEC §3.2);
+    ``"com"``: on the whole-body CoM, M⁻¹ J_comᵀ [p, 0] (a point-mass push: the ankle
+    angular momentum becomes −p y_CoM, as the cart's). ``point``: a name of
+    :data:`IMPULSE_POINTS`, or its index () as a traced array (a sweep's category
+    column), which selects between both Jacobians element by element."""
+    if isinstance(point, str):
+        if point not in IMPULSE_POINTS:
+            raise ValueError(f"impulse point {point!r}: one of {IMPULSE_POINTS}")
+        J = torso_jacobian(q, params) if point == "torso" else com_jacobian(q, params)
+    else:
+        at_com = jnp.asarray(point) == IMPULSE_POINTS.index("com")
+        J = jnp.where(at_com, com_jacobian(q, params), torso_jacobian(q, params))
     gen = J[..., 0, :] * jnp.asarray(p)[..., None]  # Jᵀ [p, 0]
     phi = _absolute(q)
     D, _ = _abs_dynamics(phi, [jnp.zeros_like(phi[0])] * N_LINKS, params)

@@ -36,7 +36,6 @@ from zmpjax.sim.four_link import (
     make_controller,
     rollout,
     standing,
-    static_value,
     verdict,
 )
 
@@ -53,9 +52,7 @@ class FourLinkImpulseParams:
     controller: str = param("mfc", "", "four-link controller", choices=CHOICES, static=True)
     com_height: Array = param(0.7, "m", "CoM height y_c of the pose", low=0.55, high=0.85)
     impulse: Array = param(5.0, "kg m/s", "horizontal impulse on the torso CoM", low=-500, high=500)
-    impulse_point: str = param(
-        "torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS, static=True
-    )
+    impulse_point: Array = param("torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS)
     control: ControlTuning = group(ControlTuning)
     sim_dt: Array = param(0.001, "s", "RK4 step", low=1e-4, high=0.005)
     sim_time: Array = param(2.0, "s", "simulated time after the impulse", low=0.1, high=20.0)
@@ -73,9 +70,7 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
         float(np.max(np.asarray(c["sim_time"], float) / np.asarray(c["sim_dt"], float))) - 1e-9
     )
     sub = out["mpc_substeps"] if out["controller"] == "mpc" else 1
-    return dict(
-        out, impulse_point=static_value(c, "impulse_point"), n_steps=sub * math.ceil(n / sub)
-    )
+    return dict(out, n_steps=sub * math.ceil(n / sub))
 
 
 def simulate(p: FourLinkImpulseParams):

@@ -45,7 +45,7 @@ from zmpjax.models.poses import reference_pose
 from zmpjax.params import group, param, static_field
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim import four_link_push as push
-from zmpjax.sim.four_link import ControlTuning, control_static, make_controller, static_value
+from zmpjax.sim.four_link import ControlTuning, control_static, make_controller
 
 CHOICES = ("mfc", "atr", "mpc")
 POS = dict(low=0.0, low_open=True)
@@ -60,9 +60,7 @@ class MaxImpulseParams:
     controller: str = param("atr", "", "four-link controller", choices=CHOICES, static=True)
     com_height: Array = param(0.7, "m", "CoM height y_c of the pose", low=0.55, high=0.85)
     direction: Array = param(1, "", "+1 forward (+x) or -1 backward push", low=-1, high=1)
-    impulse_point: str = param(
-        "torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS, static=True
-    )
+    impulse_point: Array = param("torso", "", "where the impulse hits", choices=fl.IMPULSE_POINTS)
     impulse_max: Array = param(150.0, "kg m/s", "upper end of the bisection", **POS)
     resolution: Array = param(0.1, "kg m/s", "bisection resolution", low=1e-3, high=10.0)
     control: ControlTuning = group(ControlTuning)
@@ -90,7 +88,6 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
     ratio = np.asarray(c["impulse_max"], float) / np.asarray(c["resolution"], float)
     return dict(
         control_static(c, CHOICES, c["sim_dt"]),
-        impulse_point=static_value(c, "impulse_point"),
         n_steps=math.ceil(float(np.max(n)) - 1e-9),
         n_bisect=max(1, math.ceil(math.log2(float(np.max(ratio))) - 1e-9)),
     )

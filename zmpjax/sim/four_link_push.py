@@ -36,11 +36,12 @@ def survives(
     dt: Array,
     joint_tolerance: Array,
     params: FourLinkParams = fl.DEFAULT,
-    point: str = "torso",
+    point: str | Array = "torso",
     zmp_tolerance: Array = 0.0,
 ) -> Array:
     """Stable () after a signed impulse [kg m/s] on the torso CoM of pose q_pose (4,) [rad]
-    (or on ``point`` of :data:`zmpjax.models.four_link.IMPULSE_POINTS`, static);
+    (or on ``point``, a name of :data:`zmpjax.models.four_link.IMPULSE_POINTS` or its traced
+    index, :func:`zmpjax.models.four_link.impulse_velocity`);
     zmp_tolerance [m]: how far the ZMP may leave the RoT (0: the strict test).
 
     name: the controller (:data:`~zmpjax.sim.four_link.CONTROLLERS`), ctrl its
