@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.collections import LineCollection
 
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.scenarios import get_scenario
@@ -44,6 +45,18 @@ def _recorded(overrides: dict) -> tuple[dict, dict]:
     scenario = get_scenario("cart_walking")
     values = {**scenario.defaults(), **overrides}
     return values, run_one(scenario, overrides, record=True)
+
+
+def _runs(ax, t: np.ndarray, runs: np.ndarray, color: str, lw: float, alpha: float) -> None:
+    """The pushed runs (columns of ``runs`` over ``t``) as one collection, rasterised in
+    vector output: a walk's hundreds of runs drew 4-8 s per figure as separate lines, most
+    of it writing their points into the PDF; the PNG is drawn the same either way."""
+    segments = np.stack([np.broadcast_to(t[:, None], runs.shape), runs], axis=-1)
+    lines = LineCollection(
+        segments.transpose(1, 0, 2), colors=color, linewidths=lw, alpha=alpha, rasterized=True
+    )
+    ax.add_collection(lines)
+    ax.autoscale_view()
 
 
 def fig_2_6a(out_dir, **overrides) -> list[Path]:
@@ -94,9 +107,9 @@ def plot_walking(
         _rot(ax, t, pat)
         runs = np.asarray(traj[key])[:end, :-1]
         ok = valid & ~failed
-        ax.plot(t, runs[:, ok], color="tab:blue", lw=0.3, alpha=0.25)
+        _runs(ax, t, runs[:, ok], color="tab:blue", lw=0.3, alpha=0.25)
         if np.any(valid & failed):
-            ax.plot(t, runs[:, valid & failed], color="tab:red", lw=0.5, alpha=0.6)
+            _runs(ax, t, runs[:, valid & failed], color="tab:red", lw=0.5, alpha=0.6)
         ax.plot([], [], color="tab:blue", lw=1, label=f"{label}, survived pushes ({int(ok.sum())})")
         ax.plot(
             [],
