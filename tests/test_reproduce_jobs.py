@@ -7,7 +7,9 @@ the report's order whatever order the workers finish in.
 
 from __future__ import annotations
 
+import ast
 import os
+import time
 
 import jax
 import numpy as np
@@ -16,6 +18,7 @@ import pytest
 from zmpjax.analysis.report import frontal
 from zmpjax.analysis.report.claims import Claim, Section
 from zmpjax.analysis.report.reproduce import PartRun, run_parts
+from zmpjax.analysis.report.steps import quiet, step
 from zmpjax.sweep.storage import load
 
 
@@ -23,6 +26,50 @@ def where_am_i(out, *, quick, quiet, tiny=False):
     """A part that says which process ran it and what JAX saw there."""
     facts = f"{os.getpid()} {len(jax.devices('cpu'))} {jax.numpy.zeros(1).dtype}"
     return Section("where", [Claim("pid", "", facts, True)], timings={"tiny": float(tiny)})
+
+
+def busy(out, *, quick, quiet, tiny=False):
+    """A part that computes in 50 ms steps for 3 s; its (start, end) of each."""
+    spans, t_end = [], time.time() + 3.0
+    (out / "busy-started").touch()
+    while time.time() < t_end:
+        with step("tick"):
+            t0 = time.time()
+            time.sleep(0.05)
+            spans.append((t0, time.time()))
+    return Section("busy", [Claim("spans", "", repr(spans), True)])
+
+
+def timing(out, *, quick, quiet, tiny=False):
+    """A part that asks for the machine alone, 0.5 s after the busy part started, for 0.5 s;
+    its window."""
+    while not (out / "busy-started").exists():
+        time.sleep(0.01)
+    time.sleep(0.5)
+    with quiet_window():
+        q0 = time.time()
+        time.sleep(0.5)
+        q1 = time.time()
+    return Section("timing", [Claim("window", "", repr((q0, q1)), True)])
+
+
+quiet_window = quiet  # the part's keyword argument ``quiet`` shadows the name inside
+
+
+@pytest.mark.spawns
+def test_a_quiet_window_has_no_other_part_computing(tmp_path):
+    """steps.quiet: while one worker times, the other waits at its next step."""
+    (busy_part, _), (timing_part, _) = run_parts(
+        [busy, timing], PartRun(tmp_path, quick=True, quiet=True), jobs=2
+    )
+    spans = ast.literal_eval(busy_part.claims[0].ours)
+    q0, q1 = ast.literal_eval(timing_part.claims[0].ours)
+    assert q1 - q0 >= 0.5
+    before = [s for s in spans if s[1] <= q0]
+    after = [s for s in spans if s[0] >= q1]
+    assert before and after  # the busy part computed on both sides of the window
+    assert len(before) + len(after) == len(spans), "a step computed inside the window"
+    assert not list(tmp_path.glob(".*.lock"))  # the locks are cleaned up
 
 
 @pytest.mark.spawns

@@ -237,8 +237,8 @@ def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, 
         f"One {T_SIM:.0f} s MPC run at most {single:.3f} s (≥ {speedup:.0f}× faster than the "
         f"thesis's 10.3 / 14.6 s; target ≥ 100×), amortised {amort['mpc'][0]:.2f} s per run in a "
         f"batch of {amort['mpc'][1]}; MFC {track['times']['mfc'] * 1e3:.1f} ms single, "
-        f"{amort['mfc'][0] * 1e3:.2f} ms amortised (single runs: CPU time of this process; "
-        "amortised: a sweep's wall time per run, this machine; benchmarks/bench_mpc.py)."
+        f"{amort['mfc'][0] * 1e3:.2f} ms amortised (CPU, this machine, single runs with no "
+        "other report part computing; benchmarks/bench_mpc.py)."
     )
     return TABLE_3_2.judge(dict(speedup=speedup), ours), "\n".join(rows)
 

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from zmpjax.analysis.plotting import save_figure
+from zmpjax.analysis.report.steps import quiet
 from zmpjax.control.zmp_limit import omega
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
@@ -43,21 +44,21 @@ MPC_SINGLE = {"controller": "mpc", "mpc_qp_shortcut": True}
 
 
 def _timed(scenario, overrides: dict, repeats: int = 3):
-    """(record as an attribute namespace, median seconds of one run) of one configuration
-    through :func:`zmpjax.sweep.engine.run_one` (the first call compiles).
+    """(record as an attribute namespace, median wall seconds of one run) of one
+    configuration through :func:`zmpjax.sweep.engine.run_one` (the first call compiles).
 
-    The seconds are this process's CPU time (``time.process_time``: every thread of it),
-    not wall time: ``zmpjax reproduce`` runs two parts at once, and another process's
-    load stretches a run's wall time but not its CPU time. On an idle machine a run's CPU
-    time equals its wall time where its work is serial and exceeds it where XLA spreads
-    it over threads, so the Table 3.2 speed-up is, if anything, understated.
+    The timed runs hold the report's quiet window (:func:`.steps.quiet`): with two parts
+    at once (``zmpjax reproduce --jobs 2``) the other part waits at its next step, so the
+    time is that of a lone run on this machine (another process's load had made a quick
+    run read 47-63x instead of >= 100x, flipping the Table 3.2 verdict).
     """
     rec = run_one(scenario, overrides)
     times = []
-    for _ in range(repeats):
-        t0 = time.process_time()
-        run_one(scenario, overrides)
-        times.append(time.process_time() - t0)
+    with quiet():
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            run_one(scenario, overrides)
+            times.append(time.perf_counter() - t0)
     return SimpleNamespace(**rec), float(np.median(times))
 
 

@@ -24,7 +24,7 @@ from zmpjax._version import __version__
 from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive, robustness
 from zmpjax.analysis.report.claims import Section
 from zmpjax.analysis.report.render import write_report
-from zmpjax.analysis.report.steps import STEPS, step
+from zmpjax.analysis.report.steps import STEPS, TURNS, step
 from zmpjax.analysis.report.sweeps import use_sweeps
 
 PARTS = {  # the report's parts by name, in the report's order (``--part NAME``)
@@ -108,17 +108,24 @@ class PartRun:
     progress: bool = False
 
 
-def run_part(part, how: PartRun) -> tuple[Section, float]:
-    """One part (in this process or a worker's): its section and wall seconds."""
+def run_part(part, how: PartRun, worker: bool = False) -> tuple[Section, float]:
+    """One part (in this process, or a worker's: it then computes under the report's
+    :data:`.steps.TURNS`, so that a timing can have the machine alone): its section and
+    wall seconds."""
     STEPS.enabled = how.progress
+    if worker:
+        TURNS.attach(Path(how.out))
     kwargs: dict = dict(quick=how.quick, quiet=how.quiet)
     if part is chapter2.section:
         kwargs["sweeps"] = how.sweeps
     if how.tiny:
         kwargs["tiny"] = True
     t0 = time.perf_counter()
-    with use_sweeps(how.root), step(f"part {_name(part)}"):
-        section = part(how.out, **kwargs)
+    try:
+        with use_sweeps(how.root), step(f"part {_name(part)}"):
+            section = part(how.out, **kwargs)
+    finally:
+        TURNS.detach()
     return section, time.perf_counter() - t0
 
 
@@ -147,10 +154,12 @@ def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
     was = os.environ.get("JAX_NUM_CPU_DEVICES")
     os.environ["JAX_NUM_CPU_DEVICES"] = str(len(jax.devices("cpu")))
     try:
-        futures = {part: pool.submit(run_part, part, how) for part in order}
+        futures = {part: pool.submit(run_part, part, how, True) for part in order}
         return [futures[part].result() for part in todo]
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        for lock in (".turns.lock", ".quiet.lock"):  # the workers' (steps.Turns)
+            (Path(how.out) / lock).unlink(missing_ok=True)
         if was is None:
             os.environ.pop("JAX_NUM_CPU_DEVICES", None)
         else:
