@@ -80,7 +80,7 @@ def main() -> None:
     for jobs in a.jobs:
         with tempfile.TemporaryDirectory() as tmp:
             r = results[jobs] = run(a.tier, jobs, Path(tmp), a.part)
-        base = results[a.jobs[0]]["wall"]
+        base = results[a.jobs[0]]["wall"]  # the first listed is the reference
         parts = ", ".join(f"{k} {v:.0f}" for k, v in r["parts"].items())
         print(
             f"{jobs} | {r['wall']:.0f} | {r['cpu']:.0f} | {r['compile']:.0f} | {r['exec']:.0f} | "

@@ -16,6 +16,7 @@ names itself on stderr when it starts and says how long it took
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -137,7 +138,8 @@ def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
     the report is mostly compilation, so two parts compiling at once use both cores.
     Every part writes its own datasets and figures, and each worker has this process's
     CPU devices (``JAX_NUM_CPU_DEVICES`` in its environment: JAX reads it when the worker
-    imports it), so the datasets are those of a run in one process.
+    imports it), so the datasets are those of a run in one process. Progress is the step
+    lines (each part, each sweep); the sweeps' bars are off.
     """
     if jobs == 1 or len(todo) <= 1:
         return [run_part(part, how) for part in todo]
@@ -148,6 +150,7 @@ def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
     import jax
 
     order = sorted(todo, key=lambda f: COST.index(_name(f)) if _name(f) in COST else -1)
+    how = dataclasses.replace(how, quiet=True)  # two progress bars would garble a terminal
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn")
     )
