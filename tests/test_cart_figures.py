@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
+
 import zmpjax  # noqa: F401  (float64)
 from zmpjax.analysis.cart_figures import single_support_figures
 
 
+@pytest.mark.slow
 def test_single_support_figures_written(tmp_path):
     paths = single_support_figures(tmp_path)
     names = sorted(p.name for p in paths)

@@ -44,6 +44,7 @@ def result():
     return design(_config(), level=0.5, box=BOX, rounds=1, coarse=dict.fromkeys(BOX, 2))
 
 
+@pytest.mark.slow
 def test_design_returns_verified_fastest_gaits_and_the_front(result):
     g = result.gaits
     assert result.message is None and len(result.best) > 0

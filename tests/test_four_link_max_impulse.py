@@ -143,6 +143,7 @@ def test_traced_impulse_point_is_the_named_one():
     assert not np.allclose(*(fl.impulse_velocity(q, 12.5, fl.DEFAULT, n) for n in ("torso", "com")))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("point", ["torso", "com"])
 def test_mfc_limit_is_the_first_step_zmp(point):
     """MFC fails at the first control step: its largest admissible impulse is where the

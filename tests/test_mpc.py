@@ -89,6 +89,7 @@ def _reference_qp(P, q, G, h):
     raise AssertionError("active-set polish did not converge")
 
 
+@pytest.mark.slow
 def test_qp_matches_scipy_on_sampled_mpc_problems():
     rng = np.random.default_rng(1)
     n = 100
@@ -146,6 +147,7 @@ def _sampled_states(n, seed):
     return q, v + rng.normal(0, 0.2, (n, 4))
 
 
+@pytest.mark.slow
 def test_discretisation_is_scipys_expm():
     """(A_d, B_d, h_d) against SciPy's expm of the unscaled augmented matrix
     [[A, B, h], [0, 0, 0]] T_s, block by block (the affine column is scaled by a power of
@@ -165,6 +167,7 @@ def test_discretisation_is_scipys_expm():
             assert np.max(np.abs(np.asarray(got) - ref)) <= 1e-12 * np.max(np.abs(ref)), i
 
 
+@pytest.mark.slow
 def test_terminal_weight_is_scipys_dare():
     """Q_N by SDA doublings (stopped once an update is under mpc.DARE_TOL, at most
     mpc.DARE_DOUBLINGS) vs SciPy's Schur-method DARE on the discretised linearisations of
@@ -250,6 +253,7 @@ def _check_condensed(ctrl, q, v, rng, start=None):
         np.testing.assert_allclose(G @ U - hv, rows, rtol=1e-9, atol=1e-9 * np.max(np.abs(hv)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["dual", "native"])
 def test_condensed_qp_is_the_simulated_cost_and_zmp_rows(backend):
     """½UᵀPU + qᵀU equals J(U) − J(0) of the horizon simulated step by step in NumPy
@@ -266,6 +270,7 @@ def test_condensed_qp_is_the_simulated_cost_and_zmp_rows(backend):
         _check_condensed(_with(ctrl, terminal="q"), q[0], v[0], rng)
 
 
+@pytest.mark.slow
 def test_native_condensing_equals_the_python_to_rounding():
     """The kernel's (P, q, G, h) against :func:`mpc.build_qp_tracking`'s XLA path, on 40
     sampled states, single (unbatched) and under ``vmap``: within 1e-12 of each array's
@@ -301,6 +306,7 @@ def test_native_condensing_equals_the_python_to_rounding():
             np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * np.max(np.abs(np.asarray(a))))
 
 
+@pytest.mark.slow
 def test_held_linearisation_is_the_affine_model_from_the_current_state():
     """relinearise_every > 1: the QP of a linearisation about (q, v), held and started from
     a later state (q₀, v₀) (the free response x̄ + A_d^k (x₀ − x_lin)), is the horizon of
@@ -321,6 +327,7 @@ def _quadprog(P, qv, G, h):
     return quadprog.solve_qp(P, -qv, -G.T, -h, 0)[0]
 
 
+@pytest.mark.slow
 def test_relinearise_every_holds_the_linearisation_for_k_samples():
     """A 30 kg m/s push, 9 samples with relinearise_every 1 and 3: each torque is the first
     input of the QP built by hand (linearised every sample, or at samples 0, 3, 6 and held,
@@ -378,6 +385,7 @@ def test_held_linearisation_is_a_branch_under_vmap():
     assert not top_level_cond(jax.make_jaxpr(jax.vmap(one))(v, jnp.arange(8)))
 
 
+@pytest.mark.slow
 def test_horizon_and_sample_time_are_tuning_parameters():
     """mpc_horizon / mpc_ts (issue 17's screen): the controller reads N and T_s from its
     tuning, and a T_s that the RK4 step does not divide is refused with its column named."""

@@ -76,6 +76,7 @@ def test_gradient_matches_finite_differences(name):
     np.testing.assert_allclose(grad, fd, rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_adam_decreases_the_surrogate_on_a_fixed_seed():
     h = 0.7
     u0 = np.concatenate(
@@ -116,6 +117,7 @@ def test_config_errors_are_one_line_and_name_the_key(tmp_path):
     assert "\n" not in str(e.value)
 
 
+@pytest.mark.slow
 def test_optimize_pose_cli_writes_summary_and_figures(tmp_path, capsys):
     from zmpjax.cli import main
 

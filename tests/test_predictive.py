@@ -91,6 +91,7 @@ def test_long_horizon_matches_kajita_preview():
     assert np.max(np.abs(kajita @ C - pat.zmp)) < 0.05 * R_HALF
 
 
+@pytest.mark.slow
 def test_closed_loop_radius_short_horizon_diverges():
     """Eq. 10 without terminal cost: 1.2 s at R/Q 1e-6 diverges (radius > 1), 1.6 s does not,
     and the radius predicts the simulated growth of the pattern."""

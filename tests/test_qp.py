@@ -103,6 +103,7 @@ def mpc_case():
     return ctrl, data, warm_iters, np.array(refs)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
 def test_mpc_qps_match_quadprog_cold_and_warm(mpc_case, backend):
     ctrl, data, warm_iters, refs = mpc_case
@@ -179,6 +180,7 @@ def generator_case():
     return (H, q, G, h), np.array([reference(H[i], q[i], G[i], h[i]) for i in range(len(H))])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
 def test_generator_qps_match_quadprog(generator_case, backend):
     (H, q, G, h), refs = generator_case
@@ -305,6 +307,7 @@ def assert_same_solution(k, d):
     np.testing.assert_allclose(np.asarray(k.lam), np.asarray(d.lam), rtol=0, atol=1e-9 * lam_scale)
 
 
+@pytest.mark.slow
 def test_native_equals_dual_to_rounding(mpc_case, generator_case):
     """The kernel is the dual algorithm step for step: the same status, the same number of
     factorisations and the same x and λ to rounding, cold and warm, on the sampled QPs."""
@@ -318,6 +321,7 @@ def test_native_equals_dual_to_rounding(mpc_case, generator_case):
             assert_same_solution(k, d)
 
 
+@pytest.mark.slow
 def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case):
     """The kernel's one-problem path (W = 1: the factorisation vectorised within the problem,
     what an unbatched run calls) against the XLA dual path, each QP solved alone: the same

@@ -40,6 +40,7 @@ def spd(rng, *shape):
     return A @ np.swapaxes(A, -1, -2) + n * np.eye(n)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lanes", [(1,), (40,), (2, 3, 7)])
 @pytest.mark.parametrize("n", [8, 30, 60])
 def test_values_and_inline_batches(lanes, n):

@@ -3,6 +3,7 @@
 import re
 from pathlib import Path
 
+import pytest
 import yaml
 
 from zmpjax.analysis.report.chapter2 import SWEEPS, TITLE
@@ -35,6 +36,7 @@ def tiny_sweeps(folder: Path) -> Path:
     return folder
 
 
+@pytest.mark.slow
 def test_reproduce_writes_every_section(tmp_path, capfd):
     report = reproduce(
         tmp_path / "out",

@@ -1,8 +1,11 @@
 """Report section of the frontal plane (tiny mode: seconds, not minutes)."""
 
+import pytest
+
 from zmpjax.analysis.report.frontal import TITLE, section
 
 
+@pytest.mark.slow
 def test_frontal_section(tmp_path):
     s = section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == TITLE

@@ -1,8 +1,11 @@
 """The "Beyond the thesis: pose optimisation" report section (tiny mode): claims, images, table."""
 
+import pytest
+
 from zmpjax.analysis.report import pose
 
 
+@pytest.mark.slow
 def test_section_has_claims_images_and_table(tmp_path):
     s = pose.section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == "Beyond the thesis: pose optimisation"

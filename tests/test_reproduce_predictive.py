@@ -1,8 +1,11 @@
 """Report section of the second paper's predictive generator (tiny mode: seconds, not minutes)."""
 
+import pytest
+
 from zmpjax.analysis.report.predictive import TITLE, section
 
 
+@pytest.mark.slow
 def test_predictive_section(tmp_path):
     s = section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == TITLE

@@ -1,8 +1,11 @@
 """Report section "how much push each gait takes" (issue 15; tiny mode: a 16-gait grid)."""
 
+import pytest
+
 from zmpjax.analysis.report.robustness import TITLE, section
 
 
+@pytest.mark.slow
 def test_robustness_section(tmp_path):
     s = section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == TITLE

@@ -165,6 +165,7 @@ def test_frontal_mirror_symmetry():
     assert np.abs(a[0] - a[1]).max() > 0.05  # not trivially symmetric on one foot
 
 
+@pytest.mark.slow
 def test_3d_is_the_weaker_plane():
     kw = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, accel_step_time=1.0)
     sc = SCENARIOS["cart_walking_3d_robustness"]

@@ -111,6 +111,7 @@ def cases():
     return results
 
 
+@pytest.mark.slow
 def test_bisection_agrees_with_a_brute_force_scan(cases):
     """Monotone pairs: the scan's first failing size f satisfies lo < f ≤ lo + TOL +
     grid step (lo the bisection's largest surviving push). Non-monotone pairs
@@ -149,6 +150,7 @@ def test_bisection_agrees_with_a_brute_force_scan(cases):
     assert width <= 0.02  # pockets are narrow bands at the threshold (a finding)
 
 
+@pytest.mark.slow
 def test_binary_runs_of_the_profile_equal_the_scan(cases):
     """The profile's first evaluation is the binary test (a = impulse_scale = 0.99)."""
     n = 0
