@@ -1,50 +1,20 @@
 """``reproduce`` end to end on tiny grids: every section, a verdict each, embedded images."""
 
 import re
-from pathlib import Path
 
 import pytest
-import yaml
 
-from zmpjax.analysis.report.chapter2 import SWEEPS, TITLE
+from zmpjax.analysis.report.chapter2 import TITLE
 from zmpjax.analysis.report.claims import Claim, Section
 from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.reproduce import reproduce
-from zmpjax.analysis.report.sweeps import sweep_dir
-
-SHORT = dict(n_steps=1, settle_time=1.5, impulse_every=0.25)
-
-
-def tiny_sweeps(folder: Path) -> Path:
-    """The quick sweep files with every axis cut to its first two values and short walks."""
-    folder.mkdir()
-    for name in SWEEPS:
-        spec = yaml.safe_load((sweep_dir(quick=True) / f"{name}.yaml").read_text())
-        spec["config"] = str((sweep_dir(quick=True) / spec["config"]).resolve())
-        for axis, rule in spec.get("grid", {}).items():
-            if "values" in rule:
-                rule["values"] = rule["values"][:2] if axis != "double_support" else [0.3, 0.5]
-            elif "linspace" in rule:
-                a, b, _ = rule["linspace"]
-                rule["linspace"] = [a, b, 2]
-        if spec["scenario"] == "cart_walking":
-            spec["fixed"] = {**spec.get("fixed", {}), **SHORT, "accel_step_time": 1.5}
-            if name == "fig_2_9":
-                spec["fixed"].pop("accel_step_time")
-        spec["chunk"] = 8
-        (folder / f"{name}.yaml").write_text(yaml.safe_dump(spec))
-    return folder
 
 
 @pytest.mark.slow
 def test_reproduce_writes_every_section(tmp_path, capfd):
-    report = reproduce(
-        tmp_path / "out",
-        quick=True,
-        sweeps=tiny_sweeps(tmp_path / "sweeps"),
-        sections=(),
-        progress=True,
-    )
+    # chapter 2 on tiny grids (zmpjax reproduce --tiny --part chapter2: the quick sweep
+    # files, every axis cut to two values, one-step walks; sweeps.tiny_sweeps)
+    report = reproduce(tmp_path / "out", quick=True, tiny=True, parts=("chapter2",), progress=True)
     # off a terminal (captured stderr), each long step names itself and its duration
     err = capfd.readouterr().err.splitlines()
     for name in ("part chapter2", "  sweep fig_2_5", "render report.md and report.html"):
