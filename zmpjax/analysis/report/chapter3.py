@@ -39,6 +39,7 @@ from zmpjax.analysis.report.chapter3_figures import (
     fig_3_8a,
     fig_3_8b,
     push_responses,
+    run_times,
     tracking_runs,
 )
 from zmpjax.analysis.report.claims import Claim, Section
@@ -329,6 +330,11 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         *claims_max_impulse(mi_df, img_38a),
         claim_push(mi_df, push, img_38a + img_38b),
     ]
+    # Table 3.2's single runs, all timed at once with no other report part computing
+    runs = {"track": track, "push": push}
+    times = run_times({(r, c): v for r, d in runs.items() for c, v in d["timed"].items()})
+    for r, d in runs.items():
+        d["times"] = {c: times[r, c] for c in d["timed"]}
     t_claim, t_table = table_3_2(track, push, amort)
     claims.append(t_claim)
     claims += variant_claims(out, quick, quiet, tiny, img_38a)

@@ -43,31 +43,41 @@ HEEL_TOLERANCE = 0.01  # m: the RoT lies 1 cm inside the heel (four_link.ROT)
 MPC_SINGLE = {"controller": "mpc", "mpc_qp_shortcut": True}
 
 
-def _timed(scenario, overrides: dict, repeats: int = 3):
-    """(record as an attribute namespace, median wall seconds of one run) of one
-    configuration through :func:`zmpjax.sweep.engine.run_one` (the first call compiles).
+def _recorded(scenario, overrides: dict) -> SimpleNamespace:
+    """One configuration's record through :func:`zmpjax.sweep.engine.run_one` (compiles)."""
+    return SimpleNamespace(**run_one(scenario, overrides))
 
-    The timed runs hold the report's quiet window (:func:`.steps.quiet`): with two parts
-    at once (``zmpjax reproduce --jobs 2``) the other part waits at its next step, so the
-    time is that of a lone run on this machine (another process's load had made a quick
-    run read 47-63x instead of >= 100x, flipping the Table 3.2 verdict).
+
+def run_times(runs: dict, repeats: int = 3) -> dict:
+    """Median wall seconds of one run of each ``key: (scenario, overrides)`` (Table 3.2).
+
+    All runs are timed in one quiet window of the report (:func:`.steps.quiet`): with two
+    parts at once (``zmpjax reproduce --jobs 2``) the other part waits at its next step,
+    so each time is that of a lone run on this machine (another process's load had made
+    a quick run read 47-63x instead of >= 100x, flipping the Table 3.2 verdict). Each
+    configuration has been run before (compiled), so the window holds only the repeats.
     """
-    rec = run_one(scenario, overrides)
-    times = []
+    times = {}
     with quiet():
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            run_one(scenario, overrides)
-            times.append(time.perf_counter() - t0)
-    return SimpleNamespace(**rec), float(np.median(times))
+        for key, (scenario, overrides) in runs.items():
+            ts = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                run_one(scenario, overrides)
+                ts.append(time.perf_counter() - t0)
+            times[key] = float(np.median(ts))
+    return times
 
 
 def tracking_runs():
     """Fig. 3.5b: MFC and MPC on the same Kajita reference (ZMP step at 1 s, 2 s, y_c 0.7 m)."""
     base = {"step_at": 1.0, "sim_time": T_SIM, "mapping": "counter"}
-    mfc, t_mfc = _timed(trk.SCENARIO, {**base, "controller": "mfc"})
-    mpc_tr, t_mpc = _timed(trk.SCENARIO, {**base, **MPC_SINGLE})
-    traces = {"mfc": mfc, "mpc": mpc_tr}
+    timed = {
+        "mfc": (trk.SCENARIO, {**base, "controller": "mfc"}),
+        "mpc": (trk.SCENARIO, {**base, **MPC_SINGLE}),
+    }
+    traces = {k: _recorded(*v) for k, v in timed.items()}
+    mfc = traces["mfc"]
     return dict(
         ref=(mfc.com_ref, mfc.planned, mfc.desired),
         traces=traces,
@@ -76,7 +86,7 @@ def tracking_runs():
         mapping_rms=float(mfc.mapping_rms_error),
         zmp_dev={k: float(tr.zmp_max_dev) for k, tr in traces.items()},
         stable={k: bool(tr.stable) for k, tr in traces.items()},
-        times={"mfc": t_mfc, "mpc": t_mpc},
+        timed=timed,  # what Table 3.2 times (run_times)
     )
 
 
@@ -103,14 +113,16 @@ def push_responses(impulse: float = PUSH, com_height: float = PUSH_HEIGHT, overr
     overrides: further ``four_link_impulse`` parameters (a variant's, e.g. ``impulse_point``).
     """
     base = {**(overrides or {}), "impulse": impulse, "com_height": com_height, "sim_time": T_SIM}
-    mfc, t_mfc = _timed(imp.SCENARIO, {**base, "controller": "mfc"})
-    mpc_tr, t_mpc = _timed(imp.SCENARIO, {**base, **MPC_SINGLE})
-    atr_tr = SimpleNamespace(**run_one(imp.SCENARIO, {**base, "controller": "atr"}))
-    traces = {"mfc": mfc, "atr": atr_tr, "mpc": mpc_tr}
+    timed = {
+        "mfc": (imp.SCENARIO, {**base, "controller": "mfc"}),
+        "mpc": (imp.SCENARIO, {**base, **MPC_SINGLE}),
+    }
+    traces = {k: _recorded(*v) for k, v in timed.items()}
+    traces["atr"] = _recorded(imp.SCENARIO, {**base, "controller": "atr"})
     return dict(
         traces=traces,
         stable={k: bool(tr.stable) for k, tr in traces.items()},
-        times={"mfc": t_mfc, "mpc": t_mpc},
+        timed=timed,  # what Table 3.2 times (run_times)
         impulse=impulse,
         com_height=com_height,
     )
