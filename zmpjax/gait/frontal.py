@@ -42,7 +42,13 @@ from __future__ import annotations
 import jax.numpy as jnp
 from jax import Array
 
-from zmpjax.gait.sagittal import REGIONS, WalkingPattern, pattern_duration, step_table
+from zmpjax.gait.sagittal import (
+    REGIONS,
+    WalkingPattern,
+    pattern_duration,
+    step_phases,
+    step_table,
+)
 
 FEET = ("left", "right")  # first support foot
 
@@ -125,7 +131,8 @@ def frontal_pattern(
     index, centre, low, high = lateral_footholds(
         durations > 0, step_width, rot_half_width, first_support
     )
-    t = jnp.arange(n_samples) * dt
+    k = jnp.arange(n_samples)
+    t = k * dt
     starts = jnp.concatenate([jnp.zeros(1), jnp.cumsum(durations)])
     walk_end = starts[-1]
     r = rot_half_width
@@ -140,8 +147,7 @@ def frontal_pattern(
     for j in range(durations.shape[0]):  # static, a few slots
         tau = t - starts[j]
         ss = (1.0 - fractions[j]) * durations[j]
-        in_step = (tau >= 0) & (tau < durations[j])
-        transfer = in_step & (tau >= ss)
+        in_step, transfer, second_half = step_phases(k, starts[j], durations[j], fractions[j], dt)
         s = jnp.clip((tau - ss) / jnp.maximum(fractions[j] * durations[j], 1e-12), 0.0, 1.0)
         a, b = index[j], index[j] + 1
         ya, yb = centre[a], centre[b]
@@ -152,7 +158,6 @@ def frontal_pattern(
         hi = jnp.where(transfer, jnp.maximum(high[a], high[b]), high[a])
         lo_support = jnp.where(in_step, lo, lo_support)
         hi_support = jnp.where(in_step, hi, hi_support)
-        second_half = transfer & (s >= 0.5)
         lo_stance = jnp.where(in_step, jnp.where(second_half, low[b], low[a]), lo_stance)
         hi_stance = jnp.where(in_step, jnp.where(second_half, high[b], high[a]), hi_stance)
         in_ds = in_ds | transfer

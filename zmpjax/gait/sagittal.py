@@ -34,6 +34,28 @@ import jax.numpy as jnp
 from jax import Array
 
 REGIONS = ("support", "desired", "stance")
+BOUNDARY_EPS = 1e-6  # samples: a phase boundary this close to a sample lies on it
+
+
+def first_sample(t: Array, dt: Array) -> Array:
+    """The index of the first sample t_k = k·dt at or after the time ``t`` [s] (int).
+
+    Phases are decided by these integer indices, never by comparing float times:
+    a boundary on the grid (3.13 s = 626 × 5 ms) is on it whatever the round-off
+    of the sums that give it (3.13 − 2.5 = 0.6299999…; issue 27).
+    """
+    return jnp.ceil(t / dt - BOUNDARY_EPS).astype(jnp.int32)
+
+
+def step_phases(k: Array, start: Array, duration: Array, fraction: Array, dt: Array):
+    """Masks of the samples k (int) in one step starting at ``start`` [s]: (in the step,
+    in its transfer (double support, the last ``fraction`` of it), in the transfer's
+    second half); each phase starts at its boundary's :func:`first_sample`."""
+    k0 = first_sample(start, dt)
+    in_step = (k >= k0) & (k < first_sample(start + duration, dt))
+    transfer = in_step & (k >= first_sample(start + (1.0 - fraction) * duration, dt))
+    second_half = transfer & (k >= first_sample(start + (1.0 - fraction / 2) * duration, dt))
+    return in_step, transfer, second_half
 
 
 @jax.tree_util.register_dataclass
@@ -124,7 +146,8 @@ def walking_pattern(
         stop_step_time,
         stop_double_support,
     )
-    t = jnp.arange(n_samples) * dt
+    k = jnp.arange(n_samples)
+    t = k * dt
     starts = jnp.concatenate([jnp.zeros(1), jnp.cumsum(durations)])
     walk_end = starts[-1]
     r = rot_half_width
@@ -138,8 +161,7 @@ def walking_pattern(
     for j in range(durations.shape[0]):  # static, a few slots
         tau = t - starts[j]
         ss = (1.0 - fractions[j]) * durations[j]
-        in_step = (tau >= 0) & (tau < durations[j])
-        transfer = in_step & (tau >= ss)
+        in_step, transfer, second_half = step_phases(k, starts[j], durations[j], fractions[j], dt)
         s = jnp.clip((tau - ss) / jnp.maximum(fractions[j] * durations[j], 1e-12), 0.0, 1.0)
         Fa, Fb = footholds[j], footholds[j + 1]
         p = jnp.where(transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
@@ -151,7 +173,7 @@ def walking_pattern(
         hi_support = jnp.where(
             in_step, jnp.where(transfer, jnp.maximum(Fa, Fb), Fa) + r, hi_support
         )
-        stance = jnp.where(in_step, jnp.where(transfer & (s >= 0.5), Fb, Fa), stance)
+        stance = jnp.where(in_step, jnp.where(second_half, Fb, Fa), stance)
         in_ds = in_ds | transfer
     lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], stance - r)
     upper = jnp.select([region == 0, region == 1], [hi_support, zmp + r], stance + r)
