@@ -12,7 +12,13 @@ import jax
 import numpy as np
 import pytest
 
-from zmpjax.scenarios.cart_robustness import SCENARIOS, robustness_params
+from zmpjax.scenarios.cart_robustness import (
+    ROBUSTNESS_SUBSTEPS,
+    SCENARIOS,
+    robustness_params,
+    robustness_static_sizes,
+)
+from zmpjax.sim.robustness import resolution
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 
@@ -37,13 +43,21 @@ def engine_check(engine_check_cli, tmp_path_factory):
 @pytest.mark.spawns
 @pytest.mark.slow
 def test_binary_verdict_follows_from_robustness_on_the_engine_check_grid(engine_check):
+    """At the same simulation step (the sweep file sets the binary test's 5 ms)."""
     b, r, _ = engine_check
     assert len(b) == len(r) == 2160
     for axis in ("com_height", "step_size", "double_support", "impulse_scale"):
         assert np.array_equal(b[axis], r[axis])
     assert 0.2 < b.stable.mean() < 0.8  # both verdicts occur
-    assert np.array_equal(b.stable.to_numpy(), r.stable.to_numpy())
-    assert np.array_equal((r.robustness >= r.impulse_scale).to_numpy(), b.stable.to_numpy())
+    assert np.array_equal((r.robustness >= r.impulse_scale).to_numpy(), r.stable.to_numpy())
+    # every push up to impulse_scale surviving (impulse_scale is a point of the scan)
+    # implies the binary test's survival at impulse_scale
+    assert not (r.stable & ~b.stable).any()
+    # the converse fails only where a smaller push fails and the binary one survives
+    # (non-monotone survival): rare, printed
+    pocket = b.stable & ~r.stable
+    print(f"\nbinary-stable rows with a smaller failing push: {int(pocket.sum())} of {len(b)}")
+    assert pocket.mean() < 0.01
     assert not r.robustness_capped.any()
     # the unpushed walk is the same run in both: its margin is the binary test's
     np.testing.assert_allclose(r.worst_zmp_margin, b.worst_zmp_margin, rtol=0, atol=1e-12)
@@ -145,7 +159,7 @@ def test_standing_robot_is_symmetric_and_frontal_takes_the_hull():
         safety_margin=0.02, robustness_tol=tol, **STAND,
     )  # fmt: skip
     out = jax.jit(SCENARIOS["cart_frontal_robustness"].run)(p)
-    expected = (w / 2 + r) / r * _zoh_factor(z, 0.005)
+    expected = (w / 2 + r) / r * _zoh_factor(z, 0.005 / ROBUSTNESS_SUBSTEPS)
     assert expected - tol - 1e-6 <= float(out["robustness"]) <= expected + 1e-6
 
 
@@ -153,6 +167,7 @@ def test_frontal_mirror_symmetry():
     """Starting on the other foot mirrors the lateral pattern: the profile of forward
     (+y) pushes of one equals the backward pushes of the other."""
     kw = dict(n_steps=2, settle_time=1.5, impulse_every=0.1, step_width=0.24, robustness_tol=0.005)
+    kw["sim_substeps"] = 1  # a property of the pattern, at any step: the 5 ms one, for time
     sc = SCENARIOS["cart_frontal_robustness"]
     rec = jax.jit(sc.record)
     left = rec(robustness_params(sc.name, first_support="left", **kw))["frontal"]
@@ -213,3 +228,37 @@ def test_worst_zmp_margin_is_the_unpushed_walks_and_matches_numpy():
     assert np.ptp(got) > 0.05 and (got > 0.05).sum() >= 3  # informative, not 0 everywhere
     assert got[3] == 0.0  # stance region: even the unpushed walk sits on the bound
     assert got[4] < -0.1  # the thesis's symmetric basin: the unpushed walk leaves the RoT
+
+
+@pytest.mark.slow
+def test_robustness_does_not_depend_on_impulse_scale():
+    """issue 27: the search starts from 0 whatever impulse_scale (the binary test's size,
+    one point of the scan), so 50 seeded gaits of both tunings and basins give the same
+    robustness at impulse_scale 0.5, 0.9 and 0.99, to the search's resolution. (Short
+    walks at the 5 ms step, for time: the property is the search's, not the step's.)
+    The search before issue 27 started its bisection at impulse_scale where that
+    survived and gave 0.9998 / 0.6398 / 0.9976 on the issue's gait."""
+    rng = np.random.default_rng(27)
+    n = 50
+    sc = SCENARIOS["cart_walking_robustness"]
+    base = dict(
+        n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.5, sim_substeps=1,
+        com_height=rng.uniform(0.5, 0.9, n), step_size=rng.uniform(0.1, 0.5, n),
+        step_time=rng.choice([0.6, 0.8, 1.0], n), double_support=rng.uniform(0.2, 0.8, n),
+        preview_R=rng.choice([1e-6, 3e-3], n), lqr_basin=rng.choice(["region", "symmetric"], n),
+    )  # fmt: skip
+    run = jax.jit(jax.vmap(sc.run))
+    got = []
+    for scale in (0.5, 0.9, 0.99):
+        cols = sc.columns({**base, "impulse_scale": np.full(n, scale)}, n=n)
+        sc.check(cols)
+        out = jax.device_get(run(sc.make_params(cols, robustness_static_sizes(cols))))
+        got.append(np.asarray(out["robustness"]))
+        # the verdict is the robustness at that scale
+        assert np.array_equal(np.asarray(out["stable"]), got[-1] >= scale)
+    a = np.stack(got)
+    res = np.asarray(resolution(a, 0.005, 0.002))
+    spread = a.max(axis=0) - a.min(axis=0)
+    assert (spread <= res.max(axis=0) + 1e-12).all(), spread
+    walking = a[0] > 0  # (0: the unpushed walk fails, e.g. the symmetric basin)
+    assert walking.sum() >= 25 and np.ptp(a[0][walking]) > 0.2  # gaits that differ

@@ -1,14 +1,16 @@
-"""Bisection vs a brute-force scan of the push size (issue 15, "validity").
+"""The first failure from below vs a brute-force scan of the push size (issues 15, 27).
 
 For seeded random gaits of both tunings (atlas_cart.yaml: preview_R 1e-6;
-thesis_match.yaml: 3e-3) and both planes, the record mode's per-slot largest
-push (:func:`zmpjax.sim.robustness.robustness_profile`: restarted runs, paired
-lanes, bisection) is compared with a plain scan: for each chosen slot and sign,
+thesis_match.yaml: 3e-3), both LQR basins and both planes, the record mode's
+per-slot search (:func:`zmpjax.sim.robustness.robustness_profile`: restarted
+runs, a scan from 0 in steps of robustness_scan_step, bisection of the first
+failing interval) is compared with a plain scan: for each chosen slot and sign,
 one ordinary push-test run from t = 0 (:func:`zmpjax.sim.cart.rollout`, the
 binary test's loop) per push size a = 0, STEP, 2·STEP, … (× the worst
 single-support push P), judged by the binary test's rule. The scan's answer is
-the first failing size; a survival above a failure is a non-monotone pocket
-(counted and printed; none in this sample). ≥ 200 slot/gait pairs.
+its first failing size. Both at the same simulation step (5 ms here, for time:
+the property checked is the search's; the step's convergence to 0.25 ms is
+benchmarks/converge_robustness.py). ≥ 200 slot/gait pairs.
 """
 
 import functools
@@ -22,14 +24,13 @@ from zmpjax.scenarios.cart_robustness import SCENARIOS, robustness_static_sizes
 from zmpjax.sim.cart import CONTROLLERS, Pushes, rollout
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
 from zmpjax.sim.push_test import ZMP_TOLERANCE, push_plan
+from zmpjax.sim.robustness import resolution
 
-STEP = 0.01  # scan resolution, x P (the 1 % the issue asks)
-TOL = 0.005  # the bisection's resolution, x P
-N_SCAN = 450  # push sizes 0 .. 4.49 P
-FINE, N_FINE = 0.0005, 40  # and 80 sizes 0.0005 P apart about the bisection's result
-N_GAITS = 6  # per (tuning, plane)
+STEP = 0.002  # scan resolution, x P (issue 27)
+N_SCAN = 1000  # push sizes 0 .. 1.998 P
+N_GAITS = 6  # per (tuning, plane), basins alternating
 N_SLOTS = 6  # slots per gait, each with both signs: 6 x 6 x 2 x 4 = 288 pairs
-SHORT = dict(n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.5)
+SHORT = dict(n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.5, sim_substeps=1)
 TUNINGS = {"default": 1e-6, "thesis_match": 3e-3}  # preview_R
 PLANES = {
     "cart_walking_robustness": ("sagittal", sagittal_plane),
@@ -47,7 +48,7 @@ def _gaits(rng, scenario):
         double_support=rng.uniform(0.2, 0.8, n),
         impulse_every=0.05,
         preview_R=np.repeat(list(TUNINGS.values()), N_GAITS),
-        robustness_tol=np.full(n, TOL),
+        lqr_basin=np.tile(["region", "symmetric"], n // 2),
     )
     if scenario == "cart_walking_robustness":
         cfg["step_size"] = rng.uniform(0.1, 0.5, n)
@@ -57,13 +58,6 @@ def _gaits(rng, scenario):
     cols = sc.columns({k: np.broadcast_to(v, (n,)) for k, v in cfg.items()}, n=n)
     sc.check(cols)
     return sc, cols
-
-
-def _sizes(around):
-    """(..., M) sorted push sizes [x P]: the coarse grid and a fine one about ``around``."""
-    coarse = np.broadcast_to(np.arange(N_SCAN) * STEP, (*around.shape, N_SCAN))
-    fine = np.clip(around[..., None] + np.arange(-N_FINE, N_FINE) * FINE, 0.0, None)
-    return np.sort(np.concatenate([coarse, fine], axis=-1), axis=-1)
 
 
 def _scan(p, slots, sizes, plane):
@@ -101,66 +95,70 @@ def cases():
             [rng.choice(static["n_impulses"] - 4, N_SLOTS, replace=False) for _ in range(n_gaits)]
         )
         prof = jax.device_get(jax.jit(jax.vmap(sc.record))(params)[plane_name])
-        found = np.take_along_axis(prof["robustness"], slots[:, None, :], axis=2)
-        sizes = _sizes(np.where(np.isfinite(found), found, 0.0).transpose(0, 2, 1))
+        metric = jax.device_get(jax.jit(jax.vmap(sc.run))(params))
+        sizes = np.broadcast_to(np.arange(N_SCAN) * STEP, (n_gaits, N_SLOTS, 2, N_SCAN))
         scan = jax.jit(jax.vmap(functools.partial(_scan, plane=plane)))(
             params, jnp.asarray(slots), jnp.asarray(sizes)
         )
         tuning = np.repeat(list(TUNINGS), N_GAITS)
-        results.append((scenario, tuning, slots, prof, sizes, np.asarray(scan)))
+        results.append((scenario, tuning, slots, prof, sizes, np.asarray(scan), metric))
     return results
 
 
 @pytest.mark.slow
-def test_bisection_agrees_with_a_brute_force_scan(cases):
-    """Monotone pairs: the scan's first failing size f satisfies lo < f ≤ lo + TOL +
-    grid step (lo the bisection's largest surviving push). Non-monotone pairs
-    (a survival above a failure): lo lies in the band between f and the last
-    survival; the band's width is printed and bounded."""
-    pairs, pockets, worst = 0, [], 0.0
-    for scenario, tuning, slots, prof, sizes, scan in cases:
+def test_search_finds_the_scans_first_failure(cases):
+    """The scan's first failing size f and the search's answer lo (every evaluated push
+    up to lo survived): lo < f ≤ lo + resolution(lo) + STEP. A failure of the scan
+    below lo is a pocket narrower than the search's scan step between two of its
+    points (a failing band with survival on both sides): counted, printed, bounded."""
+    pairs, missed, worst, pockets = 0, [], 0.0, 0
+    for scenario, tuning, slots, prof, sizes, scan, _ in cases:
         for g in range(len(slots)):
+            if prof["nominal_failed"][g]:
+                continue  # the unpushed walk fails: robustness 0 (the scan's a = 0 fails)
             for j, slot in enumerate(slots[g]):
                 if not prof["valid"][g, slot]:
                     continue
                 for s in range(2):
                     a, fails = sizes[g, j, s], scan[g, j, s]
                     where = (scenario, tuning[g], g, int(slot), s)
-                    assert fails.any(), where  # the scan reaches past the threshold
                     assert not fails[0], where  # the unpushed run survives
-                    first = int(np.argmax(fails))
-                    last_ok = int(np.nonzero(~fails)[0].max())
                     lo = prof["robustness"][g, s, slot]
-                    gap = a[first] - a[first - 1]  # grid step at the threshold
-                    assert a[first] - gap - TOL - 1e-9 < lo, where
-                    if last_ok < first:  # monotone on the scan
-                        assert lo < a[first] <= lo + TOL + gap + 1e-9, where
-                        worst = max(worst, a[first] - lo)
+                    if not fails.any():  # survives the whole scan: so does the search
+                        assert lo >= a[-1] - 0.01, (*where, lo)
+                        pairs += 1
+                        continue
+                    f = a[int(np.argmax(fails))]
+                    pockets += bool(fails[a > f].size and not fails[a > f].all())
+                    if f <= lo:
+                        missed.append((*where, round(float(f), 4), round(float(lo), 4)))
                     else:
-                        band = a[last_ok + 1] - a[first - 1]
-                        pockets.append((*where, round(float(a[first]), 4), round(float(band), 4)))
-                        assert lo < a[last_ok + 1] + 1e-9, where
+                        res = float(resolution(lo, 0.005, 0.002))
+                        assert f <= lo + res + STEP + 1e-9, (*where, f, lo)
+                        worst = max(worst, f - lo)
                     pairs += 1
-    width = max((b for *_, b in pockets), default=0.0)
     print(
-        f"\n{pairs} slot/gait pairs; monotone: worst (first failure - bisection) = {worst:.4f} P;"
-        f" {len(pockets)} non-monotone pockets, widest band {width:.4f} P: {pockets}"
+        f"\n{pairs} slot/gait pairs; worst (first failure - search) = {worst:.4f} P; "
+        f"{pockets} scans survive above their first failure; missed narrow pockets: {missed}"
     )
     assert pairs >= 200
-    assert width <= 0.02  # pockets are narrow bands at the threshold (a finding)
+    assert len(missed) <= 0.02 * pairs
 
 
 @pytest.mark.slow
-def test_binary_runs_of_the_profile_equal_the_scan(cases):
-    """The profile's first evaluation is the binary test (a = impulse_scale = 0.99)."""
+def test_sweep_metric_is_the_least_slot(cases):
+    """The sweep metric (one search over all slots and signs at once) equals the least
+    per-slot answer of the record mode to the resolution; its verdict is robustness ≥
+    impulse_scale and implies the binary test's (its runs at impulse_scale)."""
     n = 0
-    for _, _, slots, prof, sizes, scan in cases:
-        for g in range(len(slots)):
-            for j, slot in enumerate(slots[g]):
-                if prof["valid"][g, slot]:
-                    for s in range(2):
-                        k = int(np.argmin(np.abs(sizes[g, j, s] - 0.99)))
-                        assert abs(sizes[g, j, s, k] - 0.99) < 1e-12
-                        assert prof["binary_failed"][g, s, slot] == scan[g, j, s, k]
-                        n += 1
-    assert n >= 200
+    for _, _, _, prof, _, _, metric in cases:
+        for g in range(len(metric["robustness"])):
+            rob = prof["robustness"][g][:, prof["valid"][g]]
+            least = 0.0 if prof["nominal_failed"][g] else float(rob.min())
+            got = float(metric["robustness"][g])
+            assert abs(got - least) <= float(resolution(least, 0.005, 0.002)) + 1e-9, (g, got)
+            assert bool(metric["stable"][g]) == (got >= 0.99)
+            if metric["stable"][g]:
+                assert not prof["binary_failed"][g].any()
+            n += 1
+    assert n == 4 * N_GAITS

@@ -1,21 +1,28 @@
 """How much push each gait takes: the largest survivable push of the walking push test.
 
 Three scenarios, one per plane of the binary push tests (``cart_walking``,
-``cart_frontal``, ``cart_walking_3d``; their parameters plus
-``robustness_tol``), each computing with :mod:`zmpjax.sim.robustness` the
-largest push every impulse slot and sign survives under the binary test's own
-survival rule, in units of the worst single-support push P = m ω r (eq. 2.25).
+``cart_frontal``, ``cart_walking_3d``; their parameters plus ``robustness_tol``,
+``robustness_rel_tol``, ``robustness_scan_step``), each computing with
+:mod:`zmpjax.sim.robustness` the first failure from below of the pushes at every
+impulse slot and sign under the binary test's own survival rule, in units of the
+worst single-support push P = m ω r (eq. 2.25). Their simulation step defaults to
+1 ms (``sim_substeps`` 5, :data:`ROBUSTNESS_SUBSTEPS`; the binary test's 5 ms
+overstates it by up to 2 %, issue 27).
 
-Metrics: ``robustness`` (min over slots and signs of the largest survivable
-push / P, to within robustness_tol; the thesis's test is robustness ≥ 0.99),
-``robustness_push`` [kg m/s], ``weakest_time`` [s], ``weakest_sign`` (±1),
-``weakest_phase`` (single_support | double_support | acceleration | stopping |
-settle), ``stable`` (robustness ≥ impulse_scale: equal to the binary test's
-``stable`` by construction, tests/test_robustness.py), ``robustness_capped``
+Metrics: ``robustness`` (the largest a with every push up to a·P surviving at
+every slot and sign, to 0.5 % of the value or robustness_tol × P, whichever is
+finer; the thesis's test is robustness ≥ 0.99), ``robustness_push`` [kg m/s],
+``weakest_time`` [s], ``weakest_sign`` (±1), ``weakest_phase`` (single_support |
+double_support | acceleration | stopping | settle), ``stable`` (robustness ≥
+impulse_scale: every push up to the binary test's survives, which implies the
+binary verdict at the same step, tests/test_robustness.py), ``robustness_capped``
 (no push up to the capture-point bracket failed: a lower bound), ``ss_impulse``
-[kg m/s], ``worst_zmp_margin`` [m] (the unpushed walk's, as ``cart_walking``'s). The 3-D scenario has both planes' metrics prefixed ``sagittal_`` /
-``frontal_`` and ``robustness`` = the smaller, ``stable`` = both.
-``record(params)`` returns the whole profile (push vs time) of one configuration.
+[kg m/s], ``worst_zmp_margin`` [m] (the unpushed walk's, as ``cart_walking``'s),
+``pockets`` (lanes where an evaluated push survived above an evaluated failing
+one: non-monotone survival, as data), ``evaluations`` (push tests of all lanes).
+The 3-D scenario has both planes' metrics prefixed ``sagittal_`` / ``frontal_`` and
+``robustness`` = the smaller, ``stable`` = both. ``record(params)`` returns the
+whole profile (push vs time) of one configuration.
 """
 
 from __future__ import annotations
@@ -36,7 +43,7 @@ from zmpjax.scenarios.cart_walking import CartWalkingParams
 from zmpjax.scenarios.cart_walking_3d import Walking3DParams
 from zmpjax.scenarios.cart_walking_3d import check as check_3d
 from zmpjax.sim.planes import check_frontal, check_sagittal, frontal_plane, sagittal_plane
-from zmpjax.sim.push_test import push_static_sizes
+from zmpjax.sim.push_test import PushTest, push_static_sizes
 from zmpjax.sim.robustness import PHASES, groups, robustness_metrics, robustness_profile
 
 PLANE_METRICS = {
@@ -49,17 +56,47 @@ PLANE_METRICS = {
     "robustness_capped": "bool",
     "ss_impulse": "float",
     "worst_zmp_margin": "float",
-    "bisections": "int",
+    "pockets": "int",
+    "evaluations": "int",
 }
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class RobustnessTest:
-    """The bisection's resolution; sweep column ``robustness_tol``."""
+    """The search for the first failure from below (:func:`zmpjax.sim.robustness.first_failure`);
+    sweep columns ``robustness_<field>``. Resolution: ``rel_tol`` × the value or ``tol``,
+    whichever is finer (issue 27)."""
 
     tol: Array = param(
-        0.01, "", "bisection resolution, x worst single-support push", low=1e-4, high=0.5
+        0.002, "", "absolute resolution, x worst single-support push P", low=1e-4, high=0.5
+    )
+    rel_tol: Array = param(
+        0.005, "", "relative resolution, x the robustness found", low=1e-4, high=0.5
+    )
+    scan_step: Array = param(
+        0.1, "", "step of the scan from 0 before bisection, x P", low=0.01, high=2.0
+    )
+
+
+# simulation steps per generator sample of the robustness scenarios: 1 ms at preview_T
+# 5 ms, where the first failure is converged to the search's resolution (issue 27: at
+# 5 ms it is up to 2 % high, benchmarks/RESULTS.md and docs/robustness.md)
+ROBUSTNESS_SUBSTEPS = 5
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class RobustnessPush(PushTest):
+    """:class:`~zmpjax.sim.push_test.PushTest` with the robustness scenarios' step."""
+
+    sim_substeps: int = param(
+        ROBUSTNESS_SUBSTEPS,
+        "",
+        "simulation steps per generator sample",
+        low=1,
+        high=64,
+        static=True,
     )
 
 
@@ -98,6 +135,7 @@ def _register(name, base, plane_fn, check, metrics, choices, record_plane):
     @jax.tree_util.register_dataclass
     @dataclass(frozen=True)
     class Params(base):
+        push: RobustnessPush = group(RobustnessPush)
         robust: RobustnessTest = group(RobustnessTest, prefix="robustness_")
         windows: tuple = static_field()
 

@@ -52,6 +52,10 @@ from zmpjax.params import group, param, static_field
 from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference, rollout
 
 ZMP_TOLERANCE = 1e-6  # m
+# simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms.
+# Its verdicts are converged there (issue 27: the same as at 0.25 ms on the grids of
+# benchmarks/RESULTS.md); the robustness scenarios need 1 ms (ROBUSTNESS_SUBSTEPS).
+BINARY_SUBSTEPS = 1
 MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
 _D = cart_defaults()
 FAILURE_MODES = ("none", "zmp_exit", "com_not_recovered", "non_finite")
@@ -87,11 +91,11 @@ class PushTest:
         _D["impulse_every"], "s", "impulse time spacing", low=0.0, low_open=True
     )
     sim_substeps: int = param(
-        _D["sim_substeps"],
+        BINARY_SUBSTEPS,
         "",
         "simulation steps per generator sample",
         low=1,
-        high=16,
+        high=64,
         static=True,
     )
 

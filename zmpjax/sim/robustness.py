@@ -18,25 +18,32 @@ How (each lever measured in benchmarks/RESULTS.md):
   each slot from its own push sample, two slots per lane: fewer samples, but the
   per-lane reference gathers made every sample ~3× dearer on the CPU than the
   shared reference of the binary loop; measured in benchmarks/RESULTS.md);
-* the first evaluation is the binary test itself (a = impulse_scale), so the
-  binary verdict follows from the result exactly: stable ⇔ robustness ≥
-  impulse_scale; the bracket then is [impulse_scale, H] (survived) or
-  [0, impulse_scale] (failed), H from the capture-point bound below;
-* the sweep metric bisects the minimum over all slots and signs directly
-  (one scalar per configuration, :func:`robustness_metrics`); the record mode
-  bisects every slot and sign on its own (:func:`robustness_profile`).
+* the search (:func:`first_failure`, issue 27) looks for the first failure from
+  below: a scan from 0 in steps of ``robustness_scan_step`` (the binary test's
+  impulse_scale one of its points), then bisection of the first failing interval to
+  :func:`resolution` (0.5 % of the value or 0.002 P, whichever is finer). It does
+  not depend on impulse_scale (a first version started its bisection there and gave
+  0.9998 / 0.6398 / 0.9976 on one gait for impulse_scale 0.5 / 0.9 / 0.99). The
+  scan's top is the capture-point bound below;
+* the sweep metric searches the minimum over all slots and signs directly (one
+  scalar per configuration, :func:`robustness_metrics`); the record mode searches
+  every slot and sign on its own (:func:`robustness_profile`).
 
 Capture-point bound: with the ZMP p(s) ≤ U(s) (the RoT's upper bound) the CoM
 stays bounded only if its capture point ξ = x + ẋ/ω satisfies ξ(t) ≤ ω ∫_t^∞
 e^{−ω(s−t)} U(s) ds (and likewise below), so a push Δẋ at t survives only if
 Δẋ ≤ ω (ξ_max(t) − ξ(t)); for a standing robot at the foot centre this is
 m ω r, eq. 2.25. It holds for the continuous ZMP; the sampled test can be a
-little more lenient (measured: up to 1.0 % above it, the zero-order-hold factor
-of tests/test_robustness.py), so the bracket's upper end is BOUND_SAFETY × the
-bound (+0.02 P); a slot that survives even that is reported there, ``capped``.
+little more lenient (measured: up to 1.0 % above it at 5 ms, the zero-order-hold
+factor of tests/test_robustness.py), so the scan's top is BOUND_SAFETY × the bound
+(+0.02 P); a slot that survives even that is reported there, ``capped``.
 
-Bisection assumes survival is monotone in the push size; tests/test_robustness_scan.py
-scans the push size densely on seeded slots and gaits of both tunings and planes.
+Survival is not monotone in the push size: under the thesis's symmetric LQR basin
+narrow failing bands (about 1 % of P wide, the same at 5, 1 and 0.25 ms) lie below
+pushes that survive. A band narrower than the scan step between two scan points is
+not seen; how often, against dense scans at 0.25 ms: benchmarks/converge_robustness.py
+and docs/robustness.md. The ``pockets`` metric counts the lanes where an evaluated
+push survived above an evaluated failing one.
 """
 
 from __future__ import annotations
@@ -48,12 +55,13 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.control.zmp_limit import omega
+from zmpjax.gait.sagittal import first_sample
 from zmpjax.sim.cart import CartReference, Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 
 PHASES = ("single_support", "double_support", "acceleration", "stopping", "settle")
 BOUND_SAFETY = 1.05  # the bracket's upper end: this × the capture-point bound (+0.02 P)
-MAX_BISECTIONS = 40
+MAX_EVALUATIONS = 200  # a safety cap; the scan and bisection end far earlier
 N_GROUPS = 8  # slot groups sharing a start sample (lane_failures)
 
 
@@ -156,13 +164,14 @@ def capture_bound(p, plan: PushPlan, nom: Nominal) -> Array:
 
 
 def slot_phases(p, plan: PushPlan) -> Array:
-    """(n_impulses,) int: the phase of each slot, a code into :data:`PHASES`."""
-    t, walk_end = plan.t_kick, plan.pattern.walk_end
-    ds = plan.sim_pattern.double_support[jnp.clip(plan.kick_index, 0, plan.ref.shape[0] - 1)]
+    """(n_impulses,) int: the phase of each slot, a code into :data:`PHASES` (by sample
+    index: a slot on a boundary is in the phase that starts there)."""
+    k, h, walk_end = plan.kick_index, plan.h, plan.pattern.walk_end
+    ds = plan.sim_pattern.double_support[jnp.clip(k, 0, plan.ref.shape[0] - 1)]
     phase = jnp.where(ds, 1, 0)
-    phase = jnp.where(t < p.gait.accel_step_time - 1e-9, 2, phase)
-    phase = jnp.where(t >= walk_end - p.gait.stop_step_time - 1e-9, 3, phase)
-    return jnp.where(t >= walk_end - 1e-9, 4, phase).astype(jnp.int32)
+    phase = jnp.where(k < first_sample(p.gait.accel_step_time, h), 2, phase)
+    phase = jnp.where(k >= first_sample(walk_end - p.gait.stop_step_time, h), 3, phase)
+    return jnp.where(k >= first_sample(walk_end, h), 4, phase).astype(jnp.int32)
 
 
 def _prepare(p, plane):
@@ -182,114 +191,164 @@ def _prepare(p, plane):
     return plan, nom, fails, jnp.where(valid, hi0, jnp.inf), valid
 
 
-def robustness_metrics(p, plane) -> dict[str, Array]:
-    """The robustness metrics of one configuration (``plane``: ``(pattern_on, r, final
-    RoT)``, :func:`zmpjax.sim.planes.sagittal_plane`), bisecting the least push over
-    all slots and signs to within ``p.robust.tol`` × P.
+def resolution(lo: Array, rel: Array, tol: Array) -> Array:
+    """The search's resolution [x P] at a lower end ``lo``: ``rel`` x the value or
+    ``tol``, whichever is finer, never below ``tol``/20 (for a first failure near 0)."""
+    return jnp.maximum(jnp.minimum(rel * lo, tol), tol / 20)
 
-    robustness: the largest a such that every slot and sign survives a·P (0 if the
-    unpushed run fails); weakest_time [s], weakest_sign (±1), weakest_phase (code
-    into :data:`PHASES`): the earliest slot failing just above it (the positive push
-    first); robustness_push [kg m/s] = robustness × P; robust_stable: robustness
-    ≥ impulse_scale (the binary verdict); robustness_capped: no push up to the
-    bracket's upper end failed (robustness is then a lower bound); ss_impulse P
-    [kg m/s]; worst_zmp_margin [m]: the unpushed walk's least ZMP margin, as in
-    :func:`~zmpjax.sim.push_test.push_metrics` (the tie-breaker of Table 2.2 boxes);
-    bisections: evaluations after the first (the binary test's).
+
+class Search(NamedTuple):
+    """The result of :func:`first_failure` (``lo``, ``hi`` of the lanes' shape; the
+    rest (2, n_impulses))."""
+
+    lo: Array  # largest size with every evaluated push up to it surviving [x P]
+    hi: Array  # least failing size found (the bracket's top where none failed)
+    seen: Array  # a failure was found
+    last: Array  # the lanes failing at ``hi`` (the scalar search's weakest slots)
+    f_min: Array  # per lane: the least evaluated size that failed (inf: none)
+    s_max: Array  # per lane: the largest evaluated size that survived (0: none)
+    evaluations: Array  # () evaluations of ``fails``
+
+
+def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
+    """The first failure from below (issue 27): a scan from 0, then bisection.
+
+    ``fails(a)`` -> (2, n_impulses) bool: the run of each slot and sign pushed by
+    ``a`` [x P] (a scalar, or per lane (2, n_impulses)) fails. ``top``: (2,
+    n_impulses) the bracket's upper end per lane (inf: no slot). ``per_lane``
+    (static): every lane searched on its own (the record mode), else the least
+    over all lanes (one scalar; a size fails if any lane fails).
+
+    The scan visits ``step``, 2 ``step``, … with ``scale`` (the binary test's
+    size) one of its points, up to the top; the first failing interval is then
+    bisected to :func:`resolution`. So the answer does not depend on
+    ``scale`` and never trusts survival above a failure: ``lo`` is a size that
+    every evaluated push up to it survived. A pocket narrower than ``step``
+    between two scanned sizes is not seen (measured against dense scans:
+    tests/test_robustness_scan.py). One evaluation of every lane per iteration.
     """
-    plan, nom, fails, hi_lane, _ = _prepare(p, plane)
-    scale = p.push.impulse_scale
-    tol = p.robust.tol
-    f0 = fails(scale)
-    ok0 = ~jnp.any(f0)
-    hi0 = jnp.min(hi_lane)
-    lo = jnp.where(ok0, scale, 0.0)
-    hi = jnp.where(ok0, jnp.maximum(hi0, scale + tol), scale)
+    n = top.shape
+    if per_lane:
+        valid = jnp.isfinite(top)
+        top = jnp.where(valid, jnp.maximum(top, scale), 0.0)
+        lo0, scanning0 = jnp.zeros(n), valid
+        any_lane = lambda f: f  # noqa: E731
+    else:
+        top = jnp.maximum(jnp.min(top), scale)
+        lo0, scanning0 = jnp.zeros(()), jnp.ones((), bool)
+        any_lane = jnp.any
+
+    def nxt(lo):
+        a = jnp.where(lo < scale, jnp.minimum(lo + step, scale), lo + step)
+        return jnp.minimum(a, top)
+
+    def done(lo, hi, scanning):
+        return jnp.where(scanning, lo >= top, hi - lo <= resolution(lo, rel, tol))
 
     def cond(c):
-        lo, hi, _, _, it = c
-        return (hi - lo > tol) & (it < MAX_BISECTIONS)
+        return jnp.any(~done(*c[:3])) & (c[-1] < MAX_EVALUATIONS)
 
     def body(c):
-        lo, hi, last, seen, it = c
-        mid = 0.5 * (lo + hi)
-        f = fails(mid)
-        bad = jnp.any(f)
+        lo, hi, scanning, last, f_min, s_max, it = c
+        live = ~done(lo, hi, scanning)
+        a = jnp.where(scanning, nxt(lo), 0.5 * (lo + hi))
+        f = fails(a)
+        bad = any_lane(f) & live
+        a_lane = jnp.broadcast_to(a, n)
+        live_lane = jnp.broadcast_to(live, n)
         return (
-            jnp.where(bad, lo, mid),
-            jnp.where(bad, mid, hi),
-            jnp.where(bad, f, last),
-            seen | bad,
+            jnp.where(live & ~bad, a, lo),
+            jnp.where(bad, a, hi),
+            scanning & ~bad,
+            jnp.where(jnp.broadcast_to(bad, n), f, last),
+            jnp.where(live_lane & f, jnp.minimum(f_min, a_lane), f_min),
+            jnp.where(live_lane & ~f, jnp.maximum(s_max, a_lane), s_max),
             it + 1,
         )
 
-    lo, hi, last, seen, n_bisect = jax.lax.while_loop(cond, body, (lo, hi, f0, ~ok0, 0))
-    # the weakest slot: the earliest failing just above lo; never failed: the least bound
+    init = (lo0, top + 0.0, scanning0, jnp.zeros(n, bool), jnp.full(n, jnp.inf), jnp.zeros(n), 0)
+    lo, hi, scanning, last, f_min, s_max, it = jax.lax.while_loop(cond, body, init)
+    seen = ~scanning & (hi > lo) if per_lane else ~scanning
+    return Search(lo, hi, seen, last, f_min, s_max, jnp.asarray(it, jnp.int32))
+
+
+def _pockets(s: Search, valid: Array) -> Array:
+    """() int: lanes where an evaluated push survived above an evaluated failing one."""
+    return jnp.sum(valid & (s.s_max > s.f_min)).astype(jnp.int32)
+
+
+def robustness_metrics(p, plane) -> dict[str, Array]:
+    """The robustness metrics of one configuration (``plane``: ``(pattern_on, r, final
+    RoT)``, :func:`zmpjax.sim.planes.sagittal_plane`): the first failure from below of
+    the least push over all slots and signs (:func:`first_failure`, to
+    :func:`resolution` of ``p.robust``).
+
+    robustness: the largest a such that every push up to a·P survives at every slot
+    and sign (0 if the unpushed run fails); weakest_time [s], weakest_sign (±1),
+    weakest_phase (code into :data:`PHASES`): the earliest slot failing at the first
+    failure (the positive push first); robustness_push [kg m/s] = robustness × P;
+    robust_stable: robustness ≥ impulse_scale, i.e. every push up to the binary
+    test's survives (``impulse_scale`` is a point of the scan, so this implies the
+    binary test's verdict; the converse fails only in a non-monotone pocket);
+    robustness_capped: no push up to the bracket's upper end failed (robustness is
+    then a lower bound); ss_impulse P [kg m/s]; worst_zmp_margin [m]: the unpushed
+    walk's least ZMP margin, as in :func:`~zmpjax.sim.push_test.push_metrics` (the
+    tie-breaker of Table 2.2 boxes); pockets: slot/sign lanes where an evaluated push
+    survived above an evaluated failing one (non-monotone survival, as data);
+    evaluations: push-test evaluations of all lanes.
+    """
+    plan, nom, fails, hi_lane, valid = _prepare(p, plane)
+    r = p.robust
+    s = first_failure(fails, p.push.impulse_scale, hi_lane, r.scan_step, r.rel_tol, r.tol, False)
+    # the weakest slot: the earliest failing at the first failure; never failed: the least bound
     n_imp = plan.t_kick.shape[0]
-    order = jnp.where(last, 2 * jnp.arange(n_imp)[None, :] + jnp.arange(2)[:, None], 2 * n_imp)
+    order = jnp.where(s.last, 2 * jnp.arange(n_imp)[None, :] + jnp.arange(2)[:, None], 2 * n_imp)
     first = jnp.argmin(order.ravel())
     by_bound = jnp.argmin(hi_lane.ravel())
-    flat = jnp.where(seen, first, by_bound)
+    flat = jnp.where(s.seen, first, by_bound)
     slot, sign_row = flat % n_imp, flat // n_imp
-    robustness = jnp.where(nom.failed, 0.0, lo)
+    robustness = jnp.where(nom.failed, 0.0, s.lo)
     return dict(
         robustness=robustness,
         robustness_push=robustness * plan.ss_impulse,
         weakest_time=plan.t_kick[slot],
         weakest_sign=(1 - 2 * sign_row).astype(jnp.int32),
         weakest_phase=slot_phases(p, plan)[slot],
-        robust_stable=~nom.failed & ok0,
-        robustness_capped=~seen & ~nom.failed,
+        robust_stable=~nom.failed & (s.lo >= p.push.impulse_scale),
+        robustness_capped=~s.seen & ~nom.failed,
         ss_impulse=plan.ss_impulse,
         worst_zmp_margin=nom.margin,
-        bisections=jnp.asarray(n_bisect, jnp.int32),
+        pockets=_pockets(s, valid),
+        evaluations=s.evaluations,
     )
 
 
 def robustness_profile(p, plane) -> dict[str, Array]:
-    """The record mode: every slot and sign bisected on its own to within ``p.robust.tol``.
+    """The record mode: every slot and sign searched on its own (:func:`first_failure`).
 
     Returns t (n_impulses,) [s], valid (n_impulses,), phase (n_impulses,) codes,
     robustness (2, n_impulses) in units of P (row 0 forward pushes, row 1
     backward; +inf outside the walk; 0 everywhere if the unpushed run fails),
-    push (2, n_impulses) [kg m/s], capped (2, n_impulses), ss_impulse [kg m/s],
-    nominal_failed, binary_failed (2, n_impulses): the binary test's runs.
+    push (2, n_impulses) [kg m/s], capped (2, n_impulses), pocket (2, n_impulses)
+    (a larger evaluated push survived after a smaller one failed), ss_impulse
+    [kg m/s], nominal_failed, binary_failed (2, n_impulses): the binary test's
+    runs (pushed by impulse_scale), bound: the capture-point bracket.
     """
     plan, nom, fails, hi_lane, valid = _prepare(p, plane)
+    r = p.robust
     scale = p.push.impulse_scale
-    tol = p.robust.tol
-    f0 = fails(jnp.full(hi_lane.shape, scale))
-    lo = jnp.where(f0, 0.0, scale)
-    hi = jnp.where(f0, scale, jnp.where(valid, jnp.maximum(hi_lane, scale + tol), scale))
-    seen0 = f0 | ~valid
-
-    def cond(c):
-        lo, hi, _, it = c
-        return (jnp.max(hi - lo) > tol) & (it < MAX_BISECTIONS)
-
-    def body(c):
-        lo, hi, seen, it = c
-        mid = 0.5 * (lo + hi)
-        f = fails(mid) & (hi - lo > tol)
-        keep = hi - lo > tol
-        return (
-            jnp.where(keep & ~f, mid, lo),
-            jnp.where(f, mid, hi),
-            seen | f,
-            it + 1,
-        )
-
-    lo, hi, seen, _ = jax.lax.while_loop(cond, body, (lo, hi, seen0, 0))
-    rob = jnp.where(valid, jnp.where(nom.failed, 0.0, lo), jnp.inf)
+    s = first_failure(fails, scale, hi_lane, r.scan_step, r.rel_tol, r.tol, True)
+    rob = jnp.where(valid, jnp.where(nom.failed, 0.0, s.lo), jnp.inf)
     return dict(
         t=plan.t_kick,
         valid=plan.kick_valid,
         phase=slot_phases(p, plan),
         robustness=rob,
         push=rob * plan.ss_impulse,
-        capped=~seen & valid,
+        capped=~s.seen & valid,
+        pocket=valid & (s.s_max > s.f_min),
         ss_impulse=plan.ss_impulse,
         nominal_failed=nom.failed,
-        binary_failed=f0,
+        binary_failed=fails(jnp.full(hi_lane.shape, scale)),
         bound=hi_lane,
     )

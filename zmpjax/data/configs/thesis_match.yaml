@@ -43,4 +43,6 @@ controller:                # thesis eq. 2.5, 2.9; §2.3.2
 test:                      # walking push test, SPEC §2.4
   impulse_scale: 0.99      # x worst admissible single-support impulse
   impulse_every: 0.05      # s
-  sim_substeps: 1          # simulation step = preview_T / sim_substeps
+  # sim_substeps (simulation step = preview_T / sim_substeps) is each scenario's own
+  # default, chosen by the convergence study of issue 27: 1 (5 ms) for the binary
+  # push test, 5 (1 ms) for the robustness scenarios; a sweep may set it

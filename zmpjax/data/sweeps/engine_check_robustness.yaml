@@ -1,6 +1,7 @@
 # Robustness (issue 15) of the engine-check grid (sweeps/engine_check.yaml, same
-# axes): the binary verdict `stable` of cart_walking must follow from it exactly
-# (tests/test_robustness.py compares them row by row).
+# axes), at the binary test's simulation step (5 ms, not the robustness scenarios'
+# 1 ms default) so the two compare run for run: every push up to impulse_scale
+# surviving implies the binary verdict (tests/test_robustness.py, row by row).
 name: engine_check_robustness
 scenario: cart_walking_robustness
 config: ../configs/atlas_cart.yaml
@@ -10,6 +11,7 @@ fixed:
   stop_step_time: 0.0
   settle_time: 1.0
   impulse_every: 0.1
+  sim_substeps: 1
 grid:
   com_height: {linspace: [0.6, 1.0, 5]}
   step_size: {values: [0.1, 0.2, 0.3, 0.4]}
