@@ -60,19 +60,69 @@ COMPILATION_CACHE = _use_compilation_cache()
 @pytest.fixture(scope="session")
 def engine_check_cli(tmp_path_factory):
     """``zmpjax sweep sweeps/engine_check.yaml`` (2,160 cart_walking configurations) run
-    once per session as a user runs it, in a new process from the checkout: (its
+    once per test run as a user runs it, in a new process from the checkout: (its
     dataset folder, the completed process). tests/test_sweep_cart.py checks the run,
-    tests/test_robustness.py compares the robustness sweep of the same grid with it."""
+    tests/test_robustness.py compares the robustness sweep of the same grid with it.
+
+    Under pytest-xdist each worker has its own session; the first worker to ask runs the
+    sweep under a file lock in the folder all workers share (the parent of the basetemp,
+    xdist's documented pattern) and writes the completed process next to the dataset;
+    the others wait for the lock and read both (the sweep takes ~1 min of a core)."""
+    import fcntl
+    import json
     import subprocess
     import sys
 
-    out = tmp_path_factory.mktemp("engine_check") / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "zmpjax.cli", "sweep", str(ENGINE_CHECK), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        cwd=ROOT,
-    )
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = tmp_path_factory.getbasetemp().parent / "engine_check"
+    else:
+        shared = tmp_path_factory.mktemp("engine_check")
+    shared.mkdir(parents=True, exist_ok=True)
+    out, record = shared / "out", shared / "completed.json"
+    with open(shared / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if record.exists():
+            proc = subprocess.CompletedProcess(**json.loads(record.read_text()))
+        else:
+            proc = subprocess.run(
+                [sys.executable, "-m", "zmpjax.cli", "sweep", str(ENGINE_CHECK), "--out", str(out)],
+                capture_output=True,
+                text=True,
+                timeout=900,
+                cwd=ROOT,
+            )
+            fields = ("args", "returncode", "stdout", "stderr")
+            record.write_text(json.dumps({k: getattr(proc, k) for k in fields}))
     assert proc.returncode == 0, proc.stderr
     return out, proc
+
+
+# pytest-xdist, ``--dist loadfile`` (the README's full-suite command): a file's tests run on
+# one worker, so a module fixture is built once, and the workers take files in collection
+# order, as each finishes its last. The files that take longest (``--durations``, 2-core
+# machine, 2026-12-22) go first, so that no worker starts a several-minute file when the
+# other has nothing left; the rest keep their order. Scheduling only: a serial run keeps
+# pytest's order.
+LONGEST_FIRST = (
+    "test_benchmarks_smoke.py",
+    "test_mpc.py",
+    "test_reproduce_chapter3.py",
+    "test_four_link_max_impulse.py",
+    "test_robustness.py",
+    "test_four_link.py",
+    "test_reproduce_jobs.py",
+    "test_optimize_pose.py",
+    "test_qp_hang.py",
+    "test_qp.py",
+    "test_reproduce.py",
+    "test_reproduce_predictive.py",
+    "test_robustness_scan.py",
+    "test_reproduce_robustness.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable
