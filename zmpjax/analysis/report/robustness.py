@@ -36,7 +36,9 @@ from zmpjax.sweep.execute import run_one
 TITLE = "Beyond the thesis: how much push each gait takes"
 NAMES = {"standard": "table_2_2_robustness", "thesis-matching": "table_2_2_robustness_thesis"}
 LEVELS = (0.5, 0.8, 0.9, 0.95, 0.99, 1.0)
-TINY_FIXED = dict(n_steps=1, settle_time=1.5, impulse_every=0.1)
+# tiny (tests, CI): short walks at the binary test's 5 ms step, for time (the 1 ms default
+# converges the first failure, issue 27; a tiny report's numbers are not the thesis's)
+TINY_FIXED = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, sim_substeps=1)
 TINY_GRID = dict(
     com_height={"values": [0.5, 0.9]},
     step_size={"values": [0.2, 0.4]},
@@ -162,8 +164,8 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"(max robustness {std.robustness.max():.4f}, min {std.robustness.min():.3f}). The "
         f"weakest moment (by phase: {phases}) is where the robot stands on one foot's RoT "
         "(single support, the start of the acceleration step, the final stance), so the "
-        "capture-point bound of eq. 2.25 caps robustness at 1.0 (plus ≤ 1 % from the sampled "
-        "ZMP limit). Much larger pushes survive at other moments: Fig. 2.9a's gait takes up "
+        "capture-point bound of eq. 2.25 caps robustness at 1.0 (plus ≤ 0.3 % from the ZMP "
+        "limit sampled at the 1 ms step). Much larger pushes survive at other moments: Fig. 2.9a's gait takes up "
         f"to {weakest['largest']:.2f} × m ω r around its weight shifts, and is weakest at t = "
         f"{weakest['time']:.2f} s ({weakest['phase']}, sign {weakest['sign']:+d}: "
         f"{weakest['value']:.3f} × m ω r = {weakest['push']:.1f} kg m/s)."
@@ -182,10 +184,13 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     front = fronts["standard"][1]
     tables["Speed–robustness Pareto front, standard tuning (grid points)"] = _front_table(front)
     intro = (
-        "For every push slot (every 0.05 s) and sign, the largest impulse the walker survives "
-        "under the binary test's rule, found by bisection from the binary result and the "
-        "capture-point bound (validated against brute-force scans: tests/test_robustness_scan.py)."
-        " robustness = its least value / m ω r; robustness ≥ 0.99 is the thesis's test."
+        "For every push slot (every 0.05 s) and sign, the first failing impulse from below "
+        "under the binary test's rule: a scan from 0 in steps of 0.1 × m ω r, then bisection of "
+        "the first failing interval to 0.5 % of the value or 0.002 × m ω r, at a 1 ms "
+        "simulation step (the binary test's 5 ms overstates it by up to 2 %; issue 27, "
+        "docs/robustness.md). robustness = its least value / m ω r (every push up to it "
+        "survives); robustness ≥ 0.99 is the thesis's test. Survival is not monotone in the "
+        "push: narrow failing bands under the symmetric basin are counted in `pockets`."
     )
     return Section(TITLE, claims, tables, intro)
 

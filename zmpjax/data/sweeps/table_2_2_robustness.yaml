@@ -1,5 +1,5 @@
 # Robustness (issue 15) on the grid of table_2_2.yaml: the largest push each gait takes.
-# `zmpjax bounds --level 0.99` on it gives that sweep's Table 2.2 exactly.
+# `zmpjax bounds --level 0.99`: its Table 2.2 at "every push up to 0.99 survives" (1 ms step).
 # Thesis Table 2.2: the full grid of walking variables (z_c 0.5-0.9 m,
 # step size up to 0.5 m, step time from 0.4 s, double support 10-90 %).
 name: table_2_2_robustness
