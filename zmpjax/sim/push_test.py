@@ -52,9 +52,11 @@ from zmpjax.params import group, param, static_field
 from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference, rollout
 
 ZMP_TOLERANCE = 1e-6  # m
-# simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms.
-# Its verdicts are converged there (issue 27: the same as at 0.25 ms on the grids of
-# benchmarks/RESULTS.md); the robustness scenarios need 1 ms (ROBUSTNESS_SUBSTEPS).
+# simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms
+# (the thesis tables). Measured against 0.25 ms (issue 27, benchmarks/RESULTS.md): the
+# verdicts of the quick Table 2.2 grid agree on 419/420 gaits (standard tuning) and
+# 411/420 (thesis-matching; 418/420 at 1 ms), not yet the 99.9 % the issue asks; the
+# robustness scenarios run at 1 ms (cart_robustness.ROBUSTNESS_SUBSTEPS).
 BINARY_SUBSTEPS = 1
 MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
 _D = cart_defaults()
