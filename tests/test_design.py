@@ -13,7 +13,12 @@ from zmpjax.cli import main
 from zmpjax.optimize.design import design, pareto_front
 
 ROOT = Path(__file__).parents[1]
-SHORT = dict(n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.0, impulse_every=0.1)
+# short walks at the binary test's 5 ms step, for time (the design's logic is checked,
+# not the robustness scenarios' converged 1 ms step)
+SHORT = dict(
+    n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.0, impulse_every=0.1,
+    sim_substeps=1,
+)  # fmt: skip
 BOX = dict(
     com_height=(0.6, 0.9), step_size=(0.2, 0.4), step_time=(0.6, 1.0), double_support=(0.3, 0.7)
 )
