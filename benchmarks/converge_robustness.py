@@ -6,7 +6,7 @@ slot/sign pair the record mode's answer at the robustness scenarios' default ste
 (1 ms, :data:`zmpjax.scenarios.cart_robustness.ROBUSTNESS_SUBSTEPS`) and default
 search is compared with a plain scan: one ordinary push-test run from t = 0 per push
 size a = 0, 0.002, …, 1.998 P at 0.25 ms (sim_substeps 20), judged by the binary
-test's rule (the same helper as tests/test_robustness_scan.py). The scan's answer is
+test's rule (:func:`zmpjax.testing.push_scan.plain_scan`, as tests/test_robustness_scan.py). The scan's answer is
 its first failing size f; the search agrees when lo < f ≤ lo + resolution(lo) + 0.002.
 
 Also printed: the failure bands the scans show (a failing interval with survival
@@ -40,9 +40,7 @@ from zmpjax.scenarios.cart_robustness import (  # noqa: E402
 )
 from zmpjax.sim.planes import frontal_plane, sagittal_plane  # noqa: E402
 from zmpjax.sim.robustness import resolution  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_robustness_scan import _scan  # noqa: E402
+from zmpjax.testing.push_scan import plain_scan  # noqa: E402
 
 STEP, N_SCAN, REF_SUBSTEPS = 0.002, 1000, 20
 SHORT = dict(n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.5)
@@ -109,7 +107,7 @@ def main(argv=None):
         ref_static = robustness_static_sizes(ref_cols)
         sizes = np.broadcast_to(np.arange(N_SCAN) * STEP, (a.gaits, a.slots, 2, N_SCAN))
         scan = np.asarray(
-            jax.jit(jax.vmap(functools.partial(_scan, plane=plane)))(
+            jax.jit(jax.vmap(functools.partial(plain_scan, plane=plane)))(
                 sc.make_params(ref_cols, ref_static), jnp.asarray(slots), jnp.asarray(sizes)
             )
         )

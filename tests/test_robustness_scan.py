@@ -21,10 +21,9 @@ import numpy as np
 import pytest
 
 from zmpjax.scenarios.cart_robustness import SCENARIOS, robustness_static_sizes
-from zmpjax.sim.cart import CONTROLLERS, Pushes, rollout
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
-from zmpjax.sim.push_test import ZMP_TOLERANCE, push_plan
 from zmpjax.sim.robustness import resolution
+from zmpjax.testing.push_scan import plain_scan
 
 STEP = 0.002  # scan resolution, x P (issue 27)
 N_SCAN = 1000  # push sizes 0 .. 1.998 P
@@ -60,27 +59,6 @@ def _gaits(rng, scenario):
     return sc, cols
 
 
-def _scan(p, slots, sizes, plane):
-    """(N_SLOTS, 2, M) bool: the plain run pushed by sizes·P at each slot fails."""
-    pattern_on, r, final = plane(p)
-    plan = push_plan(p, pattern_on, r)
-    signs = jnp.array([1.0, -1.0])
-    dv = (signs[None, :, None] * sizes * plan.ss_impulse / p.model.mass).ravel()
-    at = jnp.broadcast_to(plan.kick_index[slots][:, None, None], sizes.shape)
-    out = rollout(
-        CONTROLLERS["combined"],
-        plan.law,
-        p.model,
-        plan.h,
-        (plan.ref[0, 0], plan.ref[0, 1]),
-        plan.reference,
-        Pushes(dv, at.ravel(), plan.end_index),
-    )
-    bad = ~jnp.isfinite(out.x_end) | jnp.isnan(out.min_margin)
-    fail = (out.min_margin < -ZMP_TOLERANCE) | (out.x_end < final[0]) | (out.x_end > final[1]) | bad
-    return fail.reshape(sizes.shape)
-
-
 @pytest.fixture(scope="module")
 def cases():
     rng = np.random.default_rng(15)
@@ -97,7 +75,7 @@ def cases():
         prof = jax.device_get(jax.jit(jax.vmap(sc.record))(params)[plane_name])
         metric = jax.device_get(jax.jit(jax.vmap(sc.run))(params))
         sizes = np.broadcast_to(np.arange(N_SCAN) * STEP, (n_gaits, N_SLOTS, 2, N_SCAN))
-        scan = jax.jit(jax.vmap(functools.partial(_scan, plane=plane)))(
+        scan = jax.jit(jax.vmap(functools.partial(plain_scan, plane=plane)))(
             params, jnp.asarray(slots), jnp.asarray(sizes)
         )
         tuning = np.repeat(list(TUNINGS), N_GAITS)

@@ -1,0 +1,39 @@
+"""Plain push-test runs per push size: the brute-force reference of the robustness search.
+
+:func:`plain_scan` pushes one configuration at chosen slots by a grid of sizes, each
+run from t = 0 in the binary test's own loop (:func:`zmpjax.sim.cart.rollout`, not
+the restarted windows of :mod:`zmpjax.sim.robustness`), judged by the binary test's
+rule. Used by ``tests/test_robustness_scan.py`` and
+``benchmarks/converge_robustness.py`` (issue 27).
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+from jax import Array
+
+from zmpjax.sim.cart import CONTROLLERS, Pushes, rollout
+from zmpjax.sim.push_test import ZMP_TOLERANCE, push_plan
+
+
+def plain_scan(p, slots: Array, sizes: Array, plane) -> Array:
+    """(n_slots, 2, M) bool: the plain run pushed by ``sizes`` (n_slots, 2, M) × P at
+    each of ``slots`` (n_slots,) fails; row 0 forward pushes, row 1 backward.
+    ``plane``: :func:`zmpjax.sim.planes.sagittal_plane` or ``frontal_plane``."""
+    pattern_on, r, final = plane(p)
+    plan = push_plan(p, pattern_on, r)
+    signs = jnp.array([1.0, -1.0])
+    dv = (signs[None, :, None] * sizes * plan.ss_impulse / p.model.mass).ravel()
+    at = jnp.broadcast_to(plan.kick_index[slots][:, None, None], sizes.shape)
+    out = rollout(
+        CONTROLLERS["combined"],
+        plan.law,
+        p.model,
+        plan.h,
+        (plan.ref[0, 0], plan.ref[0, 1]),
+        plan.reference,
+        Pushes(dv, at.ravel(), plan.end_index),
+    )
+    bad = ~jnp.isfinite(out.x_end) | jnp.isnan(out.min_margin)
+    fail = (out.min_margin < -ZMP_TOLERANCE) | (out.x_end < final[0]) | (out.x_end > final[1]) | bad
+    return fail.reshape(sizes.shape)
