@@ -130,7 +130,7 @@ def main(argv=None) -> int:
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores")
     before = None
     if args.before:
-        own = [a for a in (argv if argv is not None else sys.argv[1:])]
+        own = list(argv if argv is not None else sys.argv[1:])
         i = own.index("--before")
         before = _before(args.before, own[:i] + own[i + 2 :])
     rows = []

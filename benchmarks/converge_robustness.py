@@ -35,36 +35,27 @@ jax.config.update("jax_enable_x64", True)
 
 from zmpjax.scenarios.cart_robustness import (  # noqa: E402
     ROBUSTNESS_SUBSTEPS,
-    SCENARIOS,
     robustness_static_sizes,
 )
 from zmpjax.sim.planes import frontal_plane, sagittal_plane  # noqa: E402
 from zmpjax.sim.robustness import resolution  # noqa: E402
-from zmpjax.testing.push_scan import plain_scan  # noqa: E402
+from zmpjax.testing.push_scan import plain_scan, seeded_walks  # noqa: E402
 
 STEP, N_SCAN, REF_SUBSTEPS = 0.002, 1000, 20
 SHORT = dict(n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.5)
 PLANES = {"cart_walking_robustness": sagittal_plane, "cart_frontal_robustness": frontal_plane}
 
 
-def _cols(sc, rng, n, scenario, substeps):
+def _cols(rng, n, scenario):
     combos = [(R, b) for R in (1e-6, 3e-3) for b in ("region", "symmetric")]
-    cfg = dict(
-        SHORT,
-        com_height=rng.uniform(0.5, 0.9, n),
-        step_time=rng.choice([0.6, 0.8, 1.0], n),
-        double_support=rng.uniform(0.2, 0.8, n),
-        impulse_every=0.05,
+    return seeded_walks(
+        scenario,
+        rng,
+        n,
+        **SHORT,
         preview_R=np.array([combos[i % 4][0] for i in range(n)]),
         lqr_basin=np.array([combos[i % 4][1] for i in range(n)]),
     )
-    if scenario == "cart_walking_robustness":
-        cfg["step_size"] = rng.uniform(0.1, 0.5, n)
-    else:
-        cfg["step_width"] = rng.uniform(0.16, 0.3, n)
-    cols = sc.columns({k: np.broadcast_to(v, (n,)) for k, v in cfg.items()}, n=n)
-    sc.check(cols)
-    return cols
 
 
 def _bands(a, fails):
@@ -96,8 +87,7 @@ def main(argv=None):
     rng = np.random.default_rng(27)
     rows, t0 = [], time.perf_counter()
     for scenario, plane in PLANES.items():
-        sc = SCENARIOS[scenario]
-        cols = _cols(sc, rng, a.gaits, scenario, ROBUSTNESS_SUBSTEPS)
+        sc, cols = _cols(rng, a.gaits, scenario)
         static = robustness_static_sizes(cols)
         slots = np.stack([rng.choice(static["n_impulses"] - 4, a.slots, replace=False)
                           for _ in range(a.gaits)])  # fmt: skip

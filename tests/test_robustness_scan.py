@@ -20,10 +20,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from zmpjax.scenarios.cart_robustness import SCENARIOS, robustness_static_sizes
+from zmpjax.scenarios.cart_robustness import robustness_static_sizes
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
 from zmpjax.sim.robustness import resolution
-from zmpjax.testing.push_scan import plain_scan
+from zmpjax.testing.push_scan import plain_scan, seeded_walks
 
 STEP = 0.002  # scan resolution, x P (issue 27)
 N_SCAN = 1000  # push sizes 0 .. 1.998 P
@@ -40,23 +40,14 @@ PLANES = {
 def _gaits(rng, scenario):
     """N_GAITS seeded gaits of each tuning (the first N_GAITS default, then thesis_match)."""
     n = N_GAITS * len(TUNINGS)
-    cfg = dict(
-        SHORT,
-        com_height=rng.uniform(0.5, 0.9, n),
-        step_time=rng.choice([0.6, 0.8, 1.0], n),
-        double_support=rng.uniform(0.2, 0.8, n),
-        impulse_every=0.05,
+    return seeded_walks(
+        scenario,
+        rng,
+        n,
+        **SHORT,
         preview_R=np.repeat(list(TUNINGS.values()), N_GAITS),
         lqr_basin=np.tile(["region", "symmetric"], n // 2),
     )
-    if scenario == "cart_walking_robustness":
-        cfg["step_size"] = rng.uniform(0.1, 0.5, n)
-    else:
-        cfg["step_width"] = rng.uniform(0.16, 0.3, n)
-    sc = SCENARIOS[scenario]
-    cols = sc.columns({k: np.broadcast_to(v, (n,)) for k, v in cfg.items()}, n=n)
-    sc.check(cols)
-    return sc, cols
 
 
 @pytest.fixture(scope="module")

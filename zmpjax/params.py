@@ -179,6 +179,14 @@ def param(
     return dataclasses.field(default=default, metadata={_PARAM: spec, _STATIC: static})
 
 
+def with_default(cls: type, name: str, default: Any) -> Any:
+    """The parameter field ``name`` of the params dataclass ``cls`` as declared there
+    (unit, doc, range), with another default: a subclass's own default."""
+    f = {f.name: f for f in dataclasses.fields(cls)}[name]
+    spec = dataclasses.replace(f.metadata[_PARAM], default=default)
+    return dataclasses.field(default=default, metadata={**f.metadata, _PARAM: spec})
+
+
 def static_field(default: Any = None) -> Any:
     """A static (pytree metadata) field that is not a sweep column: a size fitted to a sweep."""
     return dataclasses.field(default=default, metadata={_STATIC: True})

@@ -36,7 +36,7 @@ import numpy as np
 from jax import Array
 
 from zmpjax.control.generators import devices_for_generator
-from zmpjax.params import group, param, static_field
+from zmpjax.params import group, param, static_field, with_default
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.scenarios.cart_frontal import CartFrontalParams
 from zmpjax.scenarios.cart_walking import CartWalkingParams
@@ -90,14 +90,7 @@ ROBUSTNESS_SUBSTEPS = 5
 class RobustnessPush(PushTest):
     """:class:`~zmpjax.sim.push_test.PushTest` with the robustness scenarios' step."""
 
-    sim_substeps: int = param(
-        ROBUSTNESS_SUBSTEPS,
-        "",
-        "simulation steps per generator sample",
-        low=1,
-        high=64,
-        static=True,
-    )
+    sim_substeps: int = with_default(PushTest, "sim_substeps", ROBUSTNESS_SUBSTEPS)
 
 
 def robustness_static_sizes(c: Mapping[str, np.ndarray]) -> dict:

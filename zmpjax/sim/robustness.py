@@ -219,10 +219,11 @@ def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
     (static): every lane searched on its own (the record mode), else the least
     over all lanes (one scalar; a size fails if any lane fails).
 
-    The scan visits ``step``, 2 ``step``, … with ``scale`` (the binary test's
-    size) one of its points, up to the top; the first failing interval is then
-    bisected to :func:`resolution`. So the answer does not depend on
-    ``scale`` and never trusts survival above a failure: ``lo`` is a size that
+    The scan visits ``step``, 2 ``step``, … up to ``scale`` (the binary test's
+    size, always one of its points), then ``scale`` + ``step``, … up to the top; the
+    first failing interval is then bisected to :func:`resolution`. So the answer
+    depends on ``scale`` only within the resolution and never trusts survival
+    above a failure: ``lo`` is a size that
     every evaluated push up to it survived. A pocket narrower than ``step``
     between two scanned sizes is not seen (measured against dense scans:
     tests/test_robustness_scan.py). One evaluation of every lane per iteration.
