@@ -1,6 +1,7 @@
 """Sweep engine: YAML sweep -> validated grid -> chunked ``jit(vmap(run))`` -> parquet dataset.
 
-Modules, in data-flow order: :mod:`~zmpjax.sweep.schema` (sweep files, validation),
+Modules, in data-flow order: :mod:`~zmpjax.sweep.spec` (a sweep file's structure),
+:mod:`~zmpjax.sweep.schema` (sweep files, validation),
 :mod:`~zmpjax.sweep.grid` (Cartesian product, static groups, chunks),
 :mod:`~zmpjax.sweep.plan` (checks and static sizes per block, before tracing),
 :mod:`~zmpjax.sweep.execute` (compiled batched call per chunk, its cache, ``run_one``),

@@ -20,10 +20,11 @@ A sweep file names a scenario, a base config, fixed overrides and grid axes::
 those values under ``fixed``, and the overrides are part of its identity.
 
 Everything is checked here, before anything is traced or written: pydantic
-checks the structure (unknown keys, types of ``name``/``chunk`` ...), then
-each value is checked against the scenario's :class:`~zmpjax.scenarios.Param`
-(kind, range, choices). Every failure is a :class:`~zmpjax.config.ConfigError`
-whose message is one line: ``<file>: <key path>: <problem>; <what is allowed>``.
+checks the structure (:mod:`zmpjax.sweep.spec`: unknown keys, types of
+``name``/``chunk`` ...), then each value is checked against the scenario's
+:class:`~zmpjax.scenarios.Param` (kind, range, choices). Every failure is a
+:class:`~zmpjax.config.ConfigError` whose message is one line:
+``<file>: <key path>: <problem>; <what is allowed>``.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError
+from pydantic import ValidationError
 
 from zmpjax.config import ConfigError, load_config, parse_yaml, read_yaml
 from zmpjax.scenarios import get_scenario, scenario_names
@@ -46,35 +47,18 @@ from zmpjax.scenarios.base import Param, Scenario
 from zmpjax.sweep import plugins
 from zmpjax.sweep.axes import MAX_CONFIGS, axis_values, coerce_values, no_repeats
 from zmpjax.sweep.plugins import Plugin
+from zmpjax.sweep.spec import MAX_CHUNK, AxisSpec, SweepSpec, pydantic_message
 
-MAX_CHUNK = 1_000_000
-
-
-class AxisSpec(BaseModel):
-    """One grid axis: exactly one of ``values``, ``linspace``, ``range``."""
-
-    model_config = ConfigDict(extra="forbid")
-    values: list[Any] | None = None
-    linspace: tuple[Any, Any, Any] | None = None
-    range: tuple[Any, Any, Any] | None = None
-
-
-class SweepSpec(BaseModel):
-    """The structure of a sweep file (values are checked against the scenario later)."""
-
-    model_config = ConfigDict(extra="forbid")
-    name: StrictStr = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-    scenario: StrictStr
-    config: StrictStr | None = None
-    description: StrictStr | None = None
-    fixed: dict[StrictStr, Any] = Field(default_factory=dict)
-    grid: dict[StrictStr, AxisSpec] = Field(default_factory=dict)
-    zip: list[dict[StrictStr, list[Any]]] = Field(default_factory=list)
-    chunk: StrictInt = Field(default=512, ge=1, le=MAX_CHUNK)
-    plugins: list[StrictStr] = Field(default_factory=list)
-
-
-_MODEL_AT = {(): SweepSpec, ("grid", "*"): AxisSpec}
+__all__ = [
+    "MAX_CHUNK",
+    "AxisGroup",
+    "AxisSpec",
+    "Sweep",
+    "SweepSpec",
+    "load_sweep",
+    "parse_sets",
+    "resolve",
+]
 
 
 @dataclass(frozen=True)
@@ -228,29 +212,6 @@ def _unpickle_sweep(scenario: str, module: str, state: dict[str, Any]) -> Sweep:
     return Sweep(scenario=get_scenario(scenario), **state)
 
 
-def _fmt_loc(loc: tuple[Any, ...]) -> str:
-    out = ""
-    for k in loc:
-        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
-    return out
-
-
-def _pydantic_message(path: str, err: ValidationError) -> str:
-    e = err.errors()[0]
-    loc = tuple(e["loc"])
-    where = _fmt_loc(loc) or "(top level)"
-    if e["type"] == "extra_forbidden":
-        parent = tuple("*" if i == 1 and loc[0] == "grid" else k for i, k in enumerate(loc[:-1]))
-        model = _MODEL_AT.get(parent)
-        allowed = list(model.model_fields) if model else []
-        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        return f"{path}: {where}: unknown key{hint}; allowed: {', '.join(allowed)}"
-    msg = e["msg"]
-    got = "" if e["type"] == "missing" else f" (got {e.get('input')!r})"
-    return f"{path}: {where}: {msg[0].lower() + msg[1:]}{got}"
-
-
 def _param(scenario: Scenario, name: str, where: str) -> Param:
     try:
         return scenario.param(name)
@@ -307,7 +268,7 @@ def resolve(
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_pydantic_message(path, err)) from None
+        raise ConfigError(pydantic_message(path, err)) from None
     loaded = plugins.load_all(spec.plugins, base_dir, path)
     try:
         scenario = get_scenario(spec.scenario)
