@@ -18,6 +18,10 @@ Which basin (``lqr_basin``):
   ZMP is at the foot centre of a single support, and stays correct when it
   is not (a CoM standing off-centre, the double-support hull), where the
   symmetric basin lets LQR drive the ZMP out of the RoT.
+
+As a stabiliser (``controller`` ``combined``, the cart scenarios' default and the push
+test's) it is :data:`SPEC`: :func:`make` folds the law, its reference carries the
+allowed band (:func:`allowed_band`).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from jax import Array
 
 from zmpjax.config import cart_defaults
 from zmpjax.control.lqr import ExtremesCoeffs, extremes_coeffs, extremes_from, lqr_gains
+from zmpjax.control.registry import StabiliserInput, StabiliserSpec
 from zmpjax.control.zmp_limit import omega
 from zmpjax.params import category_names, param
 
@@ -249,3 +254,20 @@ def combined_control(
     mode = limit_mode(law, e, e_dot, allowed_band(law, x_ref, x_ddot_ref, lower, upper))
     force, zmp = apply_law(law, mode, x, e, e_dot, x_ddot_ref, lower, upper)
     return force, mode, zmp
+
+
+def make(i: StabiliserInput) -> CombinedLaw:
+    """The combined controller of a configuration, folded into its law (:func:`combined_law`)."""
+    return combined_law(combined_controller(i.model, i.lqr, i.rot_half_width))
+
+
+SPEC = StabiliserSpec(
+    "combined",
+    init,
+    step,
+    make,
+    band=allowed_band,
+    doc="LQR inside its reduced basin, else the ZMP-limit force (thesis §2.2, Fig. 2.4)",
+)
+"""The combined controller as a stabiliser (:data:`zmpjax.control.registry.STABILISERS`):
+its reference carries the allowed band (:func:`allowed_band`)."""

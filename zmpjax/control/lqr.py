@@ -21,6 +21,9 @@ is a damped sinusoid, so max_{t≥0} |ξ_e| is attained at t = 0 or at its first
 positive extremum t* (later extrema shrink by e^{−σπ/ω_d} each). The LQR
 basin (Appendix A) is {(e, ė): max_t |ξ_e(t)| ≤ ξ_lim}. The thesis's explicit
 polar construction is in :mod:`zmpjax.control.basins`.
+
+As a stabiliser of the cart scenarios (``controller`` ``lqr``) it is :data:`SPEC`, its
+gains made by :func:`make` from the ``lqr_*`` weights.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from zmpjax.control.registry import StabiliserInput, StabiliserSpec
 from zmpjax.models.cart_table import cart_zmp
 from zmpjax.params import check_arg, traced
 
@@ -309,3 +313,13 @@ def in_lqr_basin(
     arguments, and their checks, as :func:`lqr_zmp_extremes`; xi_lim >= 0, finite)."""
     check_arg("in_lqr_basin", "xi_lim", xi_lim, unit="m", low=0.0)
     return _peak("in_lqr_basin", e, e_dot, com_height, mass, Kp, Kd, gravity) <= xi_lim
+
+
+def make(i: StabiliserInput) -> LQRController:
+    """The LQR tracker of a configuration: gains of eq. 2.9 from ``i.lqr``'s weights."""
+    Kp, Kd = lqr_gains(i.model.mass, (i.lqr.Q_pos, i.lqr.Q_vel), i.lqr.R)
+    return LQRController(i.model.mass, i.model.com_height, Kp, Kd, i.model.gravity)
+
+
+SPEC = StabiliserSpec("lqr", init, step, make, doc="LQR tracking alone (thesis eq. 2.5, 2.9)")
+"""LQR tracking as a stabiliser (:data:`zmpjax.control.registry.STABILISERS`)."""

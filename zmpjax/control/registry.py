@@ -1,4 +1,4 @@
-"""One protocol and one registry for pattern generators and controllers (issue 28).
+"""One protocol and one registry for pattern generators, controllers and stabilisers (issue 28).
 
 A **generator** turns a desired-ZMP pattern into a reference CoM on the generator
 grid of sampling time T (the cart scenarios' ``generator`` parameter):
@@ -15,8 +15,16 @@ scenarios' category column, which derive their choices from the registry), its
 parameter group (``tuning``: a params dataclass of :mod:`zmpjax.params` whose fields,
 prefixed by ``prefix``, become sweep columns acting with ``generator``/``controller``
 == name), its static checks (``check``) and what the scenarios need to know of it.
-A new generator or controller is one file that defines its functions and calls the
-register function; plug-ins from outside the package do the same
+A **stabiliser** is a cart-table controller (thesis §2.2: LQR tracking eq. 2.5, the
+ZMP-limit force eq. 2.18, their combination of Fig. 2.4): the ``init``/``step`` pair of
+the protocol on the cart (``step`` returns the force [N] and ``info = {"zmp", "limit"}``),
+``make(inp: StabiliserInput) -> ctrl`` and optionally ``band``, per-sample data of the
+reference computed ahead of the time loop (the combined controller's allowed ZMP-error
+band). The cart scenarios' ``controller`` parameter chooses among them
+(:class:`zmpjax.sim.cart.StabiliserChoice`).
+
+A new generator, controller or stabiliser is one file that defines its functions and
+calls the register function; plug-ins from outside the package do the same
 (:mod:`zmpjax.sweep.plugins`).
 """
 
@@ -70,6 +78,20 @@ class ControllerInput(NamedTuple):
     params: Any
 
 
+class StabiliserInput(NamedTuple):
+    """What a stabiliser's ``make`` sees for one configuration.
+
+    model: :class:`zmpjax.models.cart_table.CartModel` (mass [kg], com_height [m],
+    gravity [m/s²]); lqr: :class:`zmpjax.control.combined.LQRTuning` (the built-in
+    tuning: weights of eq. 2.9, margin, basin); rot_half_width: () r [m] of the foot's
+    RoT; own: the spec's own ``tuning`` group (None without one)."""
+
+    model: Any
+    lqr: Any
+    rot_half_width: Array
+    own: Any
+
+
 @dataclass(frozen=True)
 class GeneratorSpec:
     """A pattern generator (module docstring).
@@ -118,7 +140,28 @@ class ControllerSpec:
     source: str = ""
 
 
-S = TypeVar("S", GeneratorSpec, ControllerSpec)
+@dataclass(frozen=True)
+class StabiliserSpec:
+    """A cart stabiliser (module docstring).
+
+    band(ctrl, x_ref (n,) [m], x_ddot_ref (n,) [m/s²], lower (n,), upper (n,) [m]) ->
+    per-sample data the step reads as ``ref.band`` (None: the reference has none);
+    check(columns, rot_half_width) raises ValueError for columns it cannot run (the rows
+    whose ``controller`` is its own); source: set on registration (the defining module)."""
+
+    name: str
+    init: Callable[[Any, Any], Any]
+    step: Callable[[Any, Any, Any, Any], tuple[Array, Any, Any]]
+    make: Callable[[StabiliserInput], Any]
+    band: Callable[[Any, Array, Array, Array, Array], Any] | None = None
+    tuning: type | None = None
+    prefix: str = ""
+    check: Callable[[Mapping[str, np.ndarray], np.ndarray], None] | None = None
+    doc: str = ""
+    source: str = ""
+
+
+S = TypeVar("S", GeneratorSpec, ControllerSpec, StabiliserSpec)
 
 
 class Registry(Generic[S]):
@@ -212,6 +255,12 @@ CONTROLLERS: Registry[ControllerSpec] = Registry("controller", "controller")
 """The four-link controllers (MFC, ATR, MPC registered in :mod:`zmpjax.sim.four_link`)."""
 
 
+STABILISERS: Registry[StabiliserSpec] = Registry("stabiliser", "controller")
+"""The cart stabilisers (LQR, ZMP limit, combined: specs in :mod:`zmpjax.control.lqr`,
+:mod:`~zmpjax.control.zmp_limit`, :mod:`~zmpjax.control.combined`, registered in
+:mod:`zmpjax.sim.cart`)."""
+
+
 def register_generator(spec: GeneratorSpec, builtin: bool = False) -> GeneratorSpec:
     """Register a pattern generator; ``source`` defaults to the module of its ``plan``."""
     spec = spec if spec.source else replace(spec, source=_module_of(spec.plan))
@@ -222,6 +271,12 @@ def register_controller(spec: ControllerSpec, builtin: bool = False) -> Controll
     """Register a controller; ``source`` defaults to the module of its ``step``."""
     spec = spec if spec.source else replace(spec, source=_module_of(spec.step))
     return CONTROLLERS.register(spec, builtin)
+
+
+def register_stabiliser(spec: StabiliserSpec, builtin: bool = False) -> StabiliserSpec:
+    """Register a cart stabiliser; ``source`` defaults to the module of its ``step``."""
+    spec = spec if spec.source else replace(spec, source=_module_of(spec.step))
+    return STABILISERS.register(spec, builtin)
 
 
 def _module_of(fn: Any) -> str:

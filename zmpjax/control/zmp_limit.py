@@ -18,7 +18,8 @@ p_max = m ω min(ξ_pos − x₀, x₀ − ξ_neg) (thesis Fig. 2.5).
 The controller of the protocol (:func:`init`, :func:`step`) picks the limit
 opposing the push once, at its first sample, by the sign of the divergent
 component e + ė/ω of the tracking error, and holds it (its state): alone, the
-law stops the CoM and lets it fall back (thesis Fig. 2.3).
+law stops the CoM and lets it fall back (thesis Fig. 2.3). As a stabiliser of the
+cart scenarios (``controller`` ``zmp_limit``) it is :data:`SPEC`.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from zmpjax.control.registry import StabiliserInput, StabiliserSpec
 from zmpjax.params import check_arg
 
 _POS = dict(low=0.0, low_open=True)
@@ -164,3 +166,14 @@ def _check_rot(where: str, xi_neg, xi_pos) -> tuple[np.ndarray | None, np.ndarra
                 "xi_neg <= xi_pos (the RoT's lower and upper limits)"
             )
     return lo, hi
+
+
+def make(i: StabiliserInput) -> ZMPLimitController:
+    """The ZMP-limit force controller of a configuration (eq. 2.18: model constants only)."""
+    return ZMPLimitController(i.model.mass, i.model.com_height, i.model.gravity)
+
+
+SPEC = StabiliserSpec(
+    "zmp_limit", init, step, make, doc="ZMP-limit force alone (thesis eq. 2.18-2.25)"
+)
+"""ZMP-limit force control as a stabiliser (:data:`zmpjax.control.registry.STABILISERS`)."""

@@ -1,15 +1,18 @@
 """Largest admissible impulse in single support (thesis §2.3.1, Fig. 2.2–2.5).
 
 The cart stands at x₀ on one foot (RoT [−r, r], r = support_polygon/2 −
-safety_margin) under the combined LQR / ZMP-limit controller. The closed form
-(eq. 2.25) admits impulses with the capture point inside the RoT:
+safety_margin) under the stabiliser ``controller`` (default the combined LQR /
+ZMP-limit controller, thesis §2.2; any of :data:`zmpjax.control.registry.STABILISERS`,
+plug-ins included). The closed form (eq. 2.25) admits impulses with the capture point
+inside the RoT:
 
     p_max,+ = m ω (r − x₀),   p_max,− = m ω (r + x₀),   ω = √(g/z_c).
 
 The scenario confirms it by simulation: a vectorised bisection over the kick
 (``rounds`` rounds of ``n_kicks`` simultaneous runs spanning the bracket
 [0, 2 p_max]) with the run verdict of the walking test (ZMP inside the RoT to
-1e-6 m, CoM back inside the RoT after ``sim_time``).
+1e-6 m, CoM back inside the RoT after ``sim_time``); the closed form is the combined
+controller's, so ``sim_rel_error`` measures another stabiliser against it.
 
 Record mode (figures, thesis Fig. 2.2–2.4): the response of ``controller``
 (combined, LQR or ZMP-limit force alone) from the initial state
@@ -30,16 +33,18 @@ import numpy as np
 from jax import Array
 
 from zmpjax.control.combined import LQRTuning
+from zmpjax.control.registry import STABILISERS
 from zmpjax.control.zmp_limit import omega
 from zmpjax.models.cart_table import CartModel, Foot
 from zmpjax.params import group, param, static_field
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.cart import (
-    CONTROLLERS,
+    DEFAULT_STABILISER,
     Pushes,
-    cart_controller,
+    StabiliserChoice,
     controller_reference,
     rollout,
+    stabiliser,
 )
 from zmpjax.sim.push_test import ZMP_TOLERANCE
 
@@ -57,13 +62,7 @@ class SingleSupportParams:
     x0: Array = param(0.0, "m", "CoM position about the foot centre", low=-0.5, high=0.5)
     sim_dt: Array = param(0.001, "s", "simulation step", low=1e-5, high=0.02)
     sim_time: Array = param(4.0, "s", "simulated time after the push", low=0.5, high=30.0)
-    controller: str = param(
-        "combined",
-        "",
-        "record: controller of the response",
-        choices=tuple(CONTROLLERS),
-        static=True,
-    )
+    stabiliser: StabiliserChoice = group(StabiliserChoice)  # column ``controller``
     e_init: Array = param(0.0, "m", "record: initial CoM offset from x0", low=-1.0, high=1.0)
     v_init: Array = param(0.0, "m/s", "record: initial CoM velocity", low=-5.0, high=5.0)
     basin_x: Array = param(0.3, "m", "record: half-range of the grid's position", low=0.0, **_GRID)
@@ -89,12 +88,16 @@ def check(c: Mapping[str, np.ndarray]) -> None:
         raise ValueError(
             "x0 must lie strictly inside the RoT (|x0| < support_polygon/2 - safety_margin)"
         )
+    for name in np.unique(np.asarray(c.get("controller", DEFAULT_STABILISER))):
+        own = STABILISERS[str(name)].check  # it judges the rows of its own stabiliser
+        if own is not None:
+            own(c, r)
 
 
 def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
-    """n_samples = sim_time / sim_dt + 1 (the longest), the record's controller and grid."""
+    """n_samples = sim_time / sim_dt + 1 (the longest), the stabiliser and the record's grid."""
     n = np.asarray(c["sim_time"]) / np.asarray(c["sim_dt"])
-    kinds = np.unique(np.asarray(c.get("controller", "combined")))
+    kinds = np.unique(np.asarray(c.get("controller", DEFAULT_STABILISER)))
     if kinds.size != 1:
         raise ValueError("controller is static: one value per sweep group")
     return dict(
@@ -104,11 +107,12 @@ def static_sizes(c: Mapping[str, np.ndarray]) -> dict:
     )
 
 
-def _standing(p: SingleSupportParams, r: Array, kind: str):
-    """Controller, parameters and reference of the cart standing at x0 on the foot."""
+def _standing(p: SingleSupportParams, r: Array):
+    """Stabiliser, its parameters and reference of the cart standing at x0 on the foot."""
     n = p.n_samples
     states = jnp.zeros((n, 3)).at[:, 0].set(p.x0)
-    controller, ctrl = cart_controller(kind, p.model, p.lqr, r)
+    controller, ctrl = stabiliser(p.stabiliser, p.model, p.lqr, r)
+    kind = p.stabiliser.controller
     reference = controller_reference(kind, ctrl, states, jnp.full(n, -r), jnp.full(n, r))
     return controller, ctrl, reference
 
@@ -121,7 +125,7 @@ def _end(p: SingleSupportParams) -> Array:
 
 def _bisect(p: SingleSupportParams, r: Array, direction: float, p_guess: Array) -> Array:
     """Largest impulse [kg m/s] in ``direction`` (±1) the simulation survives."""
-    controller, ctrl, reference = _standing(p, r, "combined")
+    controller, ctrl, reference = _standing(p, r)
     kick_at = jnp.zeros(p.n_kicks, jnp.int32)
     end_index = _end(p)
 
@@ -172,7 +176,7 @@ def record(params: SingleSupportParams) -> dict[str, Array]:
     """
     p = params
     r = p.foot.rot_half_width(p.model.safety_margin)
-    controller, ctrl, reference = _standing(p, r, p.controller)
+    controller, ctrl, reference = _standing(p, r)
     end = _end(p)
     none = Pushes(jnp.zeros(1), jnp.full(1, -1, jnp.int32), end)
     start = (p.x0 + p.e_init, p.v_init)

@@ -14,6 +14,11 @@ p_k = C x_k); in ZMP-limit mode it is the bound itself. Only per-run summaries a
 time horizon (``record=True`` also keeps the trajectories, for figures).
 
 Cart controllers report ``info = {"zmp": ZMP [m], "limit": ZMP-limit mode}``.
+They are the stabilisers of :data:`zmpjax.control.registry.STABILISERS`, each a
+:class:`~zmpjax.control.registry.StabiliserSpec` (the built-in ones registered here,
+in this order: combined, LQR, ZMP limit; a plug-in's by
+:func:`~zmpjax.control.registry.register_stabiliser`); :class:`StabiliserChoice` is the
+group of the scenarios' ``controller`` column, whose choices come from the registry.
 This loop is the project's throughput benchmark (benchmarks/RESULTS.md): the
 combined controller's constants are folded once per configuration
 (:func:`zmpjax.control.combined.combined_law`) and its allowed ZMP-error band is
@@ -22,8 +27,9 @@ part of the reference, computed ahead of the loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import NamedTuple
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -31,30 +37,70 @@ from jax import Array
 
 from zmpjax.batching import batch_max
 from zmpjax.control import combined, lqr, zmp_limit
-from zmpjax.control.lqr import lqr_gains
+from zmpjax.control.registry import STABILISERS as REGISTRY
+from zmpjax.control.registry import StabiliserInput, register_stabiliser
 from zmpjax.models import cart_table
+from zmpjax.params import param
 from zmpjax.sim.protocol import Controller
 
-# the cart controllers of the protocol, by name
-CONTROLLERS = {
-    "combined": Controller(combined.init, combined.step),
-    "lqr": Controller(lqr.init, lqr.step),
-    "zmp_limit": Controller(zmp_limit.init, zmp_limit.step),
-}
+for _spec in (combined.SPEC, lqr.SPEC, zmp_limit.SPEC):
+    register_stabiliser(_spec, builtin=True)
+DEFAULT_STABILISER = "combined"  # the thesis's (§2.2), the cart scenarios' default
+
+
+class _Stabilisers(Mapping):
+    """:data:`CONTROLLERS`: the registry's ``init``/``step`` pairs by name (read only)."""
+
+    def __getitem__(self, name: str) -> Controller:
+        if name not in REGISTRY:
+            raise KeyError(name)
+        spec = REGISTRY[name]
+        return Controller(spec.init, spec.step)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(REGISTRY)
+
+    def __len__(self) -> int:
+        return len(REGISTRY)
+
+
+CONTROLLERS: Mapping[str, Controller] = _Stabilisers()
+"""The cart stabilisers' ``init``/``step`` pairs by name, a view of
+:data:`zmpjax.control.registry.STABILISERS` (plug-ins included)."""
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class StabiliserChoice:
+    """The cart stabiliser of a configuration (group without prefix: column
+    ``controller``, static, one compiled code path each); ``plugins`` the plug-in
+    stabilisers' own groups by name (filled by
+    :meth:`zmpjax.scenarios.base.Scenario.extended`)."""
+
+    controller: str = param(
+        DEFAULT_STABILISER,
+        "",
+        "cart stabiliser",
+        choices=REGISTRY.builtin_names(),
+        static=True,
+    )
+    plugins: Mapping[str, Any] = field(default_factory=dict)
+    REGISTRY: ClassVar = REGISTRY  # the stabilisers the ``controller`` column chooses from
 
 
 class CartReference(NamedTuple):
     """What a cart controller tracks, per sample (leading axis n in a rollout).
 
     states: (n, 3) reference CoM [x, ẋ, ẍ] [m, m/s, m/s²]; lower, upper: (n,)
-    RoT bounds [m]; band: the combined controller's (low, high) (n,) bounds on
-    the ZMP error (:func:`zmpjax.control.combined.allowed_band`), None otherwise.
+    RoT bounds [m]; band: what the stabiliser's spec computes ahead of the loop
+    (its ``band``; the combined controller's (low, high) (n,) bounds on the ZMP error,
+    :func:`zmpjax.control.combined.allowed_band`), None without one.
     """
 
     states: Array
     lower: Array
     upper: Array
-    band: tuple[Array, Array] | None = None
+    band: Any = None
 
 
 class Pushes(NamedTuple):
@@ -84,14 +130,6 @@ class PushOutcome:
     trajectory: dict | None = None  # with record=True: (n, n_runs) "x", "x_dot", "zmp", "limit"
 
 
-def combined_reference(
-    law: combined.CombinedLaw, states: Array, lower: Array, upper: Array
-) -> CartReference:
-    """The reference of the combined controller: ``states`` (n, 3), RoT (n,) and its band."""
-    band = combined.allowed_band(law, states[:, 0], states[:, 2], lower, upper)
-    return CartReference(states, lower, upper, band)
-
-
 def rollout(
     controller: Controller,
     ctrl,
@@ -105,7 +143,8 @@ def rollout(
     """Simulate n_runs pushed runs of one controller tracking one reference.
 
     Args:
-      controller: an ``init``/``step`` pair (:data:`CONTROLLERS`); ctrl its parameters.
+      controller: an ``init``/``step`` pair (:data:`CONTROLLERS`, :func:`cart_controller`);
+        ctrl its parameters.
       model: the plant (mass [kg]).  dt: simulation step [s].
       x0: () initial CoM (x [m], ẋ [m/s]), the same for every run.
       reference: :class:`CartReference` on the n samples of the run.
@@ -168,35 +207,34 @@ def rollout(
 
 
 def cart_controller(
-    kind: str, model: cart_table.CartModel, tuning: combined.LQRTuning, r: Array
+    kind: str, model: cart_table.CartModel, tuning: combined.LQRTuning, r: Array, own: Any = None
 ) -> tuple[Controller, object]:
-    """The controller ``kind`` (static, a key of :data:`CONTROLLERS`) and its parameters.
+    """The stabiliser ``kind`` (static, a name of :data:`CONTROLLERS`) and its parameters.
 
     model: the cart (mass [kg], com_height [m], gravity); tuning: the LQR tuning
-    (weights, margin, basin); r: the foot's RoT half-width [m]. The combined
-    controller's parameters are its folded law (:func:`combined.combined_law`).
+    (weights, margin, basin); r: the foot's RoT half-width [m]; own: a plug-in's own
+    group. The combined controller's parameters are its folded law
+    (:func:`combined.combined_law`). ValueError naming the registered ones otherwise.
     """
-    if kind == "combined":
-        return CONTROLLERS[kind], combined.combined_law(
-            combined.combined_controller(model, tuning, r)
-        )
-    if kind == "lqr":
-        Kp, Kd = lqr_gains(model.mass, (tuning.Q_pos, tuning.Q_vel), tuning.R)
-        return CONTROLLERS[kind], lqr.LQRController(
-            model.mass, model.com_height, Kp, Kd, model.gravity
-        )
-    if kind == "zmp_limit":
-        return CONTROLLERS[kind], zmp_limit.ZMPLimitController(
-            model.mass, model.com_height, model.gravity
-        )
-    raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {kind!r}")
+    spec = REGISTRY[kind]
+    return Controller(spec.init, spec.step), spec.make(StabiliserInput(model, tuning, r, own))
+
+
+def stabiliser(
+    choice: StabiliserChoice, model: cart_table.CartModel, tuning: combined.LQRTuning, r: Array
+) -> tuple[Controller, object]:
+    """:func:`cart_controller` of a configuration's :class:`StabiliserChoice`."""
+    return cart_controller(
+        choice.controller, model, tuning, r, choice.plugins.get(choice.controller)
+    )
 
 
 def controller_reference(
     kind: str, ctrl, states: Array, lower: Array, upper: Array
 ) -> CartReference:
-    """The :class:`CartReference` the controller ``kind`` tracks (the combined one's
-    with its band, :func:`combined_reference`)."""
-    if kind == "combined":
-        return combined_reference(ctrl, states, lower, upper)
-    return CartReference(states, lower, upper)
+    """The :class:`CartReference` the stabiliser ``kind`` tracks: ``states`` (n, 3), RoT
+    (n,) and, where its spec has a ``band``, that (the combined one's allowed band)."""
+    band = REGISTRY[kind].band
+    if band is None:
+        return CartReference(states, lower, upper)
+    return CartReference(states, lower, upper, band(ctrl, states[:, 0], states[:, 2], lower, upper))

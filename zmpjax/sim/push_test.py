@@ -10,8 +10,9 @@ for a pattern given as input so that the frontal plane
    generators) on the generator grid, the exact jerk-input trajectory
    between generator samples on the simulation grid;
 2. for every impulse time t_i = i·impulse_every up to the end of the
-   stopping step and both signs, one closed-loop run of the combined
-   LQR / ZMP-limit controller (thesis §2.2) with one impulse of
+   stopping step and both signs, one closed-loop run of the stabiliser
+   :data:`STABILISER` (the combined LQR / ZMP-limit controller, thesis §2.2; a
+   spec of :data:`zmpjax.control.registry.STABILISERS`) with one impulse of
    impulse_scale × the worst admissible single-support impulse m √(g/z_c) r
    (eq. 2.25), plus one unpushed run;
 3. a run fails if its ZMP leaves the current RoT (tolerance 1e-6 m) or its
@@ -35,7 +36,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.combined import LQRTuning, combined_controller, combined_law
+from zmpjax.control.combined import LQRTuning
 from zmpjax.control.generators import GeneratorTuning, generate_reference
 from zmpjax.control.preview import PreviewTuning
 from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
@@ -43,7 +44,14 @@ from zmpjax.gait import WalkingPattern
 from zmpjax.gait.timing import GaitTiming
 from zmpjax.models.cart_table import CartModel, cart_table_matrices
 from zmpjax.params import category_names, group, param, static_field
-from zmpjax.sim.cart import CONTROLLERS, Pushes, PushOutcome, combined_reference, rollout
+from zmpjax.sim.cart import (
+    CONTROLLERS,
+    Pushes,
+    PushOutcome,
+    cart_controller,
+    controller_reference,
+    rollout,
+)
 from zmpjax.sim.push_sizes import (  # noqa: F401  (part of this module's API)
     MIN_DS_SAMPLES,
     check_push,
@@ -51,6 +59,7 @@ from zmpjax.sim.push_sizes import (  # noqa: F401  (part of this module's API)
 )
 
 ZMP_TOLERANCE = 1e-6  # m
+STABILISER = "combined"  # the push test's stabiliser (thesis §2.3.2), a registered name
 # simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms
 # (the thesis tables). Measured against 0.25 ms (issue 27, benchmarks/RESULTS.md): the
 # verdicts of the quick Table 2.2 grid agree on 419/420 gaits (standard tuning) and
@@ -162,7 +171,7 @@ class PushPlan(NamedTuple):
     planned_error: Array
     planned_margin: Array
     generator_failures: Array
-    law: object  # zmpjax.control.combined.CombinedLaw
+    law: object  # the parameters of STABILISER (zmpjax.control.combined.CombinedLaw)
     reference: object  # zmpjax.sim.cart.CartReference on the simulation grid
     h: Array  # simulation step [s]
     impulse: Array  # () the binary test's impulse [kg m/s]
@@ -173,12 +182,12 @@ class PushPlan(NamedTuple):
     end_index: Array  # () the last sample checked
 
     def run(self, model, pushes: Pushes, x0=None, reference=None, record: object = False):
-        """The combined law's closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
+        """:data:`STABILISER`'s closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
         (default: the reference's first state) over ``reference`` (default: all of it)."""
         x0 = (self.ref[0, 0], self.ref[0, 1]) if x0 is None else x0
         reference = self.reference if reference is None else reference
-        law = CONTROLLERS["combined"]
-        return rollout(law, self.law, model, self.h, x0, reference, pushes, record)
+        controller = CONTROLLERS[STABILISER]
+        return rollout(controller, self.law, model, self.h, x0, reference, pushes, record)
 
 
 def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -> PushPlan:
@@ -211,7 +220,7 @@ def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -
         )
         sim_pattern = pattern_on(h, p.n_samples * sub)
 
-    law = combined_law(combined_controller(model, p.lqr, r))
+    _, law = cart_controller(STABILISER, model, p.lqr, r)
     ss_impulse = max_single_support_impulse(model.com_height, -r, r, model.mass, model.gravity)
     t_kick = jnp.arange(p.n_impulses) * p.push.impulse_every
     return PushPlan(
@@ -223,7 +232,7 @@ def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -
         planned_margin=planned_margin,
         generator_failures=generator_failures,
         law=law,
-        reference=combined_reference(law, ref, sim_pattern.lower, sim_pattern.upper),
+        reference=controller_reference(STABILISER, law, ref, sim_pattern.lower, sim_pattern.upper),
         h=h,
         impulse=p.push.impulse_scale * ss_impulse,
         ss_impulse=ss_impulse,

@@ -1,8 +1,9 @@
 """Plug-ins: pattern generators and controllers registered from outside the package.
 
 A plug-in is a Python module that, when imported, registers its specs with
-:func:`zmpjax.control.registry.register_generator` or
-:func:`~zmpjax.control.registry.register_controller`. A sweep file names its
+:func:`zmpjax.control.registry.register_generator`,
+:func:`~zmpjax.control.registry.register_controller` or
+:func:`~zmpjax.control.registry.register_stabiliser`. A sweep file names its
 plug-ins under ``plugins:``, each an importable module name (``my_lab.zmp``) or a
 ``.py`` file (a relative path is resolved against the sweep file's folder); an
 installed package declares its modules in the entry-point group ``zmpjax.plugins``
@@ -61,7 +62,7 @@ _REGISTERED: dict[str, list] = {}  # module -> [(registry, spec)] it registered
 def _exec_file(module: str, path: str, source: str, sha: str) -> None:
     """Run ``source`` as module ``module`` (once per process: its name holds its hash;
     loaded again, its specs are registered again, over those of another version)."""
-    registries = (registry.GENERATORS, registry.CONTROLLERS)
+    registries = (registry.GENERATORS, registry.CONTROLLERS, registry.STABILISERS)
     if module in sys.modules:
         for reg, spec in _REGISTERED.get(module, ()):
             if spec.name not in reg or reg[spec.name] is not spec:
@@ -121,13 +122,18 @@ def load(ref: str, base_dir: Path | None = None, where: str = "plugins") -> Plug
     return Plugin(ref, "module", ref, source, sha)
 
 
+def _builtins() -> None:
+    """Register the built-in generators, controllers and stabilisers (their modules)."""
+    for module in ("zmpjax.control.generators", "zmpjax.sim.four_link", "zmpjax.sim.cart"):
+        importlib.import_module(module)
+
+
 def load_all(refs: Iterable[str], base_dir: Path | None, path: str) -> tuple[Plugin, ...]:
     """The entry-point plug-ins (:func:`entry_point_plugins`) and those of a sweep file
     ``path`` (``refs``, its ``plugins:`` list, relative to ``base_dir``), in that order;
     the built-in generators and controllers are registered first (a plug-in cannot take
     their names)."""
-    importlib.import_module("zmpjax.control.generators")
-    importlib.import_module("zmpjax.sim.four_link")
+    _builtins()
     own = tuple(load(r, base_dir, f"{path}: plugins[{i}]") for i, r in enumerate(refs))
     return (*entry_point_plugins(), *own)
 
@@ -165,8 +171,7 @@ def install(plugins: Iterable[Plugin]) -> None:
     host = f"{os.uname().nodename}:{os.getpid()}"
     plugins = tuple(plugins)
     if plugins:
-        importlib.import_module("zmpjax.control.generators")
-        importlib.import_module("zmpjax.sim.four_link")
+        _builtins()
     for p in plugins:
         if p.kind == "file":
             _exec_file(p.module, p.ref, p.source, p.sha256)
