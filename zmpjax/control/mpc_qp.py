@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from enum import IntEnum
 from typing import NamedTuple
 
 import jax
@@ -62,7 +63,7 @@ from zmpjax.control import qp
 from zmpjax.control.dare import dare
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT, FourLinkParams
-from zmpjax.params import param
+from zmpjax.params import category_names, param
 
 TS = 0.02  # s
 HORIZON = 15
@@ -91,7 +92,14 @@ def _diagonal_sum(N: int) -> np.ndarray:
     return (k == m + j).astype(float)
 
 
-TERMINALS = ("dare", "q")  # terminal weight Q_N: DARE cost-to-go, or Q_N = Q
+class Terminal(IntEnum):
+    """The terminal weight Q_N (the ``terminal`` codes): the DARE cost-to-go, or Q_N = Q."""
+
+    DARE = 0
+    Q = 1
+
+
+TERMINALS = category_names(Terminal)
 
 
 _MPC = dict(acts_with={"controller": "mpc"})  # the MPC's tuning acts in MPC runs only
@@ -103,10 +111,10 @@ class MPCTuning:
     """MPC weights and options, the sweepable group (columns ``mpc_`` + field name).
 
     q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²]: cost weights; zmp_margin [m]:
-    RoT inset per side; terminal: code into :data:`TERMINALS` (0: Q_N from the
-    DARE, 1: Q_N = Q; a name given here is turned into its code); horizon (static) N and
-    ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts`` (the thesis does
-    not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
+    RoT inset per side; terminal: code into :data:`TERMINALS` (:class:`Terminal`: DARE,
+    Q_N from the DARE; Q, Q_N = Q; a name given here is turned into its code); horizon
+    (static) N and ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts``
+    (the thesis does not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
     (static, column ``mpc_qp_backend``): the solver of :mod:`zmpjax.control.qp`
     (``"dual"``; ``"native"``, the same algorithm compiled, and with it the condensing
     after the linearisation (:func:`build_qp_tracking`): the same QP to rounding, ~2×
@@ -216,13 +224,14 @@ def _state_weights(t: MPCTuning) -> Array:
 
 
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
-    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is 0 (``"dare"``) else Q."""
+    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is
+    ``Terminal.DARE``, else Q."""
     t = ctrl.tuning
     Q = jnp.diag(_state_weights(t))
     PN = dare(
         Ad, Bd, Q, t.r * jnp.eye(Bd.shape[1]), DARE_DOUBLINGS, qp.linalg.small_solve, DARE_TOL
     )
-    return jnp.where(t.terminal == 0, 0.5 * (PN + PN.T), Q)
+    return jnp.where(t.terminal == Terminal.DARE, 0.5 * (PN + PN.T), Q)
 
 
 class QPData(NamedTuple):

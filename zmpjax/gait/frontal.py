@@ -39,22 +39,34 @@ placement shared by both planes is not modelled).
 
 from __future__ import annotations
 
+from enum import IntEnum
+
 import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.gait.sagittal import (
     REGIONS,
+    Region,
     WalkingPattern,
     pattern_duration,
     step_phases,
     step_table,
 )
+from zmpjax.params import category_names
 
-FEET = ("left", "right")  # first support foot
+
+class Foot(IntEnum):
+    """The first support foot (the ``first_support`` codes; left: y > 0)."""
+
+    LEFT = 0
+    RIGHT = 1
+
+
+FEET = category_names(Foot)
 
 
 def lateral_footholds(
-    taken: Array, step_width: Array, rot_half_width: Array, first_support: Array = 0
+    taken: Array, step_width: Array, rot_half_width: Array, first_support: Array
 ) -> tuple[Array, Array, Array, Array]:
     """Lateral footholds of a step table.
 
@@ -62,7 +74,7 @@ def lateral_footholds(
       taken: (S,) bool, the step slots present (duration > 0).
       step_width: lateral distance w of the foot centres [m].
       rot_half_width: lateral RoT half-width r of one foot [m].
-      first_support: code into :data:`FEET` (0: the left foot first, y > 0).
+      first_support: code into :data:`FEET` (:attr:`Foot.LEFT`: the left foot first, y > 0).
     Returns:
       index: (S,) foothold index each slot stands on (exclusive count of taken slots);
       centre, lower, upper: (S + 1,) lateral position of foothold k and its RoT [m].
@@ -72,7 +84,7 @@ def lateral_footholds(
     k = jnp.arange(taken.shape[0] + 1)
     n_taken = jnp.sum(taken)
     middle = (k == 0) | (k == n_taken)
-    side = jnp.where(first_support == 0, 1.0, -1.0) * jnp.where(k % 2 == 1, 1.0, -1.0)
+    side = jnp.where(first_support == Foot.LEFT, 1.0, -1.0) * jnp.where(k % 2 == 1, 1.0, -1.0)
     half = step_width / 2
     centre = jnp.where(middle, 0.0, side * half)
     lower = jnp.where(middle, -half - rot_half_width, centre - rot_half_width)
@@ -161,8 +173,9 @@ def frontal_pattern(
         lo_stance = jnp.where(in_step, jnp.where(second_half, low[b], low[a]), lo_stance)
         hi_stance = jnp.where(in_step, jnp.where(second_half, high[b], high[a]), hi_stance)
         in_ds = in_ds | transfer
-    lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], lo_stance)
-    upper = jnp.select([region == 0, region == 1], [hi_support, zmp + r], hi_stance)
+    support, desired = region == Region.SUPPORT, region == Region.DESIRED
+    lower = jnp.select([support, desired], [lo_support, zmp - r], lo_stance)
+    upper = jnp.select([support, desired], [hi_support, zmp + r], hi_stance)
     return WalkingPattern(
         t=t,
         zmp=zmp,

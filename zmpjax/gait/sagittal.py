@@ -28,12 +28,24 @@ samples are fixed per sweep; unused slots have zero duration.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import jax
 import jax.numpy as jnp
 from jax import Array
 
-REGIONS = ("support", "desired", "stance")
+from zmpjax.params import category_names
+
+
+class Region(IntEnum):
+    """The RoT definitions (the ``zmp_limit_region`` codes; module docstring)."""
+
+    SUPPORT = 0
+    DESIRED = 1
+    STANCE = 2
+
+
+REGIONS = category_names(Region)
 BOUNDARY_EPS = 1e-6  # samples: a phase boundary this close to a sample lies on it
 
 
@@ -79,10 +91,10 @@ def step_table(
     double_support: Array,
     n_steps: Array,
     max_steps: int,
-    accel_step_time: Array = 2.5,
-    accel_double_support: Array = 0.5,
-    stop_step_time: Array = 2.5,
-    stop_double_support: Array = 0.7,
+    accel_step_time: Array,
+    accel_double_support: Array,
+    stop_step_time: Array,
+    stop_double_support: Array,
 ) -> tuple[Array, Array, Array]:
     """Durations (S,), double-support fractions (S,), stance footholds (S + 1,) of S = max_steps + 2 slots."""
     slot = jnp.arange(max_steps)
@@ -175,8 +187,9 @@ def walking_pattern(
         )
         stance = jnp.where(in_step, jnp.where(second_half, Fb, Fa), stance)
         in_ds = in_ds | transfer
-    lower = jnp.select([region == 0, region == 1], [lo_support, zmp - r], stance - r)
-    upper = jnp.select([region == 0, region == 1], [hi_support, zmp + r], stance + r)
+    support, desired = region == Region.SUPPORT, region == Region.DESIRED
+    lower = jnp.select([support, desired], [lo_support, zmp - r], stance - r)
+    upper = jnp.select([support, desired], [hi_support, zmp + r], stance + r)
     return WalkingPattern(
         t=t,
         zmp=zmp,
@@ -189,6 +202,14 @@ def walking_pattern(
     )
 
 
-def pattern_duration(step_time, n_steps, accel_step_time=2.5, stop_step_time=2.5, settle_time=3.0):
-    """Total duration [s] of a pattern (NumPy-friendly; used to size time grids)."""
+def pattern_duration(
+    step_time: Array,
+    n_steps: Array,
+    accel_step_time: Array,
+    stop_step_time: Array,
+    settle_time: Array,
+) -> Array:
+    """Total duration [s] of a pattern (NumPy-friendly; used to size time grids): the
+    acceleration step, ``n_steps`` regular steps of ``step_time``, the stopping step and
+    the settle phase, each [s]."""
     return accel_step_time + n_steps * step_time + stop_step_time + settle_time

@@ -66,9 +66,9 @@ def gait(cfg: Mapping, dt: float, n: int) -> dict:
         stance[inside] = fa
         stance[tr & (s >= 0.5)] = fb
         start += dur
-    if region == 0:
+    if region == REGION_CODES["support"]:
         lower, upper = lo_sup, hi_sup
-    elif region == 1:
+    elif region == REGION_CODES["desired"]:
         lower, upper = zmp - r, zmp + r
     else:
         lower, upper = stance - r, stance + r

@@ -15,14 +15,26 @@ which the tests use as the independent reference (:func:`exact`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import IntEnum
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from zmpjax.params import category_names
 from zmpjax.scenarios.base import Param, Scenario, register
 
 NAME = "toy_oscillator"
+
+
+class Direction(IntEnum):
+    """The ``direction`` codes: s = +1 forward, −1 backward."""
+
+    FORWARD = 0
+    BACKWARD = 1
+
+
+DIRECTIONS = category_names(Direction)
 
 
 @jax.tree_util.register_dataclass
@@ -42,7 +54,7 @@ class ToyParams:
 def run(p: ToyParams) -> dict[str, jax.Array]:
     """RK4 of ẍ = −2ζωẋ − ω²x over t_end in n_steps; scalar metrics of the end state."""
     dt = p.t_end / p.n_steps
-    sign = jnp.where(p.direction == 0, 1.0, -1.0)
+    sign = jnp.where(p.direction == Direction.FORWARD, 1.0, -1.0)
 
     def f(y):
         return jnp.stack([y[1], -2 * p.zeta * p.omega * y[1] - p.omega**2 * y[0]])
@@ -90,7 +102,7 @@ PARAMS = (
     Param("zeta", "float", 0.1, "", low=0.0, high=0.95),
     Param("x0", "float", 1.0, "m", low=-10.0, high=10.0),
     Param("t_end", "float", 1.0, "s", low=0.0, high=20.0, low_open=True),
-    Param("direction", "category", "forward", choices=("forward", "backward")),
+    Param("direction", "category", "forward", choices=DIRECTIONS),
     Param("absolute", "bool", False),
     Param("n_steps", "int", 200, low=1, high=100_000, static=True),
 )

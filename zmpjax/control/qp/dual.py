@@ -32,6 +32,7 @@ tolerance means the same for every problem; λ is returned in the caller's units
 
 from __future__ import annotations
 
+from enum import IntEnum
 from typing import NamedTuple
 
 import jax
@@ -42,6 +43,17 @@ from zmpjax.control.qp import linalg as la
 
 CONVERGED, ITERATION_CAP, INFEASIBLE, NOT_CONVEX = 0, 1, 2, 3
 STATUS_NAMES = ("converged", "iteration cap", "infeasible", "not convex")
+
+
+class _IP(IntEnum):
+    """The interior point's loop flag: still iterating, converged, a Farkas certificate of
+    infeasibility, non-finite iterates."""
+
+    RUNNING = 0
+    DONE = 1
+    INFEASIBLE = 2
+    BROKEN = 3
+
 
 TOL = 1e-9  # KKT tolerance on the scaled problem (slack and multipliers)
 MAX_ITER = 50  # interior-point iterations
@@ -147,7 +159,7 @@ def _interior_point(dual: _Dual, tol: float, max_iter: int, skip: Array):
         return jnp.min(jnp.where(dv < 0, -v / jnp.where(dv < 0, dv, -1.0), jnp.inf))
 
     def cond(c):
-        return (c[3] == 0) & (c[2] < max_iter)
+        return (c[3] == _IP.RUNNING) & (c[2] < max_iter)
 
     def farkas(lam):
         """v = λ/max λ ≥ 0 with Gᵀv ≈ 0 and hᵀv < 0: no x has G x ≤ h (scaled rows)."""
@@ -180,10 +192,14 @@ def _interior_point(dual: _Dual, tol: float, max_iter: int, skip: Array):
         )
         bad = ~(jnp.all(jnp.isfinite(lam)) & jnp.all(jnp.isfinite(s)))
         infeasible = farkas(lam) | (bad & farkas(old))
-        flag = jnp.where(done, 1, jnp.where(infeasible, 2, jnp.where(bad, 3, 0)))
+        flag = jnp.where(
+            done,
+            _IP.DONE,
+            jnp.where(infeasible, _IP.INFEASIBLE, jnp.where(bad, _IP.BROKEN, _IP.RUNNING)),
+        )
         return lam, s, k + 1, flag
 
-    flag0 = jnp.where(skip, 1, 0)
+    flag0 = jnp.where(skip, _IP.DONE, _IP.RUNNING)
     init = (jnp.ones(p), jnp.maximum(d + D @ jnp.ones(p), 1.0), jnp.array(0, jnp.int32), flag0)
     lam, s, k, flag = jax.lax.while_loop(cond, body, init)
     return lam, s, k, flag
@@ -223,13 +239,15 @@ def solve_factored(
     ok1 &= dual.convex
     # the interior point and its polish run only for the problems phase 1 left unsolved
     lam_ip, s_ip, k2, flag = _interior_point(dual, tol, max_iter, ok1 | skip)
-    pre = ok1 | skip | (flag != 1)
+    pre = ok1 | skip | (flag != _IP.DONE)
     lam3, ok3, k3 = _pdas(dual, lam_ip > s_ip, tol, 1, lam1, pre)
     polished = ok3 & ~pre
-    ip_done = (flag == 1) & ~ok1
+    ip_done = (flag == _IP.DONE) & ~ok1
     lam = jnp.where(ok1 | polished, lam3, jnp.where(ip_done, jnp.maximum(lam_ip, 0.0), lam1))
     status = jnp.where(
-        ok1 | polished | ip_done, CONVERGED, jnp.where(flag == 2, INFEASIBLE, ITERATION_CAP)
+        ok1 | polished | ip_done,
+        CONVERGED,
+        jnp.where(flag == _IP.INFEASIBLE, INFEASIBLE, ITERATION_CAP),
     )
     status = jnp.where(dual.convex, status, NOT_CONVEX).astype(jnp.int32)
     x = -la.solve_upper_t(dual.L, dual.w + dual.M @ lam)
