@@ -92,16 +92,8 @@ def _diagonal_sum(N: int) -> np.ndarray:
     return (k == m + j).astype(float)
 
 
-class Terminal(IntEnum):
-    """The terminal weight Q_N (the ``terminal`` codes): the DARE cost-to-go, or Q_N = Q."""
-
-    DARE = 0
-    Q = 1
-
-
-TERMINALS = category_names(Terminal)
-
-
+Terminal = IntEnum("Terminal", "DARE Q", start=0)  # Q_N: DARE cost-to-go, or Q_N = Q
+TERMINALS = category_names(Terminal)  # the ``terminal`` codes' names
 _MPC = dict(acts_with={"controller": "mpc"})  # the MPC's tuning acts in MPC runs only
 
 
@@ -111,10 +103,10 @@ class MPCTuning:
     """MPC weights and options, the sweepable group (columns ``mpc_`` + field name).
 
     q_angle [1/rad²], q_rate [s²/rad²], r [1/(N m)²]: cost weights; zmp_margin [m]:
-    RoT inset per side; terminal: code into :data:`TERMINALS` (:class:`Terminal`: DARE,
-    Q_N from the DARE; Q, Q_N = Q; a name given here is turned into its code); horizon
-    (static) N and ts [s] T_s, read as :class:`MPCController`'s ``horizon`` and ``ts``
-    (the thesis does not state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
+    RoT inset per side; terminal: a :class:`Terminal` code (DARE: Q_N from the DARE, Q:
+    Q_N = Q; a name given here is turned into its code); horizon (static) N and ts [s]
+    T_s, read as :class:`MPCController`'s ``horizon`` and ``ts`` (the thesis does not
+    state its N and T_s; columns ``mpc_horizon``, ``mpc_ts``); qp_backend
     (static, column ``mpc_qp_backend``): the solver of :mod:`zmpjax.control.qp`
     (``"dual"``; ``"native"``, the same algorithm compiled, and with it the condensing
     after the linearisation (:func:`build_qp_tracking`): the same QP to rounding, ~2×
@@ -224,8 +216,7 @@ def _state_weights(t: MPCTuning) -> Array:
 
 
 def terminal_weight(ctrl: MPCController, Ad: Array, Bd: Array) -> Array:
-    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is
-    ``Terminal.DARE``, else Q."""
+    """Q_N (8, 8): the DARE solution of (A_d, B_d, Q, R) if ``terminal`` is DARE, else Q."""
     t = ctrl.tuning
     Q = jnp.diag(_state_weights(t))
     PN = dare(
