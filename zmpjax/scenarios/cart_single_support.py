@@ -15,7 +15,7 @@ The scenario confirms it by simulation: a vectorised bisection over the kick
 controller's, so ``sim_rel_error`` measures another stabiliser against it.
 
 Record mode (figures, thesis Fig. 2.2–2.4): the response of ``controller``
-(combined, LQR or ZMP-limit force alone) from the initial state
+(combined, LQR or ZMP-limit force alone, or a plug-in's) from the initial state
 (x₀ + e_init, v_init), and with ``basin_grid`` > 0 the stable set over a
 ``basin_grid`` × ``basin_grid`` grid of initial states spanning
 [x₀ − basin_x, x₀ + basin_x] × [−basin_v, basin_v].
