@@ -33,8 +33,8 @@ import numpy as np
 import zmpjax  # noqa: F401  (float64)
 from zmpjax.control import predictive as pr
 from zmpjax.control.generators import GENERATORS, QP_GENERATORS, generate_reference
-from zmpjax.gait import walking_pattern
 from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, make_params
+from zmpjax.sim.planes import sagittal_plane
 
 SWEEP = dict(preview_T=0.05, sim_substeps=10, predictive_horizon=1.6, zmp_bound_margin=0.02)
 
@@ -53,18 +53,11 @@ def columns(generator: str, batch: int, grid: float = 0.05) -> dict:
 
 
 def _pattern(p):
-    """The configuration's sagittal walking pattern on the generator grid."""
-    g_ = p.gait
-    return walking_pattern(
-        p.preview.T,
-        p.n_samples,
-        p.sagittal.step_size,
-        g_.step_time,
-        g_.double_support,
-        g_.n_steps,
-        p.step_slots,
-        rot_half_width=p.foot.rot_half_width(p.model.safety_margin),
-    )
+    """The configuration's sagittal walking pattern on the generator grid: the scenario's
+    own (every gait parameter of the configuration, acceleration, stopping and settle
+    phases and the RoT definition included)."""
+    pattern_on, _, _ = sagittal_plane(p)
+    return pattern_on(p.preview.T, p.n_samples)
 
 
 def reference_only(p):

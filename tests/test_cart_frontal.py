@@ -16,6 +16,8 @@ import pytest
 import zmpjax as zj
 from zmpjax.gait import walking_pattern
 from zmpjax.gait.frontal import frontal_pattern
+from zmpjax.gait.timing import GaitTiming
+from zmpjax.models.cart_table import CartModel, Foot
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.scenarios import cart_walking as cw
 from zmpjax.scenarios import cart_walking_3d as c3
@@ -31,9 +33,14 @@ BASE = dict(n_steps=2, settle_time=2.0, impulse_every=0.1)
 
 def test_pattern_alternates_between_the_feet_and_starts_and_stops_in_the_middle():
     w, r, T, f = 0.24, 0.05, 1.0, 0.4
-    kw = dict(step_width=w, step_time=T, double_support=f, n_steps=2, rot_half_width=r)
+    # the declared acceleration / stopping steps and settle phase (GaitTiming): 2.5 s at
+    # f 0.5, 2.5 s at f 0.7, 3 s (the hand timeline below)
+    timing = dict(
+        GaitTiming().pattern_kwargs(max_steps=2), step_time=T, double_support=f, n_steps=2
+    )
+    kw = dict(timing, step_width=w, rot_half_width=r)
     n = round((2.5 + 2 * T + 2.5 + 3.0) / 0.005) + 1
-    pattern = jax.jit(lambda side: frontal_pattern(0.005, n, max_steps=2, first_support=side, **kw))
+    pattern = jax.jit(lambda side: frontal_pattern(0.005, n, first_support=side, **kw))
     left, right = pattern(0), pattern(1)
     t = np.asarray(left.t)
     # hand timeline: stand 0-1.25, shift 1.25-2.5 (accel 2.5 s, f 0.5); steps of 1 s
@@ -64,7 +71,11 @@ def test_pattern_alternates_between_the_feet_and_starts_and_stops_in_the_middle(
     # the sagittal pattern with the same timing switches feet at the same samples
     sag = jax.jit(
         lambda: walking_pattern(
-            0.005, n, step_size=0.3, step_time=T, double_support=f, n_steps=2, max_steps=2
+            0.005,
+            n,
+            step_size=0.3,
+            rot_half_width=Foot().rot_half_width(CartModel().safety_margin),
+            **timing,
         )
     )()
     np.testing.assert_array_equal(np.asarray(sag.double_support), np.asarray(left.double_support))

@@ -21,9 +21,11 @@ import sympy as sp
 
 from zmpjax.control import dcm
 from zmpjax.gait import walking_pattern
+from zmpjax.gait.timing import GaitTiming
+from zmpjax.models.cart_table import CartModel, Foot
 
 G = 9.81
-R_HALF = 0.105
+R_HALF = Foot().rot_half_width(CartModel().safety_margin)  # 0.105 m, Table 2.1
 GAITS = [  # (z_c, T, step_size, step_time, f_DS, accel_step_time)
     (0.8, 0.005, 0.3, 1.0, 0.5, 2.5),
     (0.5, 0.005, 0.45, 0.5, 0.1, 2.5),
@@ -78,15 +80,10 @@ def numpy_com(v, omega, T, gain):
 
 
 def pattern(zc, T, d, ts, f, accel):
-    return walking_pattern(
-        T,
-        step_size=d,
-        step_time=ts,
-        double_support=f,
-        n_steps=3,
-        accel_step_time=accel,
-        rot_half_width=R_HALF,
-    )
+    """The sagittal pattern: the declared gait defaults (GaitTiming) with these, 3 steps."""
+    gait = dict(step_size=d, step_time=ts, double_support=f, n_steps=3, accel_step_time=accel)
+    timing = GaitTiming().pattern_kwargs(max_steps=None)  # None: n_steps slots
+    return walking_pattern(T, **dict(timing, rot_half_width=R_HALF, **gait))
 
 
 run = jax.jit(dcm.dcm_reference)

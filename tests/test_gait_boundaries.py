@@ -18,10 +18,15 @@ import pytest
 
 from zmpjax.gait import walking_pattern
 from zmpjax.gait.frontal import frontal_pattern
+from zmpjax.gait.timing import GaitTiming, LateralGait
 
 # (step_time, double_support) of the regular steps; accel 2.5 s / 0.5, stop 2.5 s / 0.7
 GAITS = [("0.9", "0.3"), ("0.75", "0.2"), ("1.0", "0.5"), ("0.6", "0.35"), ("0.45", "0.4")]
 STEPS = 4
+# the declared acceleration / stopping steps and settle phase (GaitTiming; _expected's table)
+_PHASES = ("accel_step_time", "accel_double_support", "stop_step_time", "stop_double_support")
+TIMING = {k: getattr(GaitTiming(), k) for k in (*_PHASES, "settle_time")}
+FIRST = LateralGait().first_support  # the declared first support foot
 
 
 def _expected(step_time, ds, dt, n):
@@ -49,7 +54,7 @@ def test_samples_on_every_boundary_fall_in_the_phase_that_starts_there(gait, dt)
     step_time, ds = gait
     d_S, r = 0.3, 0.105
     n = int(12 / F(dt)) + 1  # past every gait's end (one compile per grid)
-    kw = dict(step_time=float(step_time), double_support=float(ds), n_steps=STEPS)
+    kw = dict(step_time=float(step_time), double_support=float(ds), n_steps=STEPS, **TIMING)
     static = dict(n_samples=n, max_steps=STEPS, region="stance")
     sag = jax.jit(functools.partial(walking_pattern, **static))(
         dt=float(dt), step_size=d_S, rot_half_width=r, **kw
@@ -59,7 +64,7 @@ def test_samples_on_every_boundary_fall_in_the_phase_that_starts_there(gait, dt)
     assert np.array_equal(np.asarray(sag.double_support), in_ds)
     # the stance region is [F - r, F + r] about the stance foothold F_j = j d_S
     np.testing.assert_allclose(np.asarray(sag.lower) + r, d_S * stance, atol=1e-12)
-    fro = jax.jit(functools.partial(frontal_pattern, **static))(
+    fro = jax.jit(functools.partial(frontal_pattern, first_support=FIRST, **static))(
         dt=float(dt), step_width=0.2, rot_half_width=0.05, **kw
     )
     assert np.array_equal(np.asarray(fro.double_support), in_ds)

@@ -16,10 +16,19 @@ from zmpjax.control import predictive as pr
 from zmpjax.control import qp
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.gait import walking_pattern
+from zmpjax.gait.timing import GaitTiming, SagittalGait
+from zmpjax.models.cart_table import CartModel, Foot
 from zmpjax.scenarios.cart_walking import SCENARIO, make_params, static_sizes
 
 G = 9.81
-R_HALF = 0.105
+R_HALF = Foot().rot_half_width(CartModel().safety_margin)  # 0.105 m, Table 2.1
+# walking_pattern's arguments at their declared defaults (GaitTiming, SagittalGait, the
+# Foot's RoT half-width; max_steps None: n_steps slots), overridden per test
+GAIT = dict(
+    GaitTiming().pattern_kwargs(max_steps=None),
+    step_size=SagittalGait().step_size,
+    rot_half_width=R_HALF,
+)
 
 
 def numpy_cart(zc, T):
@@ -76,7 +85,7 @@ def test_long_horizon_matches_kajita_preview():
     jerk-increment cost, no integral action).
     """
     T, zc = 0.005, 0.8
-    pat = walking_pattern(T, step_time=1.0, double_support=0.3, rot_half_width=R_HALF)
+    pat = walking_pattern(T, **dict(GAIT, step_time=1.0, double_support=0.3))
 
     @jax.jit
     def run(zmp):
@@ -102,7 +111,7 @@ def test_closed_loop_radius_short_horizon_diverges():
     """Eq. 10 without terminal cost: 1.2 s at R/Q 1e-6 diverges (radius > 1), 1.6 s does not,
     and the radius predicts the simulated growth of the pattern."""
     T, zc = 0.05, 0.8
-    pat = walking_pattern(T, step_time=1.0, double_support=0.3, rot_half_width=R_HALF)
+    pat = walking_pattern(T, **dict(GAIT, step_time=1.0, double_support=0.3))
 
     @jax.jit
     def run(horizon):  # one compile: horizon traced inside a 32-slot problem
@@ -139,9 +148,13 @@ def random_gaits():
     N_used = np.array([24] * 6 + [32] * 2)  # 1.6 s at R/Q 1e-6: a stable analytic loop
     margins = np.concatenate([rng.uniform(0.02, 0.06, 6), np.zeros(2)])
 
+    short = dict(n_steps=4, max_steps=4, accel_step_time=1.5, stop_step_time=1.5, settle_time=2.0)
+
     def run(step_size, step_time, ds, zc, R, horizon, margin):
         pat = walking_pattern(
-            T, 300, step_size, step_time, ds, 4, 4, 1.5, 0.5, 1.5, 0.7, 2.0, R_HALF
+            T,
+            300,
+            **dict(GAIT, step_size=step_size, step_time=step_time, double_support=ds, **short),
         )
         prob = pr.predictive_problem(zc, T, 1.0, R, 32, horizon, 9.81)
         free, _ = pr.predictive_reference(prob, pat.zmp)

@@ -10,7 +10,17 @@ import zmpjax as zj
 from zmpjax.control.dare import dare_residual
 from zmpjax.control.preview import preview_reference
 from zmpjax.gait import walking_pattern
-from zmpjax.models.cart_table import cart_table_matrices
+from zmpjax.gait.timing import GaitTiming, SagittalGait
+from zmpjax.models.cart_table import CartModel, Foot, cart_table_matrices
+
+R_HALF = Foot().rot_half_width(CartModel().safety_margin)  # 0.105 m, Table 2.1
+# walking_pattern's arguments at their declared defaults (GaitTiming, SagittalGait, the
+# Foot's RoT half-width; max_steps None: n_steps slots), overridden per test
+GAIT = dict(
+    GaitTiming().pattern_kwargs(max_steps=None),
+    step_size=SagittalGait().step_size,
+    rot_half_width=R_HALF,
+)
 
 
 def scipy_preview_gains(zc, T, Qe=1.0, Qx=0.0, R=1e-6, n_preview=320, g=9.81):
@@ -95,7 +105,9 @@ def test_gain_gradient_matches_finite_difference(which):
 def test_planned_zmp_follows_desired():
     """The reference's ZMP (C x) tracks the desired ZMP; the overshoot is small (thesis Fig. 2.6a)."""
     T, zc = 0.005, 0.8
-    pattern = walking_pattern(T, 2400, step_size=0.3, step_time=1.0, double_support=0.3)
+    pattern = walking_pattern(
+        T, 2400, **dict(GAIT, step_size=0.3, step_time=1.0, double_support=0.3)
+    )
     states, jerk = preview_reference(preview_gains(zc), pattern.zmp, zc, T, 9.81)
     C = np.asarray(cart_table_matrices(zc, T, 9.81)[2])
     planned = np.asarray(states) @ C
@@ -114,7 +126,7 @@ def test_planned_zmp_follows_desired():
 
 def test_longer_preview_reduces_overshoot():
     T, zc = 0.005, 0.8
-    pattern = walking_pattern(T, 2400, double_support=0.2)
+    pattern = walking_pattern(T, 2400, **dict(GAIT, double_support=0.2))
     C = np.asarray(cart_table_matrices(zc, T, 9.81)[2])
     errs = []
     for n in (100, 200, 320):

@@ -93,26 +93,28 @@ def lateral_footholds(
 
 
 def frontal_pattern(
-    dt: Array = 0.005,
+    dt: Array,
     n_samples: int | None = None,
-    step_width: Array = 0.2,
-    step_time: Array = 1.0,
-    double_support: Array = 0.5,
-    n_steps: Array = 4,
+    *,
+    step_width: Array,
+    step_time: Array,
+    double_support: Array,
+    n_steps: Array,
+    accel_step_time: Array,
+    accel_double_support: Array,
+    stop_step_time: Array,
+    stop_double_support: Array,
+    settle_time: Array,
+    rot_half_width: Array,
+    first_support: Array | str,
+    region: Array | str,
     max_steps: int | None = None,
-    accel_step_time: Array = 2.5,
-    accel_double_support: Array = 0.5,
-    stop_step_time: Array = 2.5,
-    stop_double_support: Array = 0.7,
-    settle_time: Array = 3.0,
-    rot_half_width: Array = 0.05,
-    first_support: Array | str = "left",
-    region: Array | str = "support",
 ) -> WalkingPattern:
     """Lateral desired ZMP and RoT on ``n_samples`` samples of ``dt`` [s] (module docstring).
 
-    Args: the gait timing of :func:`zmpjax.gait.walking_pattern` (SI units),
-      ``step_width`` w [m], ``rot_half_width`` r of one foot [m],
+    Args: the gait timing of :func:`zmpjax.gait.walking_pattern` (SI units, all
+      required), ``step_width`` w [m], ``rot_half_width`` r of one foot [m] (declared:
+      :class:`~zmpjax.gait.timing.LateralGait`),
       ``first_support`` one of :data:`FEET` or its code, ``region`` one of
       :data:`zmpjax.gait.REGIONS` or its code. Returns a
       :class:`~zmpjax.gait.WalkingPattern` of (n,) lateral positions [m];

@@ -3,8 +3,11 @@
 Thesis §2.3.2 and Fig. 2.6a, 2.9; SPEC §2.2. A pattern is a sequence of
 steps, each ``(duration T_j, double-support fraction f_j)``:
 
-    acceleration step (2.5 s, 0.5), n_steps regular steps (T_S, f_DS),
-    stopping step (2.5 s, 0.7), then a settle phase on the last foothold.
+    acceleration step (T_acc, f_acc), n_steps regular steps (T_S, f_DS),
+    stopping step (T_stop, f_stop), then a settle phase on the last foothold
+
+(the thesis's durations and fractions are the declared defaults of
+:class:`zmpjax.gait.timing.GaitTiming`).
 
 Step j stands on foothold F_j for ``(1 − f_j) T_j`` (single support, desired
 ZMP at the foot centre), then transfers to F_{j+1} for ``f_j T_j`` (double
@@ -115,28 +118,31 @@ def step_table(
 
 
 def walking_pattern(
-    dt: Array = 0.005,
+    dt: Array,
     n_samples: int | None = None,
-    step_size: Array = 0.3,
-    step_time: Array = 1.0,
-    double_support: Array = 0.5,
-    n_steps: Array = 4,
+    *,
+    step_size: Array,
+    step_time: Array,
+    double_support: Array,
+    n_steps: Array,
+    accel_step_time: Array,
+    accel_double_support: Array,
+    stop_step_time: Array,
+    stop_double_support: Array,
+    settle_time: Array,
+    rot_half_width: Array,
+    region: Array | str,
     max_steps: int | None = None,
-    accel_step_time: Array = 2.5,
-    accel_double_support: Array = 0.5,
-    stop_step_time: Array = 2.5,
-    stop_double_support: Array = 0.7,
-    settle_time: Array = 3.0,
-    rot_half_width: Array = 0.105,
-    region: Array | str = "support",
 ) -> WalkingPattern:
     """Desired ZMP and RoT timeline on ``n_samples`` samples of ``dt`` [s].
 
-    Args: gait variables of SPEC §2.2 (SI units; fractions in (0, 1); a
-      negative step size walks backwards), ``n_samples`` the static grid
-      length (default: the whole pattern, for concrete arguments), ``max_steps`` the static number of regular-step slots (default
-      ``n_steps``, which must then be a Python int), ``region`` one of
-      :data:`REGIONS` or its integer code.
+    Args: the gait variables of SPEC §2.2, all required (their declared defaults:
+      :class:`~zmpjax.gait.timing.GaitTiming`, :class:`~zmpjax.gait.timing.SagittalGait`,
+      ``rot_half_width`` r = :meth:`zmpjax.models.cart_table.Foot.rot_half_width`;
+      SI units, fractions in (0, 1), a negative step size walks backwards),
+      ``region`` one of :data:`REGIONS` or its integer code; ``n_samples`` the static
+      grid length (None: the whole pattern, for concrete arguments), ``max_steps`` the
+      static number of regular-step slots (None: ``n_steps``, then a Python int).
     """
     if max_steps is None:
         max_steps = int(n_steps)

@@ -27,10 +27,14 @@ from zmpjax.constants import GRAVITY as G
 from zmpjax.control import predictive as pr
 from zmpjax.control.preview import preview_gains, preview_reference
 from zmpjax.gait import walking_pattern
+from zmpjax.gait.timing import GaitTiming
+from zmpjax.models.cart_table import CartModel, Foot
 
 TITLE = "Beyond the thesis: the predictive ZMP generator of the second paper"
 NAME = "predictive_generators"
-R_HALF = 0.105  # m, RoT half-width of Table 2.1
+R_HALF = Foot().rot_half_width(CartModel().safety_margin)  # m, the RoT of Table 2.1 (0.105)
+_TIMING = GaitTiming()  # the declared gait timing: thesis acceleration/stopping steps, settle
+TIMING = _TIMING.pattern_kwargs(max_steps=int(_TIMING.n_steps))  # with every step's slot
 SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper states none)
     "Fig. 2": dict(step_size=0.3, step_time=1.0, double_support=0.5),
     "Fig. 3": dict(step_size=0.4, step_time=0.8, double_support=0.3),
@@ -106,7 +110,7 @@ def _plt():
 def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], dict]:
     """Paper Fig. 2/3: desired ZMP, the analytic generator's ZMP and CoM, Kajita's for reference."""
     zc = 0.8
-    pat = walking_pattern(T_FINE, N_SAMPLES, rot_half_width=R_HALF, max_steps=4, **gait)
+    pat = walking_pattern(T_FINE, N_SAMPLES, **dict(TIMING, rot_half_width=R_HALF, **gait))
 
     def run(zmp):
         prob = pr.predictive_problem(zc, T_FINE, 1.0, R_TIGHT, N_FINE, None, G)
@@ -146,7 +150,7 @@ def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], di
 def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
     """Paper Fig. 4: the analytic plan overshoots the ZMP bounds, the eq.-12 QP keeps inside."""
     zc, gait = 0.8, dict(step_size=0.4, step_time=1.0, double_support=0.2)
-    pat = walking_pattern(T_QP, rot_half_width=R_HALF, **gait)
+    pat = walking_pattern(T_QP, **dict(TIMING, rot_half_width=R_HALF, **gait))
 
     def run(zmp, lower, upper):
         prob = pr.predictive_problem(zc, T_QP, 1.0, R_LOOSE, N_QP, None, G)
