@@ -45,7 +45,7 @@ def pd_step(ctrl, cstate, x, ref):
 
 @pytest.fixture(autouse=True)
 def registered(monkeypatch):
-    # the one registry line (here scoped to the test instead of written in sim/four_link.py)
+    # the one registry line (scoped to the test here, not in sim/four_link_controllers.py)
     monkeypatch.setitem(sim.CONTROLLERS, "pd", Controller(pd_init, pd_step))
 
 

@@ -252,7 +252,7 @@ GENERATORS: Registry[GeneratorSpec] = Registry("generator", "generator")
 """The cart scenarios' pattern generators (:mod:`zmpjax.control.generators`)."""
 
 CONTROLLERS: Registry[ControllerSpec] = Registry("controller", "controller")
-"""The four-link controllers (MFC, ATR, MPC registered in :mod:`zmpjax.sim.four_link`)."""
+"""The four-link controllers: MFC, ATR, MPC (:mod:`zmpjax.sim.four_link_controllers`)."""
 
 
 STABILISERS: Registry[StabiliserSpec] = Registry("stabiliser", "controller")
