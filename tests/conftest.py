@@ -80,7 +80,59 @@ def _compile_settings_unchanged():
     assert settings() == before, "the test changed process-wide compilation settings"
 
 
+COMPILE_LOG = os.environ.get("ZMPJAX_COMPILE_LOG")  # a .jsonl path: per-test compile account
+
+
+def _compile_account():
+    """With ``ZMPJAX_COMPILE_LOG=FILE`` set, one JSON line per test appended to FILE: its
+    CPU seconds, and the seconds and counts of JAX's compile events in this process
+    (tracing, lowering, XLA's backend compile, persistent-cache hits and their read
+    time), from :mod:`jax.monitoring`. Processes the test starts are not counted. Where
+    the suite's time goes (issue 26): ``python tests/compile_account.py FILE``."""
+    import collections
+    import json
+    import time
+
+    from jax import monitoring
+
+    totals: collections.Counter = collections.Counter()
+
+    def on_duration(event: str, duration: float, **_: object) -> None:
+        totals[event] += duration
+        totals[event + "#n"] += 1
+
+    def on_event(event: str, **_: object) -> None:
+        totals[event + "#n"] += 1
+
+    monitoring.register_event_duration_secs_listener(on_duration)
+    monitoring.register_event_listener(on_event)
+
+    @pytest.hookimpl(hookwrapper=True)
+    def pytest_runtest_protocol(item, nextitem):
+        # setup, call and teardown: a module fixture counts with the test that builds it
+        before, cpu, wall = dict(totals), time.process_time(), time.perf_counter()
+        yield
+        line = {
+            k: round(v - before.get(k, 0), 4) for k, v in totals.items() if v != before.get(k, 0)
+        }
+        line.update(
+            test=item.nodeid,
+            cpu_s=round(time.process_time() - cpu, 3),
+            wall_s=round(time.perf_counter() - wall, 3),
+            maps=_maps()[0],
+        )
+        with open(COMPILE_LOG, "a") as f:
+            f.write(json.dumps(line) + "\n")
+
+    return pytest_runtest_protocol
+
+
+if COMPILE_LOG:
+    pytest_runtest_protocol = _compile_account()
+
+
 MAX_MAPS_SHARE = 0.6  # of vm.max_map_count, left after a module's programs are released
+RELEASE_MAPS_SHARE = 0.2  # compiled programs are released after a file past this share
 
 
 def _maps() -> tuple[int, int]:
@@ -96,16 +148,23 @@ def _maps() -> tuple[int, int]:
 
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs():
-    """Release every compiled program after each test file (JAX's caches, the engine's
-    compiled functions). Each XLA:CPU executable keeps ~6-15 memory mappings of its code
-    until it is freed, and Linux refuses a process more than ``vm.max_map_count``
-    (65,530 by default): past it LLVM's JIT logs "Cannot allocate memory" and XLA
-    segfaults (measured: the limit set to 12,000, a loop of jits died at 11,909 maps). A
-    pytest-xdist worker that keeps every program of half the suite got there 30-45 min
-    in: three full runs from an empty cache (2026-12-24, twice here and once in CI) each
-    lost a worker to a segfault inside a compile or the cache write that follows it.
-    Later files reload their programs from the persistent cache."""
+    """Release every compiled program (JAX's caches, the engine's compiled functions) after
+    a test file that leaves this process holding more than :data:`RELEASE_MAPS_SHARE` of
+    the kernel's memory mappings. Each XLA:CPU executable keeps ~6-15 memory mappings of
+    its code until it is freed, and Linux refuses a process more than
+    ``vm.max_map_count`` (65,530 by default): past it LLVM's JIT logs "Cannot allocate
+    memory" and XLA segfaults (measured: the limit set to 12,000, a loop of jits died at
+    11,909 maps). A pytest-xdist worker that keeps every program of half the suite got
+    there 30-45 min in: three full runs from an empty cache (2026-12-24, twice here and
+    once in CI) each lost a worker to a segfault inside a compile or the cache write that
+    follows it. Released only past the share, not after every file: each release also
+    drops the small programs of JAX's eager operations, which every later file then
+    compiles again (~300 compiles in test_preview.py alone); the large ones reload from
+    the persistent cache."""
     yield
+    n, limit = _maps()
+    if n < RELEASE_MAPS_SHARE * limit:
+        return
     import gc
 
     from zmpjax.sweep import execute
