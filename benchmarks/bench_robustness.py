@@ -56,17 +56,21 @@ def _yaml(scenario: str, com_heights: str | None, smoke: bool, subset=(), subste
             line = "  step_time: {values: [0.6]}"
         elif smoke and line.strip().startswith("double_support:"):
             line = "  double_support: {values: [0.2, 0.5]}"
+        elif smoke and line.startswith("chunk:"):
+            line = "chunk: 2"
         for item in subset:
             axis, values = item.split("=", 1)
             if line.strip().startswith(f"{axis}:"):
                 line = f"  {axis}: {{values: [{values}]}}"
         out.append(line)
     fixed = []
-    if smoke:
+    if smoke:  # the 5 ms robustness map is then bench_stepping's smoke fixed map: one program
         fixed.append(
             "n_steps: 1, accel_step_time: 0.0, stop_step_time: 0.0, "
             "settle_time: 0.5, impulse_every: 0.1"
         )
+        if scenario != "cart_walking":
+            fixed.append("robustness_tol: 0.01, robustness_rel_tol: 0.01")
     if substeps is not None:
         fixed.append(f"sim_substeps: {substeps}")
     if fixed:

@@ -59,9 +59,11 @@ def _sweep(tmp: Path, tag: str, steps: int, args) -> Path:
         }
         spec["chunk"] = 2
         fixed.update(
-            n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=1.0,
+            n_steps=1, accel_step_time=0.0, stop_step_time=0.0, settle_time=0.5,
             impulse_every=0.1, sim_substeps=1,
         )  # fmt: skip
+        # the fixed map is then bench_robustness's smoke 5 ms map: the same program, which
+        # the test run's persistent compilation cache compiles once for both
     spec["fixed"] = fixed
     path = tmp / f"{tag}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
