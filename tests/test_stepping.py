@@ -6,6 +6,8 @@ brute-force strategy search in tests/test_capturability.py); limits and
 trajectories are checked from the recorded runs, not from the stepper's summary.
 """
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -68,6 +70,37 @@ def _batch(base, n, extra=()):
     return _stack(ps), _stack(ss)
 
 
+def _with_max_steps(p, n):
+    """``p`` (scenario params or :class:`Stepping`) with max_steps ``n``: a static field, so
+    the same arrays run another rollout. Several n in one jitted function share the
+    compile and the computation of what does not depend on n (the plans and gains)."""
+    if isinstance(p, Stepping):
+        return dataclasses.replace(p, max_steps=n)
+    return dataclasses.replace(p, stepping=dataclasses.replace(p.stepping, max_steps=n))
+
+
+def _same_params(p, q):
+    """``p`` and ``q`` are the same input: tree (static fields included) and arrays."""
+    assert jax.tree.structure(p) == jax.tree.structure(q)
+    for x, y in zip(jax.tree.leaves(p), jax.tree.leaves(q)):
+        np.testing.assert_array_equal(x, y)
+
+
+def _runs_for_each_n(base, a, at):
+    """{n: (failed, outcome)} of the runs of ``_batch(base, n)`` pushed by ``a[n]``
+    ((configs, runs)) at samples ``at`` (runs,), every n in one program."""
+    p, steps = _batch(base, 0)
+
+    def run(p, steps, a):
+        one = jax.vmap(lambda p, s, a: _runs(p, s, a, at))
+        return {n: one(p, _with_max_steps(steps, n), a[n]) for n in a}
+
+    for n in a:
+        _same_params((p, _with_max_steps(steps, n)), _batch(base, n))
+    out = jax.jit(run)(p, steps, {n: jnp.asarray(v) for n, v in a.items()})
+    return {n: (np.asarray(failed), o) for n, (failed, o) in out.items()}
+
+
 def _first_failure(a, failed):
     """The least failing size and whether every larger size fails too."""
     assert failed.any() and not failed[0]
@@ -75,18 +108,31 @@ def _first_failure(a, failed):
     return a[i], bool(failed[i:].all())
 
 
-@pytest.mark.parametrize("n", [0, 1, 2])
-def test_standing_robot_reaches_the_n_step_bound_and_no_larger_push_survives(n):
+STAND_N = (0, 1, 2)
+STAND_REL = np.linspace(0.9, 2.0, 221)  # x the bound, 0.5 % apart
+
+
+def _standing_bounds(n):
+    return np.array([d_n(n, R, ell, dt, np.sqrt(G / z)) / R for z, ell, dt in CONFIGS])
+
+
+@pytest.fixture(scope="module")
+def standing_runs():
+    """The runs of test_standing_robot_reaches_the_n_step_bound_... for each of its n."""
+    a = {}
+    for n in STAND_N:
+        b = _standing_bounds(n)[:, None]
+        a[n] = np.concatenate([b * STAND_REL, -b * STAND_REL], axis=1)
+    return _runs_for_each_n(STAND, a, jnp.zeros(2 * STAND_REL.size, jnp.int32))
+
+
+@pytest.mark.parametrize("n", STAND_N)
+def test_standing_robot_reaches_the_n_step_bound_and_no_larger_push_survives(n, standing_runs):
     """Forward and backward pushes at t = 0 of the standing robot: the first failure lies
     within 1 % of d_N / r (above it by at most the sampled ZMP's leniency, 1 ms), every
     larger push up to twice the bound fails, and both directions agree (mirror)."""
-    p, steps = _batch(STAND, n)
-    rel = np.linspace(0.9, 2.0, 221)  # x the bound, 0.5 % apart
-    bounds = np.array([d_n(n, R, ell, dt, np.sqrt(G / z)) / R for z, ell, dt in CONFIGS])
-    a = np.concatenate([bounds[:, None] * rel, -bounds[:, None] * rel], axis=1)
-    at = jnp.zeros(a.shape[1], jnp.int32)
-    failed, out = jax.jit(jax.vmap(lambda p, s, a: _runs(p, s, a, at)))(p, steps, jnp.asarray(a))
-    failed = np.asarray(failed)
+    rel, bounds = STAND_REL, _standing_bounds(n)
+    failed, out = standing_runs[n]
     for c in range(len(bounds)):
         for sign in (0, 1):
             half = slice(sign * rel.size, (sign + 1) * rel.size)
@@ -99,24 +145,35 @@ def test_standing_robot_reaches_the_n_step_bound_and_no_larger_push_survives(n):
         assert (taken[survived] <= n).all() and (n == 0 or taken[survived].max() == n)
 
 
-@pytest.mark.parametrize("n", [1, 2])
-def test_mid_single_support_robot_reaches_the_n_step_bound(n):
+MID_N = (1, 2)
+MID_TIMES = np.array([0.1, 0.25, 0.4])
+MID_REL = np.linspace(0.95, 1.5, 111)
+
+
+@pytest.fixture(scope="module")
+def mid_runs():
+    """The runs of test_mid_single_support_robot_reaches_the_n_step_bound for each n."""
+    times, rel = MID_TIMES, MID_REL
+    a = {}
+    for n in MID_N:
+        bounds = np.array(
+            [
+                [d_n(n, R, ell, dt, np.sqrt(G / z), max(min(dt, T_SS) - e, 0.0)) / R for e in times]
+                for z, ell, dt in CONFIGS
+            ]
+        )  # (configs, times)
+        a[n] = (bounds[:, :, None] * rel).reshape(len(CONFIGS), -1)
+    at = jnp.asarray(np.repeat(np.round(times / 0.001).astype(np.int32), rel.size))
+    return _runs_for_each_n(MID, a, at)
+
+
+@pytest.mark.parametrize("n", MID_N)
+def test_mid_single_support_robot_reaches_the_n_step_bound(n, mid_runs):
     """Pushed e s into a single support whose swing foot lifted at 0: the first step can
     land at max(min(dt_s, T_ss) - e, 0), the rest dt_s apart; first failure within 1 %
     of d_N(t_first) / r, no larger push up to 1.5x survives."""
-    p, steps = _batch(MID, n)
-    times = np.array([0.1, 0.25, 0.4])
-    rel = np.linspace(0.95, 1.5, 111)
-    bounds = np.array(
-        [
-            [d_n(n, R, ell, dt, np.sqrt(G / z), max(min(dt, T_SS) - e, 0.0)) / R for e in times]
-            for z, ell, dt in CONFIGS
-        ]
-    )  # (configs, times)
-    a = (bounds[:, :, None] * rel).reshape(len(CONFIGS), -1)
-    at = jnp.asarray(np.repeat(np.round(times / 0.001).astype(np.int32), rel.size))
-    failed, _ = jax.jit(jax.vmap(lambda p, s, a: _runs(p, s, a, at)))(p, steps, jnp.asarray(a))
-    failed = np.asarray(failed).reshape(len(CONFIGS), times.size, rel.size)
+    times, rel = MID_TIMES, MID_REL
+    failed = mid_runs[n][0].reshape(len(CONFIGS), times.size, rel.size)
     for c in range(len(CONFIGS)):
         for i, e in enumerate(times):
             first, beyond = _first_failure(rel, failed[c, i])
@@ -137,29 +194,48 @@ def _scenario_batch(name, rows, **fixed):
     return sc, sc.make_params(cols, robustness_static_sizes(cols))
 
 
-@pytest.mark.parametrize("n", [1, 2])
-def test_robustness_column_of_the_standing_robot_is_d_n_over_r(n):
+def _scenario_for_each_max_steps(name, rows, ns, **fixed):
+    """{n: vmapped ``run`` of the scenario ``name`` over ``rows`` at max_steps n}, every n
+    of ``ns`` in one program (its inputs checked equal to the n's own batch)."""
+    sc, p = _scenario_batch(name, rows, max_steps=ns[0], **fixed)
+    for n in ns:
+        _same_params(_with_max_steps(p, n), _scenario_batch(name, rows, max_steps=n, **fixed)[1])
+    return jax.jit(lambda p: {n: jax.vmap(sc.run)(_with_max_steps(p, n)) for n in ns})(p)
+
+
+COLUMN_N = (1, 2)
+FRONTAL_FOOT = dict(step_width=0.2, foot_width=0.14, safety_margin=0.02)
+
+
+@pytest.fixture(scope="module")
+def robustness_columns():
+    """test_robustness_column_of_the_standing_robot_is_d_n_over_r's runs: per plane, its
+    three configurations at each n, one program."""
+    rows = [dict(com_height=z, max_step_length=ell, min_step_time=dt) for z, ell, dt in CONFIGS]
+    kw = dict(robustness_tol=1e-4, **STAND)
+    return {
+        "sagittal": _scenario_for_each_max_steps("cart_walking_robustness", rows, COLUMN_N, **kw),
+        "frontal": _scenario_for_each_max_steps(
+            "cart_frontal_robustness", rows, COLUMN_N, **FRONTAL_FOOT, **kw
+        ),
+    }
+
+
+@pytest.mark.parametrize("n", COLUMN_N)
+def test_robustness_column_of_the_standing_robot_is_d_n_over_r(n, robustness_columns):
     """The scenario's own search (robustness_tol 1e-4): sagittal d_N / r, frontal (standing
     on both feet, support edge w/2 + r_y, then one foot of edge r_y) d_N(r_0 = w/2 + r_y)
     / r_y, each within 1 % (the sampled ZMP at 1 ms lies a little above), one compile
-    per plane for three configurations."""
-    rows = [dict(com_height=z, max_step_length=ell, min_step_time=dt) for z, ell, dt in CONFIGS]
-    sc, p = _scenario_batch(
-        "cart_walking_robustness", rows, max_steps=n, robustness_tol=1e-4, **STAND
-    )
-    out = jax.jit(jax.vmap(sc.run))(p)
+    per plane for three configurations and both n."""
+    out = robustness_columns["sagittal"][n]
     want = np.array([d_n(n, R, ell, dt, np.sqrt(G / z)) / R for z, ell, dt in CONFIGS])
     got = np.asarray(out["robustness"])
     assert (got >= want * (1 - 1e-4)).all() and (got <= want * 1.01).all(), (got, want)
     assert not np.asarray(out["robustness_capped"]).any()
 
-    w_step, r_y = 0.2, 0.05  # the frontal foot of tests/test_robustness.py
+    w_step, r_y = FRONTAL_FOOT["step_width"], 0.05  # the frontal foot of tests/test_robustness.py
     R0 = w_step / 2 + r_y
-    sc, p = _scenario_batch(
-        "cart_frontal_robustness", rows, max_steps=n, robustness_tol=1e-4, step_width=w_step,
-        foot_width=0.14, safety_margin=0.02, **STAND,
-    )  # fmt: skip
-    out = jax.jit(jax.vmap(sc.run))(p)
+    out = robustness_columns["frontal"][n]
 
     def d_frontal(z, ell, dt):
         w = np.sqrt(G / z)
@@ -183,10 +259,7 @@ def test_stepping_never_costs_robustness_on_a_walk():
     ]
     kw = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, accel_step_time=1.0, sim_substeps=1)
     kw.update(robustness_tol=0.01, robustness_rel_tol=0.01, robustness_scan_step=0.25)
-    got = {}
-    for steps in (0, 1):
-        sc, p = _scenario_batch("cart_walking_robustness", rows, max_steps=steps, **kw)
-        got[steps] = jax.jit(jax.vmap(sc.run))(p)
+    got = _scenario_for_each_max_steps("cart_walking_robustness", rows, (0, 1), **kw)
     fixed, stepped = np.asarray(got[0]["robustness"]), np.asarray(got[1]["robustness"])
     res = 0.01 * fixed + 0.01  # the search's resolution
     assert (stepped >= fixed - res).all(), (fixed, stepped)
@@ -326,20 +399,43 @@ def test_walking_robot_in_mid_single_support_reaches_the_n_step_bound(plane):
     t_push, t1 = 1.45, 0.15
     k = round(t_push / 0.001)
     rel = np.linspace(0.97, 1.5, 107)
-    for n in (1, 2):
-        _, p = _scenario_batch(name, [dict(max_steps=n)], **kw)
-        p = jax.tree.map(lambda x: x[0], p)
-        nominal = jax.jit(lambda p: _runs(p, p.stepping, jnp.zeros(1), jnp.full(1, -1), True, fn))
-        tr = nominal(p)[1].trajectory
+    lanes = (2 if plane == "sagittal" else 1) * rel.size  # the pushed runs: signs x sizes
+    ns = (1, 2)
+    ps = {}
+    for n in ns:
+        ps[n] = jax.tree.map(lambda x: x[0], _scenario_batch(name, [dict(max_steps=n)], **kw)[1])
+        _same_params(_with_max_steps(ps[1], n), ps[n])
+
+    # one program for every n, the unpushed walks and the pushed runs: the unpushed walk
+    # is its lanes with no push (index -1), recorded
+    def one(p, a, at):
+        return _runs(p, p.stepping, a, at, True, fn)
+
+    @jax.jit
+    def runs(p, a, at):
+        return {n: one(_with_max_steps(p, n), a[n], at[n]) for n in ns}
+
+    def each(x):
+        return {n: x for n in ns}
+
+    nominal = runs(ps[1], each(jnp.zeros(lanes)), each(jnp.full(lanes, -1, jnp.int32)))
+    pushes, checked = {}, {}
+    for n in ns:
+        p = ps[n]
+        tr = nominal[n][1].trajectory
         xi0 = float(tr["x"][k, 0] + tr["x_dot"][k, 0] / w)
         pattern_on, _, _ = fn(p)
         foot = float(pattern_on(0.001, k + 1).zmp[k])  # the stance foot: the desired ZMP there
         signs = [1.0, -1.0] if plane == "sagittal" else [float(np.sign(foot))]
         bounds = [(d_n(n, r, ell, dts, w, t1) - s * (xi0 - foot)) / r for s in signs]
-        a = np.concatenate([s * b * rel for s, b in zip(signs, bounds)])
-        at = jnp.full(a.size, k, jnp.int32)
-        failed = jax.jit(lambda p, a, at: _runs(p, p.stepping, a, at, plane=fn)[0])(p, a, at)
-        failed = np.asarray(failed).reshape(len(signs), rel.size)
+        pushes[n] = jnp.asarray(np.concatenate([s * b * rel for s, b in zip(signs, bounds)]))
+        assert pushes[n].size == lanes
+        checked[n] = signs, bounds
+    del nominal, tr  # (the recorded trajectories)
+    out = runs(ps[1], pushes, each(jnp.full(lanes, k, jnp.int32)))
+    for n in ns:
+        signs, bounds = checked[n]
+        failed = np.asarray(out[n][0]).reshape(len(signs), rel.size)
         for i, s in enumerate(signs):
             first, beyond = _first_failure(rel, failed[i])
             assert 1.0 <= first <= 1.01, (plane, n, s, first, bounds[i])
