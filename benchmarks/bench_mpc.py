@@ -150,10 +150,7 @@ def run(
     lanes = (lambda f: f) if batch == 1 else functools.partial(tiled_vmap, tile=TILE, shards=shards)
     args = (v0[0],) if batch == 1 else (v0,)
     (qs, vs, ok), c_mpc, t_mpc, t_mpc_min = _time(lanes(one_mpc), args, repeats)
-    if n < N:  # --smoke: no MFC baseline
-        c_mfc = t_mfc = float("nan")
-    else:
-        _, c_mfc, t_mfc, _ = _time(lanes(one_mfc), args, repeats)
+    _, c_mfc, t_mfc, _ = _time(lanes(one_mfc), args, repeats)  # the baseline
     t_push = t_push_min = float("nan")
     if batch == 1:  # the push test as the sweeps run it: standing reference, no trace
         push = functools.partial(
@@ -299,14 +296,18 @@ def qp_table(smoke: bool = False) -> None:
     )
     for name, qps in (("MPC", mpc_qps), ("generator", gen_qps)):
         P, q, G, h = (jnp.asarray(x) for x in qps)
-        cold = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h))
+        # the factorisation counts of every sample, cold and warm-started from the previous
+        # sample's λ (--smoke: one problem after the other, a lax.map, which compiles in
+        # half the time of the batch's tiles; its counts are the same solves')
+        each = (lambda f: lambda a: jax.lax.map(f, a)) if smoke else (lambda f: tiled_vmap(f, TILE))
+        cold = jax.jit(each(lambda a: qp.solve(*a)))((P, q, G, h))
         prev = jnp.concatenate([jnp.zeros((1, G.shape[1])), cold.lam[:-1]])
         shift = name == "generator"
         if shift:  # its rows move one sample per QP: shift as the generator does
             half = prev.shape[1] // 2
             hi, lo = prev[:, :half], prev[:, half:]
             prev = jnp.concatenate([hi[:, 1:], hi[:, -1:], lo[:, 1:], lo[:, -1:]], axis=1)
-        warm = jax.jit(tiled_vmap(lambda a: qp.solve(*a), TILE))((P, q, G, h, prev))
+        warm = jax.jit(each(lambda a: qp.solve(*a)))((P, q, G, h, prev))
         it_c, it_w = np.asarray(cold.iterations), np.asarray(warm.iterations)
         for batch in (1,) if smoke else (1, big):
             sl = slice(0, single if batch == 1 else batch)
