@@ -229,10 +229,10 @@ def main():
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 16, 256, 4096])
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--no-mjx", action="store_true", help="leave out the MJX row")
-    ap.add_argument("--smoke", action="store_true", help="batches 1, 4; 50 steps; no MJX (tests)")
+    ap.add_argument("--smoke", action="store_true", help="batch 1; 50 steps; no MJX (tests)")
     args = ap.parse_args()
     if args.smoke:
-        args.batches, args.steps, args.no_mjx = [1, 4], 50, True
+        args.batches, args.steps, args.no_mjx = [1], 50, True
     print(f"load average at start: {os.getloadavg()}", flush=True)
     rows = []
     rows += time_zmpjax("mfc", args.batches, args.steps)

@@ -298,7 +298,8 @@ def qp_table(smoke: bool = False) -> None:
         P, q, G, h = (jnp.asarray(x) for x in qps)
         # the factorisation counts of every sample, cold and warm-started from the previous
         # sample's λ (--smoke: one problem after the other, a lax.map, which compiles in
-        # half the time of the batch's tiles; its counts are the same solves')
+        # half the time of the batch's tiles; a count can differ by one from the tiles',
+        # whose batched arithmetic rounds differently: generator cold p99 10 instead of 11)
         each = (lambda f: lambda a: jax.lax.map(f, a)) if smoke else (lambda f: tiled_vmap(f, TILE))
         cold = jax.jit(each(lambda a: qp.solve(*a)))((P, q, G, h))
         prev = jnp.concatenate([jnp.zeros((1, G.shape[1])), cold.lam[:-1]])
