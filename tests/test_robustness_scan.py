@@ -50,6 +50,18 @@ def _gaits(rng, scenario):
     )
 
 
+def _record_run_scan(sc, plane):
+    """The record mode, the sweep metric and the plain scan of the same gaits, as one
+    program: one compile per plane instead of three (their common part, the gaits' plans
+    and gains, compiled and computed once; each output is the function's own)."""
+    scan = jax.vmap(functools.partial(plain_scan, plane=plane))
+
+    def run(params, slots, sizes):
+        return jax.vmap(sc.record)(params), jax.vmap(sc.run)(params), scan(params, slots, sizes)
+
+    return jax.jit(run)
+
+
 @pytest.fixture(scope="module")
 def cases():
     rng = np.random.default_rng(15)
@@ -63,12 +75,11 @@ def cases():
         slots = np.stack(
             [rng.choice(static["n_impulses"] - 4, N_SLOTS, replace=False) for _ in range(n_gaits)]
         )
-        prof = jax.device_get(jax.jit(jax.vmap(sc.record))(params)[plane_name])
-        metric = jax.device_get(jax.jit(jax.vmap(sc.run))(params))
         sizes = np.broadcast_to(np.arange(N_SCAN) * STEP, (n_gaits, N_SLOTS, 2, N_SCAN))
-        scan = jax.jit(jax.vmap(functools.partial(plain_scan, plane=plane)))(
-            params, jnp.asarray(slots), jnp.asarray(sizes)
+        prof, metric, scan = jax.device_get(
+            _record_run_scan(sc, plane)(params, jnp.asarray(slots), jnp.asarray(sizes))
         )
+        prof = prof[plane_name]
         tuning = np.repeat(list(TUNINGS), N_GAITS)
         results.append((scenario, tuning, slots, prof, sizes, np.asarray(scan), metric))
     return results
