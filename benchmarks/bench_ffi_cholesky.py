@@ -57,9 +57,12 @@ def best_us(f, args, batch: int, repeats: int = 9) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--smoke", action="store_true", help="a batch of 32 (a check that it runs)")
+    ap.add_argument(
+        "--smoke", action="store_true", help="a batch of 32, one timed call (a check that it runs)"
+    )
     a = ap.parse_args()
     batch, n = (32, 60) if a.smoke else (1024, 60)
+    repeats = 1 if a.smoke else 9
     print(
         f"jax {jax.__version__}, batch {batch}, {n} x {n}, load {open('/proc/loadavg').read().split()[:3]}"
     )
@@ -95,16 +98,19 @@ def main() -> None:
                 if io_only
                 else "FFI kernel, 8 matrices per SIMD vector"
             )
-            rows.append((label + ", one call on the batch", best_us(f, (Hj,), batch)))
+            rows.append((label + ", one call on the batch", best_us(f, (Hj,), batch, repeats)))
             tiled = jax.jit(  # tiles of 32 stay in cache, as the MPC's tiled_vmap would call it
                 lambda h, f=f: jax.lax.map(f, h.reshape(-1, 32, n, n)).reshape(h.shape)
             )
-            rows.append((label + ", tiles of 32 (lax.map)", best_us(tiled, (Hj,), batch)))
+            rows.append((label + ", tiles of 32 (lax.map)", best_us(tiled, (Hj,), batch, repeats)))
     lapack = jax.jit(tiled_vmap(lambda h: qp.linalg.cholesky(h)[0], 32))
     rows.append(
-        ("qp.linalg.cholesky (LAPACK, inline chunks, tiles of 32)", best_us(lapack, (Hj,), batch))
+        (
+            "qp.linalg.cholesky (LAPACK, inline chunks, tiles of 32)",
+            best_us(lapack, (Hj,), batch, repeats),
+        )
     )
-    rows.append(("NumPy batched Cholesky", best_us(np.linalg.cholesky, (H,), batch)))
+    rows.append(("NumPy batched Cholesky", best_us(np.linalg.cholesky, (H,), batch, repeats)))
     print("what | us per matrix")
     for label, t in rows:
         print(f"{label} | {t:.1f}")
