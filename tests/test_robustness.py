@@ -6,6 +6,7 @@ Expected values are independent of the code under test: the binary sweep of
 ``sweeps/engine_check.yaml`` (``cart_walking``), and closed forms.
 """
 
+import dataclasses
 from pathlib import Path
 
 import jax
@@ -182,12 +183,22 @@ def test_frontal_mirror_symmetry():
 
 @pytest.mark.slow
 def test_3d_is_the_weaker_plane():
+    """The 3-D scenario's sagittal metrics are the sagittal scenario's, its robustness and
+    verdict the weaker plane's. Both scenarios in one program, the sagittal one on the
+    3-D configuration's own arrays (checked equal to its own configuration), so that XLA
+    compiles and runs the work they share once (36 -> 25 CPU-s, issue 26)."""
     kw = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, accel_step_time=1.0)
-    sc = SCENARIOS["cart_walking_3d_robustness"]
-    out = jax.jit(sc.run)(robustness_params(sc.name, **kw))
-    sag = jax.jit(SCENARIOS["cart_walking_robustness"].run)(
-        robustness_params("cart_walking_robustness", **kw)
-    )
+    sc, sc_sag = SCENARIOS["cart_walking_3d_robustness"], SCENARIOS["cart_walking_robustness"]
+    p = robustness_params(sc.name, **kw)
+    want = robustness_params(sc_sag.name, **kw)
+
+    def sagittal(p):  # the sagittal configuration: the 3-D one without its lateral gait
+        return type(want)(**{f.name: getattr(p, f.name) for f in dataclasses.fields(want)})
+
+    assert jax.tree.structure(sagittal(p)) == jax.tree.structure(want)
+    for x, y in zip(jax.tree.leaves(sagittal(p)), jax.tree.leaves(want)):
+        np.testing.assert_array_equal(x, y)
+    out, sag = jax.jit(lambda p: (sc.run(p), sc_sag.run(sagittal(p))))(p)
     assert float(out["sagittal_robustness"]) == float(sag["robustness"])
     assert float(out["robustness"]) == min(
         float(out["sagittal_robustness"]), float(out["frontal_robustness"])
