@@ -10,8 +10,9 @@ sizes runs one compiled program: a setting's traced changes run with the sizes t
 them all (as one sweep batch of them would; a change that keeps the base's sizes is
 preferred, so that the base's program serves them, a static check's base and, often,
 another setting's base); a static change compiles its own. The MPC's static tuning is
-checked on the traced program (:data:`PROGRAM_ONLY`). ~20 programs of the four-link
-scenarios, ~45 of the cart ones.
+checked on the traced program (:data:`PROGRAM_ONLY`). A record program compiles only
+for a setting where some change leaves the metrics alike, so :data:`PERTURB` prefers
+changes the metrics see. ~20 programs of the four-link scenarios, ~40 of the cart ones.
 """
 
 from __future__ import annotations
@@ -129,6 +130,15 @@ PERTURB: dict[str, list[Any]] = {
     **{(n, "sim_substeps"): [3] for n in ("cart_walking_robustness", "cart_frontal_robustness")},
     # MFC tracks its moving reference to ~1e-6 rad: a tolerance below that flips the verdict
     ("four_link_tracking", "joint_tolerance"): [1e-8],
+    # changes the frontal robustness sees (x1.5 of lqr_Q_vel and preview_Qe, x0.6 of
+    # settle_time and min_step_time do not: only the record did), so that these scenarios
+    # compile no record program (5-8 CPU-s each, a third of a robustness test's compiles)
+    **{
+        (n, k): v
+        for n in ("cart_frontal_robustness", "cart_walking_3d_robustness")
+        for k, v in (("lqr_Q_vel", [0.1]), ("settle_time", [0.2]), ("preview_Qe", [1000.0]))
+    },
+    ("cart_frontal_robustness", "min_step_time"): [0.2],
 }
 
 
@@ -349,8 +359,10 @@ def test_the_qp_shortcut_changes_the_solution():
     P = jnp.array([[4.0, 1.0], [1.0, 3.0]])
     q = jnp.array([1.0, -2.0])
     G, h = jnp.eye(2), jnp.array([10.0, 10.0])  # far from the minimiser: inactive
-    short = qp.solve(P, q, G, h, backend="qpax", unconstrained_first=True)
-    full = qp.solve(P, q, G, h, backend="qpax")
+    # jitted: run eagerly, the solver's ops compiled one by one (80 compiles, ~14 CPU-s)
+    solve = jax.jit(qp.solve, static_argnames=("backend", "unconstrained_first"))
+    short = solve(P, q, G, h, backend="qpax", unconstrained_first=True)
+    full = solve(P, q, G, h, backend="qpax")
     x_u = np.linalg.solve(np.asarray(P), -np.asarray(q))
     np.testing.assert_allclose(short.x, x_u, rtol=1e-14)
     assert int(short.iterations) == 0 and int(full.iterations) > 0
