@@ -10,6 +10,8 @@ the dual algorithm runs for both of its implementations, ``"dual"`` (XLA operati
 ``"native"`` (the compiled FFI kernel), against the same references.
 """
 
+import functools
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -43,9 +45,34 @@ def reference(P, q, G, h):
     return x
 
 
+@functools.cache
+def _batch_solver(backend):
+    """The jitted tiled solve of one backend, made once: every test's batch of the same
+    shapes reuses its compiled program instead of tracing and compiling it again."""
+    return jax.jit(tiled_vmap(lambda a: qp.solve(*a, backend=backend), 16))
+
+
 def batch_solve(*args, backend="dual"):
     """qp.solve vmapped tile by tile (16 problems per tile stay in cache)."""
-    return jax.jit(tiled_vmap(lambda a: qp.solve(*a, backend=backend), 16))(args)
+    return _batch_solver(backend)(args)
+
+
+@pytest.fixture(scope="module")
+def cold_solve():
+    """batch_solve of a sampled case ("mpc", "generator") from λ₀ = 0, computed once per
+    case and backend for the tests that read it. λ₀ = 0 is the cold start of both
+    implementations (dual: no λ₀ > 0, so the cold active set; native: a λ₀ of None is
+    zeros), passed explicitly so that the cold and the warm solves of a case are one
+    compiled program."""
+    solved = {}
+
+    def cold(name, args, backend):
+        if (name, backend) not in solved:
+            lam0 = jnp.zeros(args[2].shape[:2])  # (problems, rows of G)
+            solved[name, backend] = batch_solve(*args, lam0, backend=backend)
+        return solved[name, backend]
+
+    return cold
 
 
 def one_solver(backend):
@@ -105,12 +132,12 @@ def mpc_case():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
-def test_mpc_qps_match_quadprog_cold_and_warm(mpc_case, backend):
+def test_mpc_qps_match_quadprog_cold_and_warm(mpc_case, cold_solve, backend):
     ctrl, data, warm_iters, refs = mpc_case
     P, q, G, h = data.P, data.q, data.G, data.h
     n = P.shape[0]
     assert n >= 1000
-    cold = batch_solve(P, q, G, h, backend=backend)
+    cold = cold_solve("mpc", (P, q, G, h), backend)
     assert np.all(np.asarray(cold.converged))
     # warm start from the solution of the sample before (shifted problems of one rollout)
     prev = np.concatenate([np.zeros((1, G.shape[1])), np.asarray(cold.lam)[:-1]])
@@ -182,11 +209,11 @@ def generator_case():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
-def test_generator_qps_match_quadprog(generator_case, backend):
+def test_generator_qps_match_quadprog(generator_case, cold_solve, backend):
     (H, q, G, h), refs = generator_case
     n = H.shape[0]
     assert n >= 1000
-    res = batch_solve(H, q, G, h, backend=backend)
+    res = cold_solve("generator", (H, q, G, h), backend)
     assert np.all(np.asarray(res.converged))
     x = np.asarray(res.x)
     worst_obj = worst_zmp = 0.0
@@ -308,21 +335,22 @@ def assert_same_solution(k, d):
 
 
 @pytest.mark.slow
-def test_native_equals_dual_to_rounding(mpc_case, generator_case):
+def test_native_equals_dual_to_rounding(mpc_case, generator_case, cold_solve):
     """The kernel is the dual algorithm step for step: the same status, the same number of
     factorisations and the same x and λ to rounding, cold and warm, on the sampled QPs."""
     _ctrl, data, _w, _refs = mpc_case
     (H, q, G, h), _ = generator_case
-    for args in ((data.P, data.q, data.G, data.h), (H, q, G, h)):
-        prev = np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0)
-        for extra in ((), (jnp.asarray(prev),)):
-            d = batch_solve(*args, *extra, backend="dual")
-            k = batch_solve(*args, *extra, backend="native")
-            assert_same_solution(k, d)
+    for name, args in (("mpc", (data.P, data.q, data.G, data.h)), ("generator", (H, q, G, h))):
+        d, k = (cold_solve(name, args, b) for b in ("dual", "native"))
+        assert_same_solution(k, d)
+        prev = jnp.asarray(np.roll(np.asarray(d.lam), 1, axis=0))
+        d = batch_solve(*args, prev, backend="dual")
+        k = batch_solve(*args, prev, backend="native")
+        assert_same_solution(k, d)
 
 
 @pytest.mark.slow
-def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case):
+def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case, cold_solve):
     """The kernel's one-problem path (W = 1: the factorisation vectorised within the problem,
     what an unbatched run calls) against the XLA dual path, each QP solved alone: the same
     status and factorisations, x and λ to rounding, cold and warm."""
@@ -332,9 +360,9 @@ def test_native_single_problem_equals_dual_to_rounding(mpc_case, generator_case)
         b: jax.jit(lambda *a, b=b: jax.lax.map(lambda x: qp.solve(*x, backend=b), a))
         for b in ("dual", "native")
     }
-    for args in ((data.P, data.q, data.G, data.h), (H, q, G, h)):
+    for name, args in (("mpc", (data.P, data.q, data.G, data.h)), ("generator", (H, q, G, h))):
+        prev = jnp.asarray(np.roll(np.asarray(cold_solve(name, args, "dual").lam), 1, axis=0))
         args = tuple(jnp.asarray(a) for a in args)
-        prev = jnp.asarray(np.roll(np.asarray(batch_solve(*args).lam), 1, axis=0))
         for lam0 in (jnp.zeros_like(prev), prev):
             d, k = (solvers[b](*args, lam0) for b in ("dual", "native"))
             assert_same_solution(k, d)
