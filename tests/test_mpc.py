@@ -24,11 +24,60 @@ def _with(ctrl, **tuning):
     return dataclasses.replace(ctrl, tuning=dataclasses.replace(ctrl.tuning, **tuning))
 
 
-def test_linearisation_and_discretisation():
+# Programs several tests share (XLA compiles, ~5-9 s each, are most of this file's time):
+# one batched build of the condensed QP (in_axes 0 for the state and the reference window,
+# so that per-sample and common windows go through the same program) and one batched
+# linearise → ZOH → Q_N of the default controller.
+_build_batch = jax.jit(jax.vmap(mpc.build_qp_tracking, in_axes=(None, 0, 0, 0, 0)))
+
+
+@jax.jit
+@jax.vmap
+def _lin_zoh_dare(q, v):
+    """(linearise's 6 arrays, discretise's (A_d, B_d, h_d) at T_s, Q_N) per state."""
+    ctrl = mpc.MPCController(params=fl.DEFAULT)
+    lin = mpc.linearise(q, v, params=fl.DEFAULT)
+    zoh = mpc.discretise(*lin[:3], ctrl.ts)
+    return lin, zoh, mpc.terminal_weight(ctrl, *zoh[:2])
+
+
+def _linearisation_state():
     rng = np.random.default_rng(0)
-    q = Q0 + jnp.asarray(rng.normal(0, 0.05, 4))
-    v = jnp.asarray(rng.normal(0, 0.5, 4))
-    A, B, h, S, T, c = jax.jit(partial(mpc.linearise, params=fl.DEFAULT))(q, v)
+    return Q0 + jnp.asarray(rng.normal(0, 0.05, 4)), jnp.asarray(rng.normal(0, 0.5, 4))
+
+
+def _expm_states():
+    """Pushed states and states of a falling robot (‖A T_s‖₁ to ~10³)."""
+    q, v = _sampled_states(12, 7)
+    rng = np.random.default_rng(8)
+    q = jnp.concatenate([q, q[:4] + rng.normal(0, 0.6, (4, 4))])
+    v = jnp.concatenate([v, 30.0 * rng.normal(size=(4, 4))])
+    return q, v
+
+
+@pytest.fixture(scope="module")
+def zoh_cases():
+    """_lin_zoh_dare of the states of three tests in one call: name → (q, v, lin, zoh, Q_N)."""
+    sets = {
+        "linearisation": tuple(a[None] for a in _linearisation_state()),
+        "expm": _expm_states(),
+        "dare": _sampled_states(40, 3),
+    }
+    q = jnp.concatenate([s[0] for s in sets.values()])
+    v = jnp.concatenate([s[1] for s in sets.values()])
+    out = _lin_zoh_dare(q, v)
+    cases, start = {}, 0
+    for name, (qs, vs) in sets.items():
+        rows = slice(start, start + qs.shape[0])
+        start = rows.stop
+        cases[name] = (qs, vs, *jax.tree.map(lambda a, r=rows: np.asarray(a[r]), out))
+    return cases
+
+
+def test_linearisation_and_discretisation(zoh_cases):
+    q, v, lin, zoh, _ = zoh_cases["linearisation"]
+    q, v = q[0], v[0]
+    A, B, h, S, T, c = (a[0] for a in lin)
     x0, u0 = np.concatenate([q, v]), np.asarray(fl.gravity_torque(q, params=fl.DEFAULT))
 
     def f(x, u):
@@ -45,7 +94,7 @@ def test_linearisation_and_discretisation():
     )[1]
     np.testing.assert_allclose(S @ x0 + T @ u0 + c, ydd0, atol=1e-9)
     # ZOH: x_{k+1} = e^{A Ts} x_k + ∫ e^{A s} ds (B u + h), by SciPy's expm of a bigger block
-    Ad, Bd, hd = mpc.discretise(A, B, h, 0.02)
+    Ad, Bd, hd = (a[0] for a in zoh)  # at T_s = 0.02 s
     big = np.zeros((9, 9))
     big[:8, :8], big[:8, 8] = A, B @ u0 + h
     E = scipy.linalg.expm(big * 0.02)
@@ -104,7 +153,8 @@ def test_qp_matches_scipy_on_sampled_mpc_problems():
         q, jnp.asarray(impulses)
     ) + rng.normal(0, 0.1, (n, 4))
     ctrl = mpc.MPCController(params=fl.DEFAULT)
-    data = jax.jit(jax.vmap(lambda a, b, c: mpc.build_qp(ctrl, a, b, c)))(q, v, poses)
+    refs = jax.vmap(partial(mpc.standing_reference, ctrl))(poses)  # what build_qp passes
+    data = _build_batch(ctrl, q, v, *refs)
     res = jax.jit(jax.vmap(qp.solve))(data.P, data.q, data.G, data.h)
     assert np.all(res.converged)
     n_active, worst = 0, 0.0
@@ -157,16 +207,11 @@ def _sampled_states(n, seed):
 
 
 @pytest.mark.slow
-def test_discretisation_is_scipys_expm():
+def test_discretisation_is_scipys_expm(zoh_cases):
     """(A_d, B_d, h_d) against SciPy's expm of the unscaled augmented matrix
     [[A, B, h], [0, 0, 0]] T_s, block by block (the affine column is scaled by a power of
     two inside), on pushed states and on states of a falling robot (‖A T_s‖₁ to ~10³)."""
-    q, v = _sampled_states(12, 7)
-    rng = np.random.default_rng(8)
-    q = jnp.concatenate([q, q[:4] + rng.normal(0, 0.6, (4, 4))])
-    v = jnp.concatenate([v, 30.0 * rng.normal(size=(4, 4))])
-    lin = jax.jit(jax.vmap(partial(mpc.linearise, params=fl.DEFAULT)))(q, v)
-    Ad, Bd, hd = jax.jit(jax.vmap(lambda A, B, h: mpc.discretise(A, B, h, 0.02)))(*lin[:3])
+    q, _v, lin, (Ad, Bd, hd), _ = zoh_cases["expm"]  # T_s = 0.02 s
     for i in range(q.shape[0]):
         A, B, h = (np.asarray(a[i]) for a in lin[:3])
         big = np.zeros((13, 13))
@@ -177,21 +222,14 @@ def test_discretisation_is_scipys_expm():
 
 
 @pytest.mark.slow
-def test_terminal_weight_is_scipys_dare():
+def test_terminal_weight_is_scipys_dare(zoh_cases):
     """Q_N by SDA doublings (stopped once an update is under mpc.DARE_TOL, at most
     mpc.DARE_DOUBLINGS) vs SciPy's Schur-method DARE on the discretised linearisations of
     40 perturbed, pushed states at CoM heights 0.55–0.85 m."""
-    ctrl = mpc.MPCController(params=fl.DEFAULT)
-    t = ctrl.tuning
+    t = mpc.MPCController(params=fl.DEFAULT).tuning
     Q = np.diag([t.q_angle] * 4 + [t.q_rate] * 4)
     R = t.r * np.eye(4)
-
-    def one(q, v):
-        A, B, h, *_ = mpc.linearise(q, v, params=fl.DEFAULT)
-        Ad, Bd, _ = mpc.discretise(A, B, h, ctrl.ts)
-        return Ad, Bd, mpc.terminal_weight(ctrl, Ad, Bd)
-
-    Ad, Bd, QN = jax.jit(jax.vmap(one))(*_sampled_states(40, 3))
+    _q, _v, _lin, (Ad, Bd, _hd), QN = zoh_cases["dare"]
     worst = 0.0
     for i in range(40):
         ref = scipy.linalg.solve_discrete_are(np.asarray(Ad[i]), np.asarray(Bd[i]), Q, R)
@@ -281,27 +319,24 @@ def test_condensed_qp_is_the_simulated_cost_and_zmp_rows(backend):
 
 @pytest.mark.slow
 def test_native_condensing_equals_the_python_to_rounding():
-    """The kernel's (P, q, G, h) against :func:`mpc.build_qp_tracking`'s XLA path, on 40
-    sampled states, single (unbatched) and under ``vmap``: within 1e-12 of each array's
-    largest entry (the order of some sums differs)."""
+    """The kernel's (P, q, G, h) against :func:`mpc.build_qp_tracking`'s XLA path, on 100
+    sampled states (40 and 60 more: the batch size of the sampled-problem test, whose
+    compiled XLA build this test reuses), single (unbatched) and under ``vmap``: within
+    1e-12 of each array's largest entry (the order of some sums differs)."""
     ctrl = mpc.MPCController(params=fl.DEFAULT)
     nat = _with(ctrl, qp_backend="native")
-    q, v = _sampled_states(40, 11)
+    q, v = (jnp.concatenate(p) for p in zip(_sampled_states(40, 11), _sampled_states(60, 13)))
     rng = np.random.default_rng(12)
     x_refs = jnp.asarray(np.concatenate([q[0], np.zeros(4)]) + rng.normal(0, 0.02, (15, 8)))
     u_refs = jnp.asarray(rng.normal(0, 5.0, (15, 4)))
-
-    def build(c):
-        return jax.jit(jax.vmap(lambda a, b: mpc.build_qp_tracking(c, a, b, x_refs, u_refs)))
-
-    ref, got = build(ctrl)(q, v), build(nat)(q, v)
-    single = jax.jit(lambda a, b: mpc.build_qp_tracking(nat, a, b, x_refs, u_refs))
+    windows = [jnp.broadcast_to(a, (100, *a.shape)) for a in (x_refs, u_refs)]
+    ref, got = (_build_batch(c, q, v, *windows) for c in (ctrl, nat))
     for name in ref._fields:
         r = np.asarray(getattr(ref, name))
         scale = np.max(np.abs(r), axis=tuple(range(1, r.ndim)), keepdims=True)
         assert np.max(np.abs(np.asarray(getattr(got, name)) - r) / scale) < 1e-12, name
     for i in (0, 17, 39):
-        one = single(q[i], v[i])
+        one = _build(nat, q[i], v[i], x_refs, u_refs)
         for name in ref._fields:
             r = np.asarray(getattr(ref, name)[i])
             np.testing.assert_allclose(
@@ -346,6 +381,9 @@ def test_relinearise_every_holds_the_linearisation_for_k_samples():
     x_refs, u_refs = mpc.standing_reference(mpc.MPCController(params=fl.DEFAULT), q_pose)
     v0 = fl.impulse_velocity(q_pose, 30.0, params=fl.DEFAULT)
     n = 9
+    # the hand-built QP does not read relinearise_every (a static field, one compile per
+    # value): built with the default controller's, the same QP in one program for every k
+    by_hand = mpc.MPCController(params=fl.DEFAULT)
     for k in (1, 3):
         ctrl = mpc.MPCController(mpc.MPCTuning(relinearise_every=k), params=fl.DEFAULT)
         run = jax.jit(
@@ -367,12 +405,12 @@ def test_relinearise_every_holds_the_linearisation_for_k_samples():
             j = i - i % k  # the sample whose state was the linearisation point
             x_i = jnp.concatenate([qs[i], vs[i]])
             P, qv, G, hv = (
-                np.asarray(a) for a in _held_qp(ctrl, qs[j], vs[j], x_i, x_refs, u_refs)
+                np.asarray(a) for a in _held_qp(by_hand, qs[j], vs[j], x_i, x_refs, u_refs)
             )
             u = _quadprog(P, qv, G, hv)
             np.testing.assert_allclose(taus[i], u[:4], rtol=1e-6, atol=1e-6 * np.abs(u).max())
             if k == 3 and i % k:  # a held sample is not the re-linearised QP
-                fresh = _held_qp(ctrl, qs[i], vs[i], x_i, x_refs, u_refs)[0]
+                fresh = _held_qp(by_hand, qs[i], vs[i], x_i, x_refs, u_refs)[0]
                 assert np.max(np.abs(np.asarray(fresh) - P)) > 1e-9 * np.abs(P).max()
 
 
@@ -403,7 +441,9 @@ def test_horizon_and_sample_time_are_tuning_parameters():
     ctrl = mpc.MPCController(mpc.MPCTuning(horizon=20, ts=0.04), params=fl.DEFAULT)
     assert ctrl.horizon == 20 and ctrl.ts == 0.04
     assert mpc.init(ctrl, (Q0, jnp.zeros(4))).lam.shape == (40,)
-    data = mpc.build_qp(ctrl, Q0, jnp.zeros(4), Q0)
+    # the shapes are fixed when build_qp is traced: eval_shape traces it (as jit would) and
+    # skips the ~12 CPU-s of running its ~400 operations one by one
+    data = jax.eval_shape(partial(mpc.build_qp, ctrl), Q0, jnp.zeros(4), Q0)
     assert data.P.shape == (80, 80) and data.G.shape == (40, 80)
     cols = mi.SCENARIO.columns(dict(controller="mpc", mpc_ts=0.04, mpc_horizon=20), n=1)
     st = mi.static_sizes(cols)
