@@ -20,6 +20,11 @@ def _params(overrides, n):
     return mi.make_params(cols, mi.static_sizes(cols))
 
 
+# one jitted function for every test: batches of the same static sizes and shapes (the
+# impulse point is traced) reuse its compiled program instead of compiling it again
+_max_impulse_batch = jax.jit(jax.vmap(mi.four_link_max_impulse))
+
+
 def _one(batch, i):
     return jax.tree_util.tree_map(lambda a: a[i], batch)
 
@@ -46,7 +51,7 @@ def test_bisection_agrees_with_dense_scan(controller, heights, directions):
         },
         n,
     )
-    out = jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)
+    out = _max_impulse_batch(batch)
     # the cart-on-table line: m_tot sqrt(g / y_c) * 0.11 m (pose CoM at the RoT centre)
     np.testing.assert_allclose(
         out["cart_max_impulse"], 88.01 * np.sqrt(9.81 / np.array(heights)) * 0.11, rtol=1e-9
@@ -96,7 +101,7 @@ def test_vmap_equals_per_config():
         "resolution": 1.0,
     }
     batch = _params({**overrides, "controller": "atr"}, 3)
-    out = jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)
+    out = _max_impulse_batch(batch)
     run = jax.jit(mi.four_link_max_impulse)
     for i in range(3):
         one = run(_one(batch, i))
@@ -136,9 +141,10 @@ def test_traced_impulse_point_is_the_named_one():
     rounding (XLA fuses the program with both Jacobians differently, ~1e-16 rad/s), and
     the two points differ by far more."""
     q = reference_pose(0.7, fl.DEFAULT)
+    by_code = jax.jit(lambda p, c: fl.impulse_velocity(q, p, fl.DEFAULT, c))  # one compile
     for code, name in enumerate(fl.IMPULSE_POINTS):
         named = jax.jit(lambda p, n=name: fl.impulse_velocity(q, p, fl.DEFAULT, n))(12.5)
-        traced = jax.jit(lambda p, c: fl.impulse_velocity(q, p, fl.DEFAULT, c))(12.5, code)
+        traced = by_code(12.5, code)
         np.testing.assert_allclose(np.asarray(traced), np.asarray(named), rtol=1e-14, atol=1e-15)
     assert not np.allclose(*(fl.impulse_velocity(q, 12.5, fl.DEFAULT, n) for n in ("torso", "com")))
 
@@ -167,7 +173,7 @@ def test_mfc_limit_is_the_first_step_zmp(point):
         },
         2,
     )
-    found = np.asarray(jax.jit(jax.vmap(mi.four_link_max_impulse))(batch)["max_impulse"])
+    found = np.asarray(_max_impulse_batch(batch)["max_impulse"])
     print(point, "first-step prediction", predicted, "bisection", found)
     np.testing.assert_allclose(found, predicted, atol=0.05)
     assert found[1] > found[0] * 1.05  # the tolerance helps MFC
