@@ -93,6 +93,9 @@ def test_not_positive_definite_is_flagged():
     assert mps[0] == -np.inf and mps[1] == 1.0
 
 
+_expm_batch = jax.jit(jax.vmap(la.expm))  # one program for every scale (same shapes)
+
+
 @pytest.mark.parametrize("scale", [1e-3, 0.3, 1.0, 4.0, 40.0, 400.0])
 def test_expm_is_scipys(scale):
     """Paterson–Stockmeyer Taylor with scaling and squaring vs SciPy's Padé expm, random
@@ -100,7 +103,7 @@ def test_expm_is_scipys(scale):
     reach (‖A T_s‖₁ ~ 1.5 standing, up to ~10³ in falling states)."""
     rng = np.random.default_rng(int(scale * 1000))
     A = rng.standard_normal((20, 13, 13)) * scale / np.sqrt(13)
-    E = np.asarray(jax.jit(jax.vmap(la.expm))(A))
+    E = np.asarray(_expm_batch(A))
     for Ei, Ai in zip(E, A):
         ref = scipy.linalg.expm(Ai)
         assert np.max(np.abs(Ei - ref)) / np.max(np.abs(ref)) < 1e-12 * max(1.0, scale)
