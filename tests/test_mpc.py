@@ -50,8 +50,8 @@ def _expm_states():
     """Pushed states and states of a falling robot (‖A T_s‖₁ to ~10³)."""
     q, v = _sampled_states(12, 7)
     rng = np.random.default_rng(8)
-    q = jnp.concatenate([q, q[:4] + rng.normal(0, 0.6, (4, 4))])
-    v = jnp.concatenate([v, 30.0 * rng.normal(size=(4, 4))])
+    q = np.concatenate([q, q[:4] + rng.normal(0, 0.6, (4, 4))])
+    v = np.concatenate([v, 30.0 * rng.normal(size=(4, 4))])
     return q, v
 
 
@@ -63,14 +63,14 @@ def zoh_cases():
         "expm": _expm_states(),
         "dare": _sampled_states(40, 3),
     }
-    q = jnp.concatenate([s[0] for s in sets.values()])
-    v = jnp.concatenate([s[1] for s in sets.values()])
+    q = np.concatenate([np.asarray(s[0]) for s in sets.values()])
+    v = np.concatenate([np.asarray(s[1]) for s in sets.values()])
     out = _lin_zoh_dare(q, v)
     cases, start = {}, 0
     for name, (qs, vs) in sets.items():
         rows = slice(start, start + qs.shape[0])
         start = rows.stop
-        cases[name] = (qs, vs, *jax.tree.map(lambda a, r=rows: np.asarray(a[r]), out))
+        cases[name] = (qs, vs, *jax.tree.map(lambda a, r=rows: np.asarray(a)[r], out))
     return cases
 
 
@@ -145,13 +145,9 @@ def _reference_qp(P, q, G, h):
 def test_qp_matches_scipy_on_sampled_mpc_problems():
     rng = np.random.default_rng(1)
     n = 100
-    heights = rng.uniform(0.55, 0.85, n)
-    poses = jax.vmap(partial(reference_pose, params=fl.DEFAULT))(jnp.asarray(heights))
-    q = poses + rng.normal(0, 0.03, (n, 4))
-    impulses = rng.uniform(-45, 45, n)
-    v = jax.vmap(partial(fl.impulse_velocity, params=fl.DEFAULT))(
-        q, jnp.asarray(impulses)
-    ) + rng.normal(0, 0.1, (n, 4))
+    heights, q_noise = rng.uniform(0.55, 0.85, n), rng.normal(0, 0.03, (n, 4))
+    poses, q, v = _pushed(heights, q_noise, rng.uniform(-45, 45, n))
+    v = v + rng.normal(0, 0.1, (n, 4))
     ctrl = mpc.MPCController(params=fl.DEFAULT)
     refs = jax.vmap(partial(mpc.standing_reference, ctrl))(poses)  # what build_qp passes
     data = _build_batch(ctrl, q, v, *refs)
@@ -194,15 +190,32 @@ def test_failed_mpc_qp_is_reported_and_not_used():
     # rows (they admit m (g + y'') <= 0, a lifted-off foot): the QP has no F_GRF >= 0 row
 
 
+@jax.jit
+def _poses_and_pushes(heights, q_noise, impulses):
+    """Reference poses at the CoM heights (n,) [m], q = pose + q_noise (n, 4) [rad], and
+    the joint velocities (n, 4) after the impulses (n,) [kg m/s] in pose q."""
+    poses = jax.vmap(partial(reference_pose, params=fl.DEFAULT))(heights)
+    q = poses + q_noise
+    return poses, q, jax.vmap(partial(fl.impulse_velocity, params=fl.DEFAULT))(q, impulses)
+
+
+def _pushed(heights, q_noise, impulses, size=100):
+    """_poses_and_pushes of n ≤ size rows as NumPy arrays, padded to one batch size: one
+    compiled program for every test's sample (run eagerly, each n compiled the ~80
+    operations of the pose solve again)."""
+    n = len(heights)
+
+    def pad(a, fill):
+        return np.concatenate([a, np.full((size - n, *np.shape(a)[1:]), fill)])
+
+    out = _poses_and_pushes(pad(heights, 0.7), pad(q_noise, 0.0), pad(impulses, 0.0))
+    return tuple(np.asarray(a)[:n] for a in out)
+
+
 def _sampled_states(n, seed):
     rng = np.random.default_rng(seed)
-    poses = jax.vmap(partial(reference_pose, params=fl.DEFAULT))(
-        jnp.asarray(rng.uniform(0.55, 0.85, n))
-    )
-    q = poses + rng.normal(0, 0.05, (n, 4))
-    v = jax.vmap(partial(fl.impulse_velocity, params=fl.DEFAULT))(
-        q, jnp.asarray(rng.uniform(-40, 40, n))
-    )
+    heights, q_noise = rng.uniform(0.55, 0.85, n), rng.normal(0, 0.05, (n, 4))
+    _poses, q, v = _pushed(heights, q_noise, rng.uniform(-40, 40, n))
     return q, v + rng.normal(0, 0.2, (n, 4))
 
 
@@ -325,7 +338,7 @@ def test_native_condensing_equals_the_python_to_rounding():
     1e-12 of each array's largest entry (the order of some sums differs)."""
     ctrl = mpc.MPCController(params=fl.DEFAULT)
     nat = _with(ctrl, qp_backend="native")
-    q, v = (jnp.concatenate(p) for p in zip(_sampled_states(40, 11), _sampled_states(60, 13)))
+    q, v = (np.concatenate(p) for p in zip(_sampled_states(40, 11), _sampled_states(60, 13)))
     rng = np.random.default_rng(12)
     x_refs = jnp.asarray(np.concatenate([q[0], np.zeros(4)]) + rng.normal(0, 0.02, (15, 8)))
     u_refs = jnp.asarray(rng.normal(0, 5.0, (15, 4)))
