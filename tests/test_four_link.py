@@ -462,16 +462,10 @@ def test_impulse_scenario_vmap_and_grads(scenarios):
     assert np.all(np.isfinite(g)) and np.any(g != 0)
     h = 1e-6
 
-    def margins(offsets):
-        """zmp_margin of p1 at each pose offset (4, 4), by the compiled vmap(run): a
-        forward pass only (the gradient program would also run the backward pass), and
-        equal to the single run's to rounding (checked above), ~1e-11 in the quotient."""
-        rows = jax.tree_util.tree_map(lambda a: jnp.broadcast_to(a, (4, *a.shape)), p1)
-        return np.asarray(
-            vmapped(dataclasses.replace(rows, pose=PoseOffset.of(offsets)))["zmp_margin"]
-        )
+    def margin(offset):
+        return single(p1, offset)[0][0]
 
-    fd = (margins(jnp.eye(4) * h) - margins(-jnp.eye(4) * h)) / (2 * h)
+    fd = [(margin(jnp.eye(4)[j] * h) - margin(-jnp.eye(4)[j] * h)) / (2 * h) for j in range(4)]
     np.testing.assert_allclose(g, fd, rtol=1e-3, atol=1e-6)
 
 
