@@ -132,7 +132,7 @@ if COMPILE_LOG:
 
 
 MAX_MAPS_SHARE = 0.6  # of vm.max_map_count, left after a module's programs are released
-RELEASE_MAPS_SHARE = 0.2  # compiled programs are released after a file past this share
+RELEASE_MAPS_SHARE = 0.0  # release after every file (see _release_compiled_programs)
 
 
 def _maps() -> tuple[int, int]:
@@ -157,10 +157,14 @@ def _release_compiled_programs():
     11,909 maps). A pytest-xdist worker that keeps every program of half the suite got
     there 30-45 min in: three full runs from an empty cache (2026-12-24, twice here and
     once in CI) each lost a worker to a segfault inside a compile or the cache write that
-    follows it. Released only past the share, not after every file: each release also
-    drops the small programs of JAX's eager operations, which every later file then
-    compiles again (~300 compiles in test_preview.py alone); the large ones reload from
-    the persistent cache."""
+    follows it. Releasing only past a share (0.2 of the limit, tried 2026-12-25) saves
+    little: each release drops the small programs of JAX's eager operations, which a
+    later file compiles again, but measured that is ~10 of test_basins' 205 compiles;
+    and the .ci/run with it took 35 min 16 s (30 min 20 s the day before with a release
+    after every file; the cause not isolated: a worker's live heap of kept programs
+    slowing Python's garbage collector while tracing is one candidate). So the share is
+    0: a release after every file; later files reload their programs from the persistent
+    cache."""
     yield
     n, limit = _maps()
     if n < RELEASE_MAPS_SHARE * limit:
