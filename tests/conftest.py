@@ -132,7 +132,6 @@ if COMPILE_LOG:
 
 
 MAX_MAPS_SHARE = 0.6  # of vm.max_map_count, left after a module's programs are released
-RELEASE_MAPS_SHARE = 0.0  # release after every file (see _release_compiled_programs)
 
 
 def _maps() -> tuple[int, int]:
@@ -149,10 +148,9 @@ def _maps() -> tuple[int, int]:
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs():
     """Release every compiled program (JAX's caches, the engine's compiled functions) after
-    a test file that leaves this process holding more than :data:`RELEASE_MAPS_SHARE` of
-    the kernel's memory mappings. Each XLA:CPU executable keeps ~6-15 memory mappings of
-    its code until it is freed, and Linux refuses a process more than
-    ``vm.max_map_count`` (65,530 by default): past it LLVM's JIT logs "Cannot allocate
+    each test file. Each XLA:CPU executable keeps ~6-15 memory mappings of its code until
+    it is freed, and Linux refuses a process more than ``vm.max_map_count``
+    (65,530 by default): past it LLVM's JIT logs "Cannot allocate
     memory" and XLA segfaults (measured: the limit set to 12,000, a loop of jits died at
     11,909 maps). A pytest-xdist worker that keeps every program of half the suite got
     there 30-45 min in: three full runs from an empty cache (2026-12-24, twice here and
@@ -162,13 +160,9 @@ def _release_compiled_programs():
     later file compiles again, but measured that is ~10 of test_basins' 205 compiles;
     and the .ci/run with it took 35 min 16 s (30 min 20 s the day before with a release
     after every file; the cause not isolated: a worker's live heap of kept programs
-    slowing Python's garbage collector while tracing is one candidate). So the share is
-    0: a release after every file; later files reload their programs from the persistent
-    cache."""
+    slowing Python's garbage collector while tracing is one candidate), so every file
+    releases; later files reload their programs from the persistent cache."""
     yield
-    n, limit = _maps()
-    if n < RELEASE_MAPS_SHARE * limit:
-        return
     import gc
 
     from zmpjax.sweep import execute
