@@ -101,7 +101,7 @@ def _undeclared(files, extras: tuple[str, ...], local: set[str]) -> list[str]:
 
 
 def test_the_library_imports_only_its_dependencies():
-    files = sorted((ROOT / "zmpjax").rglob("*.py"))
+    files = sorted((ROOT / "src" / "zmpjax").rglob("*.py"))
     assert _undeclared(files, (), {"zmpjax"}) == []
 
 

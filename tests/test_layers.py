@@ -1,4 +1,4 @@
-"""The import layers of zmpjax (``zmpjax/layers.py``): no import points up a layer, no cycle.
+"""The import layers of zmpjax (``src/zmpjax/layers.py``): no import points up a layer, no cycle.
 
 Every module of the package is parsed with ``ast``; an import is any
 ``import``/``from ... import`` (absolute or relative, at module level, inside
@@ -6,7 +6,7 @@ a function or under ``TYPE_CHECKING``) or ``importlib.import_module`` of a
 literal name, whose target is a module of the package. ``from pkg.a import b``
 targets ``pkg.a.b`` when that is a module, else ``pkg.a``. The implicit import
 of a target's parent packages is not an edge (every module would otherwise
-depend on ``zmpjax/__init__``). The checker is proved on a synthetic package
+depend on ``src/zmpjax/__init__``). The checker is proved on a synthetic package
 with planted bad imports.
 """
 
@@ -22,6 +22,7 @@ import pytest
 from zmpjax.layers import LAYERS, TOP, is_command_module, layer_of
 
 ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"  # the package lives in src/zmpjax (issue 31 item 11)
 
 Edge = tuple[str, str, int]  # (importing module, imported module, line)
 
@@ -187,7 +188,7 @@ def check(
 
 # --------------------------------------------------------------------------- zmpjax itself
 def test_every_module_is_parsed_and_has_a_layer():
-    known = package_modules(ROOT, "zmpjax")
+    known = package_modules(SRC, "zmpjax")
     assert {"zmpjax", "zmpjax.sweep.engine", "zmpjax.cli", "zmpjax.layers"} <= set(known)
     missing = []
     for m in known:
@@ -199,12 +200,12 @@ def test_every_module_is_parsed_and_has_a_layer():
 
 
 def test_no_import_cycle_in_zmpjax():
-    cycles = [p for p in check(ROOT) if p.startswith("import cycle")]
+    cycles = [p for p in check(SRC) if p.startswith("import cycle")]
     assert not cycles, "\n".join(cycles)
 
 
 def test_no_import_points_up_a_layer_in_zmpjax():
-    up = [p for p in check(ROOT) if "points up a layer" in p]
+    up = [p for p in check(SRC) if "points up a layer" in p]
     assert not up, "\n".join(up)
 
 

@@ -216,7 +216,7 @@ def test_bad_resolution_is_one_line(bad):
 def test_worst_zmp_margin_is_the_unpushed_walks_and_matches_numpy():
     """issue 13: worst_zmp_margin was 0 in every finite row (the ZMP-limit force holds the
     ZMP on the bound); it is now the unpushed walk's least margin, checked against the
-    NumPy reference (zmpjax/testing/numpy_cart.py) on gaits where it varies."""
+    NumPy reference (src/zmpjax/testing/numpy_cart.py) on gaits where it varies."""
     from zmpjax.scenarios.cart_walking import SCENARIO, cart_walking, static_sizes
     from zmpjax.testing import numpy_cart as ref
 

@@ -160,3 +160,29 @@ def test_get_scenario_in_process_errors():
         get_scenario("zzz")
     assert get_scenario("cart_walking_3d_robustness").name == "cart_walking_3d_robustness"
     assert {"cart_walking", "cart_frontal_robustness"} <= set(scenario_names())
+
+
+def test_a_folder_named_zmpjax_in_the_working_folder_does_not_shadow_the_package(tmp_path):
+    """Issue 31 item 11: a script run beside a clone named ``zmpjax/`` (a folder without
+    ``__init__.py``) imported that folder as a namespace package, and the README's snippet
+    failed with "module 'zmpjax' has no attribute 'preview_gains'". The src layout makes
+    the editable install a plain path entry, so the regular package wins over a namespace
+    portion wherever it is on ``sys.path``; a wheel installs a regular package too."""
+    clone = tmp_path / "zmpjax"
+    (clone / "docs").mkdir(parents=True)
+    (clone / "README.md").write_text("a clone of the repository\n")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import zmpjax; print(zmpjax.__file__); print(callable(zmpjax.preview_gains))",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    file, ok = proc.stdout.split()
+    assert file.endswith("__init__.py") and not file.startswith(str(clone)) and ok == "True"

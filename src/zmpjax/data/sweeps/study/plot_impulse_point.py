@@ -38,6 +38,6 @@ ax.set(
     title="Fig. 3.8a: where the push hits (sweeps/study/c3_impulse_point.yaml)",
 )
 ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-out = Path(__file__).resolve().parents[2] / "docs" / "img" / "c3_impulse_point.png"
+out = Path(__file__).resolve().parents[5] / "docs" / "img" / "c3_impulse_point.png"
 fig.savefig(out, dpi=110, bbox_inches="tight")
 print(out)
