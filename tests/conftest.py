@@ -87,10 +87,13 @@ def _compile_account():
     """With ``ZMPJAX_COMPILE_LOG=FILE`` set, one JSON line per test appended to FILE: its
     CPU seconds, and the seconds and counts of JAX's compile events in this process
     (tracing, lowering, XLA's backend compile, persistent-cache hits and their read
-    time), from :mod:`jax.monitoring`. Processes the test starts are not counted. Where
-    the suite's time goes (issue 26): ``python tests/compile_account.py FILE``."""
+    time), from :mod:`jax.monitoring`; and ``child_cpu_s``, the CPU of the processes the
+    test started and waited for (CLI runs, benchmark smoke modes, Dask workers: their own
+    compiles are not in the counts above). Where the suite's time goes (issue 26):
+    ``python tests/compile_account.py FILE``."""
     import collections
     import json
+    import resource
     import time
 
     from jax import monitoring
@@ -110,7 +113,12 @@ def _compile_account():
     @pytest.hookimpl(hookwrapper=True)
     def pytest_runtest_protocol(item, nextitem):
         # setup, call and teardown: a module fixture counts with the test that builds it
+        def children() -> float:
+            r = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return r.ru_utime + r.ru_stime
+
         before, cpu, wall = dict(totals), time.process_time(), time.perf_counter()
+        child = children()
         yield
         line = {
             k: round(v - before.get(k, 0), 4) for k, v in totals.items() if v != before.get(k, 0)
@@ -119,6 +127,7 @@ def _compile_account():
             test=item.nodeid,
             cpu_s=round(time.process_time() - cpu, 3),
             wall_s=round(time.perf_counter() - wall, 3),
+            child_cpu_s=round(children() - child, 3),
             maps=_maps()[0],
         )
         with open(COMPILE_LOG, "a") as f:
