@@ -22,7 +22,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from zmpjax._version import __version__
-from zmpjax.analysis.report import chapter2, chapter3, frontal, pose, predictive, robustness
+from zmpjax.analysis.report import (
+    chapter2,
+    chapter3,
+    frontal,
+    pose,
+    predictive,
+    robustness,
+    stepping,
+)
 from zmpjax.analysis.report.claims import Section
 from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.steps import STEPS, TURNS, step
@@ -35,6 +43,7 @@ PARTS = {  # the report's parts by name, in the report's order (``--part NAME``)
     "predictive": predictive.section,
     "frontal": frontal.section,
     "robustness": robustness.section,
+    "stepping": stepping.section,
 }
 LATER_PARTS = tuple(PARTS.values())[1:]
 TIERS = {False: "Full", True: "Quick (coarse grids)"}
