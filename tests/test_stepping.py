@@ -292,7 +292,11 @@ def test_footholds_and_step_times_keep_their_limits_over_a_seeded_sample():
     step moves the foot
     by at most max_step_length, lands no sooner than min_step_time after lift-off (or
     the planned touchdown) and after the previous one, and the ZMP stays inside each
-    run's own support (1e-6 m)."""
+    run's own support (1e-6 m). Step-time adaptation (rule 2): the first step lands at
+    the first sample from its earliest time min(lift + min_step_time, planned touchdown)
+    on at which the recorded capture point ξ = x + ẋ/ω lies outside the support, so
+    in single support never after the planned touchdown where ξ is out by then, and in
+    the sample often before it (the step taken early)."""
     rng = np.random.default_rng(32)
     k = 4
     rows = [
@@ -318,10 +322,11 @@ def test_footholds_and_step_times_keep_their_limits_over_a_seeded_sample():
     failed, out = jax.jit(jax.vmap(run))(p, jnp.asarray(a), jnp.asarray(at))
     tr = jax.tree.map(np.asarray, out.trajectory)
     t = np.arange(tr["x"].shape[1]) * h
-    n_steps_taken = n_transfer = 0
+    n_steps_taken = n_transfer = n_early = 0
     for c, row in enumerate(rows):
         single, lift, td, foot_idx = _timeline(t, 1.0, 0.8, row["double_support"], 2)
         ell, dts, d_s = row["max_step_length"], row["min_step_time"], row["step_size"]
+        w = np.sqrt(G / row["com_height"])
         for j in range(n_runs):
             cap = tr["capturing"][c, :, j]
             if not cap.any():
@@ -336,6 +341,12 @@ def test_footholds_and_step_times_keep_their_limits_over_a_seeded_sample():
                 prev_foot = two[np.argmin(np.abs(two - tr["foot"][c, k0, j]))]
                 prev_t = t[k0] + dts
                 n_transfer += 1
+            if lands.size:  # rule 2: the first sample from the earliest time that needs a step
+                xi = tr["x"][c, k0:, j] + tr["x_dot"][c, k0:, j] / w
+                due = (t[k0:] >= prev_t - 1e-9) & (np.abs(xi - prev_foot) > R)
+                assert due.any() and k0 + int(np.argmax(due)) == lands[0], (c, j)
+                if single[k0] and t[lands[0]] < td[k0] - 1e-9:
+                    n_early += 1
             if not tr["landed"][c, k0, j]:  # else it stepped at once, from that foothold
                 assert tr["foot"][c, k0, j] == pytest.approx(prev_foot, abs=1e-9)
             feet = tr["foot"][c, k0:, j]
@@ -350,6 +361,7 @@ def test_footholds_and_step_times_keep_their_limits_over_a_seeded_sample():
                 n_steps_taken += 1
             assert len(lands) <= 3
     assert n_steps_taken >= 20 and n_transfer >= 3  # the sample exercises the stepper
+    assert n_early >= 3  # and the step-time adaptation
     assert np.asarray(failed).any() and not np.asarray(failed).all()
 
 
@@ -377,6 +389,21 @@ def test_mirror_symmetry_of_the_frontal_walk_with_stepping():
     foot = np.asarray(out.trajectory["foot"])
     np.testing.assert_allclose(foot[0], -foot[1], rtol=0, atol=1e-9, equal_nan=True)
     assert taken.max() >= 1 and failed.any() and not failed.all()
+    # the lateral footholds keep their limits too (the defaults: 0.4 m, 0.3 s), run for run
+    landed, cap = np.asarray(out.trajectory["landed"]), np.asarray(out.trajectory["capturing"])
+    checked = 0
+    for c in range(2):
+        for j in range(a.size):
+            lands = np.flatnonzero(landed[c, :, j])
+            if not lands.size:
+                continue
+            k0 = int(np.argmax(cap[c, :, j]))
+            lengths = np.abs(np.diff(foot[c, lands, j]))
+            if lands[0] > k0:  # the foot it captured on, before the first step
+                lengths = np.append(lengths, abs(foot[c, lands[0], j] - foot[c, k0, j]))
+            assert (lengths <= 0.4 * (1 + 1e-12)).all() and (np.diff(lands) * h >= 0.3 - 1e-9).all()
+            checked += lengths.size
+    assert checked >= 20
 
 
 @pytest.mark.parametrize("plane", ["sagittal", "frontal"])

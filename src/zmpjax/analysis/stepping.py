@@ -30,7 +30,7 @@ from zmpjax.analysis.bounds_table import level_frame
 from zmpjax.analysis.maps import plot_map
 
 STEPS = "max_steps"
-LEVELS = (0.5, 0.9, 0.99)  # the boxes of issue 32's report part
+LEVELS = (0.5, 0.9, 0.99, 1.5, 2.0)  # issue 32's boxes, and two only stepping reaches
 
 
 def _split(df: pd.DataFrame, steps: int | None) -> tuple[pd.DataFrame, pd.DataFrame, int]:
@@ -106,7 +106,7 @@ def ratio_map(ratio: pd.DataFrame, out_dir: str | Path, name: str = "stepping_ra
     height, least over f_DS (PNG + PDF paths)."""
     n = int(ratio[STEPS].iloc[0])
     return plot_map(
-        ratio,
+        ratio[[*WALKING, "ratio"]],  # only the gait axes: plot_map names the others' spread
         x="step_time",
         y="step_size",
         value="ratio",

@@ -8,7 +8,8 @@ shows, from the sweep ``sweeps/table_2_2_stepping.yaml`` (``max_steps`` 0 and N 
 the Table 2.2 gaits; :mod:`zmpjax.analysis.stepping`):
 
 * the ratio map: robustness with stepping / with fixed footholds per gait;
-* the Table 2.2 box per robustness level ρ ∈ {0.5, 0.9, 0.99} with and without stepping;
+* the Table 2.2 box per robustness level ρ ∈ {0.5, 0.9, 0.99, 1.5, 2.0} with and without
+  stepping (fixed footholds cap robustness near 1, so only stepping reaches the last two);
 * the standing robot against Koolen et al. 2012's N-step capturability (``sweeps/
   stepping_standing.yaml``): its robustness column against d_N / r, d_0 = r,
   d_N = (d_{N−1} − r + ℓ_max) e^{−ω Δt_s} + r (:mod:`zmpjax.control.capturability`);
