@@ -1,0 +1,244 @@
+"""Report part: "Beyond the thesis: which pattern generator takes the largest push" (issue 28).
+
+One sweep file for the robot (``sweeps/generator_comparison.yaml``, the cart of
+``configs/atlas_cart.yaml``; quick: ``sweeps/quick/generator_comparison.yaml``) runs
+every registered cart generator (:mod:`zmpjax.control.generators`: Kajita's preview
+control, thesis eq. 1.14–1.20; the second paper's analytic and ZMP-limited predictive
+generators, its eq. 10 and 12; DCM planning and tracking, Englsberger et al. 2013 eq.
+18, 19, 24; Wieber's 2006 linear MPC) on the same gaits through the same robustness test
+(:mod:`zmpjax.scenarios.cart_robustness`: the largest push every slot and sign survives,
+in units of the worst single-support push m ω r, eq. 2.25). From that one dataset:
+
+* the robustness maps side by side (least over the axes not drawn);
+* the Table 2.2 box (§2.5) at levels ρ = 0.5 / 0.9 / 0.99 per generator
+  (``zmpjax bounds DATASET --level 0.5,0.9,0.99 --where generator=NAME``);
+* the fastest swept gait that takes a push of ρ × m ω r per generator (``zmpjax design
+  SWEEP --push P`` searches between the grid points for the same generators);
+* the cost per configuration from the dataset's manifest;
+* where each generator is weakest: phase of the step and sign of the least-robust slot.
+
+The thesis compares no generators (it has Kajita's only): every number here is beyond
+the thesis and no verdict is drawn. The stabiliser is the thesis's (combined LQR /
+ZMP-limit controller, §2.2) for every generator.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from zmpjax.analysis.bounds_table import level_frame
+from zmpjax.analysis.maps import plot_map
+from zmpjax.analysis.report.claims import Section
+from zmpjax.analysis.report.render import markdown
+from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
+
+TITLE = "Beyond the thesis: which pattern generator takes the largest push"
+NAME = "generator_comparison"
+LEVELS = (0.5, 0.9, 0.99)  # robustness levels of the boxes and of the fastest gaits
+KMH = 3.6
+# tests only: two generators (two compiles), two short walks each at a 5 ms step
+TINY_FIXED = dict(
+    n_steps=1, accel_step_time=1.5, stop_step_time=1.5, settle_time=1.5, impulse_every=0.1,
+    sim_substeps=10,
+)  # fmt: skip
+TINY_GRID = dict(
+    generator={"values": ["preview", "dcm"]},
+    step_size={"values": [0.3]},
+    double_support={"values": [0.3, 0.5]},
+)
+
+
+def _order(df: pd.DataFrame) -> list[str]:
+    """The generators of the dataset in the sweep file's order."""
+    col = df["generator"]
+    names = col.cat.categories if col.dtype == "category" else pd.unique(col)
+    present = set(col.astype(str))
+    return [str(g) for g in names if str(g) in present]
+
+
+def box_table(df: pd.DataFrame, levels=LEVELS) -> pd.DataFrame:
+    """The Table 2.2 box (:func:`zmpjax.analysis.bounds_table.level_frame`) per generator
+    and level: rows (generator, level ρ)."""
+    frames = []
+    for g in _order(df):
+        f = level_frame(df[df.generator.astype(str) == g], levels)
+        frames.append(f.assign(generator=g))
+    f = pd.concat(frames, ignore_index=True)
+
+    def cell(r, lo, hi, digits=4):
+        return "none" if np.isnan(r[lo]) else f"{r[lo]:.{digits}g}–{r[hi]:.{digits}g}"
+
+    out = pd.DataFrame(
+        {
+            "generator": f.generator,
+            "level ρ": f.level,
+            "z_c [m]": [cell(r, "z_lo", "z_hi") for _, r in f.iterrows()],
+            "v_max [km/h]": f.v_max_kmh.round(3),
+            "d_S max [m]": f.s_max,
+            "T_S min [s]": f.t_min,
+            "f_DS [%]": [cell(r, "f_lo_pct", "f_hi_pct") for _, r in f.iterrows()],
+            "gaits inside": f.n_inside,
+            "gaits ≥ ρ": f.n_stable,
+            "gaits": f.n_rows,
+        }
+    )
+    return out.set_index(["generator", "level ρ"])
+
+
+def fastest_table(df: pd.DataFrame, levels=LEVELS) -> pd.DataFrame:
+    """Per generator and level ρ: the fastest swept gait whose robustness is ≥ ρ (it takes
+    every push up to ρ × m ω r at every slot and sign), or none."""
+    rows = []
+    df = df.assign(speed=KMH * df.step_size / df.step_time)
+    for g in _order(df):
+        mine = df[df.generator.astype(str) == g]
+        for level in levels:
+            ok = mine[mine.robustness >= level]
+            row = {"generator": g, "level ρ": level, "gaits ≥ ρ": len(ok)}
+            if len(ok):
+                best = ok.sort_values(["speed", "robustness"], ascending=False).iloc[0]
+                row.update(
+                    {
+                        "push ρ m ω r [kg m/s]": round(level * float(best.ss_impulse), 2),
+                        "speed [km/h]": round(float(best.speed), 3),
+                        "z_c [m]": best.com_height,
+                        "d_S [m]": best.step_size,
+                        "T_S [s]": best.step_time,
+                        "f_DS": best.double_support,
+                        "robustness": round(float(best.robustness), 4),
+                    }
+                )
+            rows.append(row)
+    return pd.DataFrame(rows).set_index(["generator", "level ρ"])
+
+
+def weakest_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Per generator: the least-robust gait (its robustness, the phase, sign and time of
+    its weakest slot) and how the weakest slots of all its gaits fall by (phase, sign)."""
+    rows = []
+    for g in _order(df):
+        mine = df[df.generator.astype(str) == g]
+        w = mine.loc[mine.robustness.idxmin()]
+        where = (
+            mine.weakest_phase.astype(str) + " " + np.where(mine.weakest_sign > 0, "+", "−")
+        ).value_counts()
+        rows.append(
+            {
+                "generator": g,
+                "least robustness": round(float(w.robustness), 4),
+                "at gait (d_S, T_S, f_DS, z_c)": (
+                    f"{w.step_size:g} m, {w.step_time:g} s, {w.double_support:g}, "
+                    f"{w.com_height:g} m"
+                ),
+                "its weakest slot": (
+                    f"{w.weakest_phase}, push {'+' if w.weakest_sign > 0 else '−'}, "
+                    f"t = {w.weakest_time:.2f} s"
+                ),
+                "weakest slots of all gaits (phase sign: gaits)": ", ".join(
+                    f"{k}: {v}" for k, v in where.items()
+                ),
+                "median robustness": round(float(mine.robustness.median()), 4),
+                "non-monotone lanes (pockets)": int(mine.pockets.sum()),
+            }
+        )
+    return pd.DataFrame(rows).set_index("generator")
+
+
+def cost_table(df: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, dict]:
+    """Per generator: rounds of the robustness search per gait (``evaluations``: each
+    round is a push test of every slot and sign, from the rows); the run's compile and
+    execution totals (manifest)."""
+    manifest = json.loads((Path(folder) / "manifest.json").read_text())
+    rows = []
+    for g in _order(df):
+        mine = df[df.generator.astype(str) == g]
+        rows.append(
+            {
+                "generator": g,
+                "gaits": len(mine),
+                "search rounds per gait": round(float(mine.evaluations.mean()), 1),
+                "fewest": int(mine.evaluations.min()),
+                "most": int(mine.evaluations.max()),
+            }
+        )
+    runs = manifest.get("runs", [])
+    totals = dict(
+        compile_count=int(sum(r.get("compile_count", 0) for r in runs)),
+        compile_seconds=float(sum(r.get("compile_seconds", 0.0) for r in runs)),
+        exec_seconds=float(sum(r.get("exec_seconds", 0.0) for r in runs)),
+        rows=len(df),
+        device=manifest.get("device", {}),
+    )
+    return pd.DataFrame(rows).set_index("generator"), totals
+
+
+def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
+    """The generator-comparison part (module docstring)."""
+    out = Path(out)
+    figs = out / "figures"
+    sweep = (
+        tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
+    )
+    folder, df = run_dataset(sweep, out / "data" / NAME, quiet)
+    names = _order(df)
+    images = plot_map(
+        df,
+        x="double_support",
+        y="step_size",
+        panel="generator",
+        value="robustness",
+        agg="min",
+        iso_speeds=(),
+        out_dir=figs,
+        name=f"{NAME}_maps",
+        title="Robustness (× m ω r; least over the axes not drawn) per pattern generator",
+    )
+    png = next(p for p in images if p.suffix == ".png")
+    costs, totals = cost_table(df, folder)
+    tables = {
+        "Robustness maps side by side, one panel per generator": (
+            f"![robustness per generator]({png.relative_to(out).as_posix()})"
+        ),
+        "Table 2.2 box per level ρ and generator (every gait inside takes ρ × m ω r)": markdown(
+            box_table(df)
+        ),
+        "Fastest swept gait that takes ρ × m ω r, per generator": markdown(fastest_table(df)),
+        "Where each generator is weakest (phase of the step, push sign)": markdown(
+            weakest_table(df)
+        ),
+        "Cost per configuration (from the dataset and its manifest)": markdown(costs)
+        + (
+            f"\n\nThe run (manifest): {totals['compile_count']} compiles (one per generator: "
+            f"it is a static parameter) in {totals['compile_seconds']:.0f} s wall, execution "
+            f"{totals['exec_seconds']:.0f} s wall for {totals['rows']} gaits "
+            f"({totals['exec_seconds'] / max(totals['rows'], 1):.2f} s per gait, all generators) "
+            f"on {totals['device'].get('count', '?')} {totals['device'].get('platform', '?')} "
+            "device(s) of a shared machine. The manifest does not split execution by generator "
+            "(the engine runs a chunk while it compiles the next generator's program, so a "
+            "chunk's seconds hold part of that compile): the search rounds are the count behind "
+            "each generator's cost, and benchmarks/bench_generators.py times the generators "
+            "side by side."
+        ),
+    }
+    stride = ", ".join(names)
+    intro = (
+        f"Generators {stride} on the same gaits of one sweep file "
+        f"(`{Path(sweep).name}`), the same 50 ms generator grid (the QP generators' 1.6 s "
+        "horizon is 32 samples), the same 1 ms simulation step, the QP bounds the RoT shrunk "
+        "by 2 cm, and the thesis's stabiliser (combined LQR / ZMP-limit controller, §2.2) for "
+        "all: robustness = the largest push every slot and sign survives, × m ω r (eq. 2.25). "
+        "Beyond the thesis: it has one generator (Kajita's preview control), so no verdict is "
+        "drawn; the tables are the dataset's numbers. The same dataset answers `zmpjax bounds "
+        "DATASET --level 0.5,0.9,0.99 --where generator=NAME` and the sweep file answers "
+        "`zmpjax design SWEEP --push P` (its config, fixed values, generators and axis "
+        "ranges; nested grids between the swept points). Limitation: the stabiliser is not an "
+        "axis of this comparison (a `controller` axis for `cart_walking` would change every "
+        "cart_walking dataset's identity), so a generator's robustness here is with the "
+        "thesis's LQR / ZMP-limit stabiliser, not with the one it is usually paired with "
+        "(e.g. DCM tracking for the DCM generator)."
+    )
+    return Section(TITLE, [], tables, intro)
