@@ -24,5 +24,5 @@ grid:
   com_height: {values: [0.6, 0.8]}
   step_time: {values: [0.6, 0.8, 1.0, 1.5]}
   step_size: {values: [0.1, 0.2, 0.3, 0.4, 0.5]}
-  double_support: {values: [0.2, 0.4, 0.6, 0.8]}
+  double_support: {values: [0.35, 0.5, 0.65, 0.8]}  # >= 4 samples of 50 ms at T_S 0.6 s
 chunk: 20  # one generator, CoM height and step time per chunk (the walks end together)
