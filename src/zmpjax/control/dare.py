@@ -20,9 +20,13 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
+from zmpjax.params import check_arg, check_count, traced
+
 N_DOUBLINGS = 40  # quadratic convergence: ~12 doublings suffice for the preview DARE
+RESIDUAL = {np.float64: 1e-6, np.float32: 1e-3}  # a concrete solution's allowed residual
 
 
 def dare(
@@ -53,7 +57,27 @@ def dare(
 
     Returns:
       P: (n, n) symmetric stabilising solution.
+
+    Called with concrete values (not under jit/vmap) the arguments are checked first
+    (real finite float arrays of the shapes above, n, m >= 1; Q symmetric positive
+    semi-definite, R symmetric positive definite; ``n_doublings`` an integer >= 1,
+    ``tol`` None or a number > 0, ``solve`` callable) and the solution after: finite,
+    stabilising (spectral radius of A − BK below 1, K = (R + BᵀPB)⁻¹BᵀPA) and with a
+    relative DARE residual <= 1e-6 (float64; 1e-3 float32), else one ValueError or
+    TypeError naming the argument (or that no stabilising solution was found).
     """
+    concrete = not traced(A, B, Q, R)
+    if concrete:
+        _check_arguments(A, B, Q, R, n_doublings, solve, tol)
+    P = solve_dare(A, B, Q, R, n_doublings, solve, tol)
+    if concrete and not traced(P):
+        _check_solution(P, A, B, Q, R)
+    return P
+
+
+def solve_dare(A, B, Q, R, n_doublings=N_DOUBLINGS, solve=jnp.linalg.solve, tol=None) -> Array:
+    """:func:`dare` without its concrete checks, for callers that check their own arguments
+    and result and name them (:func:`zmpjax.control.preview.preview_gains`)."""
     A = jnp.asarray(A)
     B = jnp.asarray(B)
     Q = jnp.asarray(Q)
@@ -90,6 +114,78 @@ def dare(
 
     init = (jnp.asarray(0), A, G, Q, jnp.asarray(jnp.inf, A.dtype))
     return jax.lax.while_loop(more, body, init)[3]
+
+
+def _matrix(name: str, value, rows: int | None, cols: int | None) -> np.ndarray:
+    arr = check_arg("dare", name, value)
+    if not np.issubdtype(arr.dtype, np.floating):
+        raise TypeError(f"dare: {name} must be a float array, got {arr.dtype}")
+    want = (rows or "n", cols or "m")
+    if (
+        arr.ndim != 2
+        or (rows or arr.shape[0]) != arr.shape[0]
+        or (cols or arr.shape[1]) != arr.shape[1]
+    ):
+        raise ValueError(f"dare: {name} must have shape ({want[0]}, {want[1]}), got {arr.shape}")
+    if 0 in arr.shape:
+        raise ValueError(f"dare: {name} must not be empty, got shape {arr.shape}")
+    return arr
+
+
+def _symmetric(name: str, M: np.ndarray, definite: bool) -> None:
+    scale = max(float(np.max(np.abs(M))), np.finfo(M.dtype).tiny)
+    eps = 100 * np.finfo(M.dtype).eps * scale
+    if np.max(np.abs(M - M.T)) > eps:
+        raise ValueError(f"dare: {name} must be symmetric (|{name} − {name}ᵀ| up to {eps:.2g})")
+    low = float(np.min(np.linalg.eigvalsh(M)))
+    if (low <= 0.0) if definite else (low < -eps):
+        kind = "positive definite" if definite else "positive semi-definite"
+        raise ValueError(f"dare: {name} must be {kind}, its least eigenvalue is {low:.3g}")
+
+
+def _check_arguments(A, B, Q, R, n_doublings, solve, tol) -> None:
+    """The concrete arguments of :func:`dare` (its docstring)."""
+    a = _matrix("A", A, None, None)
+    n = a.shape[0]
+    if a.shape[1] != n:
+        raise ValueError(f"dare: A must be square (n, n), got shape {a.shape}")
+    m = _matrix("B", B, n, None).shape[1]
+    _symmetric("Q", _matrix("Q", Q, n, n), definite=False)
+    r = check_arg("dare", "R", R)
+    if r.ndim == 0 and m == 1:
+        r = r.reshape(1, 1)
+    _symmetric("R", _matrix("R", r, m, m), definite=True)
+    check_count("dare", "n_doublings", n_doublings)
+    if not callable(solve):
+        raise TypeError(
+            f"dare: solve must be a function X = solve(A, B), got {type(solve).__name__}"
+        )
+    if tol is not None:
+        check_arg("dare", "tol", tol, low=0.0, low_open=True, scalar=True)
+
+
+def _check_solution(P, A, B, Q, R) -> None:
+    """The concrete solution of :func:`dare`: finite, stabilising, small residual."""
+    p = np.asarray(P)
+    a, b, q = (np.asarray(M, p.dtype) for M in (A, B, Q))
+    r = np.asarray(R, p.dtype).reshape(b.shape[1], b.shape[1])
+    if np.all(np.isfinite(p)):
+        S = r + b.T @ p @ b
+        K = np.linalg.solve(S, b.T @ p @ a)
+        res = a.T @ p @ a - a.T @ p @ b @ K + q - p
+        scale = max(float(np.max(np.abs(p))), float(np.max(np.abs(q))), np.finfo(p.dtype).tiny)
+        residual = float(np.max(np.abs(res))) / scale
+        rho = float(np.max(np.abs(np.linalg.eigvals(a - b @ K))))
+        if rho < 1.0 and residual <= RESIDUAL.get(p.dtype.type, 1e-3):
+            return
+        why = f"spectral radius of A − BK {rho:.6g}, relative residual {residual:.2g}"
+    else:
+        why = "the doublings overflowed"
+    raise ValueError(
+        f"dare: no stabilising solution found ({why}): (A, B) must be stabilisable and "
+        "(A, Q) detectable, with no eigenvalue of A on the unit circle unobserved by Q, and "
+        "n_doublings large enough (default 40)"
+    )
 
 
 def dare_residual(P: Array, A: Array, B: Array, Q: Array, R: Array) -> Array:

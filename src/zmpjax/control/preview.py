@@ -29,7 +29,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from zmpjax.config import cart_defaults
-from zmpjax.control.dare import dare, dare_residual
+from zmpjax.control.dare import dare_residual, solve_dare
 from zmpjax.models.cart_table import cart_table_matrices
 from zmpjax.params import check_arg, check_count, param, traced
 
@@ -115,7 +115,7 @@ def preview_gains(
         jnp.concatenate([jnp.atleast_1d(jnp.asarray(Qe, float)), jnp.full(3, Qx, dtype=float)])
     )
     Rm = jnp.asarray(R, dtype=float).reshape(1, 1)
-    P = dare(At, Bt, Qt, Rm)
+    P = solve_dare(At, Bt, Qt, Rm)  # its residual is checked below, naming the weights
     S = (Rm + Bt.T @ P @ Bt)[0, 0]
     K = (Bt.T @ P @ At)[0] / S
     Gi, Gx = K[0], K[1:]
