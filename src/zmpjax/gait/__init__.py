@@ -4,12 +4,7 @@
 :mod:`zmpjax.gait.frontal` (the ZMP alternating between the feet along y).
 """
 
-from zmpjax.gait.sagittal import (
-    REGIONS,
-    WalkingPattern,
-    pattern_duration,
-    step_table,
-    walking_pattern,
-)
+from zmpjax.gait.checked import walking_pattern  # the sagittal pattern, arguments checked
+from zmpjax.gait.sagittal import REGIONS, WalkingPattern, pattern_duration, step_table
 
 __all__ = ["REGIONS", "WalkingPattern", "pattern_duration", "step_table", "walking_pattern"]
