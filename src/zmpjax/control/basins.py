@@ -79,6 +79,9 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from zmpjax.control.lqr import _check_loop, _check_state
+from zmpjax.params import check_arg
+
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
@@ -154,8 +157,15 @@ def in_lqr_basin_explicit(
     """True where the LQR keeps |ξ_e| ≤ xi_lim for all t ≥ 0 (polar construction, A.48–A.50).
 
     e [m], ė [m/s]: error states (broadcast together); the model and gains as
-    :func:`spiral_params`. Jittable.
+    :func:`spiral_params`. Jittable. Concrete arguments are checked as those of
+    :func:`zmpjax.control.lqr.in_lqr_basin` (finite; z_c, m, K_p, K_d, g > 0, ξ_lim >= 0;
+    an under-damped loop, ζ < 1, which the construction assumes): one ValueError or
+    TypeError naming the argument otherwise.
     """
+    where = "in_lqr_basin_explicit"
+    _check_state(where, e, e_dot)
+    _check_loop(where, com_height, mass, Kp, Kd, gravity)
+    check_arg(where, "xi_lim", xi_lim, unit="m", low=0.0)
     p = spiral_params(com_height, xi_lim, mass, gravity, Kp, Kd)
     R, theta = to_polar(jnp.asarray(e), jnp.asarray(e_dot), p)
     return R <= lqr_basin_radius(theta, xi_lim, p)

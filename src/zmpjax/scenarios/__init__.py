@@ -37,7 +37,9 @@ MODULES: dict[str, str] = {
 def get_scenario(name: str) -> Scenario:
     """The registered scenario ``name`` (its module imported on first use) with the
     registered plug-ins (:meth:`Scenario.extended`); KeyError naming the known ones (and a
-    close match)."""
+    close match); a TypeError for a name that is not a str."""
+    if not isinstance(name, str):
+        raise TypeError(f"get_scenario: name must be a scenario name (str), got {name!r:.80}")
     if name not in _REGISTRY and name in MODULES:
         importlib.import_module(f"{__name__}.{MODULES[name]}")
     if name not in _REGISTRY:

@@ -36,7 +36,7 @@ from zmpjax.control.combined import LQRTuning
 from zmpjax.control.registry import STABILISERS
 from zmpjax.control.zmp_limit import omega
 from zmpjax.models.cart_table import CartModel, Foot
-from zmpjax.params import group, param, static_field
+from zmpjax.params import check_count, columns_of, group, param, static_field, traced
 from zmpjax.scenarios.base import Scenario, register
 from zmpjax.sim.cart import (
     DEFAULT_STABILISER,
@@ -72,7 +72,7 @@ class SingleSupportParams:
     basin_grid: int = param(
         0, "", "record: stable-set grid points per axis (0: none)", low=0, high=400, static=True
     )
-    n_samples: int = static_field(4000)
+    n_samples: int = static_field(4001)  # sim_time / sim_dt + 1 (static_sizes)
     n_kicks: int = static_field(33)
     rounds: int = static_field(3)
 
@@ -147,8 +147,50 @@ def _bisect(p: SingleSupportParams, r: Array, direction: float, p_guess: Array) 
     return 0.5 * (lo + hi)
 
 
+def check_params(params: SingleSupportParams, where: str = "cart_single_support") -> None:
+    """A concrete :class:`SingleSupportParams` as a sweep would build it: one configuration,
+    every field in its declared range, :func:`check` satisfied, the static sizes covering
+    it (``n_samples`` >= sim_time / sim_dt + 1: a shorter grid ends the run early and the
+    bisection finds no bound, silently), ``n_kicks`` >= 2 and ``rounds`` >= 1 (else the
+    "simulated" bound is the closed form's guess). Traced params are not checked."""
+    if traced(params):
+        return
+    if not isinstance(params, SingleSupportParams):
+        raise TypeError(
+            f"{where}: params must be a SingleSupportParams (SCENARIO.make_params(...)), "
+            f"got {type(params).__name__}"
+        )
+    cols = {k: np.atleast_1d(v) for k, v in columns_of(params).items()}
+    big = next((k for k, v in cols.items() if v.size != 1), None)
+    if big is not None:
+        raise ValueError(
+            f"{where}: params.{big} holds {cols[big].size} values; one configuration "
+            "(vmap it for a batch)"
+        )
+    for spec in SCENARIO.params:
+        spec.check_values(cols[spec.name], f"{where}: params.{spec.name}")
+    try:
+        check(cols)
+    except ValueError as err:
+        raise ValueError(f"{where}: params: {err}") from None
+    need = static_sizes(cols)
+    if not isinstance(params.n_samples, int) or params.n_samples < need["n_samples"]:
+        raise ValueError(
+            f"{where}: params.n_samples = {params.n_samples!r} does not fit sim_time / sim_dt "
+            f"(needs an integer >= {need['n_samples']}); build the params with "
+            "SCENARIO.make_params(columns)"
+        )
+    check_count(where, "params.n_kicks", params.n_kicks, low=2)
+    check_count(where, "params.rounds", params.rounds, low=1)
+
+
 def cart_single_support(params: SingleSupportParams) -> dict[str, Array]:
-    """Closed-form and simulated largest admissible impulses [kg m/s] of one configuration."""
+    """Closed-form and simulated largest admissible impulses [kg m/s] of one configuration.
+
+    Concrete params are checked first (:func:`check_params`): a TypeError for anything
+    but a :class:`SingleSupportParams`, a ValueError naming the field out of range or the
+    static size that does not fit."""
+    check_params(params)
     p = params
     r = p.foot.rot_half_width(p.model.safety_margin)
     w = omega(p.model.com_height, p.model.gravity)

@@ -276,10 +276,15 @@ def load(path: str | Path) -> pd.DataFrame:
     parameter and one per metric, typed bool / int64 / float64 / category.
     Rows are sorted by ``config_id``. ``df.attrs`` holds the sweep metadata
     (name, scenario, sweep text and hashes, grid size, constants, axes,
-    versions, device, ``complete``).
+    versions, device, ``complete``). ``path``: a folder name (str or path-like; an empty
+    name is a ValueError, anything else a TypeError naming it).
     """
     import pandas as pd
 
+    if not isinstance(path, str | os.PathLike) or isinstance(os.fspath(path), bytes):
+        raise TypeError(f"load: path must be a dataset folder (str or Path), got {path!r:.80}")
+    if not os.fspath(path):
+        raise ValueError("load: path is empty; name the dataset folder ('.' for this one)")
     table, attrs = read_table(path)
     df = table.to_pandas()
     for name, spec in attrs.get("columns", {}).items():
