@@ -27,11 +27,10 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+import pandas as pd
 import yaml
 
-from zmpjax.analysis.bounds import derive_bounds
-from zmpjax.analysis.bounds_table import at_level, format_table
+from zmpjax.analysis.stepping import format_boxes, stepping_boxes, stepping_ratio
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 
@@ -124,9 +123,9 @@ def main(argv=None) -> int:
             f"{f['df'].evaluations.mean():.1f} / {s['df'].evaluations.mean():.1f} |"
         )
     f, s = rows[-1][0]["df"], rows[-1][1]["df"]
-    for axis in AXES:
-        assert np.array_equal(f[axis].to_numpy(), s[axis].to_numpy())
-    ratio = s.robustness.to_numpy() / np.maximum(f.robustness.to_numpy(), 1e-12)
+    both = pd.concat([f.assign(max_steps=0), s.assign(max_steps=args.steps)], ignore_index=True)
+    r = stepping_ratio(both, args.steps)  # per gait, both maps (zmpjax.analysis.stepping)
+    assert len(r) == len(f) == len(s)
     print(
         f"\nmax_steps {args.steps}, max_step_length {args.step_length} m, min_step_time "
         f"{args.step_time} s, stepping scan step {args.stepping_scan_step or 'default'}. "
@@ -134,26 +133,20 @@ def main(argv=None) -> int:
     )
     print("| z_c | d_S | T_S | f_DS | fixed | stepping | ratio | stepping weakest phase |")
     print("|---:|---:|---:|---:|---:|---:|---:|---|")
-    for i in range(len(f)):
+    for g in r.itertuples():
         print(
-            f"| {f.com_height[i]:g} | {f.step_size[i]:g} | {f.step_time[i]:g} | "
-            f"{f.double_support[i]:g} | {f.robustness[i]:.3f} | {s.robustness[i]:.3f} | "
-            f"{ratio[i]:.2f} | {s.weakest_phase[i]} |"
+            f"| {g.com_height:g} | {g.step_size:g} | {g.step_time:g} | {g.double_support:g} "
+            f"| {g.fixed:.3f} | {g.stepping:.3f} | {g.ratio:.2f} | {g.weakest_phase_stepping} |"
         )
     print(
-        f"\nratio: min {ratio.min():.2f}, median {np.median(ratio):.2f}, max {ratio.max():.2f}; "
-        f"stepping below fixed (beyond 1 %): {int((ratio < 0.99).sum())}; capped rows "
-        f"fixed {int(f.robustness_capped.sum())}, stepping {int(s.robustness_capped.sum())}"
+        f"\nratio: min {r.ratio.min():.2f}, median {r.ratio.median():.2f}, max {r.ratio.max():.2f}; "
+        f"stepping below fixed (beyond 1 %): {int((r.ratio < 0.99).sum())}; capped rows "
+        f"fixed {int(r.robustness_capped_fixed.sum())}, stepping "
+        f"{int(r.robustness_capped_stepping.sum())}"
     )
-    cols = [c for c in f.columns if c in AXES]
-    for level in (float(v) for v in args.levels.split(",")):
-        for name, df in (("fixed", f), ("stepping", s)):
-            b = derive_bounds(at_level(df, level)[[*cols, "worst_zmp_margin", "stable"]])
-            n_ok = int((df.robustness >= level).sum())
-            print(
-                f"\nTable 2.2 box at level {level:g}, {name} ({n_ok} of {len(df)} gaits reach it):"
-            )
-            print("(no all-stable box)" if b.empty else format_table(b))
+    levels = [float(v) for v in args.levels.split(",")]
+    print("\nTable 2.2 box per robustness level, fixed (max_steps 0) and with stepping:")
+    print(format_boxes(stepping_boxes(both, levels, args.steps)))
     print(f"end: {_uptime()}")
     return 0
 
