@@ -80,12 +80,13 @@ def test_stepping_section_tiny(tmp_path):
 
     s = section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == TITLE
-    by = {c.figure.split(":")[0]: c for c in s.claims}
-    assert len(s.claims) == 3
-    koolen = by["Koolen et al. 2012"]
+    by = {c.figure: c for c in s.claims}
+    assert len(by) == 3
+    koolen = by["Koolen et al. 2012: N-step capturability (standing robot)"]
     assert koolen.agrees, koolen.ours  # within +1 % of d_1 / r at 1 ms
-    never = by["Issue 32"]  # the first of the issue's two claims: stepping never costs
+    never = by["Issue 32: stepping never costs robustness"]
     assert never.agrees, never.ours
+    assert "push evaluations per lane" in by["Issue 32: the cost of stepping"].ours
     pngs = [p for p in never.images if p.suffix == ".png"]
     assert [p.stem for p in pngs] == ["stepping_ratio"]
     assert all(p.is_file() and p.stat().st_size > 10_000 for p in never.images)
