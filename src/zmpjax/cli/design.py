@@ -1,6 +1,9 @@
-"""``zmpjax design CONFIG (--level RHO | --push P) [--speed MIN,MAX] [--out DIR]``: a thin
-shell over :func:`zmpjax.optimize.design.design`, with its table, Pareto plot and parquet
-of the evaluated gaits."""
+"""``zmpjax design CONFIG|SWEEP (--level RHO | --push P) [--generator NAME ...] [--speed
+MIN,MAX] [--out DIR]``: a thin shell over :func:`zmpjax.optimize.design.design` (one
+generator) and :func:`~zmpjax.optimize.design.design_generators` (several), with its
+table, Pareto plot and parquet of the evaluated gaits. A robustness sweep file in place
+of CONFIG gives the robot, the generators and the box
+(:func:`~zmpjax.optimize.design.from_sweep`); the command line's options win."""
 
 from __future__ import annotations
 
@@ -16,12 +19,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="fastest gaits that survive a required push, and the speed-robustness "
         "Pareto front (nested grids, each result verified by the exact push test)",
     )
-    d.add_argument("config", type=Path, help="robot config YAML (e.g. configs/atlas_cart.yaml)")
+    d.add_argument(
+        "config",
+        type=Path,
+        help="robot config YAML (e.g. configs/atlas_cart.yaml) or a cart_walking_robustness "
+        "sweep file (its config, fixed values, generators and axis ranges)",
+    )
     d.add_argument("--level", type=float, default=None, help="required robustness (x m ω r)")
     d.add_argument("--push", type=float, default=None, help="required push [kg m/s]")
     d.add_argument("--speed", default="0,inf", help="walking-speed range MIN,MAX [km/h]")
     for axis in ("com-height", "step-size", "step-time", "double-support"):
         d.add_argument(f"--{axis}", default=None, metavar="MIN,MAX", help=f"{axis} range")
+    d.add_argument(
+        "--generator",
+        action="append",
+        default=[],
+        metavar="NAME[,NAME...]",
+        help="pattern generator(s) to design for (repeatable; one design each)",
+    )
     d.add_argument("--rounds", type=int, default=3, help="refinement rounds (default 3)")
     d.add_argument("--out", type=Path, default=Path("results/design"), help="output folder")
     d.set_defaults(func=_design)
@@ -37,8 +52,8 @@ def _pair(text: str, name: str) -> tuple[float, float]:
 
 
 def _design(args: argparse.Namespace) -> int:
-    from zmpjax.config import load_config
-    from zmpjax.optimize.design import AXES, check_request, design
+    from zmpjax.config import load_config, read_yaml
+    from zmpjax.optimize.design import AXES, check_request, design_generators, from_sweep
 
     box = {}
     for a in AXES:
@@ -49,9 +64,19 @@ def _design(args: argparse.Namespace) -> int:
     check_request(args.level, args.push, speed, {**box})
     if args.rounds < 0:
         raise ValueError(f"--rounds {args.rounds}: must be >= 0")
-    config = load_config(args.config)
-    result = design(
+    generators = [g.strip() for text in args.generator for g in text.split(",") if g.strip()]
+    spec = read_yaml(args.config)
+    if isinstance(spec, dict) and "scenario" in spec:
+        config, from_file, swept = from_sweep(args.config)
+        box = {**swept, **box}
+        generators = generators or from_file
+    else:
+        config = load_config(args.config)
+    if not generators:
+        generators = [str(config.get("generator", "preview"))]
+    results = design_generators(
         config,
+        generators,
         level=args.level,
         push=args.push,
         speed=speed,
@@ -60,24 +85,37 @@ def _design(args: argparse.Namespace) -> int:
         log=lambda m: print(m, file=sys.stderr),
     )
     args.out.mkdir(parents=True, exist_ok=True)
-    result.gaits.to_parquet(args.out / "gaits.parquet", index=False)
-    _plot(result, args.out)
-    if result.message:
-        print(result.message)
-        return 0
-    cols = ["speed", "robustness", "robustness_push", *AXES, "verified"]
-    table = _markdown(result.best[cols])
-    front = _markdown(result.pareto[["speed", "robustness", *AXES]])
-    text = (
-        f"Fastest gaits with {result.requirement} ({result.info['n_evaluated']} gaits "
-        f"evaluated; speed km/h, push kg m/s):\n\n{table}\n\nPareto front (speed vs "
-        f"robustness):\n\n{front}\n"
+    import pandas as pd
+
+    several = len(results) > 1
+    gaits = pd.concat([r.gaits.assign(generator=g) for g, r in results.items()], ignore_index=True)
+    (gaits if several else next(iter(results.values())).gaits).to_parquet(
+        args.out / "gaits.parquet", index=False
     )
+    texts, plots = [], []
+    for g, result in results.items():
+        plots.append(
+            _plot(result, args.out, *((f"pareto_{g}", f", generator {g}") if several else ()))
+        )
+        head = f"Generator {g}: " if several else ""
+        if result.message:
+            texts.append(head + result.message + "\n")
+            continue
+        cols = ["speed", "robustness", "robustness_push", *AXES, "verified"]
+        table = _markdown(result.best[cols])
+        front = _markdown(result.pareto[["speed", "robustness", *AXES]])
+        texts.append(
+            f"{head}Fastest gaits with {result.requirement} ({result.info['n_evaluated']} gaits "
+            f"evaluated; speed km/h, push kg m/s):\n\n{table}\n\nPareto front (speed vs "
+            f"robustness):\n\n{front}\n"
+        )
+    text = "\n".join(texts)
+    if all(r.message for r in results.values()) and not several:
+        print(text, end="")
+        return 0
     (args.out / "design.md").write_text(text)
     print(text, end="")
-    print(
-        f"wrote {args.out / 'design.md'}, {args.out / 'gaits.parquet'}, {args.out / 'pareto.png'}"
-    )
+    print(f"wrote {args.out / 'design.md'}, {args.out / 'gaits.parquet'}, " + ", ".join(plots))
     return 0
 
 
@@ -90,7 +128,7 @@ def _markdown(df) -> str:
     return "\n".join(lines)
 
 
-def _plot(result, out: Path) -> None:
+def _plot(result, out: Path, name: str = "pareto", label: str = "") -> str:
     import matplotlib.pyplot as plt
 
     from zmpjax.analysis.plotting import save_figure
@@ -110,5 +148,6 @@ def _plot(result, out: Path) -> None:
     ax.set_ylabel("robustness (largest push / m ω r)")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8, loc="best")
-    ax.set_title(f"Gait design: {len(g)} gaits evaluated", fontsize=10)
-    save_figure(fig, out, "pareto")
+    ax.set_title(f"Gait design{label}: {len(g)} gaits evaluated", fontsize=10)
+    save_figure(fig, out, name)
+    return str(out / f"{name}.png")

@@ -18,16 +18,25 @@ size and one set of static sizes (padded with the box's slowest corner gait),
 so the whole design compiles once. Every reported gait is then checked with the
 exact binary push test (``cart_walking`` at impulse_scale = the required level
 for its CoM height): ``verified``.
+
+Several pattern generators (issue 28): :func:`design_generators` runs the design
+once per generator (a static parameter: one compile each) on the same box, and
+:func:`from_sweep` reads a robustness sweep file (``sweeps/generator_comparison.yaml``)
+as the request's robot: its config and fixed values, its ``generator`` axis and the
+ranges of its walking axes as the box, so one sweep file gives both the maps and the
+design.
 """
 
 from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from zmpjax.config import ConfigError, load_config, read_yaml
 from zmpjax.scenarios import get_scenario
 from zmpjax.sweep.execute import run_batch
 
@@ -219,6 +228,55 @@ def design(
     else:
         best["verified"] = _verify(config, best, level, push)
     return Design(seen, best, front, req, message, dict(n_evaluated=len(seen)))
+
+
+def design_generators(config: dict, generators, **kwargs) -> dict[str, Design]:
+    """:func:`design` once per pattern generator name (``config`` with ``generator`` set
+    to it; ``kwargs`` as :func:`design`), in the given order."""
+    names = list(dict.fromkeys(str(g) for g in generators))
+    if not names:
+        raise ValueError("--generator: give at least one generator name")
+    return {g: design({**config, "generator": g}, **kwargs) for g in names}
+
+
+def from_sweep(path) -> tuple[dict, list[str], dict]:
+    """A sweep file as a design request's robot: (config, generators, box).
+
+    config: the flat values of its ``config:`` file (relative to the sweep file's folder)
+    updated by its ``fixed:``; generators: its ``grid.generator`` values (or its fixed
+    ``generator``, default preview); box: (min, max) of each walking axis of its grid
+    (``values`` or ``linspace``), (v, v) for a fixed one. ConfigError (one line) for a
+    file that is not a sweep of ``cart_walking_robustness``.
+    """
+    spec = read_yaml(path)
+    if not isinstance(spec, dict) or "scenario" not in spec:
+        raise ConfigError(f"{path}: not a sweep file (no 'scenario:')")
+    if spec["scenario"] != "cart_walking_robustness":
+        raise ConfigError(
+            f"{path}: scenario {spec['scenario']!r}; the design needs a "
+            "cart_walking_robustness sweep"
+        )
+    config = load_config(Path(path).parent / spec["config"]) if spec.get("config") else {}
+    fixed = dict(spec.get("fixed") or {})
+    config.update(fixed)
+    grid = dict(spec.get("grid") or {})
+    rule = grid.get("generator")
+    if rule is not None:
+        generators = [str(g) for g in rule.get("values", [])]
+    else:
+        generators = [str(config.get("generator", "preview"))]
+    box = {}
+    for a in AXES:
+        if a in grid:
+            r = grid[a]
+            vals = r["values"] if "values" in r else r.get("linspace", [None, None])[:2]
+            if None in vals:
+                raise ConfigError(f"{path}: grid.{a}: the design reads values: or linspace:")
+            box[a] = (float(min(vals)), float(max(vals)))
+        elif a in fixed:
+            box[a] = (float(fixed[a]), float(fixed[a]))
+    config.pop("generator", None)
+    return config, generators, box
 
 
 def _verify(config, best, level, push) -> np.ndarray:
