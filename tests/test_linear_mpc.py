@@ -1,9 +1,12 @@
 """Wieber's (2006) trajectory-free linear MPC, generator ``linear_mpc``
-(zmpjax.control.predictive.constrained_reference, objective="jerk").
+(zmpjax.control.predictive.constrained_reference, objective="jerk"), with the
+CoM-velocity term (Herdt et al. 2010) and the terminal capture-point rows that bring it
+to rest.
 
-Reference: every QP the generator solves along its walks — min ½|U|² s.t. the predicted
-ZMP F x_k + Φ U inside the RoT shrunk by the margin over the horizon — rebuilt here in
-NumPy (the cart stepped sample by sample) from the generator's own states and solved by
+Reference: every QP the generator solves along its walks — min ½|U|² + ½α|Ẋ|² s.t. the
+predicted ZMP F x_k + Φ U inside the RoT shrunk by the margin over the horizon and the
+capture point x + ẋ/ω at its end inside that sample's bounds — rebuilt here in NumPy
+(the cart stepped sample by sample) from the generator's own states and solved by
 quadprog (Goldfarb–Idnani, C); its first input must equal the generator's jerk.
 """
 
@@ -21,11 +24,12 @@ G = 9.81
 JERK_TOL = 1e-6  # m/s³
 
 
-def numpy_prediction(zc, T, N):
-    """F (N, 3), Φ (N, N): the ZMP at t_{k+1..k+N} by stepping the cart (thesis eq. 1.14)."""
+def numpy_prediction(zc, T, N, C=None):
+    """F (N, 3), Φ (N, N): the output C x (default the ZMP, thesis eq. 1.14) at
+    t_{k+1..k+N} by stepping the cart."""
     A = np.array([[1, T, T**2 / 2], [0, 1, T], [0, 0, 1]])
     B = np.array([T**3 / 6, T**2 / 2, T])
-    C = np.array([1, 0, -zc / G])
+    C = np.array([1, 0, -zc / G]) if C is None else np.asarray(C, float)
     F, h, M = np.empty((N, 3)), np.empty(N), np.eye(3)
     x = B.copy()
     for i in range(N):
@@ -39,13 +43,20 @@ def numpy_prediction(zc, T, N):
     return F, Phi
 
 
-def quadprog_first_input(F, Phi, x, lo, hi):
-    """argmin ½|U|² s.t. lo ≤ F x + Φ U ≤ hi, by quadprog; its first input."""
-    N = Phi.shape[0]
+def quadprog_first_input(zc, T, N, alpha, x, lo, hi):
+    """argmin ½|U|² + ½α|Ẋ|² s.t. lo ≤ F x + Φ U ≤ hi and lo_N ≤ ξ_N ≤ hi_N
+    (ξ = x + ẋ/ω at t_{k+N}), by quadprog; its first input."""
+    F, Phi = numpy_prediction(zc, T, N)
+    Fv, Phiv = numpy_prediction(zc, T, N, [0, 1, 0])
+    omega = np.sqrt(G / zc)
+    Fxi, Phixi = numpy_prediction(zc, T, N, [1, 1 / omega, 0])
+    P = np.eye(N) + alpha * Phiv.T @ Phiv
+    q = alpha * Phiv.T @ (Fv @ x)
     free = F @ x
-    C = np.hstack([-Phi.T, Phi.T])  # quadprog: Cᵀ U ≥ b
-    b = np.concatenate([free - hi, lo - free])
-    return quadprog.solve_qp(np.eye(N), np.zeros(N), C, b, 0)[0][0]
+    xi = Fxi[-1] @ x
+    C = np.hstack([-Phi.T, Phi.T, -Phixi[-1:].T, Phixi[-1:].T])  # quadprog: Cᵀ U ≥ b
+    b = np.concatenate([free - hi, lo - free, [xi - hi[-1]], [lo[-1] - xi]])
+    return quadprog.solve_qp(P, -q, C, b, 0)[0][0]
 
 
 GAITS = dict(  # 8 walks at the 50 ms grid (N = 32) and 4 at 25 ms (N = 64)
@@ -54,6 +65,7 @@ GAITS = dict(  # 8 walks at the 50 ms grid (N = 32) and 4 at 25 ms (N = 64)
     double_support=np.array([0.5, 0.4, 0.3, 0.5, 0.8, 0.5, 0.3, 0.6, 0.5, 0.4, 0.3, 0.5]),
     com_height=np.array([0.8, 0.7, 0.9, 0.5, 0.8, 0.6, 0.8, 0.9, 0.8, 0.7, 0.9, 0.5]),
     zmp_bound_margin=np.array([0.0, 0.02, 0.01, 0.0, 0.03, 0.0, 0.02, 0.0, 0.0, 0.02, 0, 0.01]),
+    mpc_velocity_weight=np.array([20.0, 20, 0, 5, 20, 40, 20, 10, 20, 0, 20, 30]),
 )
 
 
@@ -92,12 +104,13 @@ def sampled_qps():
         assert N == round(1.6 / T)
         for i, row in enumerate(rows):
             zc, m = GAITS["com_height"][row], GAITS["zmp_bound_margin"][row]
+            alpha = GAITS["mpc_velocity_weight"][row]
             F, Phi = numpy_prediction(zc, T, N)
             n = states.shape[1]
             for k in range(n - 1):
                 idx = np.minimum(k + 1 + np.arange(N), n - 1)
                 lo, hi = lower[i, idx] + m, upper[i, idx] - m
-                u = quadprog_first_input(F, Phi, states[i, k], lo, hi)
+                u = quadprog_first_input(zc, T, N, alpha, states[i, k], lo, hi)
                 errs.append(abs(u - jerk[i, k]))
                 rel.append(abs(u - jerk[i, k]) / max(1.0, abs(u)))
                 y1 = F[0] @ states[i, k] + Phi[0, 0] * jerk[i, k]

@@ -20,7 +20,9 @@ compiled code path and a sweep over it is grouped by the engine):
 * ``linear_mpc``: Wieber's (2006) trajectory-free linear MPC
   (:func:`zmpjax.control.predictive.constrained_reference` with ``objective="jerk"``):
   the constraints of ``predictive_constrained`` (horizon ``predictive_horizon``,
-  ``zmp_bound_margin``), the jerk alone as the cost, no ZMP reference.
+  ``zmp_bound_margin``) and a terminal capture-point constraint, the jerk and a CoM
+  velocity term of weight ``mpc_velocity_weight`` (Herdt et al. 2010, zero reference
+  speed) as the cost, no ZMP reference: the CoM ends at rest.
 
 Each is a :class:`~zmpjax.control.registry.GeneratorSpec` registered here (its ``plan``
 and whether it has a horizon or a QP); the ``generator`` column's choices and the checks
@@ -65,6 +67,11 @@ DEFAULTS = dict(
     predictive_R=1e-6,
     zmp_bound_margin=0.0,  # m, inset of the QP's ZMP bounds inside the RoT
     dcm_gain=3.0,  # 1/s, k_ξ of the DCM generator's VRP law (2013 eq. 24)
+    # 1/s⁴, linear_mpc's CoM-velocity weight α against the jerk's 1, per horizon sample:
+    # on the 288 quick Table 2.2 gaits at 50 ms (reference alone) α = 10 ends at up to
+    # 7.8e-3 m/s, 15: 3.8e-3, 20: 1.4e-3 with every QP converged in ≤ 14 active-set
+    # steps, 30: 8.2e-4 but 23 QPs need the interior point, 50 and 100: QPs fail
+    mpc_velocity_weight=20.0,
 )
 
 
@@ -97,8 +104,18 @@ def _predictive(i: GeneratorInput):
 
 def _constrained(objective: str):
     def plan(i: GeneratorInput):
+        jerk_only = {}
+        if objective == "jerk":
+            omega = jnp.sqrt(i.model.gravity / i.model.com_height)
+            jerk_only = dict(velocity_weight=i.gen.mpc_velocity_weight, omega=omega)
         states, jerk, converged, _ = constrained_reference(
-            _problem(i), i.zmp, i.lower, i.upper, i.gen.zmp_bound_margin, objective=objective
+            _problem(i),
+            i.zmp,
+            i.lower,
+            i.upper,
+            i.gen.zmp_bound_margin,
+            objective=objective,
+            **jerk_only,
         )
         return states, jerk, ~converged
 
@@ -208,6 +225,14 @@ class GeneratorTuning:
         low_open=True,
         high=100.0,
         acts_with={"generator": "dcm"},
+    )
+    mpc_velocity_weight: Array = param(
+        DEFAULTS["mpc_velocity_weight"],
+        "1/s^4",
+        "linear_mpc: CoM velocity weight against the jerk's (Herdt 2010, zero speed)",
+        low=0.0,
+        high=1e3,
+        acts_with={"generator": "linear_mpc"},
     )
     n_horizon: int = static_field(0)
     REGISTRY: ClassVar = REGISTRY  # the generators the ``generator`` column chooses from

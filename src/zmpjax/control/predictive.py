@@ -41,8 +41,22 @@ scheme without a ZMP reference, as isri-aist/CentroidalControlCollection's
 
 (``objective="jerk"``): no desired ZMP enters; the support polygon alone shapes the
 plan. It is the limit R/Q → ∞ of eq. 12, which no finite ``predictive_Q`` reaches: the
-plan rides the bounds whenever the CoM must move (a ``margin`` keeps it off them). The
-same factorisation and warm start as eq. 12; a failed QP falls back to zero jerk.
+plan rides the bounds whenever the CoM must move (a ``margin`` keeps it off them).
+Jerk alone never brings the CoM to rest: a drift ẋ ≠ 0, ẍ = 0 costs no jerk and keeps
+the ZMP inside over the horizon until the bound is seen, so the CoM bounces between the
+final foot's bounds (up to 0.085 m/s at the end of the quick Table 2.2 walks). Two
+terms of the field fix it, neither a trajectory (velocity_weight α > 0):
+
+    min ½ |U_k|² + ½ α |Ẋ_{k+1}|²,   Ẋ_{k+1} = F_v x_k + Φ_v U_k  (the CoM velocities),
+
+the velocity term of Herdt, Diedam, Wieber et al. 2010 ("Online walking motion
+generation with automatic footstep placement", Advanced Robotics) with a zero reference
+speed, which makes the plan stop where the supports let it; and the terminal capture
+point ξ = x + ẋ/ω at t_{k+N} inside that sample's bounds (the capturability constraint
+of Sherikov, Dimitrov, Wieber 2014), without which a slowed CoM can fall behind the
+last foot while its ZMP stays on the bound (α = 3: the CoM diverged on a quick gait
+with every QP converged). The same factorisation and warm start as eq. 12; a failed QP
+falls back to zero jerk.
 
 The horizon is a traced number of samples ``horizon`` ≤ the static size
 ``n_horizon``: rows beyond it get zero weight and no constraint, which makes
@@ -71,15 +85,20 @@ def prediction_matrices(
 ) -> tuple[Array, Array]:
     """F (N, 3) and Φ (N, N) of eq. 9 for N = ``n_horizon`` samples of T [s]."""
     A, B, C = cart_table_matrices(com_height, T, gravity)
+    return output_prediction(A, B, C, n_horizon)
+
+
+def output_prediction(A: Array, B: Array, c: Array, n_horizon: int) -> tuple[Array, Array]:
+    """F (N, 3) and Φ (N, N) of eq. 9 for the output c x (c (3,)) of the cart A, B."""
 
     def power(M, _):
         M = M @ A
         return M, M
 
     _, powers = jax.lax.scan(power, jnp.eye(3), None, length=n_horizon)  # A¹ … A^N
-    F = jnp.einsum("j,nji->ni", C, powers)
-    # impulse response h_m = C A^m B, m = 0 … N−1 (A⁰ = I)
-    h = jnp.concatenate([jnp.atleast_1d(C @ B), (F @ B)[:-1]])
+    F = jnp.einsum("j,nji->ni", c, powers)
+    # impulse response h_m = c A^m B, m = 0 … N−1 (A⁰ = I)
+    h = jnp.concatenate([jnp.atleast_1d(c @ B), (F @ B)[:-1]])
     i, j = jnp.meshgrid(jnp.arange(n_horizon), jnp.arange(n_horizon), indexing="ij")
     Phi = jnp.where(i >= j, h[jnp.clip(i - j, 0)], 0.0)
     return F, Phi
@@ -221,6 +240,8 @@ def constrained_reference(
     max_iter: int | None = None,
     backend: str = "dual",
     objective: str = "tracking",
+    velocity_weight: Array = 0.0,
+    omega: Array | None = None,
 ) -> tuple[Array, Array, Array, Array]:
     """Run the ZMP-limited receding-horizon generator (eq. 12), one QP per sample.
 
@@ -235,6 +256,8 @@ def constrained_reference(
       objective (static): ``"tracking"`` (eq. 12, ``p_ref`` tracked with the problem's
         Q, R) or ``"jerk"`` (Wieber 2006, module docstring: Hessian I, no linear term,
         ``p_ref`` only sets x0; a failed QP falls back to zero jerk).
+      velocity_weight: () α [1/s⁴] of the jerk objective's CoM-velocity term; omega: ()
+        √(g/z_c) [1/s] of its terminal capture-point rows (None: no terminal rows).
 
     Returns:
       states (n, 3), jerk (n,), converged (n,) bool per QP, violation (n,) the
@@ -253,21 +276,36 @@ def constrained_reference(
     if objective not in ("tracking", "jerk"):
         raise ValueError(f"objective must be 'tracking' or 'jerk', got {objective!r}")
     track = objective == "tracking"
-    H = problem.H if track else jnp.eye(N)
+    terminal = not track and omega is not None
+    if track:
+        H = problem.H
+    else:  # module docstring: ½|U|² + ½α|Ẋ|², capture point at t_{k+horizon} inside
+        F_v, Phi_v = output_prediction(problem.A, problem.B, jnp.array([0.0, 1.0, 0.0]), N)
+        WPhi_v = problem.weight[:, None] * Phi_v
+        H = jnp.eye(N) + velocity_weight * Phi_v.T @ WPhi_v
+        Qx = velocity_weight * WPhi_v.T @ F_v  # q = Qx x
+        if terminal:
+            last = (jnp.arange(N) == jnp.sum(problem.weight) - 1).astype(float)
+            F_x, Phi_x = output_prediction(problem.A, problem.B, jnp.array([1.0, 0, 0]), N)
+            F_xi = last @ (F_x + F_v / omega)
+            Phi_xi = last @ (Phi_x + Phi_v / omega)
+            G = jnp.concatenate([G, Phi_xi[None], -Phi_xi[None]])
     factor = qp.factor(H, G) if backend == "dual" else None
 
     def shift(lam):  # row j predicts y_{k+1+j}: at the next sample it is row j − 1
-        hi, lo = lam[:N], lam[N:]
-        return jnp.concatenate([hi[1:], hi[-1:], lo[1:], lo[-1:]])
+        hi, lo = lam[:N], lam[N : 2 * N]
+        return jnp.concatenate([hi[1:], hi[-1:], lo[1:], lo[-1:], lam[2 * N :]])
 
     def step(carry, inputs):
         x, lam = carry
         y_ref, y_max, y_min = inputs
         free = problem.F @ x
-        q = WPhi.T @ (free - y_ref) if track else jnp.zeros(N)
-        h = jnp.concatenate(
-            [jnp.where(active, y_max - free, y_max), jnp.where(active, free - y_min, -y_min)]
-        )
+        q = WPhi.T @ (free - y_ref) if track else Qx @ x
+        h = [jnp.where(active, y_max - free, y_max), jnp.where(active, free - y_min, -y_min)]
+        if terminal:
+            xi = F_xi @ x
+            h += [jnp.atleast_1d(last @ y_max - xi), jnp.atleast_1d(xi - last @ y_min)]
+        h = jnp.concatenate(h)
         if backend == "dual":
             res = qp.solve_factored(factor, q, h, shift(lam), tol=tol, max_iter=max_iter)
         else:
@@ -279,6 +317,6 @@ def constrained_reference(
         lam = jnp.where(res.converged, res.lam, lam)
         return (A @ x + B * u, lam), (x, u, res.converged, res.max_violation)
 
-    init = (x0, jnp.zeros(2 * N))
+    init = (x0, jnp.zeros(G.shape[0]))
     _, (states, jerk, converged, violation) = jax.lax.scan(step, init, (Y_ref, Y_max, Y_min))
     return states, jerk, converged, violation
