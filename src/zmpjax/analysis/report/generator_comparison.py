@@ -60,6 +60,14 @@ def _order(df: pd.DataFrame) -> list[str]:
     return [str(g) for g in names if str(g) in present]
 
 
+def _constant(df: pd.DataFrame, folder: Path, name: str) -> float:
+    """A value the sweep does not vary: its column, else the manifest's constants."""
+    if name in df.columns:
+        return float(df[name].iloc[0])
+    manifest = json.loads((Path(folder) / "manifest.json").read_text())
+    return float(manifest["constants"][name])
+
+
 def box_table(df: pd.DataFrame, levels=LEVELS) -> pd.DataFrame:
     """The Table 2.2 box (:func:`zmpjax.analysis.bounds_table.level_frame`) per generator
     and level: rows (generator, level ρ)."""
@@ -224,12 +232,17 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             "side by side."
         ),
     }
-    stride = ", ".join(names)
+    T, substeps, horizon, margin = (
+        _constant(df, folder, k)
+        for k in ("preview_T", "sim_substeps", "predictive_horizon", "zmp_bound_margin")
+    )
+    step_ms = 1e3 * T / substeps
     intro = (
-        f"Generators {stride} on the same gaits of one sweep file "
-        f"(`{Path(sweep).name}`), the same 50 ms generator grid (the QP generators' 1.6 s "
-        "horizon is 32 samples), the same 1 ms simulation step, the QP bounds the RoT shrunk "
-        "by 2 cm, and the thesis's stabiliser (combined LQR / ZMP-limit controller, §2.2) for "
+        f"Generators {', '.join(names)} on the same gaits of one sweep file "
+        f"(`{Path(sweep).name}`), the same {T * 1e3:g} ms generator grid (the QP generators' "
+        f"{horizon:g} s horizon is {round(horizon / T)} samples), the same {step_ms:g} ms "
+        f"simulation step, the QP bounds the RoT shrunk by {margin * 100:g} cm, and the "
+        "thesis's stabiliser (combined LQR / ZMP-limit controller, §2.2) for "
         "all: robustness = the largest push every slot and sign survives, × m ω r (eq. 2.25). "
         "Beyond the thesis: it has one generator (Kajita's preview control), so no verdict is "
         "drawn; the tables are the dataset's numbers. The same dataset answers `zmpjax bounds "
