@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="NAME",
         help="run only this part (repeatable): chapter2, chapter3, pose, predictive, frontal, "
-        "robustness",
+        "robustness, stepping",
     )
     r.add_argument(
         "--jobs",
