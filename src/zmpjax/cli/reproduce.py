@@ -42,8 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="append",
         default=None,
         metavar="NAME",
-        help="run only this part (repeatable): chapter2, chapter3, pose, predictive, frontal, "
-        "robustness, stepping",
+        help="run only this part (repeatable): chapter2, chapter3, pose, predictive, "
+        "generator_comparison, frontal, robustness, stepping",
     )
     r.add_argument(
         "--jobs",
