@@ -8,14 +8,16 @@ with qpax, the baseline), and the field's generators of issue 28: ``dcm`` (DCM p
 and tracking, closed form, no QP) and ``linear_mpc`` (Wieber's trajectory-free MPC, one
 QP of the same size per sample). Two workloads, each
 ``jit(vmap(...))`` over a batch of gaits, compile (``lower().compile()``) timed
-apart from execution (best of ``--reps`` warm runs):
+apart from execution; every program is compiled first, then run in ``--reps`` rounds
+that each run every program once (interleaved, so that a shared host's load drift
+reaches every row alike), and the median of its rounds reported:
 
 * ``generator``: the reference alone (pattern -> CoM reference) on the 50 ms
   grid of sweeps/predictive_generators.yaml (horizon 1.6 s = 32 samples);
 * ``push test``: the whole ``cart_walking`` configuration (generator + 363
   pushed runs at 5 ms), the sweep's cost per configuration.
 
-    python benchmarks/bench_generators.py [--batch 16] [--reps 2] [--no-qpax] [--grid 0.05]
+    python benchmarks/bench_generators.py [--batch 16] [--reps 3] [--no-qpax] [--grid 0.05]
         [--generators preview dcm linear_mpc] [--qp-grids] [--smoke]
 """
 
@@ -86,16 +88,24 @@ def reference_native(p):
     return reference_qpax(p, "native")
 
 
-def timed(fn, params, reps: int) -> tuple[float, float]:
+def compiled_program(fn, params):
+    """``jit(vmap(fn))`` compiled for ``params`` and its compile time [s]."""
     t0 = time.perf_counter()
     compiled = jax.jit(jax.vmap(fn)).lower(params).compile()
-    compile_s = time.perf_counter() - t0
-    best = np.inf
+    return compiled, time.perf_counter() - t0
+
+
+def interleaved_medians(programs: list, reps: int) -> list[float]:
+    """Median run time [s] of each (compiled, params) over ``reps`` rounds, every round
+    running every program once in turn: on a shared, loaded host the load's drift then
+    reaches all rows alike (the rows' ratios are what the target judges)."""
+    runs = [[] for _ in programs]
     for _ in range(reps):
-        t0 = time.perf_counter()
-        jax.block_until_ready(compiled(params))
-        best = min(best, time.perf_counter() - t0)
-    return compile_s, best
+        for k, (compiled, params) in enumerate(programs):
+            t0 = time.perf_counter()
+            jax.block_until_ready(compiled(params))
+            runs[k].append(time.perf_counter() - t0)
+    return [float(np.median(r)) for r in runs]
 
 
 def qp_grids(grids=(0.05, 0.02, 0.01, 0.005), walk_s: float = 6.0) -> None:
@@ -127,7 +137,7 @@ def qp_grids(grids=(0.05, 0.02, 0.01, 0.005), walk_s: float = 6.0) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=16)
-    ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--no-qpax", action="store_true", help="leave out the qpax baseline row")
     ap.add_argument("--smoke", action="store_true", help="tiny sizes (a check that it runs)")
     ap.add_argument("--grid", type=float, default=0.05, help="generator sample time T [s]")
@@ -144,30 +154,37 @@ def main() -> None:
     if args.smoke:
         args.batch, args.reps, args.no_qpax = 2, 1, True
     load0 = os.getloadavg()
-    rows = []
+    rows, programs = [], []  # rows: name, samples, compile ref, compile push test
     for gen in args.generators:
         params = make_params(columns(gen, args.batch, args.grid))
-        n_gen = params.n_samples
-        c_ref, t_ref = timed(reference_only, params, args.reps)
+        ref, c_ref = compiled_program(reference_only, params)
+        programs.append((ref, params))
         if args.smoke:
-            c_run = t_run = float("nan")
+            run, c_run = None, float("nan")
         else:
-            c_run, t_run = timed(cart_walking, params, args.reps)
-        rows.append((gen, n_gen, c_ref, t_ref / args.batch, c_run, t_run / args.batch))
+            run, c_run = compiled_program(cart_walking, params)
+            programs.append((run, params))
+        rows.append([gen, params.n_samples, c_ref, c_run, run is not None])
         if gen == "predictive_constrained":
-            nan = float("nan")
             for name, fn in (("native", reference_native), ("qpax", reference_qpax)):
                 if name == "qpax" and args.no_qpax:
                     continue
-                c_q, t_q = timed(fn, params, args.reps)
-                rows.append((f"{gen} ({name})", n_gen, c_q, t_q / args.batch, nan, nan))
+                prog, c_q = compiled_program(fn, params)
+                programs.append((prog, params))
+                rows.append([f"{gen} ({name})", params.n_samples, c_q, float("nan"), False])
+    medians = iter(interleaved_medians(programs, args.reps))
+    nan = float("nan")
+    rows = [
+        (g, n, c_ref, next(medians) / args.batch, c_run, next(medians) / args.batch if has else nan)
+        for g, n, c_ref, c_run, has in rows
+    ]
     load1 = os.getloadavg()
     base_ref, base_run = rows[0][3], rows[0][5]
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, JAX {jax.__version__} "
         f"{jax.default_backend()}, {jax.local_device_count()} devices, grid {args.grid * 1e3:g} ms, "
-        f"batch {args.batch}, best of "
-        f"{args.reps}; load average {load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
+        f"batch {args.batch}, median of "
+        f"{args.reps} interleaved rounds; load average {load0[0]:.1f} at the start, {load1[0]:.1f} at the end"
     )
     print(
         "| generator | generator samples | compile ref [s] | reference [ms/cfg] | × preview "
