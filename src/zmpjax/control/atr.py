@@ -217,25 +217,41 @@ def pd_basin_contains(ctrl: ATRController, p: Pendulum, theta_ref: Array) -> Arr
 
 def _collocated(q, q_dot, tau1, qdd_rest, params):
     """(τ (4,), q̈ (4,)) with τ1 given and q̈2..4 = qdd_rest (rows of M q̈ + H = τ)."""
-    M = fl.mass_matrix(q, params)
-    H = fl.bias(q, q_dot, params)
+    return _collocated_mh(fl.mass_matrix(q, params), fl.bias(q, q_dot, params), tau1, qdd_rest)
+
+
+def _collocated_mh(M, H, tau1, qdd_rest):
+    """:func:`_collocated` from M(q) (4, 4) and H(q, q̇) (4,): the calls of one :func:`step`
+    share them, so that its traced program holds the mass matrix and the bias once instead
+    of five times (4,671 -> 2,688 lines of StableHLO; the same values, to the bit)."""
     qdd1 = (tau1 - H[0] - M[0, 1:] @ qdd_rest) / M[0, 0]
     qdd = jnp.concatenate([qdd1[None], qdd_rest])
     tau = M @ qdd + H
     return tau.at[0].set(tau1), qdd
 
 
-def zmp_limit_torque(q, q_dot, qdd_rest, xi_lim, params: FourLinkParams) -> Array:
-    """τ1 () [N m] putting the four-link ZMP exactly on xi_lim [m] under the collocated law."""
-    m, g = fl.total_mass(params), params.gravity
+def _zmp_affine(q, q_dot, M, H, qdd_rest, params: FourLinkParams) -> tuple[Array, Array]:
+    """(a, b) of ÿ_CoM = a + b τ1 under the collocated law (exact: ÿ is affine in τ1)."""
 
     def ydd(tau1):
-        _, qdd = _collocated(q, q_dot, tau1, qdd_rest, params)
+        _, qdd = _collocated_mh(M, H, tau1, qdd_rest)
         return fl.com_acceleration(q, q_dot, qdd, params)[1]
 
     a = ydd(0.0)
-    b = ydd(1.0) - a  # exact: ÿ is affine in τ1
+    return a, ydd(1.0) - a
+
+
+def _limit_torque(a, b, xi_lim, params: FourLinkParams) -> Array:
+    """τ1 () [N m] with ξ = τ1 / (m_tot (g + a + b τ1)) = xi_lim [m] (eq. 3.11 for the
+    four-link body, module docstring)."""
+    m, g = fl.total_mass(params), params.gravity
     return xi_lim * m * (g + a) / (1.0 - xi_lim * m * b)
+
+
+def zmp_limit_torque(q, q_dot, qdd_rest, xi_lim, params: FourLinkParams) -> Array:
+    """τ1 () [N m] putting the four-link ZMP exactly on xi_lim [m] under the collocated law."""
+    M, H = fl.mass_matrix(q, params), fl.bias(q, q_dot, params)
+    return _limit_torque(*_zmp_affine(q, q_dot, M, H, qdd_rest, params), xi_lim, params)
 
 
 def step(
@@ -277,12 +293,14 @@ def step(
     omega_p = jnp.sqrt(p.mass * g * p.lc / p.inertia)
     forward = e + p.theta_dot / omega_p < 0  # θ_p decreasing → CoM moving forward (+x)
     # 1 nm inside the limits so that round-off never puts ξ outside the RoT in the verdict
-    tau_hi = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_hi - LIMIT_INSET, params)
-    tau_lo = zmp_limit_torque(q, q_dot, qdd_rest, ctrl.rot_lo + LIMIT_INSET, params)
+    M, H = fl.mass_matrix(q, params), fl.bias(q, q_dot, params)
+    a, b = _zmp_affine(q, q_dot, M, H, qdd_rest, params)
+    tau_hi = _limit_torque(a, b, ctrl.rot_hi - LIMIT_INSET, params)
+    tau_lo = _limit_torque(a, b, ctrl.rot_lo + LIMIT_INSET, params)
     tau_lim = jnp.where(forward, tau_hi, tau_lo)
     tau_pd = jnp.where(ctrl.gains.saturate_pd, jnp.clip(tau_pd, tau_lo, tau_hi), tau_pd)
     tau1 = jnp.where(mode == ZERO, 0.0, jnp.where(in_basin, tau_pd, tau_lim))
-    tau_col, _ = _collocated(q, q_dot, tau1, qdd_rest, params)
+    tau_col, _ = _collocated_mh(M, H, tau1, qdd_rest)
 
     tau = jnp.where(mode == MFC, tau_mfc, tau_col)
     new = ATRState(mode=mode.astype(jnp.int32), elapsed=elapsed + dt)

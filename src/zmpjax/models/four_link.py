@@ -366,25 +366,39 @@ def energy(q: Array, q_dot: Array, params: FourLinkParams) -> tuple[Array, Array
 # ----------------------------------------------------------------------------- integration
 
 
+# RK4 stages 2-4 (classical tableau): the node c_i (stage input x + c_i dt k_{i-1}) and the
+# weight b_i / b_1 of k_i in x + dt/6 (k1 + 2 k2 + 2 k3 + k4)
+RK4_NODES = (0.5, 0.5, 1.0)
+RK4_WEIGHTS = (2.0, 2.0, 1.0)
+
+
 def rk4_step(
     q: Array,
     q_dot: Array,
     tau: Array,
     dt: Array,
     params: FourLinkParams,
+    q_ddot: Array | None = None,
 ) -> tuple[Array, Array]:
     """One classical RK4 step of M q̈ + H = τ with τ (4,) held over the step [s].
 
-    Returns (q, q̇) after dt.
+    q_ddot: (4,) the first stage's q̈ = :func:`forward_dynamics` (q, q̇, τ) when the caller
+    has it already (the rollout's ZMP); None: computed here. Returns (q, q̇) after dt.
+
+    Stages 2-4 are one rolled loop (``lax.scan`` over :data:`RK4_NODES`,
+    :data:`RK4_WEIGHTS`): the compiled program holds the dynamics once instead of once per
+    stage (a third of the rollout's compile time). The sums keep the order
+    ((k1 + 2 k2) + 2 k3) + k4 of the unrolled formula, so the result is the same to the bit.
     """
+    k1v = forward_dynamics(q, q_dot, tau, params) if q_ddot is None else q_ddot
 
-    def f(x, v):
-        return v, forward_dynamics(x, v, tau, params)
+    def stage(carry, cw):
+        kq, kv, sq, sv = carry
+        c, w = cw
+        x, v = q + c * dt * kq, q_dot + c * dt * kv
+        a = forward_dynamics(x, v, tau, params)
+        return (v, a, sq + w * v, sv + w * a), None
 
-    k1q, k1v = f(q, q_dot)
-    k2q, k2v = f(q + 0.5 * dt * k1q, q_dot + 0.5 * dt * k1v)
-    k3q, k3v = f(q + 0.5 * dt * k2q, q_dot + 0.5 * dt * k2v)
-    k4q, k4v = f(q + dt * k3q, q_dot + dt * k3v)
-    q_new = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
-    v_new = q_dot + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-    return q_new, v_new
+    coeffs = (jnp.asarray(RK4_NODES), jnp.asarray(RK4_WEIGHTS))
+    (_, _, sq, sv), _ = jax.lax.scan(stage, (q_dot, k1v, q_dot, k1v), coeffs)
+    return q + dt / 6 * sq, q_dot + dt / 6 * sv

@@ -147,7 +147,7 @@ def rollout(
             )
         else:
             rec = xi
-        return (*fl.rk4_step(q, v, tau, dt, params), tau), rec
+        return (*fl.rk4_step(q, v, tau, dt, params, qdd), tau), rec
 
     def outer(carry, i):
         q, v, cs, ok = carry
