@@ -366,10 +366,8 @@ def energy(q: Array, q_dot: Array, params: FourLinkParams) -> tuple[Array, Array
 # ----------------------------------------------------------------------------- integration
 
 
-# RK4 stages 2-4 (classical tableau): the node c_i (stage input x + c_i dt k_{i-1}) and the
-# weight b_i / b_1 of k_i in x + dt/6 (k1 + 2 k2 + 2 k3 + k4)
-RK4_NODES = (0.5, 0.5, 1.0)
-RK4_WEIGHTS = (2.0, 2.0, 1.0)
+# RK4 stages 2-4: node c_i (input x + c_i dt k_{i-1}), weight of k_i in dt/6 (k1 + 2 k2 + …)
+RK4_NODES, RK4_WEIGHTS = (0.5, 0.5, 1.0), (2.0, 2.0, 1.0)
 
 
 def rk4_step(
@@ -385,16 +383,14 @@ def rk4_step(
     q_ddot: (4,) the first stage's q̈ = :func:`forward_dynamics` (q, q̇, τ) when the caller
     has it already (the rollout's ZMP); None: computed here. Returns (q, q̇) after dt.
 
-    Stages 2-4 are one rolled loop (``lax.scan`` over :data:`RK4_NODES`,
-    :data:`RK4_WEIGHTS`): the compiled program holds the dynamics once instead of once per
-    stage (a third of the rollout's compile time). The sums keep the order
-    ((k1 + 2 k2) + 2 k3) + k4 of the unrolled formula, so the result is the same to the bit.
+    Stages 2-4 are one rolled ``lax.scan`` over :data:`RK4_NODES`, :data:`RK4_WEIGHTS`: the
+    program holds the dynamics once, not once per stage (issue 26); the sums keep the order
+    ((k1 + 2 k2) + 2 k3) + k4 of the unrolled formula, the same result to the bit.
     """
     k1v = forward_dynamics(q, q_dot, tau, params) if q_ddot is None else q_ddot
 
     def stage(carry, cw):
-        kq, kv, sq, sv = carry
-        c, w = cw
+        (kq, kv, sq, sv), (c, w) = carry, cw
         x, v = q + c * dt * kq, q_dot + c * dt * kv
         a = forward_dynamics(x, v, tau, params)
         return (v, a, sq + w * v, sv + w * a), None
