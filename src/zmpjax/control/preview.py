@@ -170,13 +170,20 @@ def preview_reference(
       jerk: (n,) input u_k [m/s³] applied on [t_k, t_{k+1}).
     The planned ZMP is ``states @ C`` (thesis Fig. 2.6a: it overshoots p_ref).
     Concrete arguments are checked as in :func:`preview_gains` (p_ref: a non-empty
-    finite (n,) array).
+    finite (n,) array; the gains finite, of their shapes) and the reference after (finite).
     """
     where = "preview_reference"
     if not isinstance(gains, PreviewGains):
         raise TypeError(
             f"{where}: gains must be the PreviewGains of preview_gains(...), "
             f"got {type(gains).__name__}"
+        )
+    gi, gx, gp = (check_arg(where, f"gains.{k}", getattr(gains, k)) for k in ("Gi", "Gx", "Gp"))
+    shapes = [None if v is None else v.shape for v in (gi, gx, gp)]
+    if None not in shapes and (shapes[:2] != [(), (3,)] or len(shapes[2]) != 1 or not gp.size):
+        raise ValueError(
+            f"{where}: gains must hold Gi (), Gx (3,) and Gp (n_preview,), got shapes "
+            f"{', '.join(map(str, shapes))}"
         )
     pos = dict(low=0.0, low_open=True, scalar=True)
     check_arg(where, "com_height", com_height, unit="m", **pos)
@@ -199,4 +206,6 @@ def preview_reference(
         return (A @ x + B * u, esum), (x, u)
 
     _, (states, jerk) = jax.lax.scan(step, (x0, jnp.zeros(())), (p_ref, ff))
+    if not traced(states, jerk) and not bool(jnp.all(jnp.isfinite(states))):
+        raise ValueError(f"{where}: the reference overflows float: p_ref or the gains too large")
     return states, jerk
