@@ -65,3 +65,19 @@ def test_generator_comparison_section_tiny(tmp_path):
         mine = df[df.generator.astype(str) == r[0]]
         assert float(r[2]) == pytest.approx(mine.evaluations.mean(), abs=0.05)
     assert "2 compiles" in cost  # one per generator (a static parameter)
+
+
+def test_the_comparison_sweeps_cover_every_built_in_generator():
+    import yaml
+
+    from zmpjax.config import SWEEPS
+    from zmpjax.control import generators
+
+    for path in (
+        SWEEPS / "generator_comparison.yaml",
+        SWEEPS / "quick" / "generator_comparison.yaml",
+    ):
+        spec = yaml.safe_load(path.read_text())
+        assert spec["scenario"] == "cart_walking_robustness"
+        built_in = generators.REGISTRY.names(lambda s: s.source.startswith("zmpjax."))
+        assert sorted(spec["grid"]["generator"]["values"]) == sorted(built_in), path
