@@ -333,6 +333,17 @@ def test_reference_pose_is_constrained_minimum(yc):
     assert q[1] > 0  # knee bent forward
 
 
+@jax.jit
+def _mapped_path(m, xs):
+    """Along the CoM path xs (ẋ 0.3 m/s, ẍ −0.7 m/s²) of mapping m: q̇, the CoM of q, and
+    ∂q/∂x by autodiff; one compile for every mapping (run eagerly, its ~60 operations
+    compiled one by one: 62 compiles, 10.4 CPU-s in CI)."""
+    q, dq, _ddq = jax.vmap(lambda x: ps.map_com(m, x, 0.3, -0.7))(xs)
+    c = jax.vmap(functools.partial(fl.com, params=fl.DEFAULT))(q)
+    dq_ad = jax.vmap(jax.jacfwd(lambda x: ps.map_com(m, x)[0]))(xs)
+    return dq, c, dq_ad
+
+
 @pytest.mark.parametrize("yc", [0.55, 0.7, 0.85])
 @pytest.mark.parametrize("counter", [False, True])
 def test_mapping_keeps_com_height(yc, counter):
@@ -340,12 +351,10 @@ def test_mapping_keeps_com_height(yc, counter):
     for x, pose in zip((*fl.ROT, fl.ROT_CENTRE), (m.poses[0], m.poses[2], m.poses[1])):
         np.testing.assert_allclose(fl.com(pose, params=fl.DEFAULT), [x, yc], atol=1e-9)
     xs = jnp.linspace(fl.ROT[0], fl.ROT[1], 201)
-    q, dq, _ddq = jax.vmap(lambda x: ps.map_com(m, x, 0.3, -0.7))(xs)
-    c = jax.vmap(functools.partial(fl.com, params=fl.DEFAULT))(q)
+    dq, c, dq_ad = _mapped_path(m, xs)
     assert float(jnp.max(jnp.abs(c[:, 1] - yc))) < 0.01
     assert float(jnp.max(jnp.abs(c[:, 0] - xs))) < 0.005
     # chain rule derivatives vs autodiff of the mapping
-    dq_ad = jax.vmap(jax.jacfwd(lambda x: ps.map_com(m, x)[0]))(xs)
     np.testing.assert_allclose(dq, 0.3 * dq_ad, atol=1e-10)
     if counter:  # counter-rotating: upper body turns against the shank
         dphi = fl.absolute_angles(m.poses[2]) - fl.absolute_angles(m.poses[0])
