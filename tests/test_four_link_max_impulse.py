@@ -140,13 +140,17 @@ def test_traced_impulse_point_is_the_named_one():
     """The sweep's category code (traced) selects the Jacobian the name selects: equal to
     rounding (XLA fuses the program with both Jacobians differently, ~1e-16 rad/s), and
     the two points differ by far more."""
-    q = reference_pose(0.7, fl.DEFAULT)
+    # jitted: run eagerly, the pose solve and the Jacobians compile op by op (94 compiles)
+    q = jax.jit(reference_pose)(0.7, fl.DEFAULT)
     by_code = jax.jit(lambda p, c: fl.impulse_velocity(q, p, fl.DEFAULT, c))  # one compile
+    named = {}
     for code, name in enumerate(fl.IMPULSE_POINTS):
-        named = jax.jit(lambda p, n=name: fl.impulse_velocity(q, p, fl.DEFAULT, n))(12.5)
+        named[name] = jax.jit(lambda p, n=name: fl.impulse_velocity(q, p, fl.DEFAULT, n))(12.5)
         traced = by_code(12.5, code)
-        np.testing.assert_allclose(np.asarray(traced), np.asarray(named), rtol=1e-14, atol=1e-15)
-    assert not np.allclose(*(fl.impulse_velocity(q, 12.5, fl.DEFAULT, n) for n in ("torso", "com")))
+        np.testing.assert_allclose(
+            np.asarray(traced), np.asarray(named[name]), rtol=1e-14, atol=1e-15
+        )
+    assert not np.allclose(named["torso"], named["com"])
 
 
 @pytest.mark.slow
