@@ -286,24 +286,28 @@ def _short_force(q, p, eps, point="torso"):
     return v1
 
 
+@functools.partial(jax.jit, static_argnames="point")
+def _impulse_terms(q, p, point):
+    """Δq̇ of impulse p at ``point`` of pose q, the height y of the point, the ankle angular
+    momentum and kinetic energy after it, the point's x velocity (one compile per point;
+    run eagerly, ~20 operations compiled one by one)."""
+    dv = fl.impulse_velocity(q, p, point=point, params=fl.DEFAULT)
+    y = fl.link_coms(q, fl.DEFAULT)[2, 1] if point == "torso" else fl.com(q, fl.DEFAULT)[1]
+    L = fl.ankle_angular_momentum(q, dv, params=fl.DEFAULT)
+    T, _ = fl.energy(q, dv, params=fl.DEFAULT)
+    return dv, y, L, T, (JACOBIANS[point](q, fl.DEFAULT) @ dv)[0]
+
+
 @pytest.mark.parametrize("point", fl.IMPULSE_POINTS)
 def test_impulse_map(point):
     q = reference_pose(0.7, params=fl.DEFAULT)
     p = 20.0
-    dv = fl.impulse_velocity(q, p, point=point, params=fl.DEFAULT)
+    dv, y, L, T, vx = _impulse_terms(q, p, point)
     # angular momentum about the ankle changes by the moment of the impulse: −y p at the
     # height y of the point hit (the torso CoM, or the whole-body CoM: a point-mass push)
-    y = (
-        fl.link_coms(q, params=fl.DEFAULT)[2, 1]
-        if point == "torso"
-        else fl.com(q, params=fl.DEFAULT)[1]
-    )
-    np.testing.assert_allclose(
-        fl.ankle_angular_momentum(q, dv, params=fl.DEFAULT), -y * p, rtol=1e-12
-    )
+    np.testing.assert_allclose(L, -y * p, rtol=1e-12)
     # kinetic energy from rest = ½ p (velocity of the point)_x
-    T, _ = fl.energy(q, dv, params=fl.DEFAULT)
-    np.testing.assert_allclose(T, 0.5 * p * (JACOBIANS[point](q, fl.DEFAULT) @ dv)[0], rtol=1e-12)
+    np.testing.assert_allclose(T, 0.5 * p * vx, rtol=1e-12)
     # finite-time integration of a short, large force F = p/ε at the point
     errors = [_rel(_short_force(q, p, eps, point), dv) for eps in (1e-3, 1e-4)]
     print(
