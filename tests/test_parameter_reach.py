@@ -82,6 +82,7 @@ BASE: dict[str, dict[str, Any]] = {
 NEEDS: dict[Any, dict[str, Any]] = {
     # one QP per generator sample: a coarse generator grid (as sweeps/quick/predictive_*)
     ("generator", "predictive_constrained"): dict(preview_T=0.05, sim_substeps=10),
+    ("generator", "linear_mpc"): dict(preview_T=0.05, sim_substeps=10),
     # ATR acts once MFC's ankle torque would put the ZMP outside the RoT; the MPC's ZMP
     # margin once its ZMP bound is active: pushes beyond what MFC holds
     # (at y_c 0.85 m and 20 kg m/s its PD and the PD's saturation act within 0.3 s)

@@ -6,6 +6,11 @@
 # and the QP generators' N = 1.6 s / T <= 64 keeps T >= 25 ms, so no 0.25 ms). All on the 50 ms
 # generator grid of sweeps/predictive_generators.yaml (QP horizon 1.6 s = 32 samples,
 # zmp_bound_margin 2 cm), 4 regular steps.
+# Measured 2026-12-25 (6d42f03's linear_mpc): stable identical for all 30 at 5, 1 and
+# 0.78 ms (preview, predictive, predictive_constrained, dcm stable on all 6, linear_mpc on
+# none: robustness 0.33-0.58); robustness vs 0.78 ms: 5 ms within 0.0050 (the thesis
+# generators, 1.0050 vs 1.0000) and 0.0016 (linear_mpc), 1 ms within 2.1e-6, inside issue
+# 27's 0.01.
 name: converge_generators
 scenario: cart_walking_robustness
 config: ../../configs/atlas_cart.yaml
