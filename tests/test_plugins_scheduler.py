@@ -29,6 +29,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from test_cluster_cli import wait_for_workers
 
 from zmpjax.control.registry import CONTROLLERS, GENERATORS
 from zmpjax.sweep import engine
@@ -57,21 +58,6 @@ def _stop(proc: subprocess.Popen) -> None:
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-
-
-def _wait_for_workers(address: str, n: int, timeout: float = 60) -> None:
-    from distributed import Client
-
-    t0 = time.monotonic()
-    while True:
-        try:
-            with Client(address, timeout=5) as c:
-                c.wait_for_workers(n, timeout=max(timeout - (time.monotonic() - t0), 1))
-                return
-        except OSError:
-            if time.monotonic() - t0 > timeout:
-                raise
-            time.sleep(0.5)
 
 
 @pytest.mark.spawns
@@ -113,7 +99,7 @@ def test_plugins_on_dask_scheduler_and_workers_via_the_cli(tmp_path):
             )  # fmt: skip
             if len(procs) == 1:
                 time.sleep(1.0)
-        _wait_for_workers(address, 2)
+        wait_for_workers(address, 2)
         cli = [py, "-m", "zmpjax.cli", "sweep"]
         there = tmp_path / "there"
         run = subprocess.run(
