@@ -48,3 +48,34 @@ def test_simulate_errors_are_one_line(tmp_path, capsys, args, message):
     assert cli.main(["simulate", *args, "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
+
+
+def test_a_bad_set_key_is_blamed_on_the_set_not_on_the_config(tmp_path, capsys):
+    """Issue 31 item 9: ``simulate CONFIG --set com_heigth=0.5`` named CONFIG as the culprit;
+    the one line names the ``--set`` that was given, and a bad key in the file names the file."""
+    config = "configs/atlas_cart.yaml"
+    argv = ["simulate", config, "--set", "com_heigth=0.5", "--out", str(tmp_path)]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--set com_heigth=0.5: unknown parameter 'com_heigth'" in err[0]
+    assert "atlas_cart.yaml" not in err[0] and "did you mean 'com_height'" in err[0]
+    bad = tmp_path / "mine.yaml"
+    bad.write_text("com_heigth: 0.5\n")
+    assert cli.main(["simulate", str(bad), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"zmpjax simulate: error: {bad}: unknown"), err
+
+
+def test_a_category_metric_is_printed_by_its_name(tmp_path, capsys, monkeypatch):
+    """Issue 31 item 9: ``simulate`` printed ``failure_mode: 2``; it prints the mode's name
+    (the metrics file keeps the code, as datasets do)."""
+    from zmpjax.cli import simulate
+    from zmpjax.sim.push_test import FAILURE_MODES
+
+    code = len(FAILURE_MODES) - 1
+    monkeypatch.setattr(
+        simulate, "simulate_record", lambda *a: {"stable": 0.0, "failure_mode": float(code)}
+    )
+    assert cli.main(["simulate", "--scenario", "cart_frontal", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert f"failure_mode: {FAILURE_MODES[code]}" in [s.strip() for s in lines], lines

@@ -49,6 +49,7 @@ def _overrides(scenario_name: str, config: Path | None, sets: list[str]) -> dict
 
     scenario = get_scenario(scenario_name)
     values = load_config(config) if config is not None else {}
+    origin = dict.fromkeys(values, str(config))  # where each value was given
     for item in sets:
         if "=" not in item:
             raise ValueError(f"--set {item!r}: expected KEY=VALUE")
@@ -60,12 +61,27 @@ def _overrides(scenario_name: str, config: Path | None, sets: list[str]) -> dict
                 "sweep several values with a sweep file)"
             )
         values[key.strip()] = value
+        origin[key.strip()] = f"--set {item}"
     for key in values:
         try:
             scenario.param(key)
-        except KeyError as err:
-            raise ValueError(f"{config or '--set'}: {err.args[0]}") from None
+        except KeyError as err:  # named where it was given: the file or the --set
+            raise ValueError(f"{origin[key]}: {err.args[0]}") from None
     return values
+
+
+def _named(scenario_name: str, scalars: dict[str, Any]) -> dict[str, Any]:
+    """The scalars to print, a category metric (``failure_mode``) by its name, not its
+    code; the metrics file keeps the codes, as the datasets do."""
+    from zmpjax.scenarios import get_scenario
+
+    choices = get_scenario(scenario_name).metric_choices
+    out = dict(scalars)
+    for key, names in choices.items():
+        code = out.get(key)
+        if code is not None and float(code).is_integer() and 0 <= int(code) < len(names):
+            out[key] = names[int(code)]
+    return out
 
 
 def _flat(record: dict[str, Any], prefix: str = "") -> dict[str, np.ndarray]:
@@ -109,7 +125,7 @@ def _simulate(args: argparse.Namespace) -> int:
     name = args.config.stem if args.config is not None else args.scenario
     if args.scenario != WALKING:
         scalars = simulate_record(args.scenario, values, args.out, name)
-        for key, value in scalars.items():
+        for key, value in _named(args.scenario, scalars).items():
             print(f"{key:>22}: {value}")
         print(f"record: {args.out / f'{name}_record.npz'}")
         return 0
@@ -117,7 +133,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
     paths, metrics = plot_walking(args.out, name, **values)
     (args.out / f"{name}_metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
-    for key, value in metrics.items():
+    for key, value in _named(args.scenario, metrics).items():
         print(f"{key:>22}: {value}")
     print(f"figure: {paths[0]}")
     return 0
