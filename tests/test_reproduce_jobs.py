@@ -102,3 +102,25 @@ def test_a_part_in_a_worker_writes_the_datasets_of_one_process(tmp_path):
             assert (x == y).all(), col
     claims = [(c.figure, c.agrees, c.ours) for c in alone[0][0].claims]
     assert claims == [(c.figure, c.agrees, c.ours) for c in pooled[0][0].claims]
+
+
+def test_reproduce_help_names_every_part(capsys):
+    """Issue 31 item 9: ``reproduce --help`` described chapter 2 only; the ``--part`` help is
+    written by hand (the parser must not import the report: fast start, issue 26), so it
+    must name exactly the parts of :data:`PARTS`, and the description both chapters."""
+    import re
+
+    from zmpjax import cli
+    from zmpjax.analysis.report.reproduce import PARTS
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["reproduce", "--help"])
+    assert exit_.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    listed = re.search(r"run only this part \(repeatable\): ([\w, ]+)", text).group(1)
+    assert [s.strip() for s in listed.split(",")] == list(PARTS)
+    assert "every thesis claim (chapters 2 and 3) beside ours" in text
+    beyond = re.search(r"the parts beyond it \(([\w, ]+)\)", text).group(1)
+    assert [s.strip() for s in beyond.split(",")] == [
+        p for p in PARTS if not p.startswith("chapter")
+    ]

@@ -9,11 +9,12 @@ from pathlib import Path
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` verb."""
-    r = sub.add_parser(
-        "reproduce",
-        help="every thesis claim (chapters 2 and 3) beside ours, and the parts beyond it (pose, "
-        "predictive, frontal, robustness), into report.md and report.html",
+    about = (
+        "every thesis claim (chapters 2 and 3) beside ours, and the parts beyond it (pose, "
+        "predictive, generator_comparison, frontal, robustness, stepping), into report.md "
+        "and report.html"
     )
+    r = sub.add_parser("reproduce", help=about, description=about)
     r.add_argument(
         "--quick",
         action="store_true",
