@@ -44,9 +44,33 @@ def _config():
     return {**load_config(ROOT / "configs" / "atlas_cart.yaml"), **SHORT}
 
 
+LOG: list[str] = []  # the design's progress lines (the module fixture's run)
+
+
 @pytest.fixture(scope="module")
 def result():
-    return design(_config(), level=0.5, box=BOX, rounds=1, coarse=dict.fromkeys(BOX, 2))
+    coarse = dict.fromkeys(BOX, 2)
+    return design(_config(), level=0.5, box=BOX, rounds=1, coarse=coarse, log=LOG.append)
+
+
+@pytest.mark.slow
+def test_the_round_log_says_what_the_rounds_did(result):
+    """Issue 31 item 9: the log read 'round 1: 30 gaits, 172 feasible so far' (30 new of 202
+    evaluated). Each round's line counts its new gaits, all evaluated so far and the feasible
+    among those, as the returned table has them."""
+    import re
+
+    g, rounds = result.gaits, [s for s in LOG if s.startswith("round ")]
+    assert rounds, LOG
+    for line in rounds:
+        k, new, seen, ok = map(
+            int,
+            re.fullmatch(
+                r"round (\d+): (\d+) new gaits \((\d+) evaluated\), (\d+) feasible so far", line
+            ).groups(),
+        )
+        upto = g[g["round"] <= k]
+        assert (new, seen, ok) == ((g["round"] == k).sum(), len(upto), upto.feasible.sum()), line
 
 
 @pytest.mark.slow
