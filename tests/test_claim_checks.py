@@ -108,6 +108,13 @@ AGREEING = {
     "Seed 2, eq. 10 receding horizon": dict(max_radius=0.95),
     "§2.3.2 (Table 2.2): higher disturbances": dict(n_above=3),
     "§2.3.2: the suggested gait": dict(suggested_min=1.0),
+    # the stepping part (issue 32): the quick report's standing robot within +0.12-0.15 %
+    # of d_N / r; a gait losing 0.012 x m w r (inside the 1 % resolution); 2.9x the run time
+    "Koolen et al. 2012: N-step capturability (standing robot)": dict(
+        rel_min=0.0012, rel_max=0.0015, capped=False
+    ),
+    "Issue 32: stepping never costs robustness": dict(worst_loss=0.012, fixed_at_worst=0.5),
+    "Issue 32: the cost of stepping": dict(cost_ratio=2.9),
 }
 
 

@@ -107,14 +107,15 @@ def test_the_library_imports_only_its_dependencies():
 
 def test_tests_import_only_what_the_dev_extra_installs():
     files = sorted((ROOT / "tests").rglob("*.py"))
-    assert _undeclared(files, ("dev",), {"zmpjax", "tests", "conftest"}) == []
+    local = {p.stem for p in files}  # a test module may import a sibling's helpers
+    assert _undeclared(files, ("dev",), {"zmpjax", "tests", *local}) == []
 
 
 def test_benchmarks_import_only_declared_packages():
     """The benchmarks' --smoke modes run in CI (tests/test_benchmarks_smoke.py) with the
     dev extra; a baseline from the bench extra only must be optional there."""
     files = sorted((ROOT / "benchmarks").rglob("*.py"))
-    local = {p.stem for p in files}
+    local = {p.stem for p in [*files, *(ROOT / "tests").glob("*.py")]}  # and tests' helpers
     assert _undeclared(files, ("dev", "bench"), {"zmpjax", *local}) == []
 
 
