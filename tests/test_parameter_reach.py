@@ -211,6 +211,16 @@ def _static(scenario: Scenario, rows: list[dict[str, Any]]) -> dict[str, Any]:
 _PROGRAMS: dict[Any, Any] = {}
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _release_programs():
+    """The compiled programs above let go when the module ends: a Compiled object keeps
+    its executable (and its memory maps) alive past ``jax.clear_caches()``, so the worker
+    kept ~37,000 maps after this file and conftest's guard (60 % of vm.max_map_count)
+    failed every later file of that worker in the .ci/run of 2026-12-25."""
+    yield
+    _PROGRAMS.clear()
+
+
 def _outputs(
     scenario: Scenario, row: dict[str, Any], static: dict[str, Any], record: bool
 ) -> dict[str, Any]:
