@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -29,7 +28,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_cluster_cli import wait_for_workers
+from test_cluster_cli import stop, wait_for_workers
 
 from zmpjax.control.registry import CONTROLLERS, GENERATORS
 from zmpjax.sweep import engine
@@ -47,17 +46,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    """End a process group this test started (by its id), then reap it."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
 
 
 @pytest.mark.spawns
@@ -114,7 +102,7 @@ def test_plugins_on_dask_scheduler_and_workers_via_the_cli(tmp_path):
         )  # fmt: skip
     finally:
         for p in reversed(procs):
-            _stop(p)
+            stop(p)
         for f in logs:
             f.close()
 
