@@ -124,3 +124,11 @@ def test_reproduce_help_names_every_part(capsys):
     assert [s.strip() for s in beyond.split(",")] == [
         p for p in PARTS if not p.startswith("chapter")
     ]
+
+
+def test_every_part_has_a_place_in_the_workers_order():
+    """--jobs hands parts to workers longest first (reproduce.COST); a part missing there
+    would go first whatever its cost (stepping and generator_comparison did, 2026-12-25)."""
+    from zmpjax.analysis.report.reproduce import COST, PARTS
+
+    assert sorted(COST) == sorted(PARTS)

@@ -51,8 +51,21 @@ LATER_PARTS = tuple(PARTS.values())[1:]
 TIERS = {False: "Full", True: "Quick (coarse grids)"}
 
 
-COST = ("chapter3", "robustness", "chapter2", "pose", "frontal", "predictive")
-"""The parts, longest first (quick run, 2 cores): the order they are handed to workers."""
+COST = (
+    "chapter3",
+    "generator_comparison",
+    "chapter2",
+    "pose",
+    "stepping",
+    "robustness",
+    "predictive",
+    "frontal",
+)
+"""The parts, longest first: the order they are handed to workers (longest processing time
+first). Part times of the quick run from empty caches on 2 idle cores (2026-12-25, stop
+38's code): chapter3 228 s, generator_comparison 148, chapter2 136, pose 114, stepping
+102, robustness 100, predictive 76, frontal 43; in this order two workers end at 485 s
+by that count, against 503 s for the order before (the two new parts first, unlisted)."""
 
 
 def reproduce(
@@ -160,6 +173,7 @@ def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
 
     import jax
 
+    # a part not in COST (a new one) goes first
     order = sorted(todo, key=lambda f: COST.index(_name(f)) if _name(f) in COST else -1)
     how = dataclasses.replace(how, quiet=True)  # two progress bars would garble a terminal
     pool = concurrent.futures.ProcessPoolExecutor(
