@@ -9,8 +9,10 @@ For one gait configuration:
    (:mod:`zmpjax.control.preview`, the default) or the second paper's
    predictive generator, analytic (its eq. 10) or ZMP-limited (its eq. 12);
 3. for every impulse time t_i = i·impulse_every from the start to the end of
-   the stopping step and both signs, one closed-loop run of the combined
-   LQR / ZMP-limit controller with one impulse of magnitude
+   the stopping step and both signs, one closed-loop run of the stabiliser
+   ``controller`` (default the combined LQR / ZMP-limit controller, thesis §2.2;
+   ``lqr``, ``zmp_limit`` or a plug-in's, :data:`zmpjax.control.registry.STABILISERS`)
+   with one impulse of magnitude
    impulse_scale × the worst admissible single-support impulse
    m √(g/z_c) r (r the RoT half-width), plus one unpushed run;
 4. a run fails if its ZMP leaves the current RoT (tolerance 1e-6 m) or its

@@ -33,6 +33,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.batching import batch_max
@@ -238,3 +239,33 @@ def controller_reference(
     if band is None:
         return CartReference(states, lower, upper)
     return CartReference(states, lower, upper, band(ctrl, states[:, 0], states[:, 2], lower, upper))
+
+
+def stabiliser_static(c: Mapping[str, np.ndarray]) -> dict:
+    """The static ``controller`` of a block of columns (default :data:`DEFAULT_STABILISER`);
+    ValueError when the block holds several (the engine groups a grid by it)."""
+    kinds = np.unique(np.asarray(c.get("controller", DEFAULT_STABILISER)))
+    if kinds.size != 1:
+        raise ValueError("controller is static: one value per sweep group")
+    return dict(controller=str(kinds[0]))
+
+
+def check_stabiliser(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
+    """Each stabiliser of the columns judges the rows of its own (its spec's ``check``);
+    step adjustment (``max_steps`` > 0, :mod:`zmpjax.sim.stepping`) runs the combined law
+    only, so another stabiliser with it is a one-line ValueError."""
+    kinds = np.asarray(c.get("controller", DEFAULT_STABILISER))
+    for name in np.unique(kinds):
+        own = REGISTRY[str(name)].check
+        if own is not None:
+            own(c, rot_half_width)
+    if "max_steps" in c:
+        stepping = np.broadcast_to(np.asarray(c["max_steps"]) > 0, np.shape(kinds))
+        other = np.broadcast_to(kinds, stepping.shape) != DEFAULT_STABILISER
+        if np.any(stepping & other):
+            name = np.broadcast_to(kinds, stepping.shape)[np.argmax(stepping & other)]
+            raise ValueError(
+                f"max_steps > 0 (step adjustment) runs the {DEFAULT_STABILISER!r} stabiliser "
+                f"only; got controller {str(name)!r} (set max_steps 0 or controller "
+                f"{DEFAULT_STABILISER})"
+            )

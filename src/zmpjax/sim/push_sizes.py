@@ -15,6 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from zmpjax.control.generators import check_generator, generator_static
+from zmpjax.sim.cart import check_stabiliser, stabiliser_static
 
 MIN_DS_SAMPLES = 4  # double support must last at least this many generator samples
 
@@ -27,7 +28,7 @@ def _durations(c: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
 def check_push(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
     """Timing consistency of push-test columns beyond per-parameter ranges (ValueError):
     double support of at least MIN_DS_SAMPLES generator samples, impulses on the
-    simulation grid, a feasible generator (r: the RoT half-width [m])."""
+    simulation grid, a feasible generator and stabiliser (r: the RoT half-width [m])."""
     T = np.asarray(c["preview_T"], float)
     for time_key, frac_key in (
         ("step_time", "double_support"),
@@ -44,6 +45,7 @@ def check_push(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
                 f"({MIN_DS_SAMPLES * np.ravel(np.broadcast_to(T, short.shape))[i]:g} s)"
             )
     check_generator(c, rot_half_width)
+    check_stabiliser(c, rot_half_width)
     h = T / np.asarray(c["sim_substeps"])
     ratio = np.asarray(c["impulse_every"]) / h
     if np.any(np.abs(ratio - np.round(ratio)) > 1e-6):
@@ -54,7 +56,8 @@ def check_push(c: Mapping[str, np.ndarray], rot_half_width: np.ndarray) -> None:
 
 def push_static_sizes(c: Mapping[str, np.ndarray]) -> dict:
     """Static sizes covering every configuration of the columns (one compile per sweep):
-    n_samples, n_preview, n_impulses, step_slots, sim_substeps, generator, n_horizon."""
+    n_samples, n_preview, n_impulses, step_slots, sim_substeps, generator, n_horizon and
+    the stabiliser ``controller``."""
     walk, end = _durations(c)
     T = np.asarray(c["preview_T"], float)
     return dict(
@@ -64,4 +67,5 @@ def push_static_sizes(c: Mapping[str, np.ndarray]) -> dict:
         step_slots=max(int(np.max(c["n_steps"])), 1),
         sim_substeps=int(np.max(c["sim_substeps"])),
         **generator_static(c),
+        **stabiliser_static(c),
     )

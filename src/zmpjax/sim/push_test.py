@@ -11,16 +11,17 @@ for a pattern given as input so that the frontal plane
    between generator samples on the simulation grid;
 2. for every impulse time t_i = i·impulse_every up to the end of the
    stopping step and both signs, one closed-loop run of the stabiliser
-   :data:`STABILISER` (the combined LQR / ZMP-limit controller, thesis §2.2; a
-   spec of :data:`zmpjax.control.registry.STABILISERS`) with one impulse of
+   ``controller`` (static; default :data:`STABILISER`, the combined LQR / ZMP-limit
+   controller of thesis §2.2; any spec of :data:`zmpjax.control.registry.STABILISERS`,
+   plug-ins included) with one impulse of
    impulse_scale × the worst admissible single-support impulse m √(g/z_c) r
    (eq. 2.25), plus one unpushed run;
 3. a run fails if its ZMP leaves the current RoT (tolerance 1e-6 m) or its
    CoM does not end (after the settle phase) inside the final RoT; the
    configuration is stable iff no run fails.
 
-``p`` is a :class:`PushTestParams` (groups model, lqr, gait, push, preview, gen
-and the static sizes of :func:`push_static_sizes`); each plane adds its step
+``p`` is a :class:`PushTestParams` (groups model, lqr, gait, push, preview, gen,
+stabiliser and the static sizes of :func:`push_static_sizes`); each plane adds its step
 geometry. Written for one configuration.
 """
 
@@ -45,12 +46,13 @@ from zmpjax.gait.timing import GaitTiming
 from zmpjax.models.cart_table import CartModel, cart_table_matrices
 from zmpjax.params import category_names, group, param, static_field
 from zmpjax.sim.cart import (
-    CONTROLLERS,
+    DEFAULT_STABILISER,
     Pushes,
     PushOutcome,
-    cart_controller,
+    StabiliserChoice,
     controller_reference,
     rollout,
+    stabiliser,
 )
 from zmpjax.sim.push_sizes import (  # noqa: F401  (part of this module's API)
     MIN_DS_SAMPLES,
@@ -59,7 +61,7 @@ from zmpjax.sim.push_sizes import (  # noqa: F401  (part of this module's API)
 )
 
 ZMP_TOLERANCE = 1e-6  # m
-STABILISER = "combined"  # the push test's stabiliser (thesis §2.3.2), a registered name
+STABILISER = DEFAULT_STABILISER  # the push test's default stabiliser (thesis §2.3.2)
 # simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms
 # (the thesis tables). Measured against 0.25 ms (issue 27, benchmarks/RESULTS.md): the
 # verdicts of the quick Table 2.2 grid agree on 419/420 gaits (standard tuning) and
@@ -134,6 +136,7 @@ class PushTestParams:
     push: PushTest = group(PushTest)
     preview: PreviewTuning = group(PreviewTuning, prefix="preview_")
     gen: GeneratorTuning = group(GeneratorTuning)
+    stabiliser: StabiliserChoice = group(StabiliserChoice)  # column ``controller``
     n_samples: int = static_field()  # generator samples
     n_preview: int = static_field()  # preview gain slots (≥ horizon / T)
     n_impulses: int = static_field()  # impulse time slots
@@ -171,7 +174,7 @@ class PushPlan(NamedTuple):
     planned_error: Array
     planned_margin: Array
     generator_failures: Array
-    law: object  # the parameters of STABILISER (zmpjax.control.combined.CombinedLaw)
+    law: object  # the stabiliser's parameters (combined: zmpjax.control.combined.CombinedLaw)
     reference: object  # zmpjax.sim.cart.CartReference on the simulation grid
     h: Array  # simulation step [s]
     impulse: Array  # () the binary test's impulse [kg m/s]
@@ -180,14 +183,14 @@ class PushPlan(NamedTuple):
     kick_valid: Array  # (n_impulses,) bool
     kick_index: Array  # (n_impulses,) simulation samples
     end_index: Array  # () the last sample checked
+    controller: object = None  # the stabiliser's init/step (zmpjax.sim.protocol.Controller)
 
     def run(self, model, pushes: Pushes, x0=None, reference=None, record: object = False):
-        """:data:`STABILISER`'s closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
+        """The stabiliser's closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
         (default: the reference's first state) over ``reference`` (default: all of it)."""
         x0 = (self.ref[0, 0], self.ref[0, 1]) if x0 is None else x0
         reference = self.reference if reference is None else reference
-        controller = CONTROLLERS[STABILISER]
-        return rollout(controller, self.law, model, self.h, x0, reference, pushes, record)
+        return rollout(self.controller, self.law, model, self.h, x0, reference, pushes, record)
 
 
 def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -> PushPlan:
@@ -220,7 +223,8 @@ def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -
         )
         sim_pattern = pattern_on(h, p.n_samples * sub)
 
-    _, law = cart_controller(STABILISER, model, p.lqr, r)
+    controller, law = stabiliser(p.stabiliser, model, p.lqr, r)
+    kind = p.stabiliser.controller
     ss_impulse = max_single_support_impulse(model.com_height, -r, r, model.mass, model.gravity)
     t_kick = jnp.arange(p.n_impulses) * p.push.impulse_every
     return PushPlan(
@@ -232,7 +236,7 @@ def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -
         planned_margin=planned_margin,
         generator_failures=generator_failures,
         law=law,
-        reference=controller_reference(STABILISER, law, ref, sim_pattern.lower, sim_pattern.upper),
+        reference=controller_reference(kind, law, ref, sim_pattern.lower, sim_pattern.upper),
         h=h,
         impulse=p.push.impulse_scale * ss_impulse,
         ss_impulse=ss_impulse,
@@ -240,6 +244,7 @@ def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -
         kick_valid=t_kick <= pattern.walk_end + 1e-9,
         kick_index=jnp.round(t_kick / h).astype(jnp.int32),
         end_index=jnp.round(pattern.end / h).astype(jnp.int32),
+        controller=controller,
     )
 
 

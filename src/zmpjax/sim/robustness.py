@@ -63,7 +63,7 @@ from jax import Array
 from zmpjax.control.zmp_limit import omega
 from zmpjax.gait.sagittal import first_sample
 from zmpjax.params import category_names
-from zmpjax.sim.cart import CartReference, Pushes
+from zmpjax.sim.cart import Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 from zmpjax.sim.stepping import (
     capture_interval,
@@ -137,9 +137,8 @@ def windows(p, plan: PushPlan, nom: Nominal, timeline=None) -> list[tuple]:
     for g, length in zip(groups(plan.kick_index.shape[0]), p.windows):
         w0 = plan.kick_index[g.start]
         idx = jnp.clip(w0 + jnp.arange(length), 0, n - 1)
-        window = CartReference(
-            ref.states[idx], ref.lower[idx], ref.upper[idx], (ref.band[0][idx], ref.band[1][idx])
-        )
+        # every per-sample array of the stabiliser's reference (its band, if it has one)
+        window = jax.tree_util.tree_map(lambda a, i=idx: a[i], ref)
         tl = None if timeline is None else jax.tree_util.tree_map(lambda a, i=idx: a[i], timeline)
         out.append((w0, window, (nom.x[w0], nom.v[w0]), nom.pre_margin[w0], tl))
     return out

@@ -15,7 +15,7 @@ import numpy as np
 from jax import Array
 
 from zmpjax.scenarios import get_scenario
-from zmpjax.sim.cart import CONTROLLERS, Pushes, rollout
+from zmpjax.sim.cart import Pushes, rollout
 from zmpjax.sim.push_test import ZMP_TOLERANCE, push_plan
 
 
@@ -29,7 +29,7 @@ def plain_scan(p, slots: Array, sizes: Array, plane) -> Array:
     dv = (signs[None, :, None] * sizes * plan.ss_impulse / p.model.mass).ravel()
     at = jnp.broadcast_to(plan.kick_index[slots][:, None, None], sizes.shape)
     out = rollout(
-        CONTROLLERS["combined"],
+        plan.controller,  # the configuration's stabiliser (column ``controller``)
         plan.law,
         p.model,
         plan.h,
