@@ -1,7 +1,11 @@
-"""Gait design (issue 15): Pareto front, the design search, bad input.
+"""Gait design (issue 15): Pareto front, the design search, bad input; with stepping
+(issue 32 point 4).
 
 The Pareto front is checked against a brute-force dominance test; the design's
-gaits against the binary push test (``cart_walking`` at the required level)."""
+gaits against the binary push test (``cart_walking`` at the required level). With
+one capture step of ℓ_max 0.4 m on the same 16 coarse gaits: against the capture-point
+bound m ω r (eq. 2.25, the fixed walk's cap), the fixed design's robustness per gait
+(stepping ≥ fixed is measured, not a theorem) and the binary test with stepping."""
 
 from pathlib import Path
 
@@ -51,6 +55,16 @@ LOG: list[str] = []  # the design's progress lines (the module fixture's run)
 def result():
     coarse = dict.fromkeys(BOX, 2)
     return design(_config(), level=0.5, box=BOX, rounds=1, coarse=coarse, log=LOG.append)
+
+
+@pytest.fixture(scope="module")
+def stepped():
+    """The fixture's request with one capture step of ℓ_max 0.4 m, its coarse grid only."""
+    from zmpjax.optimize.design_stepping import design_stepping
+
+    coarse = dict.fromkeys(BOX, 2)
+    (d,) = design_stepping(_config(), [0.4], level=0.5, box=BOX, rounds=0, coarse=coarse).values()
+    return d
 
 
 @pytest.mark.slow
@@ -121,3 +135,43 @@ def test_bad_input_is_one_line(extra, fragment, capsys, tmp_path):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert fragment in err and "\n" not in err
+
+
+@pytest.mark.slow
+def test_stepping_design_against_the_fixed_one(result, stepped):
+    keys = ["com_height", "step_size", "step_time", "double_support"]
+    fixed = result.gaits[result.gaits["round"] == 0].set_index(keys).sort_index()
+    step = stepped.gaits.set_index(keys).sort_index()
+    assert stepped.info["max_steps"] == 1 and stepped.info["max_step_length"] == 0.4
+    assert len(step) == 16 and fixed.index.equals(step.index)  # the same coarse grid
+    # fixed footholds are capped by the capture-point bound m ω r (eq. 2.25; + the
+    # sampled ZMP's 1 %), stepping is not
+    assert fixed.robustness.max() <= 1.01 and step.robustness.max() > 1.5
+    # measured, not a theorem (a capture step could fail a push the planned walk
+    # survives): on these 16 gaits each takes at least its fixed push, to the search's
+    # resolution (0.5 % or 0.002 P)
+    tol = np.maximum(0.005 * fixed.robustness, 0.002)
+    assert (step.robustness >= fixed.robustness - tol).all()
+    # the fastest gaits and the front's feasible ones re-tested, each with its setting
+    for d in (result, stepped):
+        assert d.message is None and d.best.verified.all()
+        ok = d.pareto.robustness >= 0.5
+        assert d.pareto[ok].verified.notna().all() and d.pareto[ok].verified.all()
+        assert d.pareto[~ok].verified.isna().all()
+    # gaits below the level with fixed footholds are feasible and verified with stepping:
+    # the verification took its capture steps (with fixed footholds a push below 0.5
+    # already fails them)
+    best = stepped.best.set_index(keys)
+    lifted = best.index.difference(fixed.index[fixed.robustness >= 0.5])
+    assert len(lifted) > 0 and best.loc[lifted].verified.all()
+    assert (fixed.loc[lifted].robustness < 0.5).all()
+
+
+@pytest.mark.slow
+def test_fronts_with_and_without_stepping_in_one_figure(result, stepped, tmp_path):
+    from zmpjax.cli.design import _plot_fronts
+
+    results = {"fixed footholds": result, "stepping: ℓ_max 0.4 m, N ≤ 1": stepped}
+    tags = {k: dict(generator="preview") for k in results}
+    (png,) = _plot_fronts(results, tags, tmp_path)
+    assert Path(png).name == "pareto_stepping.png" and Path(png).stat().st_size > 20_000

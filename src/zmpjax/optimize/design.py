@@ -25,6 +25,12 @@ once per generator (a static parameter: one compile each) on the same box, and
 as the request's robot: its config and fixed values, its ``generator`` axis and the
 ranges of its walking axes as the box, so one sweep file gives both the maps and the
 design.
+
+With step adjustment (issue 32: ``max_steps`` > 0 in ``config``;
+:mod:`zmpjax.optimize.design_stepping` runs one design per step-length limit) the gaits
+are evaluated with their capture steps, and ``verified`` is the binary test at the level
+with them too: ``cart_walking_robustness`` at impulse_scale = the level (its scan pushes
+exactly that size at every slot and sign), since ``cart_walking`` has fixed footholds.
 """
 
 from __future__ import annotations
@@ -62,8 +68,9 @@ class Design:
     """Result of :func:`design`: ``gaits`` every evaluated gait (walking variables,
     speed [km/h], robustness, robustness_push [kg m/s], weakest_time/phase,
     feasible, round), ``best`` the fastest feasible gaits (verified), ``pareto``
-    the speed-robustness front, ``requirement`` in words, ``message`` the answer
-    when no gait survives."""
+    the speed-robustness front (``verified`` for its gaits that meet the requirement,
+    NA for the others), ``requirement`` in words, ``message`` the answer when no gait
+    survives."""
 
     gaits: pd.DataFrame
     best: pd.DataFrame
@@ -96,9 +103,13 @@ def speed_reach(box: dict) -> tuple[float, float]:
     return min(speeds), max(speeds)
 
 
-def _evaluate(config: dict, gaits: np.ndarray, corner: dict) -> pd.DataFrame:
-    """Robustness of the (n, 4) gaits in fixed-size batches padded with ``corner``."""
+def _evaluate(config: dict, gaits: np.ndarray, corner: dict, extra=None, keys=None) -> pd.DataFrame:
+    """Robustness of the (n, 4) gaits in fixed-size batches padded with ``corner``;
+    ``extra``: per-gait columns (n,) (the padding takes the first gait's), ``keys``: the
+    metrics returned (default the robustness columns of :data:`_COLUMNS`)."""
     sc = get_scenario("cart_walking_robustness")
+    keys = _COLUMNS[:-2] if keys is None else keys
+    extra = extra or {}
     rows = []
     for start in range(0, len(gaits), BATCH - 1):
         part = gaits[start : start + BATCH - 1]
@@ -106,9 +117,12 @@ def _evaluate(config: dict, gaits: np.ndarray, corner: dict) -> pd.DataFrame:
         batch = np.concatenate([part, pad])
         cols = {**{k: np.full(BATCH, v) for k, v in config.items()}}
         cols.update({a: batch[:, i] for i, a in enumerate(AXES)})
+        for k, v in extra.items():
+            v = np.asarray(v, float)[start : start + BATCH - 1]
+            cols[k] = np.concatenate([v, np.full(BATCH - len(part), v[0])])
         out = run_batch(sc, cols, record=False)
         df = pd.DataFrame({a: part[:, i] for i, a in enumerate(AXES)})
-        for k in _COLUMNS[:-2]:
+        for k in keys:
             df[k] = np.asarray(out[k])[: len(part)]
         rows.append(df)
     df = pd.concat(rows, ignore_index=True)
@@ -226,7 +240,12 @@ def design(
             f"({len(seen)} gaits evaluated; the strongest takes {strongest:.3g} kg m/s)"
         )
     else:
-        best["verified"] = _verify(config, best, level, push)
+        # the fastest gaits and the front's feasible ones, each re-tested once
+        ask = pd.concat([best, front[front.index.isin(seen.index[seen.feasible])]])
+        ask = ask[~ask.index.duplicated()]
+        verdict = pd.Series(_verify(config, ask, level, push, corner), index=ask.index)
+        best["verified"] = verdict[best.index].to_numpy(bool)
+        front = front.assign(verified=verdict.reindex(front.index).astype("boolean"))
     return Design(seen, best, front, req, message, dict(n_evaluated=len(seen)))
 
 
@@ -279,15 +298,23 @@ def from_sweep(path) -> tuple[dict, list[str], dict]:
     return config, generators, box
 
 
-def _verify(config, best, level, push) -> np.ndarray:
-    """The binary push test (``cart_walking``) of each gait at the required level."""
-    sc = get_scenario("cart_walking")
+def _verify(config, best, level, push, corner) -> np.ndarray:
+    """The binary push test of each gait at the required level: ``cart_walking`` (fixed
+    footholds), or with step adjustment (``max_steps`` > 0, which ``cart_walking`` does
+    not take) ``cart_walking_robustness`` at impulse_scale = the level, whose scan pushes
+    exactly that size at every slot and sign (and the scan's sizes below it): its
+    ``stable`` verdict, in the design's own batch (no new compile)."""
     n = len(best)
-    cols = {k: np.full(n, v) for k, v in config.items() if k in sc.param_names}
-    cols.update({a: best[a].to_numpy(float) for a in AXES})
     if level is not None:
         scale = np.full(n, level)
     else:  # push / P(z_c), P = m ω r (eq. 2.25)
         scale = push / best.ss_impulse.to_numpy(float)
+    if int(config.get("max_steps", 0)) > 0:
+        gaits = best[list(AXES)].to_numpy(float)
+        out = _evaluate(config, gaits, corner, dict(impulse_scale=scale), keys=("stable",))
+        return out.stable.to_numpy(bool)
+    sc = get_scenario("cart_walking")
+    cols = {k: np.full(n, v) for k, v in config.items() if k in sc.param_names}
+    cols.update({a: best[a].to_numpy(float) for a in AXES})
     cols["impulse_scale"] = scale
     return np.asarray(run_batch(sc, cols, record=False)["stable"], bool)
