@@ -25,7 +25,8 @@ def test_generator_comparison_section_tiny(tmp_path):
     assert PARTS["generator_comparison"] is section
     s = section(tmp_path, quick=True, quiet=True, tiny=True)
     assert s.title == TITLE and s.claims == []  # beyond the thesis: no verdicts
-    assert "beyond the thesis" in s.intro.lower() and "stabiliser is not an axis" in s.intro
+    assert "beyond the thesis" in s.intro.lower() and "has one stabiliser" in s.intro
+    assert not any(k.startswith("Robustness per generator × stabiliser") for k in s.tables)
     df = load(tmp_path / "data" / "generator_comparison")
     gens = sorted(set(df.generator.astype(str)))
     assert gens == ["dcm", "preview"] and len(df) == 4

@@ -18,8 +18,11 @@ in units of the worst single-support push m ω r, eq. 2.25). From that one datas
 * where each generator is weakest: phase of the step and sign of the least-robust slot.
 
 The thesis compares no generators (it has Kajita's only): every number here is beyond
-the thesis and no verdict is drawn. The stabiliser is the thesis's (combined LQR /
-ZMP-limit controller, §2.2) for every generator.
+the thesis and no verdict is drawn. The stabiliser is the sweep's ``controller`` axis
+(thesis §2.2: the combined LQR / ZMP-limit controller, the default, and LQR tracking
+alone, eq. 2.5); the tables above are the thesis's stabiliser's, and where the dataset
+holds several stabilisers :func:`stabiliser_table` gives the robustness per generator ×
+stabiliser (``zmpjax bounds DATASET --level 0.9 --where controller=lqr``).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.report.claims import Section
 from zmpjax.analysis.report.render import markdown
 from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
+from zmpjax.sim.cart import DEFAULT_STABILISER
 
 TITLE = "Beyond the thesis: which pattern generator takes the largest push"
 NAME = "generator_comparison"
@@ -52,12 +56,61 @@ TINY_GRID = dict(
 )
 
 
-def _order(df: pd.DataFrame) -> list[str]:
-    """The generators of the dataset in the sweep file's order."""
-    col = df["generator"]
+def _order(df: pd.DataFrame, column: str = "generator") -> list[str]:
+    """The generators (or another category ``column``'s values) of the dataset in the
+    sweep file's order."""
+    col = df[column]
     names = col.cat.categories if col.dtype == "category" else pd.unique(col)
     present = set(col.astype(str))
     return [str(g) for g in names if str(g) in present]
+
+
+def stabilisers(df: pd.DataFrame) -> list[str]:
+    """The stabilisers of the dataset (its ``controller`` column), else the default one."""
+    return _order(df, "controller") if "controller" in df.columns else [DEFAULT_STABILISER]
+
+
+def thesis_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the thesis's stabiliser (all rows of a dataset without a ``controller``
+    column, where it is the only one)."""
+    if "controller" not in df.columns:
+        return df
+    return df[df.controller.astype(str) == DEFAULT_STABILISER]
+
+
+def stabiliser_table(df: pd.DataFrame, level: float = 0.9) -> pd.DataFrame:
+    """Per generator × stabiliser: gaits, median and least robustness, gaits ≥ ``level``
+    and the Table 2.2 box at ``level`` (:func:`~zmpjax.analysis.bounds_table.level_frame`)."""
+    rows = []
+    for g in _order(df):
+        for c in stabilisers(df):
+            mine = df[df.generator.astype(str) == g]
+            if "controller" in df.columns:
+                mine = mine[mine.controller.astype(str) == c]
+            if mine.empty:
+                continue
+            f = level_frame(mine, (level,)).iloc[0]
+
+            def cell(lo, hi, f=f):
+                return "none" if np.isnan(f[lo]) else f"{f[lo]:.4g}–{f[hi]:.4g}"
+
+            rows.append(
+                {
+                    "generator": g,
+                    "stabiliser": c,
+                    "gaits": len(mine),
+                    "median robustness": round(float(mine.robustness.median()), 4),
+                    "least robustness": round(float(mine.robustness.min()), 4),
+                    f"gaits ≥ {level:g}": int(f.n_stable),
+                    f"box at {level:g}: z_c [m]": cell("z_lo", "z_hi"),
+                    "v_max [km/h]": round(float(f.v_max_kmh), 3),
+                    "d_S max [m]": f.s_max,
+                    "T_S min [s]": f.t_min,
+                    "f_DS [%]": cell("f_lo_pct", "f_hi_pct"),
+                    "gaits inside": int(f.n_inside),
+                }
+            )
+    return pd.DataFrame(rows).set_index(["generator", "stabiliser"])
 
 
 def _constant(df: pd.DataFrame, folder: Path, name: str) -> float:
@@ -191,8 +244,10 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     sweep = (
         tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
     )
-    folder, df = run_dataset(sweep, out / "data" / NAME, quiet)
+    folder, everything = run_dataset(sweep, out / "data" / NAME, quiet)
+    df = thesis_rows(everything)  # the maps and the tables up to the stabiliser table
     names = _order(df)
+    kinds = stabilisers(everything)
     images = plot_map(
         df,
         x="double_support",
@@ -207,6 +262,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     )
     png = next(p for p in images if p.suffix == ".png")
     costs, totals = cost_table(df, folder)
+    totals["rows"] = len(everything)  # the manifest's run covers every stabiliser's rows
     tables = {
         "Robustness maps side by side, one panel per generator": (
             f"![robustness per generator]({png.relative_to(out).as_posix()})"
@@ -218,12 +274,21 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "Where each generator is weakest (phase of the step, push sign)": markdown(
             weakest_table(df)
         ),
+        **(
+            {
+                "Robustness per generator × stabiliser (median, least; the Table 2.2 box at "
+                "level 0.9)": markdown(stabiliser_table(everything))
+            }
+            if len(kinds) > 1
+            else {}
+        ),
         "Cost per configuration (from the dataset and its manifest)": markdown(costs)
         + (
-            f"\n\nThe run (manifest): {totals['compile_count']} compiles (one per generator: "
-            f"it is a static parameter) in {totals['compile_seconds']:.0f} s wall, execution "
+            f"\n\nThe run (manifest): {totals['compile_count']} compiles (one per generator "
+            f"and stabiliser: both are static parameters) in {totals['compile_seconds']:.0f} s wall, execution "
             f"{totals['exec_seconds']:.0f} s wall for {totals['rows']} gaits "
-            f"({totals['exec_seconds'] / max(totals['rows'], 1):.2f} s per gait, all generators) "
+            f"({totals['exec_seconds'] / max(totals['rows'], 1):.2f} s per gait, all generators "
+            "and stabilisers) "
             f"on {totals['device'].get('count', '?')} {totals['device'].get('platform', '?')} "
             "device(s) of a shared machine. The manifest does not split execution by generator "
             "(the engine runs a chunk while it compiles the next generator's program, so a "
@@ -243,15 +308,25 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"{horizon:g} s horizon is {round(horizon / T)} samples), the same {step_ms:g} ms "
         f"simulation step, the QP bounds the RoT shrunk by {margin * 100:g} cm, and the "
         "thesis's stabiliser (combined LQR / ZMP-limit controller, §2.2) for "
-        "all: robustness = the largest push every slot and sign survives, × m ω r (eq. 2.25). "
+        "all in the maps and the tables up to the stabiliser table: robustness = the largest "
+        "push every slot and sign survives, × m ω r (eq. 2.25). "
         "Beyond the thesis: it has one generator (Kajita's preview control), so no verdict is "
         "drawn; the tables are the dataset's numbers. The same dataset answers `zmpjax bounds "
         "DATASET --level 0.5,0.9,0.99 --where generator=NAME` and the sweep file answers "
         "`zmpjax design SWEEP --push P` (its config, fixed values, generators and axis "
-        "ranges; nested grids between the swept points). Limitation: the stabiliser is not an "
-        "axis of this comparison (a `controller` axis for `cart_walking` would change every "
-        "cart_walking dataset's identity), so a generator's robustness here is with the "
-        "thesis's LQR / ZMP-limit stabiliser, not with the one it is usually paired with "
-        "(e.g. DCM tracking for the DCM generator)."
+        "ranges; nested grids between the swept points). "
+        + (
+            f"Stabilisers of this dataset: {', '.join(kinds)} (the sweep's `controller` axis; "
+            "`--where controller=NAME` selects one for `zmpjax bounds`). "
+            if len(kinds) > 1
+            else "This dataset has one stabiliser, the thesis's (the full sweep file adds "
+            "LQR tracking alone as a `controller` axis; the quick one keeps its cost). "
+        )
+        + "Limitations: the stabilisers are the thesis's (LQR tracking, eq. 2.5, with or "
+        "without the ZMP-limit force of eq. 2.18); the ZMP-limit force alone is not one, "
+        "since it holds the ZMP on one RoT edge from the first sample (thesis Fig. 2.3) and "
+        "so does not track a walk (its unpushed walks fail); a generator's robustness here "
+        "is with those, not with the stabiliser it is usually paired with (e.g. DCM tracking "
+        "for the DCM generator)."
     )
     return Section(TITLE, [], tables, intro)

@@ -6,11 +6,15 @@
 # report part generator_comparison), the Table 2.2 box at levels 0.5/0.9/0.99
 # (zmpjax bounds DATASET --level 0.5,0.9,0.99 --where generator=NAME) and the fastest
 # gait at a push (zmpjax design sweeps/generator_comparison.yaml --push P: its config,
-# fixed values, generators and axis ranges).
+# fixed values, generators and axis ranges; the design runs the default stabiliser).
 # Common generator grid 50 ms for all (the QP generators' horizon, 1.6 s = 32 samples, is
 # bounded by MAX_QP_HORIZON 64), simulation step 1 ms (sim_substeps 50: converged first
-# failure, issue 27); QP bounds = RoT - 2 cm; the thesis's stabiliser (combined LQR /
-# ZMP-limit) for every generator. The quick variant: quick/generator_comparison.yaml.
+# failure, issue 27); QP bounds = RoT - 2 cm. The stabiliser is an axis (``controller``,
+# static): the thesis's combined LQR / ZMP-limit controller (§2.2) and LQR tracking alone
+# (eq. 2.5); the ZMP-limit force alone is left out, it holds the ZMP on one RoT edge from
+# the first sample (Fig. 2.3) and tracks no walk (its unpushed walks fail). One stabiliser:
+# zmpjax bounds DATASET --level 0.9 --where controller=lqr. The quick variant
+# (quick/generator_comparison.yaml) keeps the thesis's stabiliser only (its cost).
 name: generator_comparison
 scenario: cart_walking_robustness
 config: ../configs/atlas_cart.yaml
@@ -21,8 +25,9 @@ fixed:
   zmp_bound_margin: 0.02
 grid:
   generator: {values: [preview, predictive, predictive_constrained, dcm, linear_mpc]}
+  controller: {values: [combined, lqr]}
   com_height: {values: [0.6, 0.8]}
   step_time: {values: [0.6, 0.8, 1.0, 1.5]}
   step_size: {values: [0.1, 0.2, 0.3, 0.4, 0.5]}
   double_support: {values: [0.35, 0.5, 0.65, 0.8]}  # >= 4 samples of 50 ms at T_S 0.6 s
-chunk: 20  # one generator, CoM height and step time per chunk (the walks end together)
+chunk: 20  # one generator, stabiliser, CoM height and step time per chunk (walks end together)
