@@ -7,7 +7,8 @@ at 1 ms) twice through the sweep engine in one process: fixed footholds
 ``max_step_length``, ``min_step_time``; :mod:`zmpjax.control.stepping`),
 alternating ``--reps`` times. Compile time (from the dataset manifest) and run time
 (wall − compile) are reported apart, with the stepping / fixed ratio (issue 32's
-target: ≤ 3×). Then both maps side by side per gait (robustness in units of the
+target: ≤ 3×), and the process CPU time of each map (compile and run, all threads;
+other processes' load moves it far less than wall time) with its ratio. Then both maps side by side per gait (robustness in units of the
 single-support push m ω r, and their ratio) and the Table 2.2 box at each
 ``--levels`` robustness level with and without stepping (:mod:`zmpjax.analysis.bounds`).
 
@@ -72,13 +73,13 @@ def _sweep(tmp: Path, tag: str, steps: int, args) -> Path:
 def _run(tmp: Path, tag: str, steps: int, args) -> dict:
     path = _sweep(tmp, tag, steps, args)
     out = tmp / tag
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     run_sweep(path, out, force=True, resume=False)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     manifest = json.loads((out / "manifest.json").read_text())
     compile_s = float(manifest.get("compile_seconds", 0.0))
     df = load(out).sort_values(list(AXES)).reset_index(drop=True)
-    return dict(wall=wall, compile=compile_s, run=wall - compile_s, n=len(df), df=df)
+    return dict(wall=wall, compile=compile_s, run=wall - compile_s, cpu=cpu, n=len(df), df=df)
 
 
 def _uptime() -> str:
@@ -113,13 +114,15 @@ def main(argv=None) -> int:
     print()
     print(
         "| rep | gaits | fixed run [s] | fixed compile [s] | stepping run [s] "
-        "| stepping compile [s] | stepping / fixed (run) | evaluations fixed / stepping |"
+        "| stepping compile [s] | stepping / fixed (run) | CPU fixed / stepping [s] "
+        "| stepping / fixed (CPU) | evaluations fixed / stepping |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for i, (f, s) in enumerate(rows):
         print(
             f"| {i} | {f['n']} | {f['run']:.1f} | {f['compile']:.1f} | {s['run']:.1f} | "
-            f"{s['compile']:.1f} | {s['run'] / f['run']:.2f}x | "
+            f"{s['compile']:.1f} | {s['run'] / f['run']:.2f}x | {f['cpu']:.1f} / {s['cpu']:.1f} "
+            f"| {s['cpu'] / f['cpu']:.2f}x | "
             f"{f['df'].evaluations.mean():.1f} / {s['df'].evaluations.mean():.1f} |"
         )
     f, s = rows[-1][0]["df"], rows[-1][1]["df"]

@@ -13,9 +13,10 @@ the Table 2.2 gaits; :mod:`zmpjax.analysis.stepping`):
 * the standing robot against Koolen et al. 2012's N-step capturability (``sweeps/
   stepping_standing.yaml``): its robustness column against d_N / r, d_0 = r,
   d_N = (d_{N−1} − r + ℓ_max) e^{−ω Δt_s} + r (:mod:`zmpjax.control.capturability`);
-* the cost: the stepping map's run time over the fixed map's, the two run one after
-  the other in this process (issue 32's target ≤ 3×; ``benchmarks/bench_stepping.py``
-  measures it at 1 ms with compile and run apart).
+* the cost: the stepping map's process CPU time over the fixed map's (compile
+  included), the two run one after the other in this process (issue 32's target ≤ 3×;
+  CPU, not wall time, so that other processes' load does not move it;
+  ``benchmarks/bench_stepping.py`` measures it at 1 ms with compile and run apart).
 
 A captured run stands at rest on its last foothold: the walk is not resumed (Koolen's
 capturability is the ability to come to a stop in N steps; docs/robustness.md).
@@ -24,6 +25,7 @@ capturability is the ability to come to a stop in N steps; docs/robustness.md).
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +69,7 @@ COST = ClaimSpec(
     "The robustness map with stepping costs at most 3× the one with fixed footholds.",
     thresholds={"ratio": 3.0},
     check=lambda f, t: f["cost_ratio"] <= t["ratio"],
-    why=lambda f: f"the stepping map ran {f['cost_ratio']:.2f}× the fixed map's time",
+    why=lambda f: f"the stepping map took {f['cost_ratio']:.2f}× the fixed map's CPU time",
     mechanism=(
         "benchmarks/RESULTS.md row 28 (bench_stepping.py: a stepping push evaluation costs "
         "2.1–2.7× a fixed one, 21 fused loops per sample against 14, and the search needs "
@@ -93,6 +95,19 @@ def _per_max_steps(sweep: Path, out: Path) -> dict[int, Path]:
     return paths
 
 
+def _cpu_run(sweep: Path, folder: Path, quiet: bool) -> tuple[Path, pd.DataFrame, float]:
+    """:func:`run_dataset` and the process CPU seconds [s] of its runs (compile and run,
+    every thread of this process): this call's, added to a record beside the dataset
+    (``<folder>.cpu.json``) so that a resumed or finished dataset keeps its first runs'."""
+    record = folder.with_name(folder.name + ".cpu.json")
+    before = json.loads(record.read_text())["cpu_seconds"] if record.is_file() else 0.0
+    t0 = time.process_time()
+    folder, df = run_dataset(sweep, folder, quiet)
+    total = before + time.process_time() - t0
+    record.write_text(json.dumps(dict(cpu_seconds=total)))
+    return folder, df, total
+
+
 def _exec_seconds(folder: Path) -> float:
     """Run time [s] of a dataset (its runs' wall minus compile, :mod:`zmpjax.sweep.engine`)."""
     runs = json.loads((folder / "manifest.json").read_text())["runs"]
@@ -104,16 +119,16 @@ def _constants(folder: Path) -> dict:
 
 
 def walking_maps(out: Path, quick: bool, quiet: bool, tiny: bool):
-    """(rows of both maps, {max_steps: run seconds}, the sweep file)."""
+    """(rows of both maps, {max_steps: (CPU seconds, run wall seconds)}, the sweep file)."""
     if tiny:
         sweep = tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID)
     else:
         sweep = sweep_dir(quick) / f"{NAME}.yaml"
     frames, seconds = [], {}
     for n, path in _per_max_steps(sweep, out).items():
-        folder, df = run_dataset(path, out / "data" / path.stem, quiet)
+        folder, df, cpu = _cpu_run(path, out / "data" / path.stem, quiet)
         frames.append(df)
-        seconds[n] = _exec_seconds(folder)
+        seconds[n] = (cpu, _exec_seconds(folder))
     return pd.concat(frames, ignore_index=True), seconds, sweep
 
 
@@ -209,13 +224,15 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"{ratio.stepping.max():.3f} × m ω r."
     )
     claims.append(NEVER_COSTS.judge(f_never, ours, tuple(images)))
-    cost = seconds[n] / max(seconds[0], 1e-9)
+    (cpu0, run0), (cpu1, run1) = seconds[0], seconds[n]
+    cost = cpu1 / max(cpu0, 1e-9)
     evals = df.groupby("max_steps").evaluations.mean()
     ours = (
-        f"run time (wall − compile) fixed {seconds[0]:.1f} s, stepping {seconds[n]:.1f} s: "
-        f"{cost:.2f}×; push evaluations per lane {evals[0]:.1f} vs {evals[n]:.1f} "
-        f"({evals[n] / evals[0]:.2f}×). Measured in this run, one map after the other (a "
-        "shared machine's load moves it)."
+        f"process CPU time (compile and run) fixed {cpu0:.1f} s, stepping {cpu1:.1f} s: "
+        f"{cost:.2f}×; run wall time (wall − compile) {run0:.1f} s vs {run1:.1f} s "
+        f"({run1 / max(run0, 1e-9):.2f}×); push evaluations per lane {evals[0]:.1f} vs "
+        f"{evals[n]:.1f} ({evals[n] / evals[0]:.2f}×). Measured in this run, one map after "
+        "the other (CPU time: other processes' load moves it far less than wall time)."
     )
     claims.append(COST.judge(dict(cost_ratio=cost), ours))
     tables = {
@@ -238,4 +255,4 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "not walked on: it stands (Koolen et al. 2012's capture, coming to rest within N "
         "steps). The quick tier runs at the binary test's 5 ms step (both maps alike)."
     )
-    return Section(TITLE, claims, tables, intro, timings=dict(seconds_fixed=seconds[0]))
+    return Section(TITLE, claims, tables, intro, timings=dict(cpu_seconds_fixed=cpu0))
