@@ -7,7 +7,8 @@
 // On XLA:CPU these are ~400 small operations per sample, each a kernel launch of
 // 0.2–0.4 µs whatever its arithmetic (~130 µs per sample for one unbatched run); here they
 // are ~40 k multiply-adds on one problem at a time, in cache. The state has 8 entries, so a
-// row of an 8 × 8 matrix, or 8 columns of a wider one, is one AVX-512 vector.
+// row of an 8 × 8 matrix, or 8 columns of a wider one, is one v8: an AVX-512 vector, or two
+// AVX2 ones where the CPU has no AVX-512 (simd::v8, qp/native_single.h; issue 30).
 //
 // The same mathematics as the Python (the tests compare the two to rounding, and the QP
 // with SciPy's ZOH and DARE); the order of some sums differs: the free response and
@@ -33,7 +34,8 @@ constexpr int kDareDoublings = 12;  // mpc_qp.DARE_DOUBLINGS
 constexpr double kDareTol = 1e-8;   // mpc_qp.DARE_TOL
 constexpr int NX = 8, NU = 4;       // the four-link robot's state and input sizes
 
-typedef double v8 __attribute__((vector_size(64), aligned(8)));
+using simd::v8;  // one AVX-512 vector, or two AVX2 halves (qp/native_single.h)
+using simd::vabs;
 #define LD(p) (*reinterpret_cast<const v8*>(p))
 #define ST(p) (*reinterpret_cast<v8*>(p))
 
@@ -86,8 +88,6 @@ inline double hmax(v8 v) {
   for (int e = 1; e < 8; ++e) m = std::max(m, v[e]);
   return m;
 }
-
-inline v8 vabs(v8 v) { return v < 0.0 ? -v : v; }
 
 // W⁻¹ X1, W⁻¹ X2 in place: Gaussian elimination with partial pivoting on [W | X1 | X2]
 // (qp.linalg.gauss_solve: the first largest pivot, a zero pivot replaced by 1e-300).
@@ -143,8 +143,8 @@ M8 dare(const M8& A, const double* B, const double* Qd, double r) {
     v8 ch = vabs(H.r[0] - Hk.r[0]), hm = vabs(H.r[0]);
     for (int i = 1; i < 8; ++i) {
       const v8 c = vabs(H.r[i] - Hk.r[i]), a = vabs(H.r[i]);
-      ch = ch > c ? ch : c;
-      hm = hm > a ? hm : a;
+      ch = simd::vmax(ch, c);
+      hm = simd::vmax(hm, a);
     }
     Hk = H;
     if (!(hmax(ch) > kDareTol * hmax(hm))) break;  // dare.py: continue while change > tol

@@ -3,7 +3,9 @@
 ``native_dual.cc`` (beside this file) is :mod:`zmpjax.control.qp.dual` step for step —
 scaling, Cholesky of P, M = L⁻¹Gᵀ, D = MᵀM, the primal-dual active set, the interior-point
 fallback, the polish, the KKT check and the Farkas certificate — in C++, with 8 problems in
-the lanes of one SIMD vector. Where XLA:CPU runs the dual's ~40 small operations per
+the lanes of one AVX-512 vector, or 4 in one AVX2 vector where the CPU has no AVX-512
+(issue 30: the 8-wide code on AVX2 ran 3-6x slower than the AVX-512 build on one CPU,
+benchmarks/RESULTS.md). Where XLA:CPU runs the dual's ~40 small operations per
 active-set step as separate kernels and LAPACK one matrix per call, the kernel keeps a
 group of 8 problems in cache from P to x (benchmarks/RESULTS.md, issue 14). Its results
 equal the ``"dual"`` backend's to rounding (tests/test_qp.py); it calls no LAPACK and
@@ -14,7 +16,7 @@ problem instead (:func:`solve`). The library also holds the MPC's condensing ker
 (``zmpjax/control/mpc_native.cc``, :data:`MPC_TARGET`).
 
 The kernel is compiled at first use with the system's C++ compiler (``$CXX``, else
-``g++`` or ``c++``; ``-O3 -march=native``) against jaxlib's FFI headers, into
+``g++`` or ``c++``; ``-O3 -march=native``, :func:`_flags`) against jaxlib's FFI headers, into
 ``$ZMPJAX_CACHE/native`` (default ``~/.cache/zmpjax``; the system's temporary folder where
 that cannot be made) under a name that hashes the source, the flags, jaxlib's version and
 the CPU, so a second process loads it (~12 s the first time, both kernels).
@@ -60,8 +62,19 @@ SOURCES = (SOURCE, MPC_SOURCE)
 HEADERS = (Path(__file__).with_name("native_single.h"),)  # included by native_dual.cc
 TARGET = "zmpjax_dual_qp"
 MPC_TARGET = "zmpjax_mpc_condense"
+# where the CPU has AVX-512F: the kernels' 8-lane path, these flags unchanged since issue 14
 FLAGS = ("-O3", "-march=native", "-mprefer-vector-width=512", "-fopenmp-simd", "-std=c++17")
 FLAGS += ("-shared", "-fPIC", "-w")
+# elsewhere (issue 30): the 4-lane batch path and v8 as two 4-wide halves (native_single.h);
+# every a·b + c contracted to one FMA, as in the AVX-512 build: GCC's AMD tunings otherwise
+# keep 256-bit accumulation chains as multiply + add (avoid-fma-max-bits), in some loops
+# and not others, so that a lane's result depended on its group's other problems (the
+# active set's size picks the Cholesky's row blocks; tests/test_qp.py, lanes independent)
+NARROW_FLAGS = ("-O3", "-march=native", "--param=avoid-fma-max-bits=0", "-fopenmp-simd")
+NARROW_FLAGS += ("-std=c++17", "-shared", "-fPIC", "-w")
+# "avx2": build the path of a CPU without AVX-512 on one that has it (-mno-avx512f), to
+# test and time it there (tests/test_native_isa.py, benchmarks/bench_native_isa.py)
+ISA_ENV = "ZMPJAX_NATIVE_ISA"
 
 
 class NativeUnavailable(RuntimeError):
@@ -88,6 +101,22 @@ def _cpu_id() -> str:
     return platform.machine() + "".join(lines)
 
 
+def _flags() -> tuple[str, ...]:
+    """The compiler flags: :data:`FLAGS` where the CPU has AVX-512F, else
+    :data:`NARROW_FLAGS`; ``ZMPJAX_NATIVE_ISA=avx2`` gives the narrow build everywhere.
+
+    ``-march=native`` is safe in a shared cache: the library's name hashes the flags and
+    :func:`_cpu_id` (model name and flag list), so a build is only loaded on the CPU kind
+    that made it; the kernels pick their vector width from ``__AVX512F__`` at compile time.
+    """
+    isa = os.environ.get(ISA_ENV, "").strip().lower()
+    if isa == "avx2":
+        return (*NARROW_FLAGS, "-mno-avx512f")
+    if isa not in ("", "native"):
+        raise NativeUnavailable(f"{ISA_ENV}={isa!r}: expected 'avx2' or 'native'")
+    return FLAGS if " avx512f" in _cpu_id() else NARROW_FLAGS
+
+
 def _library_path(cxx: str) -> Path:
     """Where the library built with ``cxx`` lives: :func:`_library_name` in the private
     cache folder (:func:`_private_folder`)."""
@@ -99,7 +128,7 @@ def _library_name(cxx: str) -> str:
     """The library's file name: a hash of the sources, flags, compiler, jaxlib and CPU."""
     key = hashlib.sha256()
     files = (*SOURCES, *HEADERS)
-    for part in (*(f.read_bytes() for f in files), " ".join(FLAGS).encode(), cxx.encode()):
+    for part in (*(f.read_bytes() for f in files), " ".join(_flags()).encode(), cxx.encode()):
         key.update(part)
     key.update(jax.__version__.encode() + _cpu_id().encode())
     return f"dual_qp_{key.hexdigest()[:16]}.so"
@@ -174,7 +203,15 @@ def _trusted(lib: Path) -> str | None:
 def _build(cxx: str, lib: Path) -> None:
     with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
         out = Path(tmp) / lib.name
-        cmd = [cxx, *FLAGS, "-isystem", jax.ffi.include_dir(), "-o", str(out), *map(str, SOURCES)]
+        cmd = [
+            cxx,
+            *_flags(),
+            "-isystem",
+            jax.ffi.include_dir(),
+            "-o",
+            str(out),
+            *map(str, SOURCES),
+        ]
         run = subprocess.run(cmd, capture_output=True, text=True)
         if run.returncode != 0:
             last = (run.stderr.strip().splitlines() or ["(no message)"])[-1]

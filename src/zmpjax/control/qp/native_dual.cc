@@ -39,9 +39,22 @@ struct VecT<8> {
   typedef double type __attribute__((vector_size(64), aligned(8)));
 };
 template <>
+struct VecT<4> {
+  typedef double type __attribute__((vector_size(32), aligned(8)));
+};
+template <>
 struct VecT<1> {
   typedef double type;
 };
+// the lanes of a batch group: one AVX-512 vector of 8 doubles where the compiler targets
+// AVX-512 (-march=native on a CPU that has it: native.py keys the library by the CPU, so it
+// is never loaded on another kind), else one AVX2 vector of 4 (issue 30: 8 lanes as two
+// halves spill the 8- and 16-accumulator blocks below, AVX2 has 16 vector registers)
+#ifdef __AVX512F__
+constexpr int kLanes = 8;
+#else
+constexpr int kLanes = 4;
+#endif
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kConverged = 0, kIterationCap = 1, kInfeasible = 2, kNotConvex = 3;
@@ -53,8 +66,8 @@ constexpr double kFarkasTol = 1e-8;  // dual.FARKAS_TOL
 #define LANES _Pragma("omp simd") for (int s = 0; s < W; ++s)
 
 
-// The whole algorithm for W problems at a time: W = 8 (the lanes of one AVX-512 vector)
-// for batches, W = 1 for a single problem (its O(n³) steps vectorised within the problem).
+// The whole algorithm for W problems at a time: W = kLanes (one AVX-512 vector of 8, or
+// one AVX2 vector of 4) for batches, W = 1 for a single problem (its O(n³) steps vectorised within the problem).
 template <int W>
 struct Kernel {
   typedef typename VecT<W>::type v8;
@@ -732,7 +745,7 @@ ffi::Error DualQP(ffi::Buffer<ffi::F64> P, ffi::Buffer<ffi::F64> q, ffi::Buffer<
   if (B == 1)  // one problem: W = 1, vectorised within it
     solve_all<1>(P, q, G, h, lam0, tol, max_iter, pdas_iter, x, lam, status, iters, n, p, B);
   else
-    solve_all<8>(P, q, G, h, lam0, tol, max_iter, pdas_iter, x, lam, status, iters, n, p, B);
+    solve_all<kLanes>(P, q, G, h, lam0, tol, max_iter, pdas_iter, x, lam, status, iters, n, p, B);
   return ffi::Error::Success();
 }
 

@@ -1,5 +1,6 @@
 // The factorisation of one QP (the W = 1 path of native_dual.cc) vectorised within the
-// problem: included by native_dual.cc (issue 14).
+// problem: included by native_dual.cc (issue 14), and the 8-double vector type v8 of both
+// kernels (namespace simd; mpc_native.cc uses it too).
 #pragma once
 
 #include <algorithm>
@@ -8,12 +9,50 @@
 #include <limits>
 #include <vector>
 
+// v8: 8 doubles. With AVX-512 (__AVX512F__, the library built with -march=native on the CPU
+// that loads it: native.py keys the file by that CPU) one zmm register, a GCC vector type,
+// exactly the code measured in benchmarks/RESULTS.md rows 17-20. Without it, two 4-wide
+// halves (ymm on AVX2) with the same element-wise operators: GCC lowers a 64-byte vector
+// type that the target lacks into pieces, but builds every vector-times-scalar product
+// element by element through the stack (vmovsd/vpinsrq, objdump of the AVX2 build), which
+// made the kernels 6-10x slower than the AVX-512 build on the same CPU (issue 30;
+// benchmarks/bench_native_isa.py). Here each half is a native vector and a scalar is one
+// broadcast. vabs, vmax: the element-wise |v| and max(a, b) (b where a > b is false).
+namespace simd {
+#ifdef __AVX512F__
+typedef double v8 __attribute__((vector_size(64), aligned(8)));
+inline v8 vabs(v8 v) { return v < 0.0 ? -v : v; }
+inline v8 vmax(v8 a, v8 b) { return a > b ? a : b; }
+#else
+typedef double v4 __attribute__((vector_size(32), aligned(8)));
+struct v8 {
+  v4 lo, hi;
+  double operator[](int e) const { return e < 4 ? lo[e] : hi[e - 4]; }
+  double& operator[](int e) { return reinterpret_cast<double*>(this)[e]; }
+  v8& operator+=(const v8& o) { lo += o.lo; hi += o.hi; return *this; }
+  v8& operator-=(const v8& o) { lo -= o.lo; hi -= o.hi; return *this; }
+  v8& operator*=(double s) { lo *= s; hi *= s; return *this; }
+};
+inline v8 operator+(v8 a, const v8& b) { return a += b; }
+inline v8 operator-(v8 a, const v8& b) { return a -= b; }
+inline v8 operator-(const v8& a) { return v8{-a.lo, -a.hi}; }
+inline v8 operator*(const v8& a, const v8& b) { return v8{a.lo * b.lo, a.hi * b.hi}; }
+inline v8 operator*(const v8& a, double s) { return v8{a.lo * s, a.hi * s}; }
+inline v8 operator*(double s, const v8& a) { return v8{s * a.lo, s * a.hi}; }
+inline v4 vabs4(v4 v) { return v < 0.0 ? -v : v; }
+inline v8 vabs(const v8& v) { return v8{vabs4(v.lo), vabs4(v.hi)}; }
+inline v8 vmax(const v8& a, const v8& b) {
+  return v8{a.lo > b.lo ? a.lo : b.lo, a.hi > b.hi ? a.hi : b.hi};
+}
+#endif
+}  // namespace simd
+
 // One problem (W = 1): the O(n³) steps of the factorisation vectorised within the problem,
-// 8 rows (or right-hand sides) per AVX-512 vector, in column-major copies padded to a
+// 8 rows (or right-hand sides) per v8 (one AVX-512 vector, or two AVX2 ones), in column-major copies padded to a
 // multiple of 8, so that every inner step is a broadcast and independent vector FMAs.
 namespace single {
 
-typedef double v8 __attribute__((vector_size(64), aligned(8)));
+using simd::v8;
 #define SV(ptr) (*reinterpret_cast<v8*>(ptr))
 
 inline int pad8(int n) { return (n + 7) & ~7; }
@@ -147,10 +186,10 @@ inline double max_abs(const double* x, int len, double cur) {
   for (; i + 32 <= len; i += 32)
     for (int t = 0; t < 4; ++t) {
       v8 v = SV(const_cast<double*>(x) + i + 8 * t);
-      v = v < 0.0 ? -v : v;
-      m[t] = m[t] > v ? m[t] : v;
+      v = simd::vabs(v);
+      m[t] = simd::vmax(m[t], v);
     }
-  for (int t = 1; t < 4; ++t) m[0] = m[0] > m[t] ? m[0] : m[t];
+  for (int t = 1; t < 4; ++t) m[0] = simd::vmax(m[0], m[t]);
   for (int e = 0; e < 8; ++e) cur = std::max(cur, m[0][e]);
   for (; i < len; ++i) cur = std::max(cur, std::abs(x[i]));
   return cur;
@@ -166,9 +205,9 @@ inline double max_of(const double* x, int len) {
     for (i = 32; i + 32 <= len; i += 32)
       for (int t = 0; t < 4; ++t) {
         const v8 v = SV(const_cast<double*>(x) + i + 8 * t);
-        m[t] = m[t] > v ? m[t] : v;
+        m[t] = simd::vmax(m[t], v);
       }
-    for (int t = 1; t < 4; ++t) m[0] = m[0] > m[t] ? m[0] : m[t];
+    for (int t = 1; t < 4; ++t) m[0] = simd::vmax(m[0], m[t]);
     for (int e = 0; e < 8; ++e) cur = std::max(cur, m[0][e]);
   }
   for (; i < len; ++i) cur = std::max(cur, x[i]);
