@@ -49,7 +49,7 @@ from zmpjax.gait.sagittal import (
     Region,
     WalkingPattern,
     pattern_duration,
-    step_phases,
+    slot_samples,
     step_table,
 )
 from zmpjax.params import category_names
@@ -153,28 +153,27 @@ def frontal_pattern(
 
     # settle phase / beyond the pattern: stand on the last foothold (the middle)
     last = jnp.sum(durations > 0)
-    zmp = jnp.full(n_samples, centre[last])
-    lo_support = jnp.full(n_samples, low[last])
-    hi_support = jnp.full(n_samples, high[last])
-    lo_stance, hi_stance = lo_support, hi_support
-    in_ds = jnp.zeros(n_samples, dtype=bool)
-    for j in range(durations.shape[0]):  # static, a few slots
-        tau = t - starts[j]
-        ss = (1.0 - fractions[j]) * durations[j]
-        in_step, transfer, second_half = step_phases(k, starts[j], durations[j], fractions[j], dt)
-        s = jnp.clip((tau - ss) / jnp.maximum(fractions[j] * durations[j], 1e-12), 0.0, 1.0)
-        a, b = index[j], index[j] + 1
-        ya, yb = centre[a], centre[b]
-        p = jnp.where(transfer, ya + (yb - ya) * (1 - jnp.cos(jnp.pi * s)) / 2, ya)
-        zmp = jnp.where(in_step, p, zmp)
-        # support: the stance foothold, or the hull of both footholds in a transfer
-        lo = jnp.where(transfer, jnp.minimum(low[a], low[b]), low[a])
-        hi = jnp.where(transfer, jnp.maximum(high[a], high[b]), high[a])
-        lo_support = jnp.where(in_step, lo, lo_support)
-        hi_support = jnp.where(in_step, hi, hi_support)
-        lo_stance = jnp.where(in_step, jnp.where(second_half, low[b], low[a]), lo_stance)
-        hi_stance = jnp.where(in_step, jnp.where(second_half, high[b], high[a]), hi_stance)
-        in_ds = in_ds | transfer
+    at = slot_samples(k, starts[:-1], durations, fractions, dt)
+    j = at.slot
+    start, duration, fraction = starts[j], durations[j], fractions[j]
+    tau = t - start
+    ss = (1.0 - fraction) * duration
+    # x 1/(f T) per slot: the values of the per-slot loop this replaced, where XLA turned the
+    # division by a per-configuration scalar into that product (1 ulp from a division)
+    inv = (1.0 / jnp.maximum(fractions * durations, 1e-12))[j]
+    s = jnp.clip((tau - ss) * inv, 0.0, 1.0)
+    a, b = index[j], index[j] + 1
+    ya, yb = centre[a], centre[b]
+    p = jnp.where(at.transfer, ya + (yb - ya) * (1 - jnp.cos(jnp.pi * s)) / 2, ya)
+    zmp = jnp.where(at.in_step, p, centre[last])
+    # support: the stance foothold, or the hull of both footholds in a transfer
+    lo = jnp.where(at.transfer, jnp.minimum(low[a], low[b]), low[a])
+    hi = jnp.where(at.transfer, jnp.maximum(high[a], high[b]), high[a])
+    lo_support = jnp.where(at.in_step, lo, low[last])
+    hi_support = jnp.where(at.in_step, hi, high[last])
+    lo_stance = jnp.where(at.in_step, jnp.where(at.second_half, low[b], low[a]), low[last])
+    hi_stance = jnp.where(at.in_step, jnp.where(at.second_half, high[b], high[a]), high[last])
+    in_ds = at.double_support
     support, desired = region == Region.SUPPORT, region == Region.DESIRED
     lower = jnp.select([support, desired], [lo_support, zmp - r], lo_stance)
     upper = jnp.select([support, desired], [hi_support, zmp + r], hi_stance)

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -62,15 +63,48 @@ def first_sample(t: Array, dt: Array) -> Array:
     return jnp.ceil(t / dt - BOUNDARY_EPS).astype(jnp.int32)
 
 
-def step_phases(k: Array, start: Array, duration: Array, fraction: Array, dt: Array):
-    """Masks of the samples k (int) in one step starting at ``start`` [s]: (in the step,
-    in its transfer (double support, the last ``fraction`` of it), in the transfer's
-    second half); each phase starts at its boundary's :func:`first_sample`."""
-    k0 = first_sample(start, dt)
-    in_step = (k >= k0) & (k < first_sample(start + duration, dt))
-    transfer = in_step & (k >= first_sample(start + (1.0 - fraction) * duration, dt))
-    second_half = transfer & (k >= first_sample(start + (1.0 - fraction / 2) * duration, dt))
-    return in_step, transfer, second_half
+class SlotSamples(NamedTuple):
+    """Which step slot each sample k lies in (:func:`slot_samples`; (n,) arrays).
+
+    slot: the slot's index (int; the last slot when ``in_step`` is False, a valid index to
+    gather with); in_step: the sample lies in a step (else the settle phase or beyond);
+    transfer, second_half: the slot's phases at the sample; double_support: in any
+    slot's transfer.
+    """
+
+    slot: Array
+    in_step: Array
+    transfer: Array
+    second_half: Array
+    double_support: Array
+
+
+def slot_samples(k: Array, starts: Array, durations: Array, fractions: Array, dt: Array):
+    """:class:`SlotSamples` of the samples k (n,) int for S slots starting at ``starts``
+    (S,) [s], lasting ``durations`` (S,) [s] with transfer ``fractions`` (S,).
+
+    A slot holds the samples from its start's :func:`first_sample` up to (not including)
+    its end's; its transfer (double support) the last ``fraction`` of it, and the
+    transfer's second half, each from its boundary's :func:`first_sample`. Computed for
+    every slot at every sample at once as (S, n) masks. Consecutive slots meet at one
+    boundary (up to the round-off of a cumulative sum, which :func:`first_sample`'s
+    tolerance absorbs); were two to overlap, the later one holds the sample, as in a loop
+    over the slots that overwrites. Written as a few (S, n) array
+    operations rather than a loop over the slots: the same values with ~1/S of the
+    program (a cart robustness program had ~1,600 of its ~5,600 operations in the
+    patterns' unrolled slot loops; issue 26, compile time).
+    """
+    col = lambda a: a[:, None]  # noqa: E731
+    k0 = first_sample(starts, dt)
+    in_step = (k >= col(k0)) & (k < col(first_sample(starts + durations, dt)))
+    transfer = in_step & (k >= col(first_sample(starts + (1.0 - fractions) * durations, dt)))
+    second = transfer & (k >= col(first_sample(starts + (1.0 - fractions / 2) * durations, dt)))
+    n_slots = starts.shape[0]
+    slot = jnp.max(jnp.where(in_step, col(jnp.arange(n_slots)), -1), axis=0)
+    inside = slot >= 0
+    slot = jnp.where(inside, slot, n_slots - 1)
+    pick = lambda m: jnp.take_along_axis(m, slot[None, :], axis=0)[0]  # noqa: E731
+    return SlotSamples(slot, inside, pick(transfer), pick(second), jnp.any(transfer, axis=0))
 
 
 @jax.tree_util.register_dataclass
@@ -170,29 +204,29 @@ def walking_pattern(
     walk_end = starts[-1]
     r = rot_half_width
 
-    # settle phase / beyond the pattern: stand on the last foothold
-    zmp = jnp.full(n_samples, footholds[-1])
-    lo_support = zmp - r
-    hi_support = zmp + r
-    stance = zmp
-    in_ds = jnp.zeros(n_samples, dtype=bool)
-    for j in range(durations.shape[0]):  # static, a few slots
-        tau = t - starts[j]
-        ss = (1.0 - fractions[j]) * durations[j]
-        in_step, transfer, second_half = step_phases(k, starts[j], durations[j], fractions[j], dt)
-        s = jnp.clip((tau - ss) / jnp.maximum(fractions[j] * durations[j], 1e-12), 0.0, 1.0)
-        Fa, Fb = footholds[j], footholds[j + 1]
-        p = jnp.where(transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
-        zmp = jnp.where(in_step, p, zmp)
-        # support hull: both feet in a transfer (either walking direction)
-        lo_support = jnp.where(
-            in_step, jnp.where(transfer, jnp.minimum(Fa, Fb), Fa) - r, lo_support
-        )
-        hi_support = jnp.where(
-            in_step, jnp.where(transfer, jnp.maximum(Fa, Fb), Fa) + r, hi_support
-        )
-        stance = jnp.where(in_step, jnp.where(second_half, Fb, Fa), stance)
-        in_ds = in_ds | transfer
+    # each sample's slot; the settle phase and beyond stand on the last foothold
+    at = slot_samples(k, starts[:-1], durations, fractions, dt)
+    j = at.slot
+    start, duration, fraction = starts[j], durations[j], fractions[j]
+    tau = t - start
+    ss = (1.0 - fraction) * duration
+    # x 1/(f T) per slot: the values of the per-slot loop this replaced, where XLA turned the
+    # division by a per-configuration scalar into that product (1 ulp from a division)
+    inv = (1.0 / jnp.maximum(fractions * durations, 1e-12))[j]
+    s = jnp.clip((tau - ss) * inv, 0.0, 1.0)
+    Fa, Fb = footholds[j], footholds[j + 1]
+    p = jnp.where(at.transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
+    last = footholds[-1]
+    zmp = jnp.where(at.in_step, p, last)
+    # support hull: both feet in a transfer (either walking direction)
+    lo_support = jnp.where(
+        at.in_step, jnp.where(at.transfer, jnp.minimum(Fa, Fb), Fa) - r, last - r
+    )
+    hi_support = jnp.where(
+        at.in_step, jnp.where(at.transfer, jnp.maximum(Fa, Fb), Fa) + r, last + r
+    )
+    stance = jnp.where(at.in_step, jnp.where(at.second_half, Fb, Fa), last)
+    in_ds = at.double_support
     support, desired = region == Region.SUPPORT, region == Region.DESIRED
     lower = jnp.select([support, desired], [lo_support, zmp - r], stance - r)
     upper = jnp.select([support, desired], [hi_support, zmp + r], stance + r)
