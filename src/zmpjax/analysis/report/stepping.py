@@ -71,9 +71,10 @@ COST = ClaimSpec(
     check=lambda f, t: f["cost_ratio"] <= t["ratio"],
     why=lambda f: f"the stepping map took {f['cost_ratio']:.2f}× the fixed map's CPU time",
     mechanism=(
-        "benchmarks/RESULTS.md row 28 (bench_stepping.py: a stepping push evaluation costs "
-        "2.1–2.7× a fixed one, 21 fused loops per sample against 14, and the search needs "
-        "more of them: the column `evaluations`)"
+        "benchmarks/RESULTS.md row 28 (bench_stepping.py, 24 gaits at 1 ms, max_steps 2: "
+        "the runs alone 6.9–8.0× in CPU time, 3.8× with the compiles; a stepping push "
+        "evaluation costs 2.1–2.7× a fixed one, 21 fused loops per sample against 14, and "
+        "the search needs more of them: the column `evaluations`)"
     ),
 )
 
@@ -232,7 +233,8 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"{cost:.2f}×; run wall time (wall − compile) {run0:.1f} s vs {run1:.1f} s "
         f"({run1 / max(run0, 1e-9):.2f}×); push evaluations per lane {evals[0]:.1f} vs "
         f"{evals[n]:.1f} ({evals[n] / evals[0]:.2f}×). Measured in this run, one map after "
-        "the other (CPU time: other processes' load moves it far less than wall time)."
+        "the other (CPU time: other processes' load moves it far less than wall time; with "
+        "the compiles, which a small grid's cost is mostly: the runs alone cost more, row 28)."
     )
     claims.append(COST.judge(dict(cost_ratio=cost), ours))
     tables = {
