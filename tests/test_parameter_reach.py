@@ -100,6 +100,16 @@ NEEDS: dict[Any, dict[str, Any]] = {
 # cost five MPC compiles (~8 CPU-s each) per scenario, 160 CPU-s of the ~200 the test has
 MPC_STATIC = {"mpc_horizon", "mpc_ts", "mpc_relinearise_every", "mpc_qp_backend", "mpc_qp_shortcut"}
 PROGRAM_ONLY = {name: MPC_STATIC for name in MODULES if name.startswith("four_link")}
+# the cart push tests' stabiliser (static ``controller``): one more program per scenario;
+# that the stabiliser changes the outputs is tested in tests/test_stabiliser_axis.py (LQR's
+# robustness below its closed-form bound, the combined controller's above it)
+PROGRAM_ONLY.update(
+    {
+        name: {"controller"}
+        for name in MODULES
+        if name.startswith("cart_") and name != "cart_single_support"
+    }
+)
 # a parameter checked from another base than its setting's: (scenario, name) -> overrides
 BASE_FOR: dict[tuple[str, str], dict[str, Any]] = {
     # ATR holds the ZMP inside the RoT by construction: the tolerance acts on MFC's exits
