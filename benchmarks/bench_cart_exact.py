@@ -1,0 +1,181 @@
+"""The event-exact push-test rollout (src/zmpjax/sim/cart_exact.py, issue 27 point 1).
+
+Three measurements, each one sub-command:
+
+* ``grid``: binary verdicts of the quick Table 2.2 grid (sweeps/quick/table_2_2.yaml,
+  420 gaits) with the exact rollout for preview_R 1e-6 and 3e-3, written to
+  ``--out``/exact_R<R>.parquet with the event counts; compared with plain-rollout
+  datasets given by ``--plain LABEL=DIR`` (``zmpjax sweep sweeps/quick/table_2_2.yaml
+  --set sim_substeps=N --set preview_R=R --out DIR``): agreement counts and the gaits
+  that differ.
+* ``cost``: exact at 5 ms against plain at 5 ms and 1 ms on the same ``--gaits``
+  configurations, side by side in one process: compile and run apart.
+* ``converge``: the plain rollout at 1, 0.5, 0.25, 0.125 ms against the exact one on
+  pushed runs of several gaits (x_end, min margin, limit time), with the Richardson
+  extrapolation of the O(h) sequence.
+
+    python benchmarks/bench_cart_exact.py grid --out /tmp/exact --plain 0.25ms=/tmp/p20
+    python benchmarks/bench_cart_exact.py cost --gaits 32
+    python benchmarks/bench_cart_exact.py converge
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import yaml
+
+jax.config.update("jax_enable_x64", True)
+
+from zmpjax.scenarios.cart_walking import SCENARIO  # noqa: E402
+from zmpjax.sim.cart_exact import exact_metrics  # noqa: E402
+from zmpjax.sim.planes import sagittal_metrics  # noqa: E402
+from zmpjax.sim.push_test import push_static_sizes  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+AXES = ("com_height", "step_size", "step_time", "double_support")
+
+
+def grid_frame() -> pd.DataFrame:
+    """The quick Table 2.2 grid's 420 gaits (its four axes, the rest at the defaults)."""
+    spec = yaml.safe_load((ROOT / "sweeps/quick/table_2_2.yaml").read_text())["grid"]
+    rows = list(itertools.product(*(spec[a]["values"] for a in AXES)))
+    return pd.DataFrame(rows, columns=list(AXES))
+
+
+def batch_params(frame: pd.DataFrame, **fixed):
+    """Batched params of the frame's gaits (static sizes of the whole batch)."""
+    over = {a: frame[a].to_numpy(float) for a in AXES}
+    cols = SCENARIO.columns({**over, **fixed}, n=len(frame))
+    return SCENARIO.make_params(cols, push_static_sizes(cols))
+
+
+def tiled(fn, tile: int):
+    """jit(lax.map over tiles of ``tile`` configurations of vmap(fn))."""
+
+    def run(params):
+        n = jax.tree.leaves(params)[0].shape[0]
+        pad = -n % tile
+        padded = jax.tree.map(
+            lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], pad, 0)]) if pad else x, params
+        )
+        blocks = jax.tree.map(lambda x: x.reshape(-1, tile, *x.shape[1:]), padded)
+        out = jax.lax.map(jax.vmap(fn), blocks)
+        return jax.tree.map(lambda x: x.reshape(-1, *x.shape[2:])[:n], out)
+
+    return jax.jit(run)
+
+
+def exact_fn(p):
+    metrics, stats = exact_metrics(p)
+    return dict(
+        stable=metrics["stable"],
+        n_failed=metrics["n_failed"],
+        worst_zmp_margin=metrics["worst_zmp_margin"],
+        zmp_limit_time=metrics["zmp_limit_time"],
+        events=jnp.sum(stats.events),
+        max_events=jnp.max(stats.events),
+        overflow=jnp.sum(stats.overflow),
+    )
+
+
+def plain_fn(p):
+    m = sagittal_metrics(p)
+    return dict(stable=m["stable"], n_failed=m["n_failed"])
+
+
+def cmd_grid(args) -> None:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    frame = grid_frame().sort_values(["step_time", "double_support"]).reset_index(drop=True)
+    run = tiled(exact_fn, args.tile)
+    for R in args.R:
+        path = out / f"exact_R{R:g}.parquet"
+        if not path.exists():
+            params = batch_params(frame, preview_R=R)
+            t0, c0 = time.perf_counter(), time.process_time()
+            res = jax.device_get(run(params))
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            df = frame.copy()
+            for k, v in res.items():
+                df[k] = np.asarray(v)
+            df.to_parquet(path)
+            print(f"R {R:g}: exact grid {wall:.0f} s wall, {cpu:.0f} s CPU (with compile)")
+        df = pd.read_parquet(path)
+        print(
+            f"R {R:g}: exact stable {int(df.stable.sum())}/{len(df)}; events per gait "
+            f"median {df.events.median():.0f}, max per run {int(df.max_events.max())}; "
+            f"overflowing intervals {int(df.overflow.sum())} (gaits with any: "
+            f"{int((df.overflow > 0).sum())})"
+        )
+        for label, folder in (s.split("=", 1) for s in args.plain or ()):
+            if f"R{R:g}" not in folder and f"R{R}" not in folder:
+                continue
+            plain = pd.read_parquet(folder)[[*AXES, "stable"]]
+            m = df.merge(plain, on=list(AXES), suffixes=("", "_plain"))
+            same = m.stable == m.stable_plain
+            print(f"   vs plain {label} ({folder}): {int(same.sum())}/{len(m)} equal verdicts")
+            if (~same).any():
+                print(m.loc[~same, [*AXES, "stable", "stable_plain", "worst_zmp_margin"]])
+
+
+def _timed(fn, params):
+    lowered = jax.jit(fn).lower(params)
+    t0 = time.perf_counter()
+    compiled = lowered.compile()
+    t_compile = time.perf_counter() - t0
+    best = np.inf
+    for _ in range(2):
+        t0 = time.perf_counter()
+        jax.block_until_ready(compiled(params))
+        best = min(best, time.perf_counter() - t0)
+    return t_compile, best
+
+
+def cmd_cost(args) -> None:
+    frame = grid_frame().sample(args.gaits, random_state=0).reset_index(drop=True)
+    for label, fn, sub in (
+        ("plain 5 ms", plain_fn, 1),
+        ("plain 1 ms", plain_fn, 5),
+        ("exact 5 ms", exact_fn, 1),
+    ):
+        params = batch_params(frame, sim_substeps=sub)
+        tc, tr = _timed(jax.vmap(fn), params)
+        print(f"{label}: compile {tc:.1f} s, run {tr:.2f} s ({args.gaits} gaits, vmap)")
+
+
+def cmd_converge(args) -> None:
+    """Plain at h = 1, 0.5, 0.25, 0.125 ms vs exact, ``--runs`` pushed runs per gait."""
+    from zmpjax.testing.exact_check import GAITS, compare_runs
+
+    for kw in GAITS:
+        rows = compare_runs(kw, n_runs=args.runs, subs=(5, 10, 20, 40))
+        print(kw)
+        print(rows.to_string(float_format=lambda v: f"{v:.3e}"))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    g = sub.add_parser("grid")
+    g.add_argument("--out", default="/tmp/bench_cart_exact")
+    g.add_argument("--R", type=float, nargs="+", default=[1e-6, 3e-3])
+    g.add_argument("--plain", nargs="*", help="LABEL=DIR of plain-rollout datasets")
+    g.add_argument("--tile", type=int, default=32)
+    c = sub.add_parser("cost")
+    c.add_argument("--gaits", type=int, default=32)
+    v = sub.add_parser("converge")
+    v.add_argument("--runs", type=int, default=6)
+    args = ap.parse_args()
+    dict(grid=cmd_grid, cost=cmd_cost, converge=cmd_converge)[args.cmd](args)
+
+
+if __name__ == "__main__":
+    main()
