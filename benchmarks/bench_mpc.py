@@ -19,7 +19,9 @@ QP share: the 100 condensed QPs of one run are built and solved apart
 trajectory), so that execution = linearisation/condensing + QP + plant.
 
 Backend ``native`` (``--backends native``): the compiled QP kernel and the compiled
-condensing (src/zmpjax/control/mpc_native.cc); batch 1 is its one-problem path.
+condensing (src/zmpjax/control/mpc_native.cc); batch 1 is its one-problem path. It runs
+the build for this CPU (AVX-512 or not, zmpjax.control.qp.native._flags); the builds of
+both kinds and of an older commit side by side: benchmarks/bench_native_isa.py.
 
 Batch 1 runs one scenario without vmap (as a user would), once per
 ``--single-impulses`` value; there qpax's unconstrained-first shortcut

@@ -236,7 +236,8 @@ def main() -> None:
         print(f"{c} | {unit} | " + " | ".join(cells) + " | " + " / ".join(ratios[:-1]))
         for v in a.variants:
             d = np.max(np.abs(results[c, v] - results[c, "dual"]))
-            print(f"#   {c} {v}: max |native - dual| = {d:.2e}")
+            same = np.array_equal(results[c, v], results[c, a.variants[0]], equal_nan=True)
+            print(f"#   {c} {v}: max |native - dual| = {d:.2e}, bits of {a.variants[0]}: {same}")
     print(f"load after {open('/proc/loadavg').read().split()[:3]}")
 
 

@@ -1,22 +1,27 @@
-// The "dual" QP backend (zmpjax/control/qp/dual.py) as one XLA FFI kernel, 8 QPs per
-// SIMD vector: backend "native" of zmpjax.control.qp (issue 14).
+// The "dual" QP backend (zmpjax/control/qp/dual.py) as one XLA FFI kernel, kLanes QPs per
+// SIMD vector (8 with AVX-512, 4 with AVX2): backend "native" of zmpjax.control.qp (issues
+// 14, 30).
 //
 //   min_x ½ xᵀPx + qᵀx  s.t.  Gx ≤ h,   P (n, n) SPD, G (p, n)
 //
 // The same algorithm, step for step, as dual.solve_factored(dual.factor(P, G), …): scaling,
 // Cholesky of P, M = L⁻¹Gᵀ, D = MᵀM, the primal-dual active set (PDAS), the Mehrotra
 // interior point on the dual for what PDAS left, one polishing step, the KKT check and the
-// Farkas certificate. Each group of W = 8 problems is copied into buffers with the problem
-// index innermost ([row][col][lane]), so that every arithmetic line below is one 8-wide
-// vector operation and the lanes never branch apart: a loop runs until its slowest lane of
+// Farkas certificate. Each group of W = kLanes problems is copied into buffers with the
+// problem index innermost ([row][col][lane]), so that every arithmetic line below is one
+// W-wide vector operation and the lanes never branch apart: a loop runs until its slowest lane of
 // the group is done, the others keep their values (what vmap does to dual.py's while loops,
-// on 8 lanes instead of a tile's 32). A single problem (a batch of one: an unbatched MPC
+// on W lanes instead of a tile's 32). A single problem (a batch of one: an unbatched MPC
 // run) takes the same code with W = 1, except that its factorisation (namespace single)
-// puts 8 rows or right-hand sides of the one problem in each vector instead. No thread
+// puts 8 rows or right-hand sides of the one problem in each v8 instead (one AVX-512
+// vector, or two AVX2 halves: native_single.h). A lane's result does not depend on the
+// other problems of its group (tests/test_qp.py), and the 4-lane build gives the 8-lane
+// build's bits on the same problems (benchmarks/bench_native_isa.py, issue 30). No thread
 // pool, no LAPACK: it runs on the calling thread (the XLA:CPU hang of NOTES cannot happen
 // here).
 //
-// Compiled at first use by zmpjax/control/qp/native.py (g++ -O3 -march=native).
+// Compiled at first use by zmpjax/control/qp/native.py (g++ -O3 -march=native, safe because
+// the library's name hashes the CPU's model and flags: a build is loaded only on its kind).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
