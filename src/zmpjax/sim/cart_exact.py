@@ -34,6 +34,16 @@ for the symmetric basin (the plan need not sit at the foot centre), so its extre
 are taken continuously: over the probes, the segment's ends and two Newton steps on
 dZMP/dτ = 0 from the best probes. With the region basin the basin itself keeps the
 ZMP ``lqr_shrink`` inside the RoT, so the check is a formality there.
+
+What is exact: the arcs (closed form, round-off only), kicks and RoT changes (at
+samples). What is not: event times (Illinois, ``n_iter`` steps: ~1e-9 m in x_end
+against the plain rollout's extrapolate, 1e-14 against solve_ivp on test runs); two
+crossings between neighbouring probes (missed); the LQR leave threshold
+:data:`LEAVE_TOL`; the margin's interior extremum (two Newton steps); and one motion
+it does not model: with the region basin the band can shrink onto a state faster than
+LQR moves it inside, and the continuous loop then slides along the basin's boundary
+(the plain rollout chatters LQR / limit every sample there): such an interval exhausts
+``max_events`` and is counted in ``ExactStats.overflow``.
 """
 
 from __future__ import annotations
