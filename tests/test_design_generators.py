@@ -84,3 +84,64 @@ def test_design_per_generator_from_a_sweep_file(tmp_path, capsys):
     both = g.pivot_table(index=["step_size", "double_support"], columns="generator",
                          values="robustness")  # fmt: skip
     assert (both.preview - both.linear_mpc).abs().max() > 0.05  # the generator acts
+
+
+def test_the_comparison_files_stabilisers_are_read():
+    """The full comparison sweeps the stabiliser too (issue 28): the design reads its
+    controller axis (one design per generator and stabiliser); the quick one has none."""
+    from zmpjax.optimize.design import controllers_from_sweep
+
+    full = SWEEPS / "generator_comparison.yaml"
+    assert (
+        controllers_from_sweep(full)
+        == yaml.safe_load(full.read_text())["grid"]["controller"]["values"]
+    )
+    assert controllers_from_sweep(SWEEPS / "quick" / "generator_comparison.yaml") == []
+
+
+@pytest.mark.parametrize(
+    "extra, fragment",
+    [
+        (["--controller", "nope"], "nope"),
+        (["--controller", "lqr,combined", "--max-step-length", "0.2"], "combined stabiliser only"),
+    ],
+)
+def test_bad_controller_is_one_line(extra, fragment, tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(yaml.safe_dump(SWEEP))
+    argv = [
+        "design",
+        str(sweep),
+        "--level",
+        "0.5",
+        "--generator",
+        "preview",
+        "--out",
+        str(tmp_path),
+    ]
+    assert main([*argv, *extra]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and "\n" not in err, err
+    assert not (tmp_path / "gaits.parquet").exists()
+
+
+@pytest.mark.slow
+def test_design_per_stabiliser(tmp_path, capsys):
+    """One design per stabiliser: the LQR alone holds less than the combined controller
+    (thesis §2.2: no ZMP-limit force once the push leaves the LQR basin; its single-support
+    bound m ω / K_d, tests/test_stabiliser_axis.py), so on the same gaits its robustness is
+    never above the combined one's, and its rows say which stabiliser they are."""
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(yaml.safe_dump(SWEEP))
+    out = tmp_path / "out"
+    argv = ["design", str(sweep), "--level", "0.5", "--rounds", "0", "--generator", "preview"]
+    assert main([*argv, "--controller", "combined,lqr", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    g = pd.read_parquet(out / "gaits.parquet")
+    assert sorted(set(g.controller)) == ["combined", "lqr"] and set(g.generator) == {"preview"}
+    both = g.pivot_table(index=["step_size", "double_support"], columns="controller",
+                         values="robustness")  # fmt: skip
+    assert len(both) == 12 and (both.lqr <= both.combined + 0.01).all(), both
+    assert (both.lqr < both.combined - 0.05).any(), both  # the LQR alone is weaker somewhere
+    for c in ("combined", "lqr"):
+        assert f"stabiliser {c}" in text and (out / f"pareto_preview_{c}.png").is_file()

@@ -1,12 +1,16 @@
-"""``zmpjax design CONFIG|SWEEP (--level RHO | --push P) [--generator NAME ...] [--speed
+"""``zmpjax design CONFIG|SWEEP (--level RHO | --push P) [--generator NAME ...]
+[--controller NAME ...] [--speed
 MIN,MAX] [--max-step-length L[,L...] [--max-steps N] [--min-step-time S]] [--out DIR]``: a
 thin shell over :func:`zmpjax.optimize.design.design` (one generator),
 :func:`~zmpjax.optimize.design.design_generators` (several) and, with a step-length
 limit axis, :func:`zmpjax.optimize.design_stepping.design_stepping` (one design per
 ℓ_max, 0 the fixed footholds; issue 32), with its table, Pareto plot(s) and parquet of
-the evaluated gaits. A robustness sweep file in place of CONFIG gives the robot, the
-generators, the box and its stepping axes
+the evaluated gaits; several stabilisers (``--controller``, or a sweep file's
+``controller`` axis) give one design per generator and stabiliser. A robustness sweep
+file in place of CONFIG gives the robot, the generators, the stabilisers, the box and its
+stepping axes
 (:func:`~zmpjax.optimize.design.from_sweep`,
+:func:`~zmpjax.optimize.design.controllers_from_sweep`,
 :func:`~zmpjax.optimize.design_stepping.stepping_from_sweep`); the command line's
 options win."""
 
@@ -41,6 +45,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=[],
         metavar="NAME[,NAME...]",
         help="pattern generator(s) to design for (repeatable; one design each)",
+    )
+    d.add_argument(
+        "--controller",
+        action="append",
+        default=[],
+        metavar="NAME[,NAME...]",
+        help="cart stabiliser(s) to design with (repeatable; one design each; default: the "
+        "sweep file's controller axis, else the config's, combined)",
     )
     d.add_argument(
         "--max-step-length",
@@ -81,7 +93,13 @@ def _pair(text: str, name: str) -> tuple[float, float]:
 
 def _design(args: argparse.Namespace) -> int:
     from zmpjax.config import load_config, read_yaml
-    from zmpjax.optimize.design import AXES, check_request, design_generators, from_sweep
+    from zmpjax.optimize.design import (
+        AXES,
+        check_request,
+        controllers_from_sweep,
+        design_generators,
+        from_sweep,
+    )
     from zmpjax.optimize.design_stepping import (
         check_stepping,
         design_stepping,
@@ -99,6 +117,7 @@ def _design(args: argparse.Namespace) -> int:
     if args.rounds < 0:
         raise ValueError(f"--rounds {args.rounds}: must be >= 0")
     generators = [g.strip() for text in args.generator for g in text.split(",") if g.strip()]
+    controllers = [c.strip() for text in args.controller for c in text.split(",") if c.strip()]
     if any(v is not None for v in (args.max_step_length, args.max_steps, args.min_step_time)):
         n = 1 if args.max_steps is None else args.max_steps  # one line before any work
         check_stepping(_lengths(args.max_step_length) or [0.0], n, args.min_step_time)
@@ -108,6 +127,7 @@ def _design(args: argparse.Namespace) -> int:
         config, from_file, swept = from_sweep(args.config)
         box = {**swept, **box}
         generators = generators or from_file
+        controllers = controllers or controllers_from_sweep(args.config)
         swept_steps = stepping_from_sweep(args.config)
     else:
         config = load_config(args.config)
@@ -122,9 +142,24 @@ def _design(args: argparse.Namespace) -> int:
         rounds=args.rounds,
         log=lambda m: print(m, file=sys.stderr),
     )
+    controllers = list(dict.fromkeys(controllers))
+    if len(controllers) == 1:
+        config = {**config, "controller": controllers[0]}
+    if steps is not None and len(controllers) > 1:
+        raise ValueError(
+            "--controller: step adjustment runs with the combined stabiliser only; "
+            "give one --controller with --max-step-length"
+        )
     if steps is None:  # no step-length axis: the designs as before issue 32
-        results = design_generators(config, generators, **kwargs)
-        tags, files = {g: {} for g in results}, {g: g for g in results}
+        results, tags, files = {}, {}, {}
+        for c in controllers if len(controllers) > 1 else [None]:
+            per = design_generators(config if c is None else {**config, "controller": c},
+                                    generators, **kwargs)  # fmt: skip
+            for g, r in per.items():
+                key = g if c is None else f"{g}, stabiliser {c}"
+                results[key] = r
+                files[key] = g if c is None else f"{g}_{c}"
+                tags[key] = dict(generator=g) if c is None else dict(generator=g, controller=c)
     else:
         results, tags, files = {}, {}, {}
         lengths, n, dt = steps
@@ -142,11 +177,7 @@ def _design(args: argparse.Namespace) -> int:
     import pandas as pd
 
     several = len(results) > 1
-    gaits = pd.concat([r.gaits.assign(generator=g) for g, r in results.items()], ignore_index=True)
-    if steps is not None:
-        gaits = pd.concat(
-            [r.gaits.assign(**tags[k]) for k, r in results.items()], ignore_index=True
-        )
+    gaits = pd.concat([r.gaits.assign(**tags[k]) for k, r in results.items()], ignore_index=True)
     (gaits if several else next(iter(results.values())).gaits).to_parquet(
         args.out / "gaits.parquet", index=False
     )

@@ -24,7 +24,8 @@ once per generator (a static parameter: one compile each) on the same box, and
 :func:`from_sweep` reads a robustness sweep file (``sweeps/generator_comparison.yaml``)
 as the request's robot: its config and fixed values, its ``generator`` axis and the
 ranges of its walking axes as the box, so one sweep file gives both the maps and the
-design.
+design; its ``controller`` axis (the stabilisers, :func:`controllers_from_sweep`) gives
+one design per stabiliser too.
 
 With step adjustment (issue 32: ``max_steps`` > 0 in ``config``;
 :mod:`zmpjax.optimize.design_stepping` runs one design per step-length limit) the gaits
@@ -296,6 +297,15 @@ def from_sweep(path) -> tuple[dict, list[str], dict]:
             box[a] = (float(fixed[a]), float(fixed[a]))
     config.pop("generator", None)
     return config, generators, box
+
+
+def controllers_from_sweep(path) -> list[str]:
+    """The stabilisers of a sweep file's ``grid.controller`` axis (issue 28: the generator
+    comparison sweeps ``controller: [combined, lqr]``); [] without that axis (its fixed
+    ``controller``, if any, is in :func:`from_sweep`'s config)."""
+    grid = dict((read_yaml(path) or {}).get("grid") or {})
+    rule = grid.get("controller")
+    return [str(c) for c in rule.get("values", [])] if isinstance(rule, dict) else []
 
 
 def _verify(config, best, level, push, corner) -> np.ndarray:
