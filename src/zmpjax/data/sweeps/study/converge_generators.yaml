@@ -11,6 +11,10 @@
 # none: robustness 0.33-0.58); robustness vs 0.78 ms: 5 ms within 0.0050 (the thesis
 # generators, 1.0050 vs 1.0000) and 0.0016 (linear_mpc), 1 ms within 2.1e-6, inside issue
 # 27's 0.01.
+# With `--set controller=lqr` (the comparison's second stabiliser), 2026-12-25: stable
+# identical for all 30 at 5, 1 and 0.78 ms (none stable: robustness 0.67-0.85 for the four
+# thesis/paper/DCM generators, 0-0.16 for linear_mpc); robustness vs 0.78 ms: 5 ms within
+# 0.0168 (outside 0.01), 1 ms within 0.0016 (inside; the comparison's step).
 name: converge_generators
 scenario: cart_walking_robustness
 config: ../../configs/atlas_cart.yaml
