@@ -91,39 +91,55 @@ def plain_fn(p):
     return dict(stable=m["stable"], n_failed=m["n_failed"])
 
 
+def _verdicts(fn, frame, tile, **fixed):
+    res = jax.device_get(tiled(fn, tile)(batch_params(frame, **fixed)))
+    return {k: np.asarray(v) for k, v in res.items()}
+
+
 def cmd_grid(args) -> None:
+    """Exact vs plain 0.25 ms (``--plain`` dataset) and plain 0.125 ms (computed here) on
+    the gaits where plain 5 ms and 0.25 ms disagree plus ``--others`` seeded ones (all 420
+    with ``--others -1``); plain 5 ms on the whole grid, in this process."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    frame = grid_frame().sort_values(["step_time", "double_support"]).reset_index(drop=True)
-    run = tiled(exact_fn, args.tile)
-    for R in args.R:
-        path = out / f"exact_R{R:g}.parquet"
-        if not path.exists():
-            params = batch_params(frame, preview_R=R)
-            t0, c0 = time.perf_counter(), time.process_time()
-            res = jax.device_get(run(params))
-            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-            df = frame.copy()
-            for k, v in res.items():
-                df[k] = np.asarray(v)
-            df.to_parquet(path)
-            print(f"R {R:g}: exact grid {wall:.0f} s wall, {cpu:.0f} s CPU (with compile)")
-        df = pd.read_parquet(path)
+    frame = grid_frame()
+    for R, folder in zip(args.R, args.plain, strict=True):
+        parts = sorted(Path(folder).glob("part-*.parquet"))
+        p25 = pd.concat([pd.read_parquet(f, columns=[*AXES, "stable"]) for f in parts])
+        p25 = p25.rename(columns={"stable": "p0.25"})
+        df = frame.merge(p25, on=list(AXES))
+        df["p5"] = _verdicts(plain_fn, df, args.tile, preview_R=R)["stable"]
+        moved = df[df.p5 != df["p0.25"]]
+        rest = df.drop(moved.index)
+        n_other = len(rest) if args.others < 0 else args.others
+        sub = pd.concat([moved, rest.sample(n_other, random_state=0)])
+        sub = sub.sort_values(["step_time", "double_support"]).reset_index(drop=True)
+        t0, c0 = time.perf_counter(), time.process_time()
+        ex = _verdicts(exact_fn, sub, args.tile, preview_R=R)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        for k, v in ex.items():
+            sub[f"exact_{k}" if k == "stable" else k] = v
+        sub["p0.125"] = _verdicts(plain_fn, sub, args.tile, preview_R=R, sim_substeps=40)["stable"]
+        sub.to_parquet(out / f"exact_R{R:g}.parquet")
+        print(f"R {R:g}: plain 5 ms = 0.25 ms on {int((df.p5 == df['p0.25']).sum())}/{len(df)}")
         print(
-            f"R {R:g}: exact stable {int(df.stable.sum())}/{len(df)}; events per gait "
-            f"median {df.events.median():.0f}, max per run {int(df.max_events.max())}; "
-            f"overflowing intervals {int(df.overflow.sum())} (gaits with any: "
-            f"{int((df.overflow > 0).sum())})"
+            f"  exact on {len(sub)} gaits ({len(moved)} where 5 ms != 0.25 ms, {n_other} others): "
+            f"{wall:.0f} s wall, {cpu:.0f} s CPU with compile"
         )
-        for label, folder in (s.split("=", 1) for s in args.plain or ()):
-            if f"R{R:g}" not in folder and f"R{R}" not in folder:
-                continue
-            plain = pd.read_parquet(folder)[[*AXES, "stable"]]
-            m = df.merge(plain, on=list(AXES), suffixes=("", "_plain"))
-            same = m.stable == m.stable_plain
-            print(f"   vs plain {label} ({folder}): {int(same.sum())}/{len(m)} equal verdicts")
-            if (~same).any():
-                print(m.loc[~same, [*AXES, "stable", "stable_plain", "worst_zmp_margin"]])
+        for ref in ("p0.25", "p0.125", "p5"):
+            same = sub.exact_stable == sub[ref]
+            on_moved = int(same[sub.p5 != sub["p0.25"]].sum())
+            print(
+                f"  exact = plain {ref} ms: {int(same.sum())}/{len(sub)} ({on_moved}/{len(moved)} moved)"
+            )
+        print(f"  plain 0.25 = 0.125 ms: {int((sub['p0.25'] == sub['p0.125']).sum())}/{len(sub)}")
+        print(
+            f"  events per gait median {sub.events.median():.0f}, max per run "
+            f"{int(sub.max_events.max())}; overflowing intervals {int(sub.overflow.sum())} "
+            f"in {int((sub.overflow > 0).sum())} gaits"
+        )
+        cols = [*AXES, "p5", "p0.25", "p0.125", "exact_stable", "overflow"]
+        print(sub.loc[(sub.exact_stable != sub["p0.25"]) | (sub.p5 != sub["p0.25"]), cols])
 
 
 def _timed(fn, params):
@@ -167,8 +183,9 @@ def main() -> None:
     g = sub.add_parser("grid")
     g.add_argument("--out", default="/tmp/bench_cart_exact")
     g.add_argument("--R", type=float, nargs="+", default=[1e-6, 3e-3])
-    g.add_argument("--plain", nargs="*", help="LABEL=DIR of plain-rollout datasets")
-    g.add_argument("--tile", type=int, default=32)
+    g.add_argument("--plain", nargs="+", required=True, help="plain 0.25 ms dataset per R")
+    g.add_argument("--others", type=int, default=16)
+    g.add_argument("--tile", type=int, default=8)
     c = sub.add_parser("cost")
     c.add_argument("--gaits", type=int, default=32)
     v = sub.add_parser("converge")
