@@ -17,6 +17,7 @@ Three measurements, each one sub-command:
     python benchmarks/bench_cart_exact.py grid --out /tmp/exact --plain 0.25ms=/tmp/p20
     python benchmarks/bench_cart_exact.py cost --gaits 32
     python benchmarks/bench_cart_exact.py converge
+    python benchmarks/bench_cart_exact.py --smoke      # tiny, seconds (tests)
 """
 
 from __future__ import annotations
@@ -177,9 +178,21 @@ def cmd_converge(args) -> None:
         print(rows.to_string(float_format=lambda v: f"{v:.3e}"))
 
 
+def cmd_smoke(args) -> None:
+    """The test suite's tiny mode (tests/test_benchmarks_smoke.py): ``converge`` on the first
+    gait with tests/test_cart_exact.py's runs and steps (the same programs, so the
+    persistent compilation cache serves both)."""
+    from zmpjax.testing.exact_check import GAITS, compare_runs
+
+    rows = compare_runs(GAITS[0], n_runs=6, subs=(10, 20, 40), seed=0)
+    print(GAITS[0])
+    print(rows.to_string(float_format=lambda v: f"{v:.3e}"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
+    ap.add_argument("--smoke", action="store_true", help="tiny: one gait's converge (tests)")
+    sub = ap.add_subparsers(dest="cmd", required=False)
     g = sub.add_parser("grid")
     g.add_argument("--out", default="/tmp/bench_cart_exact")
     g.add_argument("--R", type=float, nargs="+", default=[1e-6, 3e-3])
@@ -191,6 +204,10 @@ def main() -> None:
     v = sub.add_parser("converge")
     v.add_argument("--runs", type=int, default=6)
     args = ap.parse_args()
+    if args.smoke:
+        return cmd_smoke(args)
+    if args.cmd is None:
+        ap.error("a sub-command: grid, cost or converge (or --smoke)")
     dict(grid=cmd_grid, cost=cmd_cost, converge=cmd_converge)[args.cmd](args)
 
 
