@@ -48,9 +48,11 @@ from zmpjax.gait.sagittal import (
     REGIONS,
     Region,
     WalkingPattern,
+    half_cosine,
     pattern_duration,
     slot_samples,
     step_table,
+    transfer_progress,
 )
 from zmpjax.params import category_names
 
@@ -155,16 +157,10 @@ def frontal_pattern(
     last = jnp.sum(durations > 0)
     at = slot_samples(k, starts[:-1], durations, fractions, dt)
     j = at.slot
-    start, duration, fraction = starts[j], durations[j], fractions[j]
-    tau = t - start
-    ss = (1.0 - fraction) * duration
-    # x 1/(f T) per slot: the values of the per-slot loop this replaced, where XLA turned the
-    # division by a per-configuration scalar into that product (1 ulp from a division)
-    inv = (1.0 / jnp.maximum(fractions * durations, 1e-12))[j]
-    s = jnp.clip((tau - ss) * inv, 0.0, 1.0)
     a, b = index[j], index[j] + 1
     ya, yb = centre[a], centre[b]
-    p = jnp.where(at.transfer, ya + (yb - ya) * (1 - jnp.cos(jnp.pi * s)) / 2, ya)
+    s = transfer_progress(t, j, starts, durations, fractions)
+    p = jnp.where(at.transfer, half_cosine(ya, yb, s), ya)
     zmp = jnp.where(at.in_step, p, centre[last])
     # support: the stance foothold, or the hull of both footholds in a transfer
     lo = jnp.where(at.transfer, jnp.minimum(low[a], low[b]), low[a])

@@ -107,6 +107,22 @@ def slot_samples(k: Array, starts: Array, durations: Array, fractions: Array, dt
     return SlotSamples(slot, inside, pick(transfer), pick(second), jnp.any(transfer, axis=0))
 
 
+def transfer_progress(t: Array, slot: Array, starts: Array, durations: Array, fractions: Array):
+    """Progress s in [0, 1] through its slot's transfer of each sample at time t (n,) [s]
+    (0 before the transfer, 1 after it), ``slot`` (n,) its :class:`SlotSamples` slot."""
+    tau = t - starts[slot]
+    ss = (1.0 - fractions[slot]) * durations[slot]
+    # x 1/(f T) per slot: as XLA computed the per-slot loop this replaced (its division by a
+    # per-configuration scalar became that product), 1 ulp from a division
+    inv = (1.0 / jnp.maximum(fractions * durations, 1e-12))[slot]
+    return jnp.clip((tau - ss) * inv, 0.0, 1.0)
+
+
+def half_cosine(a: Array, b: Array, s: Array) -> Array:
+    """The transfer's desired ZMP from a to b at progress s: a + (b − a)(1 − cos πs)/2."""
+    return a + (b - a) * (1 - jnp.cos(jnp.pi * s)) / 2
+
+
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class WalkingPattern:
@@ -207,15 +223,9 @@ def walking_pattern(
     # each sample's slot; the settle phase and beyond stand on the last foothold
     at = slot_samples(k, starts[:-1], durations, fractions, dt)
     j = at.slot
-    start, duration, fraction = starts[j], durations[j], fractions[j]
-    tau = t - start
-    ss = (1.0 - fraction) * duration
-    # x 1/(f T) per slot: the values of the per-slot loop this replaced, where XLA turned the
-    # division by a per-configuration scalar into that product (1 ulp from a division)
-    inv = (1.0 / jnp.maximum(fractions * durations, 1e-12))[j]
-    s = jnp.clip((tau - ss) * inv, 0.0, 1.0)
     Fa, Fb = footholds[j], footholds[j + 1]
-    p = jnp.where(at.transfer, Fa + (Fb - Fa) * (1 - jnp.cos(jnp.pi * s)) / 2, Fa)
+    s = transfer_progress(t, j, starts, durations, fractions)
+    p = jnp.where(at.transfer, half_cosine(Fa, Fb, s), Fa)
     last = footholds[-1]
     zmp = jnp.where(at.in_step, p, last)
     # support hull: both feet in a transfer (either walking direction)
