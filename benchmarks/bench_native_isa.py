@@ -20,6 +20,7 @@ The ``dual`` backend is timed in the same repeats as the reference (``qp1``, ``q
 
     python benchmarks/bench_native_isa.py --variants new:avx512 new:avx2 old:avx2 \\
         --old 3229e92 --repeats 5 [--batch 1024 --devices 2]
+    python benchmarks/bench_native_isa.py --smoke   # the flags of each variant, no build
 """
 
 from __future__ import annotations
@@ -121,7 +122,16 @@ def main() -> None:
     ap.add_argument("--batch", type=int, default=0, help="also runB at this batch")
     ap.add_argument("--devices", type=int, default=2)
     ap.add_argument("--no-run", action="store_true", help="kernels only (no 2 s runs)")
+    ap.add_argument(
+        "--smoke", action="store_true", help="the variants' flags only, no build (tests)"
+    )
     a = ap.parse_args()
+    if a.smoke:  # tests/test_benchmarks_smoke.py: seconds; a build takes 25-100 s
+        for v in a.variants:
+            tree, isa = v.split(":")
+            src = _sources(a.old if tree == "old" else "new")
+            print(f"{v}: g++ {' '.join(_flags(isa, tree, src))}")
+        return
     import jax
 
     jax.config.update("jax_num_cpu_devices", a.devices)
