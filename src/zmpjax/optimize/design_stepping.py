@@ -25,10 +25,13 @@ from __future__ import annotations
 import numpy as np
 
 from zmpjax.config import ConfigError, read_yaml
+from zmpjax.control.stepping import Stepping
 from zmpjax.optimize.design import design
+from zmpjax.params import declared
 
 STEPPING_KEYS = ("max_steps", "max_step_length", "min_step_time")
 MAX_STEPS = 1  # the report's and sweeps/table_2_2_stepping.yaml's capture steps
+_DECLARED = {p.name: p for p in declared(Stepping)}  # the ranges the checks below name
 
 
 def check_stepping(lengths, max_steps: int, min_step_time: float | None) -> list[float]:
@@ -37,19 +40,26 @@ def check_stepping(lengths, max_steps: int, min_step_time: float | None) -> list
     ``min_step_time`` outside 0.01…5 s (the declared ranges of :class:`Stepping`).
     ``max_steps`` 0 gives [0.0]: the one fixed-foothold design."""
     values = list(dict.fromkeys(float(v) for v in lengths))
+    length, steps, dt = (_DECLARED[k] for k in ("max_step_length", "max_steps", "min_step_time"))
     if not values:
         raise ValueError("--max-step-length: give at least one value [m] (0: fixed footholds)")
-    for v in values:
-        if not np.isfinite(v) or not 0 <= v <= 2.0:
+    for v in values:  # 0 is allowed here: the fixed-foothold design
+        if not np.isfinite(v) or not 0 <= v <= length.high:
             raise ValueError(
-                f"--max-step-length {v:g}: need 0 <= value <= 2 m (0: fixed footholds)"
+                f"--max-step-length {v:g}: need 0 <= value <= {length.high:g} m "
+                "(0: fixed footholds)"
             )
-    if int(max_steps) != max_steps or not 0 <= max_steps <= 4:
-        raise ValueError(f"--max-steps {max_steps}: need an integer 0..4 (0: fixed footholds)")
+    if int(max_steps) != max_steps or not steps.low <= max_steps <= steps.high:
+        raise ValueError(
+            f"--max-steps {max_steps}: need an integer {steps.low:g}..{steps.high:g} "
+            "(0: fixed footholds)"
+        )
     if min_step_time is not None and not (
-        np.isfinite(min_step_time) and 0.01 <= min_step_time <= 5
+        np.isfinite(min_step_time) and dt.low <= min_step_time <= dt.high
     ):
-        raise ValueError(f"--min-step-time {min_step_time:g}: need 0.01 <= value <= 5 s")
+        raise ValueError(
+            f"--min-step-time {min_step_time:g}: need {dt.low:g} <= value <= {dt.high:g} s"
+        )
     return [0.0] if max_steps == 0 else values  # N = 0: every limit is the fixed walk
 
 
