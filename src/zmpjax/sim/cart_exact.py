@@ -58,7 +58,7 @@ from zmpjax.batching import batch_max
 from zmpjax.control.combined import CombinedLaw, allowed_band
 from zmpjax.control.lqr import extremes_from
 from zmpjax.sim.cart import Pushes, PushOutcome
-from zmpjax.sim.push_test import PushPlan, PushSetup, push_metrics, push_plan
+from zmpjax.sim.push_test import PushPlan, push_metrics, push_plan, setup_of
 
 LQR, UPPER, LOWER, SLIDE = 0, 1, 2, 3  # mode codes
 # basin excess [m] an LQR lane must pass to leave: on the basin's boundary (where a lane
@@ -350,22 +350,7 @@ def exact_setup(p, pattern_on, r: Array, final_rot: tuple[Array, Array], **searc
     out, stats = rollout_exact(
         plan.law, (ref.states[0, 0], ref.states[0, 1]), ref, Pushes(kick, at, end), **search
     )
-    setup = PushSetup(
-        pattern=plan.pattern,
-        sim_pattern=plan.pattern,
-        reference=ref.states,
-        planned_zmp=plan.planned,
-        planned_error=plan.planned_error,
-        planned_margin=plan.planned_margin,
-        generator_failures=plan.generator_failures,
-        t_kick=plan.t_kick,
-        kick_valid=plan.kick_valid,
-        impulse=plan.impulse,
-        rot_half_width=r,
-        final_lower=final_rot[0],
-        final_upper=final_rot[1],
-        outcome=out,
-    )
+    setup = setup_of(plan, out, r, final_rot, sim_pattern=plan.pattern, reference=ref.states)
     return setup, stats
 
 

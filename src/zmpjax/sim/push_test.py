@@ -272,12 +272,25 @@ def pushed_runs(
     dv = plan.impulse / p.model.mass
     kick = jnp.concatenate([jnp.full(n_imp, dv), jnp.full(n_imp, -dv), jnp.zeros(1)])
     kick_at = jnp.concatenate([plan.kick_index, plan.kick_index, jnp.full(1, -1, jnp.int32)])
-    ref = plan.ref
     out = plan.run(p.model, Pushes(kick, kick_at, plan.end_index), record=record)
+    return setup_of(plan, out, rot_half_width, final_rot)
+
+
+def setup_of(
+    plan: PushPlan,
+    outcome: PushOutcome,
+    rot_half_width,
+    final_rot,
+    sim_pattern=None,
+    reference=None,
+) -> PushSetup:
+    """The :class:`PushSetup` of a plan's runs ``outcome``: the plan's simulation grid and
+    reference unless given (``sim_pattern``, ``reference`` (n, 3): another rollout's grid,
+    :mod:`zmpjax.sim.cart_exact`'s generator grid)."""
     return PushSetup(
         pattern=plan.pattern,
-        sim_pattern=plan.sim_pattern,
-        reference=ref,
+        sim_pattern=plan.sim_pattern if sim_pattern is None else sim_pattern,
+        reference=plan.ref if reference is None else reference,
         planned_zmp=plan.planned,
         planned_error=plan.planned_error,
         planned_margin=plan.planned_margin,
@@ -288,7 +301,7 @@ def pushed_runs(
         rot_half_width=rot_half_width,
         final_lower=final_rot[0],
         final_upper=final_rot[1],
-        outcome=out,
+        outcome=outcome,
     )
 
 
