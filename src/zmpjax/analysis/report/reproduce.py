@@ -3,11 +3,14 @@
 The parts are imported here, statically, in the report's order: thesis
 chapter 2 (:mod:`.chapter2`), then :data:`LATER_PARTS` — chapter 3, pose
 optimisation, the predictive generator, the frontal plane, the robustness maps
-(:data:`PARTS` names them). Each part is a
-function ``section(out, *, quick, quiet, tiny=False) -> Section`` that runs its
-sweeps into ``OUT/data/<name>`` (resumable), draws its figures from the data
-and judges its claims; ``tiny`` is for tests (seconds, not minutes). The
-report is written to ``OUT/report.md`` and a self-contained ``OUT/report.html``.
+(:data:`PARTS` names them). A part declared as data (:class:`.pipeline.Part`:
+its sweeps per grid tier, measures, figures, claims) has its sweeps planned with
+every other declared part's and run first, each distinct sweep once, then is built
+(:mod:`.runner`); a part not yet declared so is a function
+``section(out, *, quick, quiet, tiny=False) -> Section`` that runs its sweeps into
+``OUT/data/<name>`` (resumable), draws its figures and judges its claims itself.
+``tiny`` is for tests (seconds, not minutes). The report is written to
+``OUT/report.md`` and a self-contained ``OUT/report.html``.
 
 With ``progress`` every long step (each part, each sweep in it, the rendering)
 names itself on stderr when it starts and says how long it took
@@ -16,9 +19,7 @@ names itself on stderr when it starts and says how long it took
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 from zmpjax._version import __version__
@@ -32,9 +33,16 @@ from zmpjax.analysis.report import (
     robustness,
     stepping,
 )
-from zmpjax.analysis.report.claims import Section
 from zmpjax.analysis.report.render import write_report
-from zmpjax.analysis.report.steps import STEPS, TURNS, step
+from zmpjax.analysis.report.runner import (  # noqa: F401 (COST, run_part, run_parts: tests)
+    COST,
+    PartRun,
+    name_of,
+    run_part,
+    run_parts,
+    run_pipeline,
+)
+from zmpjax.analysis.report.steps import STEPS, step
 from zmpjax.analysis.report.sweeps import use_sweeps
 
 PARTS = {  # the report's parts by name, in the report's order (``--part NAME``)
@@ -51,23 +59,6 @@ LATER_PARTS = tuple(PARTS.values())[1:]
 TIERS = {False: "Full", True: "Quick (coarse grids)"}
 
 
-COST = (
-    "chapter3",
-    "generator_comparison",
-    "chapter2",
-    "pose",
-    "stepping",
-    "robustness",
-    "predictive",
-    "frontal",
-)
-"""The parts, longest first: the order they are handed to workers (longest processing time
-first). Part times of the quick run from empty caches on 2 idle cores (2026-12-25, stop
-38's code): chapter3 228 s, generator_comparison 148, chapter2 136, pose 114, stepping
-102, robustness 100, predictive 76, frontal 43; in this order two workers end at 485 s
-by that count, against 503 s for the order before (the two new parts first, unlisted)."""
-
-
 def reproduce(
     out: str | Path = "results/reproduce",
     quick: bool = False,
@@ -79,6 +70,8 @@ def reproduce(
     tiny: bool = False,
     parts: tuple[str, ...] | None = None,
     jobs: int = 1,
+    scheduler: str | None = None,
+    local_cluster: int | None = None,
 ) -> Path:
     """Run every part of the report into ``out``; return the path of ``report.md``.
 
@@ -92,7 +85,8 @@ def reproduce(
     runs the whole pipeline, its verdicts mean nothing). ``parts``: names of
     :data:`PARTS` to run (default all; ValueError naming the known ones).
     ``jobs``: parts run at once, each in its own process (:func:`run_parts`); 1: one
-    after the other in this process.
+    after the other in this process. ``scheduler`` (a Dask address) or ``local_cluster``
+    (N local workers): the sweeps of the parts declared as data run their chunks there.
     """
     unknown = sorted(set(parts or ()) - set(PARTS))
     if unknown:
@@ -105,93 +99,15 @@ def reproduce(
         sections = [f for name, f in PARTS.items() if name != "chapter2"]
     todo = [*([chapter2.section] if parts is None or "chapter2" in parts else []), *sections]
     if parts is not None:
-        todo = [f for f in todo if _name(f) in parts]
-    how = PartRun(out, quick, quiet, tiny, sweeps, sweep_root, progress)
+        todo = [f for f in todo if name_of(f) in parts]
+    how = PartRun(out, quick, quiet, tiny, sweeps, sweep_root, progress, scheduler, local_cluster)
     was, STEPS.enabled = STEPS.enabled, progress
     try:
         with use_sweeps(sweep_root):
-            done = run_parts(todo, how, jobs)
+            done = run_pipeline(todo, how, jobs)
             return _render(out, quick, tiny, done, t0)
     finally:
         STEPS.enabled = was
-
-
-def _name(part) -> str:
-    return part.__module__.rsplit(".", 1)[-1]
-
-
-@dataclass(frozen=True)
-class PartRun:
-    """How every part of one report runs (the arguments of :func:`reproduce`)."""
-
-    out: Path
-    quick: bool
-    quiet: bool
-    tiny: bool = False
-    sweeps: str | Path | None = None  # chapter 2's sweep folder (tests)
-    root: str | Path | None = None  # the sweep folder in use (:func:`.sweeps.use_sweeps`)
-    progress: bool = False
-
-
-def run_part(part, how: PartRun, worker: bool = False) -> tuple[Section, float]:
-    """One part (in this process, or a worker's: it then computes under the report's
-    :data:`.steps.TURNS`, so that a timing can have the machine alone): its section and
-    wall seconds."""
-    STEPS.enabled = how.progress
-    if worker:
-        TURNS.attach(Path(how.out))
-    kwargs: dict = dict(quick=how.quick, quiet=how.quiet)
-    if part is chapter2.section:
-        kwargs["sweeps"] = how.sweeps
-    if how.tiny:
-        kwargs["tiny"] = True
-    t0 = time.perf_counter()
-    try:
-        with use_sweeps(how.root), step(f"part {_name(part)}"):
-            section = part(how.out, **kwargs)
-    finally:
-        TURNS.detach()
-    return section, time.perf_counter() - t0
-
-
-def run_parts(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
-    """Each part's (section, seconds), in ``todo``'s order.
-
-    With ``jobs`` > 1 the parts run in that many worker processes (spawned: JAX is not
-    fork-safe), longest first (:data:`COST`): XLA compiles a function on one core, and
-    the report is mostly compilation, so two parts compiling at once use both cores.
-    Every part writes its own datasets and figures, and each worker has this process's
-    CPU devices (``JAX_NUM_CPU_DEVICES`` in its environment: JAX reads it when the worker
-    imports it), so the datasets are those of a run in one process. Progress is the step
-    lines (each part, each sweep); the sweeps' bars are off.
-    """
-    if jobs == 1 or len(todo) <= 1:
-        return [run_part(part, how) for part in todo]
-    import concurrent.futures
-    import multiprocessing
-    import os
-
-    import jax
-
-    # a part not in COST (a new one) goes first
-    order = sorted(todo, key=lambda f: COST.index(_name(f)) if _name(f) in COST else -1)
-    how = dataclasses.replace(how, quiet=True)  # two progress bars would garble a terminal
-    pool = concurrent.futures.ProcessPoolExecutor(
-        max_workers=min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn")
-    )
-    was = os.environ.get("JAX_NUM_CPU_DEVICES")
-    os.environ["JAX_NUM_CPU_DEVICES"] = str(len(jax.devices("cpu")))
-    try:
-        futures = {part: pool.submit(run_part, part, how, True) for part in order}
-        return [futures[part].result() for part in todo]
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-        for lock in (".turns.lock", ".quiet.lock"):  # the workers' (steps.Turns)
-            (Path(how.out) / lock).unlink(missing_ok=True)
-        if was is None:
-            os.environ.pop("JAX_NUM_CPU_DEVICES", None)
-        else:
-            os.environ["JAX_NUM_CPU_DEVICES"] = was
 
 
 def _render(out: Path, quick: bool, tiny: bool, done, t0: float) -> Path:

@@ -26,7 +26,7 @@ from zmpjax.analysis.bounds_table import format_levels
 from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.report.claims import ClaimSpec, Section
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.analysis.walking_figures import FIG_2_9
 from zmpjax.optimize.design import pareto_front
 from zmpjax.scenarios import get_scenario
@@ -36,10 +36,10 @@ from zmpjax.sweep.execute import run_one
 TITLE = "Beyond the thesis: how much push each gait takes"
 NAMES = {"standard": "table_2_2_robustness", "thesis-matching": "table_2_2_robustness_thesis"}
 LEVELS = (0.5, 0.8, 0.9, 0.95, 0.99, 1.0)
-# tiny (tests, CI): short walks at the binary test's 5 ms step, for time (the 1 ms default
-# converges the first failure, issue 27; a tiny report's numbers are not the thesis's)
+# tiny (tests, CI): the record-mode profile's walk is as short as the tiny sweeps'
+# (sweeps/tiny/table_2_2_robustness*.yaml), at the binary test's 5 ms step
 TINY_FIXED = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, sim_substeps=1)
-TINY_GRID = dict(
+TINY_GRID = dict(  # the grid of the tiny files (stepping's tiny sweep reads it too)
     com_height={"values": [0.5, 0.9]},
     step_size={"values": [0.2, 0.4]},
     step_time={"values": [0.6, 1.0]},
@@ -70,12 +70,27 @@ SUGGESTED_GAIT = ClaimSpec(
 )
 
 
-def profile_figure(figs: Path, gait: dict) -> tuple[list[Path], dict]:
+def profile(data, build) -> dict:
+    """Measure: the largest survivable push per push time of Fig. 2.9a's gait (the
+    scenario's record mode) and its weakest moment (``weakest``: time, sign, value, phase,
+    push [kg m/s], largest)."""
+    gait = dict(FIG_2_9) if build.tier != "tiny" else dict(FIG_2_9, **TINY_FIXED)
+    prof = run_one(get_scenario("cart_walking_robustness"), gait, record=True)["sagittal"]
+    t, valid = np.asarray(prof["t"]), np.asarray(prof["valid"], bool)
+    rob, phase = np.asarray(prof["robustness"]), np.asarray(prof["phase"])
+    w = np.unravel_index(np.argmin(np.where(valid, rob, np.inf)), rob.shape)
+    weakest = dict(time=float(t[w[1]]), sign=1 - 2 * int(w[0]), value=float(rob[w]))
+    weakest["phase"] = PHASES[int(phase[w[1]])]
+    weakest["push"] = weakest["value"] * float(prof["ss_impulse"])
+    weakest["largest"] = float(np.max(np.where(valid, rob, -np.inf)))
+    return dict(gait=gait, profile=prof, weakest=weakest)
+
+
+def profile_figure(data, facts, figs: Path) -> list[Path]:
     """Largest survivable push vs push time of one gait (record mode), weakest moment marked."""
     import matplotlib.pyplot as plt
 
-    sc = get_scenario("cart_walking_robustness")
-    prof = run_one(sc, gait, record=True)["sagittal"]
+    prof, gait, weakest = facts["profile"], facts["gait"], facts["weakest"]
     t, valid = np.asarray(prof["t"]), np.asarray(prof["valid"], bool)
     rob, phase = np.asarray(prof["robustness"]), np.asarray(prof["phase"])
     fig, ax = plt.subplots(figsize=(10, 4.2), constrained_layout=True)
@@ -86,9 +101,6 @@ def profile_figure(figs: Path, gait: dict) -> tuple[list[Path], dict]:
                 ax.axvspan(tt - 0.025, tt + 0.025, color="tab:gray", alpha=0.12, lw=0)
     ax.plot(t[valid], rob[0, valid], ".-", color="tab:blue", label="forward push (+)")
     ax.plot(t[valid], rob[1, valid], ".-", color="tab:orange", label="backward push (−)")
-    w = np.unravel_index(np.argmin(np.where(valid, rob, np.inf)), rob.shape)
-    weakest = dict(time=float(t[w[1]]), sign=1 - 2 * int(w[0]), value=float(rob[w]))
-    weakest["phase"] = PHASES[int(phase[w[1]])]
     ax.plot(weakest["time"], weakest["value"], "r*", ms=14, label="weakest moment")
     ax.axhline(0.99, color="k", ls="--", lw=1, label="thesis test (0.99)")
     ax.set_xlabel("push time t [s] (gray: double support)")
@@ -100,9 +112,7 @@ def profile_figure(figs: Path, gait: dict) -> tuple[list[Path], dict]:
         fontsize=9,
     )
     ax.legend(fontsize=8, loc="upper right")
-    weakest["push"] = weakest["value"] * float(prof["ss_impulse"])
-    weakest["largest"] = float(np.max(np.where(valid, rob, -np.inf)))
-    return save_figure(fig, figs, "robustness_profile_fig_2_9a"), weakest
+    return save_figure(fig, figs, "robustness_profile_fig_2_9a")
 
 
 def robustness_maps(df: pd.DataFrame, figs: Path, tuning: str) -> list[Path]:
@@ -118,9 +128,15 @@ def robustness_maps(df: pd.DataFrame, figs: Path, tuning: str) -> list[Path]:
     )
 
 
-def pareto_figure(fronts: dict, figs: Path) -> list[Path]:
+def maps_figure(data, facts, figs: Path) -> list[Path]:
+    """The robustness maps of both tunings (:func:`robustness_maps`)."""
+    return [p for tuning, df in facts["gaits"].items() for p in robustness_maps(df, figs, tuning)]
+
+
+def pareto_figure(data, facts, figs: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
+    fronts = facts["fronts"]
     fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
     for (tuning, (df, front)), color in zip(fronts.items(), ("tab:blue", "tab:red")):
         ax.scatter(df.speed, df.robustness, s=4, color=color, alpha=0.25)
@@ -133,29 +149,35 @@ def pareto_figure(fronts: dict, figs: Path) -> list[Path]:
     return save_figure(fig, figs, "robustness_pareto")
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The robustness part (module docstring)."""
-    out = Path(out)
-    figs = out / "figures"
-    data, images, tables, fronts = {}, [], {}, {}
-    for tuning, name in NAMES.items():
-        if tiny:
-            fixed = dict(TINY_FIXED, preview_R=3e-3 if tuning != "standard" else 1e-6)
-            sweep = tiny_sweep("table_2_2_robustness", out, fixed, TINY_GRID)
-            sweep = sweep.rename(sweep.with_name(f"{name}_tiny.yaml"))
-        else:
-            sweep = sweep_dir(quick) / f"{name}.yaml"
-        _, df = run_dataset(sweep, out / "data" / name, quiet)
-        df = df.assign(speed=3.6 * df.step_size / df.step_time)
-        data[tuning] = df
-        images += robustness_maps(df, figs, tuning)
-        tables[f"Table 2.2 box per robustness level ρ, {tuning} tuning"] = format_levels(df, LEVELS)
-        fronts[tuning] = (df, pareto_front(df))
-    images += pareto_figure(fronts, figs)
-    gait = dict(FIG_2_9) if not tiny else dict(FIG_2_9, **TINY_FIXED)
-    profile, weakest = profile_figure(figs, gait)
-    std = data["standard"]
-    n_above = int((std.robustness > HIGHER_PUSHES.thresholds["level"]).sum())
+def gaits(data, build) -> dict:
+    """Measure: each tuning's gaits with their speed [km/h], its Pareto front, the gaits above
+    the worst single-support push (``n_above``, standard tuning) and the weakest suggested
+    gait's robustness (``suggested``: per tuning; ``suggested_min``)."""
+    dfs = {
+        t: data[n].assign(speed=3.6 * data[n].step_size / data[n].step_time)
+        for t, n in NAMES.items()
+    }
+    std = dfs["standard"]
+    sug = {}
+    for tuning, df in dfs.items():
+        pick = np.isclose(df.double_support, 0.5) & (df.speed <= 2.5 + 1e-9)
+        sug[tuning] = df[pick].robustness.min() if pick.any() else np.nan
+    return dict(
+        gaits=dfs,
+        fronts={t: (df, pareto_front(df)) for t, df in dfs.items()},
+        n_above=int((std.robustness > HIGHER_PUSHES.thresholds["level"]).sum()),
+        suggested=sug,
+        suggested_min=float(np.nanmin(list(sug.values()))),
+    )
+
+
+def write(data, facts, images, build) -> Section:
+    """Judge :data:`HIGHER_PUSHES` and :data:`SUGGESTED_GAIT`; the tables and text."""
+    std, weakest, n_above = facts["gaits"]["standard"], facts["weakest"], facts["n_above"]
+    tables = {
+        f"Table 2.2 box per robustness level ρ, {tuning} tuning": format_levels(df, LEVELS)
+        for tuning, df in facts["gaits"].items()
+    }
     phases = ", ".join(
         f"{name} {int(k)}" for name, k in std.weakest_phase.astype(str).value_counts().items()
     )
@@ -170,29 +192,27 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         f"{weakest['time']:.2f} s ({weakest['phase']}, sign {weakest['sign']:+d}: "
         f"{weakest['value']:.3f} × m ω r = {weakest['push']:.1f} kg m/s)."
     )
-    claims = [HIGHER_PUSHES.judge(dict(n_above=n_above), ours, tuple(profile) + tuple(images))]
-    sug = {}
-    for tuning, df in data.items():
-        pick = np.isclose(df.double_support, 0.5) & (df.speed <= 2.5 + 1e-9)
-        sug[tuning] = df[pick].robustness.min() if pick.any() else np.nan
-    facts = dict(suggested_min=float(np.nanmin(list(sug.values()))))
+    shown = (*images["profile"], *images["maps"], *images["pareto"])
+    claims = [HIGHER_PUSHES.judge(dict(n_above=n_above), ours, shown)]
     ours = "; ".join(
         f"{t}: weakest suggested gait (f_DS 50 %, ≤ 2.5 km/h) takes {v:.3f} × m ω r"
-        for t, v in sug.items()
+        for t, v in facts["suggested"].items()
     )
-    claims.append(SUGGESTED_GAIT.judge(facts, ours + "."))
-    front = fronts["standard"][1]
+    claims.append(SUGGESTED_GAIT.judge(dict(suggested_min=facts["suggested_min"]), ours + "."))
+    front = facts["fronts"]["standard"][1]
     tables["Speed–robustness Pareto front, standard tuning (grid points)"] = _front_table(front)
-    intro = (
-        "For every push slot (every 0.05 s) and sign, the first failing impulse from below "
-        "under the binary test's rule: a scan from 0 in steps of 0.1 × m ω r, then bisection of "
-        "the first failing interval to 0.5 % of the value or 0.002 × m ω r, at a 1 ms "
-        "simulation step (the binary test's 5 ms overstates it by up to 2 %; issue 27, "
-        "docs/robustness.md). robustness = its least value / m ω r (every push up to it "
-        "survives); robustness ≥ 0.99 is the thesis's test. Survival is not monotone in the "
-        "push: narrow failing bands under the symmetric basin are counted in `pockets`."
-    )
-    return Section(TITLE, claims, tables, intro)
+    return Section(TITLE, claims, tables, INTRO)
+
+
+INTRO = (
+    "For every push slot (every 0.05 s) and sign, the first failing impulse from below "
+    "under the binary test's rule: a scan from 0 in steps of 0.1 × m ω r, then bisection of "
+    "the first failing interval to 0.5 % of the value or 0.002 × m ω r, at a 1 ms "
+    "simulation step (the binary test's 5 ms overstates it by up to 2 %; issue 27, "
+    "docs/robustness.md). robustness = its least value / m ω r (every push up to it "
+    "survives); robustness ≥ 0.99 is the thesis's test. Survival is not monotone in the "
+    "push: narrow failing bands under the symmetric basin are counted in `pockets`."
+)
 
 
 def _front_table(front: pd.DataFrame) -> str:
@@ -201,3 +221,14 @@ def _front_table(front: pd.DataFrame) -> str:
     for row in front[cols].itertuples(False):
         lines.append("| " + " | ".join(f"{v:.4g}" for v in row) + " |")
     return "\n".join(lines) + "\n"
+
+
+PART = Part(
+    name="robustness",
+    sweeps={name: name for name in NAMES.values()},  # sweeps/{,quick/,tiny/}<name>.yaml
+    measures=(gaits, profile),
+    figures={"profile": profile_figure, "maps": maps_figure, "pareto": pareto_figure},
+    claims=(HIGHER_PUSHES, SUGGESTED_GAIT),
+    write=write,
+)
+section = PART.section

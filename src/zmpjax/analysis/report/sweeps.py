@@ -49,8 +49,16 @@ def use_sweeps(root: str | Path | None) -> Iterator[None]:
 
 def sweep_dir(quick: bool) -> Path:
     """The folder of the sweep files: ``sweeps/`` or ``sweeps/quick/`` with ``quick``."""
+    return tier_dir("quick" if quick else "full")
+
+
+def tier_dir(tier: str) -> Path:
+    """The folder of a grid tier's sweep files: ``sweeps/`` (``full``), ``sweeps/quick/``
+    or ``sweeps/tiny/`` (two values an axis and short walks: an installation check)."""
+    if tier not in ("full", "quick", "tiny"):
+        raise ValueError(f"grid tier {tier!r}: expected full, quick or tiny")
     root = _ROOT[-1]
-    return root / "quick" if quick else root
+    return root if tier == "full" else root / tier
 
 
 def run_dataset(sweep: Path, folder: Path, quiet: bool) -> tuple[Path, pd.DataFrame]:

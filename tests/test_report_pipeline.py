@@ -1,0 +1,105 @@
+"""The report as a pipeline (issue 29, point 3): parts declared as data, every part's sweeps
+planned first, identical sweeps (same scenario, constants and grid, whatever their file's
+name, comments or chunk size) computed once whichever parts read them, then each part
+measured and written. Toy sweeps (toy_oscillator, 4 runs a sweep): seconds."""
+
+import pickle
+
+import pandas as pd
+import pytest
+
+from zmpjax.analysis.report import robustness
+from zmpjax.analysis.report.claims import ClaimSpec, Section
+from zmpjax.analysis.report.pipeline import Part, part_of, plan_sweeps
+from zmpjax.analysis.report.runner import PartRun, run_pipeline
+from zmpjax.analysis.report.sweeps import tier_dir, use_sweeps
+from zmpjax.sweep.engine import run_sweep
+from zmpjax.sweep.storage import load
+from zmpjax.testing import toy_scenario  # noqa: F401  (registers toy_oscillator)
+
+SWEEP = """\
+# {comment}
+name: {name}
+scenario: toy_oscillator
+fixed: {{x0: {x0}, t_end: 0.5}}
+grid:
+  omega: {{values: [1.0, 2.0]}}
+  zeta: {{values: [0.0, 0.2]}}
+chunk: {chunk}
+"""
+ROWS = dict(a=("first", 0.5, 2), b=("the same sweep again", 0.5, 4), c=("another x0", 0.25, 2))
+
+
+def _tiers(root):
+    for tier in ("quick", "tiny"):
+        (root / tier).mkdir(parents=True)
+        for name, (comment, x0, chunk) in ROWS.items():
+            text = SWEEP.format(comment=comment, name=f"toy_{name}", x0=x0, chunk=chunk)
+            (root / tier / f"toy_{name}.yaml").write_text(text)
+    return root
+
+
+def _rows(data, how):
+    return {f"rows_{name}": len(df) for name, df in data.items()}
+
+
+def _write(data, facts, images, how):
+    claim = RUNS.judge(facts, repr(sorted(data)))
+    return Section(f"toy {sorted(data)}", [claim], {k: str(v) for k, v in facts.items()})
+
+
+RUNS = ClaimSpec(
+    "toy", "every dataset has 4 rows", {"rows": 4}, lambda f, t: set(f.values()) == {t["rows"]}
+)
+FIRST = Part("toy_first", {"a": "toy_a"}, (_rows,), {}, (RUNS,), _write)
+SECOND = Part("toy_second", {"b": "toy_b", "c": "toy_c"}, (_rows,), {}, (RUNS,), _write)
+
+
+def test_identical_sweeps_are_planned_once_under_the_first_readers_name(tmp_path):
+    with use_sweeps(_tiers(tmp_path / "sweeps")):
+        assert tier_dir("tiny") == tmp_path / "sweeps" / "tiny"
+        plan = plan_sweeps([FIRST, SECOND], tmp_path / "out", "tiny")
+    data = tmp_path / "out" / "data"
+    assert [(p.name, f.name) for p, f in plan.runs] == [("toy_a.yaml", "a"), ("toy_c.yaml", "c")]
+    assert plan.uses == {
+        "toy_first": {"a": data / "a"},
+        "toy_second": {"b": data / "a", "c": data / "c"},
+    }
+
+
+def test_the_runner_computes_each_sweep_once_and_builds_every_part(tmp_path, capfd):
+    root = _tiers(tmp_path / "sweeps")
+    how = PartRun(tmp_path / "out", quick=True, quiet=True, tiny=True, root=root, progress=True)
+
+    def legacy(out, *, quick, quiet, tiny=False):
+        return Section("legacy", [], {"tiny": str(tiny)})
+
+    done = run_pipeline([FIRST.section, legacy, SECOND.section], how, jobs=1)
+    err = capfd.readouterr().err
+    assert [s.title for s, _ in done] == ["toy ['a']", "legacy", "toy ['b', 'c']"]
+    assert err.count("sweep toy_a ...") == 1 and err.count("sweep toy_c ...") == 1
+    assert "sweep toy_b" not in err  # the same sweep as toy_a: not run again
+    assert sorted(p.name for p in (tmp_path / "out" / "data").iterdir()) == ["a", "c"]
+    assert done[2][0].tables == {"rows_b": "4", "rows_c": "4"}
+    assert done[0][0].claims[0].agrees and done[2][0].claims[0].agrees
+    # the datasets are those of the engine run on each file alone
+    for name in ("b", "c"):
+        alone = load(run_sweep(root / "tiny" / f"toy_{name}.yaml", tmp_path / name))
+        got = load(tmp_path / "out" / "data" / ("a" if name == "b" else name))
+        pd.testing.assert_frame_equal(got, alone, check_exact=True)
+    assert set(done[0][0].timings) == {"measures", "figures", "sweeps"}
+    assert done[1][0].tables == {"tiny": "True"}
+
+
+def test_a_declared_part_travels_to_a_worker_by_reference():
+    """A worker process gets the part its module declares (claim checks are lambdas)."""
+    assert part_of(robustness.section) is robustness.PART
+    assert pickle.loads(pickle.dumps(robustness.PART)) is robustness.PART
+    assert part_of(lambda out: None) is None
+
+
+@pytest.mark.parametrize("tier", ["quick", "tiny"])
+def test_a_declared_parts_sweep_files_exist_in_every_tier(tier):
+    for path in robustness.PART.sweep_files(tier).values():
+        assert path.is_file(), path
+        assert path.parent.name == tier
