@@ -38,7 +38,7 @@ from zmpjax.scenarios.cart_robustness import (  # noqa: E402
     robustness_static_sizes,
 )
 from zmpjax.sim.planes import frontal_plane, sagittal_plane  # noqa: E402
-from zmpjax.sim.robustness import resolution  # noqa: E402
+from zmpjax.sim.robustness_search import resolution  # noqa: E402
 from zmpjax.testing.push_scan import plain_scan, seeded_walks  # noqa: E402
 
 STEP, N_SCAN, REF_SUBSTEPS = 0.002, 1000, 20

@@ -19,7 +19,7 @@ from zmpjax.scenarios.cart_robustness import (
     robustness_params,
     robustness_static_sizes,
 )
-from zmpjax.sim.robustness import resolution
+from zmpjax.sim.robustness_search import resolution
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 

@@ -22,7 +22,7 @@ import pytest
 
 from zmpjax.scenarios.cart_robustness import robustness_static_sizes
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
-from zmpjax.sim.robustness import resolution
+from zmpjax.sim.robustness_search import resolution
 from zmpjax.testing.push_scan import plain_scan, seeded_walks
 
 STEP = 0.002  # scan resolution, x P (issue 27)

@@ -75,7 +75,7 @@ PLANE_METRICS = {
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True)
 class RobustnessTest:
-    """The search for the first failure from below (:func:`zmpjax.sim.robustness.first_failure`);
+    """The search for the first failure from below (:func:`zmpjax.sim.robustness_search.first_failure`);
     sweep columns ``robustness_<field>``. Resolution: ``rel_tol`` × the value or ``tol``,
     whichever is finer (issue 27)."""
 

@@ -14,10 +14,11 @@ How (each lever measured in benchmarks/RESULTS.md):
   than t = 0: the slots come in N_GROUPS consecutive groups, and a group's runs
   start together at its first push sample from the unpushed state there (one
   recorded unpushed run; the margin of the earlier samples carries over), in the
-  binary test's own loop over the reference from there on. (A first version ran
-  each slot from its own push sample, two slots per lane: fewer samples, but the
-  per-lane reference gathers made every sample ~3× dearer on the CPU than the
-  shared reference of the binary loop; measured in benchmarks/RESULTS.md);
+  binary test's own loop over the reference from there on; the groups run one
+  after the other in one loop over them, so the program holds one rollout, not one
+  per group (compile ~2× shorter, issue 26). (A first version ran each slot from
+  its own push sample: the per-lane reference gathers made every sample ~3×
+  dearer than the shared reference of the binary loop);
 * the search (:func:`first_failure`, issue 27) looks for the first failure from
   below: a scan from 0 in steps of ``robustness_scan_step`` (the binary test's
   impulse_scale one of its points), then bisection of the first failing interval to
@@ -58,6 +59,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from zmpjax.control.zmp_limit import omega
@@ -65,6 +67,7 @@ from zmpjax.gait.sagittal import first_sample
 from zmpjax.params import category_names
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
+from zmpjax.sim.robustness_search import first_failure, pockets
 from zmpjax.sim.stepping import (
     capture_interval,
     step_reach,
@@ -87,7 +90,6 @@ class Phase(IntEnum):
 
 PHASES = category_names(Phase)
 BOUND_SAFETY = 1.05  # the bracket's upper end: this × the capture-point bound (+0.02 P)
-MAX_EVALUATIONS = 200  # a safety cap; the scan and bisection end far earlier
 N_GROUPS = 8  # slot groups sharing a start sample (lane_failures)
 
 
@@ -127,30 +129,42 @@ def groups(n_impulses: int, n_groups: int = N_GROUPS) -> list[range]:
     return [range(cuts[g], cuts[g + 1]) for g in range(n_groups) if cuts[g + 1] > cuts[g]]
 
 
-def windows(p, plan: PushPlan, nom: Nominal, timeline=None) -> list[tuple]:
-    """Per slot group: (first push sample w0, the reference from w0 on (``p.windows``
-    samples, the last one repeated past the end), the nominal state and margin at w0,
-    the step timeline over the same samples (None without step adjustment))."""
-    ref = plan.reference
-    n = ref.states.shape[0]
-    out = []
-    for g, length in zip(groups(plan.kick_index.shape[0]), p.windows):
-        w0 = plan.kick_index[g.start]
-        idx = jnp.clip(w0 + jnp.arange(length), 0, n - 1)
-        # every per-sample array of the stabiliser's reference (its band, if it has one)
-        window = jax.tree_util.tree_map(lambda a, i=idx: a[i], ref)
-        tl = None if timeline is None else jax.tree_util.tree_map(lambda a, i=idx: a[i], timeline)
-        out.append((w0, window, (nom.x[w0], nom.v[w0]), nom.pre_margin[w0], tl))
-    return out
+class Windows(NamedTuple):
+    """The slot groups of :func:`lane_failures`, stacked (leading axis G, the groups)."""
+
+    w0: Array  # (G,) the group's first push sample
+    x0: tuple[Array, Array]  # (G,) the unpushed state there (x [m], ẋ [m/s])
+    pre: Array  # (G,) the unpushed run's least ZMP margin before w0 [m]
+    slots: Array  # (G, S) the group's slots, padded by repeating its last one (static)
+    real: Array  # (G, S) bool: a slot of the group, not padding (static)
+    length: int  # samples of every group's window (the longest group's, ``max(p.windows)``)
+
+
+def windows(p, plan: PushPlan, nom: Nominal) -> Windows:
+    """The slot groups (:func:`groups`) stacked; each group's window of the reference,
+    the ``length`` samples from its w0, is gathered in :func:`lane_failures`' loop."""
+    gs = groups(plan.kick_index.shape[0])
+    size = max(len(g) for g in gs)
+    slots = np.array([[g[min(i, len(g) - 1)] for i in range(size)] for g in gs])
+    real = np.array([[i < len(g) for i in range(size)] for g in gs])
+    w0 = plan.kick_index[np.array([g.start for g in gs])]
+    return Windows(w0, (nom.x[w0], nom.v[w0]), nom.pre_margin[w0], slots, real, max(p.windows))
+
+
+def _window(tree, w0: Array, length: int, n: int):
+    """Every (n, ...) array of ``tree`` on the ``length`` samples from ``w0``."""
+    idx = jnp.clip(w0 + jnp.arange(length), 0, n - 1)
+    return jax.tree_util.tree_map(lambda a: a[idx], tree)
 
 
 def lane_failures(
     p,
     plan: PushPlan,
-    wins: list,
+    wins: Windows,
     final_rot: tuple[Array, Array],
     dv: Array,
     r: Array | None = None,
+    timeline=None,
 ) -> Array:
     """(2, n_impulses) bool: the run pushed by ``dv`` [m/s] (2, n_impulses), signed,
     row 0 the positive pushes, at each slot fails; slots after the walk never fail.
@@ -159,30 +173,37 @@ def lane_failures(
     together at its first push sample w0 from the unpushed state there, each kicked
     at its own sample, in the binary test's own loop (:func:`zmpjax.sim.cart.rollout`)
     over the reference window from w0 (:func:`windows`); the margin of the samples
-    before w0 is the unpushed run's. With step adjustment (:func:`stepping_of`) the
-    runs are :func:`zmpjax.sim.stepping.stepping_rollout`'s, judged by its rule
-    (r: the RoT half-width [m] of a foot placed by a step).
+    before w0 is the unpushed run's. One ``lax.map`` over the groups (each its own
+    trip count). With step adjustment (:func:`stepping_of`) the runs are
+    :func:`zmpjax.sim.stepping.stepping_rollout`'s over the step ``timeline``, judged
+    by its rule (r: the RoT half-width [m] of a foot placed by a step).
     """
     steps = stepping_of(p)
-    fails = []
-    for g, (w0, window, x0, pre, tl) in zip(groups(plan.kick_index.shape[0]), wins):
-        slots = jnp.arange(g.start, g.stop)
+    n = plan.reference.states.shape[0]
+
+    def group(args):
+        w0, x0, x0_dot, pre, slots = args
         at = plan.kick_index[slots] - w0
         kicks = Pushes(
             jnp.concatenate([dv[0, slots], dv[1, slots]]),
             jnp.concatenate([at, at]),
             plan.end_index - w0,
         )
+        window = _window(plan.reference, w0, wins.length, n)
         if steps is None:
-            out = plan.run(p.model, kicks, x0=x0, reference=window)
+            out = plan.run(p.model, kicks, x0=(x0, x0_dot), reference=window)
             margin = jnp.minimum(out.min_margin, pre)
-            failed = _failed(margin, out.x_end, out.x_dot_end, final_rot)
-        else:
-            out = stepping_rollout(plan.law, steps, p.model, plan.h, x0, window, tl, r, kicks)
-            out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
-            failed = stepping_failed(out, steps, final_rot, plan.law.inv_omega)
-        fails.append(failed.reshape(2, -1))
-    return jnp.concatenate(fails, axis=1) & plan.kick_valid[None, :]
+            return _failed(margin, out.x_end, out.x_dot_end, final_rot)
+        tl = _window(timeline, w0, wins.length, n)
+        out = stepping_rollout(plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks)
+        out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
+        return stepping_failed(out, steps, final_rot, plan.law.inv_omega)
+
+    xs = (wins.w0, *wins.x0, wins.pre, jnp.asarray(wins.slots))
+    failed = jax.lax.map(group, xs)  # (G, 2 S)
+    g_n, size = wins.slots.shape
+    failed = failed.reshape(g_n, 2, size).transpose(1, 0, 2)[:, wins.real]  # (2, n_impulses)
+    return failed & plan.kick_valid[None, :]
 
 
 def capture_bound(p, plan: PushPlan, nom: Nominal) -> Array:
@@ -219,11 +240,11 @@ def _prepare(p, plane):
     if steps is not None:
         w = omega(p.model.com_height, p.model.gravity)
         timeline = step_timeline(plan.sim_pattern, jnp.exp(-w * plan.h))
-    wins = windows(p, plan, nom, timeline)
+    wins = windows(p, plan, nom)
 
     def fails(a):  # a: scalar or (2, n_imp) in units of P
         dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))
-        return lane_failures(p, plan, wins, final_rot, dv, r)
+        return lane_failures(p, plan, wins, final_rot, dv, r, timeline)
 
     bound = capture_bound(p, plan, nom)
     if steps is not None:
@@ -231,93 +252,6 @@ def _prepare(p, plane):
     hi0 = BOUND_SAFETY * bound + 0.02
     valid = jnp.broadcast_to(plan.kick_valid, hi0.shape)
     return plan, nom, fails, jnp.where(valid, hi0, jnp.inf), valid
-
-
-def resolution(lo: Array, rel: Array, tol: Array) -> Array:
-    """The search's resolution [x P] at a lower end ``lo``: ``rel`` x the value or
-    ``tol``, whichever is finer, never below ``tol``/20 (for a first failure near 0)."""
-    return jnp.maximum(jnp.minimum(rel * lo, tol), tol / 20)
-
-
-class Search(NamedTuple):
-    """The result of :func:`first_failure` (``lo``, ``hi`` of the lanes' shape; the
-    rest (2, n_impulses))."""
-
-    lo: Array  # largest size with every evaluated push up to it surviving [x P]
-    hi: Array  # least failing size found (the bracket's top where none failed)
-    seen: Array  # a failure was found
-    last: Array  # the lanes failing at ``hi`` (the scalar search's weakest slots)
-    f_min: Array  # per lane: the least evaluated size that failed (inf: none)
-    s_max: Array  # per lane: the largest evaluated size that survived (0: none)
-    evaluations: Array  # () evaluations of ``fails``
-
-
-def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
-    """The first failure from below (issue 27): a scan from 0, then bisection.
-
-    ``fails(a)`` -> (2, n_impulses) bool: the run of each slot and sign pushed by
-    ``a`` [x P] (a scalar, or per lane (2, n_impulses)) fails. ``top``: (2,
-    n_impulses) the bracket's upper end per lane (inf: no slot). ``per_lane``
-    (static): every lane searched on its own (the record mode), else the least
-    over all lanes (one scalar; a size fails if any lane fails).
-
-    The scan visits ``step``, 2 ``step``, … up to ``scale`` (the binary test's
-    size, always one of its points), then ``scale`` + ``step``, … up to the top; the
-    first failing interval is then bisected to :func:`resolution`. So the answer
-    depends on ``scale`` only within the resolution and never trusts survival
-    above a failure: ``lo`` is a size that
-    every evaluated push up to it survived. A pocket narrower than ``step``
-    between two scanned sizes is not seen (measured against dense scans:
-    tests/test_robustness_scan.py). One evaluation of every lane per iteration.
-    """
-    n = top.shape
-    if per_lane:
-        valid = jnp.isfinite(top)
-        top = jnp.where(valid, jnp.maximum(top, scale), 0.0)
-        lo0, scanning0 = jnp.zeros(n), valid
-        any_lane = lambda f: f  # noqa: E731
-    else:
-        top = jnp.maximum(jnp.min(top), scale)
-        lo0, scanning0 = jnp.zeros(()), jnp.ones((), bool)
-        any_lane = jnp.any
-
-    def nxt(lo):
-        a = jnp.where(lo < scale, jnp.minimum(lo + step, scale), lo + step)
-        return jnp.minimum(a, top)
-
-    def done(lo, hi, scanning):
-        return jnp.where(scanning, lo >= top, hi - lo <= resolution(lo, rel, tol))
-
-    def cond(c):
-        return jnp.any(~done(*c[:3])) & (c[-1] < MAX_EVALUATIONS)
-
-    def body(c):
-        lo, hi, scanning, last, f_min, s_max, it = c
-        live = ~done(lo, hi, scanning)
-        a = jnp.where(scanning, nxt(lo), 0.5 * (lo + hi))
-        f = fails(a)
-        bad = any_lane(f) & live
-        a_lane = jnp.broadcast_to(a, n)
-        live_lane = jnp.broadcast_to(live, n)
-        return (
-            jnp.where(live & ~bad, a, lo),
-            jnp.where(bad, a, hi),
-            scanning & ~bad,
-            jnp.where(jnp.broadcast_to(bad, n), f, last),
-            jnp.where(live_lane & f, jnp.minimum(f_min, a_lane), f_min),
-            jnp.where(live_lane & ~f, jnp.maximum(s_max, a_lane), s_max),
-            it + 1,
-        )
-
-    init = (lo0, top + 0.0, scanning0, jnp.zeros(n, bool), jnp.full(n, jnp.inf), jnp.zeros(n), 0)
-    lo, hi, scanning, last, f_min, s_max, it = jax.lax.while_loop(cond, body, init)
-    seen = ~scanning & (hi > lo) if per_lane else ~scanning
-    return Search(lo, hi, seen, last, f_min, s_max, jnp.asarray(it, jnp.int32))
-
-
-def _pockets(s: Search, valid: Array) -> Array:
-    """() int: lanes where an evaluated push survived above an evaluated failing one."""
-    return jnp.sum(valid & (s.s_max > s.f_min)).astype(jnp.int32)
 
 
 def robustness_metrics(p, plane) -> dict[str, Array]:
@@ -361,7 +295,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
         robustness_capped=~s.seen & ~nom.failed,
         ss_impulse=plan.ss_impulse,
         worst_zmp_margin=nom.margin,
-        pockets=_pockets(s, valid),
+        pockets=pockets(s, valid),
         evaluations=s.evaluations,
     )
 
