@@ -8,7 +8,7 @@ import pickle
 import pandas as pd
 import pytest
 
-from zmpjax.analysis.report import robustness
+from zmpjax.analysis.report import frontal, robustness
 from zmpjax.analysis.report.claims import ClaimSpec, Section
 from zmpjax.analysis.report.pipeline import Part, part_of, plan_sweeps
 from zmpjax.analysis.report.runner import PartRun, run_pipeline
@@ -91,15 +91,21 @@ def test_the_runner_computes_each_sweep_once_and_builds_every_part(tmp_path, cap
     assert done[1][0].tables == {"tiny": "True"}
 
 
-def test_a_declared_part_travels_to_a_worker_by_reference():
+DECLARED = [robustness, frontal]
+
+
+@pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])
+def test_a_declared_part_travels_to_a_worker_by_reference(module):
     """A worker process gets the part its module declares (claim checks are lambdas)."""
-    assert part_of(robustness.section) is robustness.PART
-    assert pickle.loads(pickle.dumps(robustness.PART)) is robustness.PART
+    assert part_of(module.section) is module.PART
+    assert pickle.loads(pickle.dumps(module.PART)) is module.PART
+    assert pickle.loads(pickle.dumps(module.section)).__self__ is module.PART
     assert part_of(lambda out: None) is None
 
 
-@pytest.mark.parametrize("tier", ["quick", "tiny"])
-def test_a_declared_parts_sweep_files_exist_in_every_tier(tier):
-    for path in robustness.PART.sweep_files(tier).values():
-        assert path.is_file(), path
-        assert path.parent.name == tier
+@pytest.mark.parametrize("tier", ["full", "quick", "tiny"])
+@pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])
+def test_a_declared_parts_sweep_files_exist_in_every_tier(module, tier):
+    files = module.PART.sweep_files(tier)
+    assert files and all(path.is_file() for path in files.values()), files
+    assert all(path.parent.name == {"full": "sweeps"}.get(tier, tier) for path in files.values())

@@ -26,8 +26,8 @@ from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.report.claims import ClaimSpec, Section, frac
 from zmpjax.analysis.report.frontal_checks import THESIS_R, check_batch, columns
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.analysis.report.render import markdown
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
 from zmpjax.scenarios import cart_frontal as cf
 from zmpjax.sim.push_test import FAILURE_MODES, run_failures
 from zmpjax.sweep.engine import run_batch
@@ -43,9 +43,6 @@ PLANES = {
 # time-domain figures: the default gait, and a thesis-matching gait that fails laterally
 REFERENCE_GAIT = dict(step_width=0.2, step_time=1.0)
 PUSHED_GAIT = dict(step_width=0.22, step_time=0.6, preview_R=THESIS_R)
-# tests only: a 4-configuration, short-walk version of the quick sweep
-TINY_FIXED = dict(n_steps=2, settle_time=2.0, impulse_every=0.1)
-TINY_GRID = dict(step_width={"values": [0.14, 0.3]}, step_time={"values": [0.4, 1.2]})
 
 
 def _plt():
@@ -57,22 +54,37 @@ def _plt():
 # --- time-domain figures ---------------------------------------------------------------------
 
 
-def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
-    """Lateral reference of the default gait and every pushed run of a failing gait."""
+def time_domain(data, build) -> dict:
+    """Measure: the lateral runs of :data:`REFERENCE_GAIT` and :data:`PUSHED_GAIT` (their
+    setups, metrics ``reference`` and ``pushed``, and which pushed runs failed)."""
     cols = columns([REFERENCE_GAIT, PUSHED_GAIT])
     rec = run_batch(cf.SCENARIO, cols)
     setups, metrics = rec["setup"], rec["metrics"]
+    runs = [jax.tree.map(lambda a, i=i: np.asarray(a)[i], setups) for i in range(2)]
+    m = [{k: np.asarray(v)[i].item() for k, v in metrics.items()} for i in range(2)]
+    zmp_exit, not_rec = run_failures(runs[1])
+    failed = np.asarray(zmp_exit | not_rec)[:-1]
+    return dict(
+        time_domain=dict(cols=cols, runs=runs, metrics=m, failed=failed),
+        reference=m[0],
+        pushed=m[1],
+    )
+
+
+def time_domain_figures(data, facts, figs: Path) -> list[Path]:
+    """Lateral reference of the default gait and every pushed run of a failing gait."""
+    td = facts["time_domain"]
+    cols = td["cols"]
     plt = _plt()
     h = float(cols["preview_T"][0])
-    paths, facts = [], {}
+    paths = []
     for i, (name, title) in enumerate(
         (
             ("frontal_reference", "Lateral preview reference (standard tuning)"),
             ("frontal_pushes", "Lateral pushes (thesis-matching tuning, R 3e-3)"),
         )
     ):
-        s = jax.tree.map(lambda a, i=i: np.asarray(a)[i], setups)
-        m = {k: np.asarray(v)[i].item() for k, v in metrics.items()}
+        s, m = td["runs"][i], td["metrics"][i]
         end = round(float(s.sim_pattern.end) / h) + 1
         t = np.asarray(s.sim_pattern.t)[:end]
         lo, hi = np.asarray(s.sim_pattern.lower)[:end], np.asarray(s.sim_pattern.upper)[:end]
@@ -102,10 +114,8 @@ def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
             )
             axes[1].set_ylabel("planned − desired ZMP\n[% of r_y]")
             axes[1].set_ylim(-30, 30)
-            facts["reference"] = m
         else:
-            zmp_exit, not_rec = run_failures(s)
-            failed = np.asarray(zmp_exit | not_rec)[:-1]
+            failed = td["failed"]
             valid = np.concatenate([np.asarray(s.kick_valid)] * 2)
             for ax, key, label in ((axes[0], "x", "CoM"), (axes[1], "zmp", "ZMP")):
                 runs = np.asarray(traj[key])[:end, :-1]
@@ -117,7 +127,6 @@ def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
                 ax.plot(t, np.asarray(traj[key])[:end, -1], color="k", lw=1.0, label="no push")
                 ax.set_ylim(lo.min() - 0.15, hi.max() + 0.15)
             axes[1].set_ylabel("lateral ZMP y [m]")
-            facts["pushed"] = m
         axes[0].set_ylabel("lateral position y [m]")
         axes[1].set_xlabel("time t [s]")
         axes[1].set_xlim(t[0], t[-1])
@@ -133,7 +142,7 @@ def time_domain_figures(figs: Path) -> tuple[list[Path], dict]:
             fontsize=9,
         )
         paths += save_figure(fig, figs, name)
-    return paths, facts
+    return paths
 
 
 # --- check batch: mirror symmetry and the capture-point basins --------------------------------
@@ -261,17 +270,14 @@ CONJUNCTION = ClaimSpec(
 )
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The frontal-plane part: the sweep and its maps, time-domain figures, the check batch."""
-    out = Path(out)
-    figs = out / "figures"
-    sweep = (
-        tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
-    )
-    _, df = run_dataset(sweep, out / "data" / NAME, quiet)
-    time_images, facts = time_domain_figures(figs)
-    checks = check_batch()
-    maps = stability_maps(df, figs)
+def checks(data, build) -> dict:
+    """Measure: the check batch (:func:`.frontal_checks.check_batch`) under ``checks``."""
+    return dict(checks=check_batch())
+
+
+def write(data, facts, images, build) -> Section:
+    """Judge the frontal claims on the sweep and the check batch; the tables and text."""
+    df, checks, maps, time_images = data[NAME], facts["checks"], images["maps"], images["time"]
     claims = []
 
     std = df[np.isclose(df.preview_R, 1e-6)]
@@ -349,3 +355,17 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "worst lateral single-support impulse (docs/frontal_plane.md)."
     )
     return Section(TITLE, claims, tables, intro)
+
+
+PART = Part(
+    name="frontal",
+    sweeps={NAME: NAME},  # sweeps/{,quick/,tiny/}frontal_map.yaml
+    measures=(time_domain, checks),
+    figures={
+        "time": time_domain_figures,
+        "maps": lambda data, facts, figs: stability_maps(data[NAME], figs),
+    },
+    claims=(FRONTAL_PLANE, CAPTURE_BASIN, MID_WALK_PUSH, MIRROR_SYMMETRY, CONJUNCTION),
+    write=write,
+)
+section = PART.section
