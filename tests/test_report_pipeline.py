@@ -8,7 +8,7 @@ import pickle
 import pandas as pd
 import pytest
 
-from zmpjax.analysis.report import frontal, robustness
+from zmpjax.analysis.report import frontal, generator_comparison, robustness
 from zmpjax.analysis.report.claims import ClaimSpec, Section
 from zmpjax.analysis.report.pipeline import Part, part_of, plan_sweeps
 from zmpjax.analysis.report.runner import PartRun, run_pipeline
@@ -91,7 +91,7 @@ def test_the_runner_computes_each_sweep_once_and_builds_every_part(tmp_path, cap
     assert done[1][0].tables == {"tiny": "True"}
 
 
-DECLARED = [robustness, frontal]
+DECLARED = [robustness, frontal, generator_comparison]
 
 
 @pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])

@@ -36,24 +36,14 @@ import pandas as pd
 from zmpjax.analysis.bounds_table import level_frame
 from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.report.claims import Section
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.analysis.report.render import markdown
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
 from zmpjax.sim.cart import DEFAULT_STABILISER
 
 TITLE = "Beyond the thesis: which pattern generator takes the largest push"
 NAME = "generator_comparison"
 LEVELS = (0.5, 0.9, 0.99)  # robustness levels of the boxes and of the fastest gaits
 KMH = 3.6
-# tests only: two generators (two compiles), two short walks each at a 5 ms step
-TINY_FIXED = dict(
-    n_steps=1, accel_step_time=1.5, stop_step_time=1.5, settle_time=1.5, impulse_every=0.1,
-    sim_substeps=10,
-)  # fmt: skip
-TINY_GRID = dict(
-    generator={"values": ["preview", "dcm"]},
-    step_size={"values": [0.3]},
-    double_support={"values": [0.3, 0.5]},
-)
 
 
 def _order(df: pd.DataFrame, column: str = "generator") -> list[str]:
@@ -237,19 +227,28 @@ def cost_table(df: pd.DataFrame, folder: Path) -> tuple[pd.DataFrame, dict]:
     return pd.DataFrame(rows).set_index("generator"), totals
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The generator-comparison part (module docstring)."""
-    out = Path(out)
-    figs = out / "figures"
-    sweep = (
-        tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
+def frames(data, build) -> dict:
+    """Measure: the thesis-stabiliser rows (``df``, the maps and the tables up to the
+    stabiliser table), every row (``everything``), the stabilisers, the cost totals."""
+    everything, folder = data[NAME], build.folders[NAME]
+    df = thesis_rows(everything)
+    costs, totals = cost_table(df, folder)
+    totals["rows"] = len(everything)  # the manifest's run covers every stabiliser's rows
+    constants = ("preview_T", "sim_substeps", "predictive_horizon", "zmp_bound_margin")
+    return dict(
+        everything=everything,
+        df=df,
+        kinds=stabilisers(everything),
+        costs=costs,
+        totals=totals,
+        constants={k: _constant(df, folder, k) for k in constants},
     )
-    folder, everything = run_dataset(sweep, out / "data" / NAME, quiet)
-    df = thesis_rows(everything)  # the maps and the tables up to the stabiliser table
-    names = _order(df)
-    kinds = stabilisers(everything)
-    images = plot_map(
-        df,
+
+
+def maps_figure(data, facts, figs: Path) -> list[Path]:
+    """Robustness maps, one panel per generator (least over the axes not drawn)."""
+    return plot_map(
+        facts["df"],
         x="double_support",
         y="step_size",
         panel="generator",
@@ -260,9 +259,14 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         name=f"{NAME}_maps",
         title="Robustness (× m ω r; least over the axes not drawn) per pattern generator",
     )
+
+
+def write(data, facts, images, build) -> Section:
+    """The tables and text (no claim: the thesis has one generator)."""
+    out, df, everything, kinds = build.out, facts["df"], facts["everything"], facts["kinds"]
+    names, images, sweep = _order(df), images["maps"], build.files[NAME]
+    costs, totals = facts["costs"], facts["totals"]
     png = next(p for p in images if p.suffix == ".png")
-    costs, totals = cost_table(df, folder)
-    totals["rows"] = len(everything)  # the manifest's run covers every stabiliser's rows
     tables = {
         "Robustness maps side by side, one panel per generator": (
             f"![robustness per generator]({png.relative_to(out).as_posix()})"
@@ -297,10 +301,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             "side by side."
         ),
     }
-    T, substeps, horizon, margin = (
-        _constant(df, folder, k)
-        for k in ("preview_T", "sim_substeps", "predictive_horizon", "zmp_bound_margin")
-    )
+    T, substeps, horizon, margin = facts["constants"].values()
     step_ms = 1e3 * T / substeps
     intro = (
         f"Generators {', '.join(names)} on the same gaits of one sweep file "
@@ -330,3 +331,14 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "for the DCM generator)."
     )
     return Section(TITLE, [], tables, intro)
+
+
+PART = Part(
+    name="generator_comparison",
+    sweeps={NAME: NAME},  # sweeps/{,quick/,tiny/}generator_comparison.yaml
+    measures=(frames,),
+    figures={"maps": maps_figure},
+    claims=(),
+    write=write,
+)
+section = PART.section

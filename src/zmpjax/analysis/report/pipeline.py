@@ -39,6 +39,8 @@ class Build:
 
     out: Path
     tier: str  # "full", "quick" or "tiny"
+    folders: Mapping[str, Path]  # {dataset: its folder} (a shared sweep's is its first reader's)
+    files: Mapping[str, Path]  # {dataset: the sweep file this part declares for it}
 
     @property
     def figs(self) -> Path:
@@ -81,7 +83,7 @@ class Part:
         The section's ``timings`` hold the seconds of its measures and figures."""
         from zmpjax.sweep.storage import load
 
-        how = Build(Path(out), tier)
+        how = Build(Path(out), tier, dict(folders), self.sweep_files(tier))
         data = {name: load(folder) for name, folder in folders.items()}
         t0 = time.perf_counter()
         facts: dict[str, Any] = {}
