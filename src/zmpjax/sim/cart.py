@@ -129,6 +129,7 @@ class PushOutcome:
     x_end: Array
     x_dot_end: Array
     trajectory: dict | None = None  # with record=True: (n, n_runs) "x", "x_dot", "zmp", "limit"
+    recovered: Array | None = None  # with ``settled``: (n_runs,) its verdict "recovered" held
 
 
 def rollout(
@@ -140,6 +141,7 @@ def rollout(
     reference: CartReference,
     pushes: Pushes,
     record: bool = False,
+    settled=None,
 ) -> PushOutcome:
     """Simulate n_runs pushed runs of one controller tracking one reference.
 
@@ -151,6 +153,13 @@ def rollout(
       reference: :class:`CartReference` on the n samples of the run.
       pushes: :class:`Pushes` (n_runs of them).
       record: static; also return the (n, n_runs) trajectories (for plots).
+      settled: optional ``(k, x, ẋ, margin, kicked) -> (recovered, decided)``, (n_runs,)
+        bools at each sample k (the state after the kick, the margin so far, whether the
+        run's kick has come): ``recovered`` a proof that the rest of the run survives
+        (:mod:`zmpjax.sim.recovery`), ``decided`` that its outcome is fixed (recovered,
+        failed, or past its end); both are held once true, and the loop ends when every
+        run of every configuration of the batch is decided (``recovered`` is returned;
+        the end state of a run recovered early is not set). Not with ``record``.
     """
     n_runs = pushes.kick.shape[0]
     x0 = (jnp.full(n_runs, x0[0]), jnp.full(n_runs, x0[1]))
@@ -188,14 +197,23 @@ def rollout(
         # engine orders a grid by the parameters that set a walk's length, so a batch's
         # walks end close together, zmpjax.sweep.grid)
         last = batch_max(jnp.minimum(end_index, n - 1))
+        flags = jnp.zeros((2, n_runs), bool)  # (recovered, decided), held once true
 
         def body(c):
-            k, carry = c
+            k, carry, flags = c
             ref = jax.tree_util.tree_map(lambda a: a[k], reference)
-            return k + 1, step(carry, (k, ref))[0]
+            if settled is not None:  # judged on the state after the kick, before the step
+                x, v = carry[0], carry[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
+                flags = flags | jnp.stack(settled(k, x, v, carry[3], pushes.index <= k))
+            return k + 1, step(carry, (k, ref))[0], flags
 
-        _, (_, _, _, margin, limit_steps, x_end, v_end) = jax.lax.while_loop(
-            lambda c: c[0] <= last, body, (jnp.zeros((), int), init)
+        def more(c):
+            if settled is None:
+                return c[0] <= last
+            return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
+
+        _, (_, _, _, margin, limit_steps, x_end, v_end), flags = jax.lax.while_loop(
+            more, body, (jnp.zeros((), int), init, flags)
         )
         trace = None
     return PushOutcome(
@@ -204,6 +222,7 @@ def rollout(
         x_end=x_end,
         x_dot_end=v_end,
         trajectory=trace,
+        recovered=None if settled is None or record else flags[0],
     )
 
 

@@ -185,12 +185,14 @@ class PushPlan(NamedTuple):
     end_index: Array  # () the last sample checked
     controller: object = None  # the stabiliser's init/step (zmpjax.sim.protocol.Controller)
 
-    def run(self, model, pushes: Pushes, x0=None, reference=None, record: object = False):
+    def run(self, model, pushes: Pushes, x0=None, reference=None, record=False, settled=None):
         """The stabiliser's closed loop (:func:`zmpjax.sim.cart.rollout`) from ``x0``
         (default: the reference's first state) over ``reference`` (default: all of it)."""
         x0 = (self.ref[0, 0], self.ref[0, 1]) if x0 is None else x0
         reference = self.reference if reference is None else reference
-        return rollout(self.controller, self.law, model, self.h, x0, reference, pushes, record)
+        return rollout(
+            self.controller, self.law, model, self.h, x0, reference, pushes, record, settled
+        )
 
 
 def push_plan(p, pattern_on: Callable[[Array, int], WalkingPattern], r: Array) -> PushPlan:

@@ -67,6 +67,7 @@ from zmpjax.gait.sagittal import first_sample
 from zmpjax.params import category_names
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
+from zmpjax.sim.recovery import Recovery, recovery, settled
 from zmpjax.sim.robustness_search import first_failure, pockets
 from zmpjax.sim.stepping import (
     capture_interval,
@@ -101,6 +102,8 @@ class Nominal(NamedTuple):
     pre_margin: Array  # least ZMP margin [m] of the samples before this one
     failed: Array  # () the unpushed run fails
     margin: Array  # () its least ZMP margin [m] (the binary test's worst_zmp_margin)
+    margin_at: Array  # its ZMP margin [m] at each sample (+inf past the end)
+    x_end: Array  # () its CoM [m] at the end sample
 
 
 def nominal_run(p, plan: PushPlan, final_rot: tuple[Array, Array]) -> Nominal:
@@ -115,7 +118,7 @@ def nominal_run(p, plan: PushPlan, final_rot: tuple[Array, Array]) -> Nominal:
     m = jnp.where(jnp.arange(n) <= plan.end_index, jnp.minimum(zmp - lo, hi - zmp), jnp.inf)
     pre = jnp.concatenate([jnp.full(1, jnp.inf), jax.lax.cummin(m)[:-1]])
     failed = _failed(out.min_margin[0], out.x_end[0], out.x_dot_end[0], final_rot)
-    return Nominal(x, v, pre, failed, out.min_margin[0])
+    return Nominal(x, v, pre, failed, out.min_margin[0], m, out.x_end[0])
 
 
 def _failed(margin, x_end, v_end, final_rot):
@@ -165,6 +168,7 @@ def lane_failures(
     dv: Array,
     r: Array | None = None,
     timeline=None,
+    rec: Recovery | None = None,
 ) -> Array:
     """(2, n_impulses) bool: the run pushed by ``dv`` [m/s] (2, n_impulses), signed,
     row 0 the positive pushes, at each slot fails; slots after the walk never fail.
@@ -176,7 +180,9 @@ def lane_failures(
     before w0 is the unpushed run's. One ``lax.map`` over the groups (each its own
     trip count). With step adjustment (:func:`stepping_of`) the runs are
     :func:`zmpjax.sim.stepping.stepping_rollout`'s over the step ``timeline``, judged
-    by its rule (r: the RoT half-width [m] of a foot placed by a step).
+    by its rule (r: the RoT half-width [m] of a foot placed by a step). With ``rec``
+    (:func:`zmpjax.sim.recovery.recovery`) a group's loop ends once each of its runs
+    of each configuration is failed or provably recovered (the same verdicts).
     """
     steps = stepping_of(p)
     n = plan.reference.states.shape[0]
@@ -191,9 +197,14 @@ def lane_failures(
         )
         window = _window(plan.reference, w0, wins.length, n)
         if steps is None:
-            out = plan.run(p.model, kicks, x0=(x0, x0_dot), reference=window)
+            early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
+            out = plan.run(p.model, kicks, x0=(x0, x0_dot), reference=window, settled=early)
             margin = jnp.minimum(out.min_margin, pre)
-            return _failed(margin, out.x_end, out.x_dot_end, final_rot)
+            failed = _failed(margin, out.x_end, out.x_dot_end, final_rot)
+            if rec is None:
+                return failed
+            # a recovered run's end state is not simulated: the proof stands for it
+            return jnp.where(out.recovered, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
         tl = _window(timeline, w0, wins.length, n)
         out = stepping_rollout(plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks)
         out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
@@ -241,10 +252,13 @@ def _prepare(p, plane):
         w = omega(p.model.com_height, p.model.gravity)
         timeline = step_timeline(plan.sim_pattern, jnp.exp(-w * plan.h))
     wins = windows(p, plan, nom)
+    rec = None
+    if steps is None:
+        rec = recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot)
 
     def fails(a):  # a: scalar or (2, n_imp) in units of P
         dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))
-        return lane_failures(p, plan, wins, final_rot, dv, r, timeline)
+        return lane_failures(p, plan, wins, final_rot, dv, r, timeline, rec)
 
     bound = capture_bound(p, plan, nom)
     if steps is not None:
