@@ -4,14 +4,16 @@ name, comments or chunk size) computed once whichever parts read them, then each
 measured and written. Toy sweeps (toy_oscillator, 4 runs a sweep): seconds."""
 
 import pickle
+import re
+import time
 
 import pandas as pd
 import pytest
 
-from zmpjax.analysis.report import frontal, generator_comparison, robustness
+from zmpjax.analysis.report import frontal, generator_comparison, predictive, robustness
 from zmpjax.analysis.report.claims import ClaimSpec, Section
 from zmpjax.analysis.report.pipeline import Part, part_of, plan_sweeps
-from zmpjax.analysis.report.runner import PartRun, run_pipeline
+from zmpjax.analysis.report.runner import PartRun, account, run_pipeline
 from zmpjax.analysis.report.sweeps import tier_dir, use_sweeps
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
@@ -74,7 +76,9 @@ def test_the_runner_computes_each_sweep_once_and_builds_every_part(tmp_path, cap
     def legacy(out, *, quick, quiet, tiny=False):
         return Section("legacy", [], {"tiny": str(tiny)})
 
-    done = run_pipeline([FIRST.section, legacy, SECOND.section], how, jobs=1)
+    clock, t0 = {}, time.perf_counter()
+    done = run_pipeline([FIRST.section, legacy, SECOND.section], how, jobs=1, clock=clock)
+    wall = time.perf_counter() - t0
     err = capfd.readouterr().err
     assert [s.title for s, _ in done] == ["toy ['a']", "legacy", "toy ['b', 'c']"]
     assert err.count("sweep toy_a ...") == 1 and err.count("sweep toy_c ...") == 1
@@ -89,9 +93,31 @@ def test_the_runner_computes_each_sweep_once_and_builds_every_part(tmp_path, cap
         pd.testing.assert_frame_equal(got, alone, check_exact=True)
     assert set(done[0][0].timings) == {"measures", "figures", "sweeps"}
     assert done[1][0].tables == {"tiny": "True"}
+    # the header's account: its stages add up to the whole; the sweeps are the two run once
+    assert sorted(p.name for p in clock["sweeps"]) == ["a", "c"]
+    assert 0 < clock["stage1"] + clock["stage2"] <= wall
+    text = account(["toy_first", "legacy", "toy_second"], done, clock, wall)
+    whole, s1, s2, planning = (float(x) for x in re.findall(r"(-?\d+) s(?: wall|\.| \+)", text)[:4])
+    assert abs(s1 + s2 + planning - whole) <= 1.5  # each rounded to 1 s
+    assert text.endswith("parts run whole 0 s (legacy 0 s).")
 
 
-DECLARED = [robustness, frontal, generator_comparison]
+@pytest.mark.spawns
+def test_planned_sweeps_on_a_local_dask_cluster_give_the_same_datasets(tmp_path):
+    """``reproduce --local-cluster 1``: the planned sweeps' chunks run on a Dask worker; the
+    datasets are those of the engine run in this process."""
+    root = _tiers(tmp_path / "sweeps")
+    how = PartRun(tmp_path / "out", True, True, tiny=True, root=root, local_cluster=1)
+    done = run_pipeline([FIRST.section, SECOND.section], how, jobs=2)
+    assert [s.tables for s, _ in done] == [{"rows_a": "4"}, {"rows_b": "4", "rows_c": "4"}]
+    for name in ("a", "c"):
+        alone = load(run_sweep(root / "tiny" / f"toy_{name}.yaml", tmp_path / name))
+        pd.testing.assert_frame_equal(
+            load(tmp_path / "out" / "data" / name), alone, check_exact=True
+        )
+
+
+DECLARED = [robustness, frontal, generator_comparison, predictive]
 
 
 @pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])

@@ -12,8 +12,8 @@ from zmpjax.analysis.report.reproduce import reproduce
 
 @pytest.mark.slow
 def test_reproduce_writes_every_section(tmp_path, capfd):
-    # chapter 2 on tiny grids (zmpjax reproduce --tiny --part chapter2: the quick sweep
-    # files, every axis cut to two values, one-step walks; sweeps.tiny_sweeps)
+    # chapter 2 on tiny grids (zmpjax reproduce --tiny --part chapter2: sweeps/tiny/, the
+    # quick sweep files with every axis cut to two values and one-step walks)
     report = reproduce(tmp_path / "out", quick=True, tiny=True, parts=("chapter2",), progress=True)
     # off a terminal (captured stderr), each long step names itself and its duration
     err = capfd.readouterr().err.splitlines()

@@ -54,6 +54,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="parts run at once, one process each (default: the CPU cores, at most 2; 1: "
         "one after the other)",
     )
+    cluster = r.add_mutually_exclusive_group()
+    cluster.add_argument(
+        "--local-cluster",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run the chunks of the planned sweeps (the parts declared as data) on N local Dask "
+        "workers",
+    )
+    cluster.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDR",
+        help="run the chunks of the planned sweeps on the Dask scheduler at ADDR",
+    )
     r.set_defaults(func=_reproduce)
 
 
@@ -83,6 +98,8 @@ def _reproduce(args: argparse.Namespace) -> int:
         tiny=args.tiny,
         parts=tuple(args.part) if args.part else None,
         jobs=args.jobs if args.jobs is not None else default_jobs(),
+        scheduler=args.scheduler,
+        local_cluster=args.local_cluster,
     )
     print(f"report: {report} (and {report.with_suffix('.html')})")
     return 0

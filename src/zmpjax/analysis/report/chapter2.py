@@ -27,7 +27,7 @@ from zmpjax.analysis.report.sweeps import (
     THESIS_MATCH,
     run_dataset,
     sweep_dir,
-    tiny_sweeps,
+    tier_dir,
     variant_sweep,
 )
 from zmpjax.analysis.report.table_2_2 import table_claims
@@ -309,14 +309,14 @@ def section(
 
     ``sweeps``: a folder holding the sweep files of :data:`SWEEPS` (default
     ``sweep_dir(quick)``); ``tiny``: two values an axis and short walks
-    (:func:`.sweeps.tiny_sweeps`). ``timings["sweeps"]``: seconds spent in the default
+    (``sweeps/tiny/``). ``timings["sweeps"]``: seconds spent in the default
     sweeps.
     """
     out = Path(out)
     if sweeps is not None:
         folder = Path(sweeps)
     elif tiny:
-        folder = tiny_sweeps(SWEEPS, out / "sweeps_tiny")
+        folder = tier_dir("tiny")
     else:
         folder = sweep_dir(quick)
     figs = out / "figures"

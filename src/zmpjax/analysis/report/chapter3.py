@@ -46,7 +46,7 @@ from zmpjax.analysis.report.claims import Claim, Section
 from zmpjax.analysis.report.sweeps import (
     THESIS_MATCH_FOUR_LINK,
     run_dataset,
-    sweep_dir,
+    tier_dir,
     variant_sweep,
 )
 from zmpjax.config import load_config
@@ -54,24 +54,11 @@ from zmpjax.models.four_link import ROT
 from zmpjax.scenarios import four_link_impulse as imp
 
 TITLE = "Thesis chapter 3: the four-link robot"
-TINY = {
-    "four_link_max_impulse": "fixed: {impulse_max: 64.0, resolution: 2.0, direction: 1}\n"
-    "grid:\n  controller: {values: [mfc, atr, mpc]}\n  com_height: {values: [0.7]}\nchunk: 1\n",
-    "four_link_basin_mfc": "fixed: {controller: mfc, com_height: 0.7, sim_time: 2.0}\n"
-    "grid:\n  x0: {linspace: [-0.2, 0.34, 5]}\n  v0: {linspace: [-1.2, 1.2, 5]}\nchunk: 25\n",
-    "four_link_basin_mpc": "fixed: {controller: mpc, com_height: 0.7, sim_time: 2.0}\n"
-    "grid:\n  x0: {values: [0.07, 0.3]}\n  v0: {values: [-0.9, 0.3]}\nchunk: 4\n",
-}
 
 
 def _sweep_file(name: str, out: Path, quick: bool, tiny: bool) -> Path:
-    if not tiny:
-        return sweep_dir(quick) / f"{name}.yaml"
-    scenario = "four_link_basin" if name.startswith("four_link_basin") else name
-    path = out / "sweeps_chapter3" / f"{name}.yaml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(f"name: {name}_tiny\nscenario: {scenario}\n{TINY[name]}")
-    return path
+    """The sweep file of ``name`` in the grid tier (``sweeps/``, ``quick/`` or ``tiny/``)."""
+    return tier_dir("tiny" if tiny else "quick" if quick else "full") / f"{name}.yaml"
 
 
 def _run(name: str, out: Path, quick: bool, quiet: bool, tiny: bool) -> tuple[pd.DataFrame, dict]:

@@ -21,8 +21,8 @@ import pandas as pd
 from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.report.claims import ClaimSpec, Section
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.analysis.report.render import markdown
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
 from zmpjax.constants import GRAVITY as G
 from zmpjax.control import predictive as pr
 from zmpjax.control.preview import preview_gains, preview_reference
@@ -42,12 +42,6 @@ SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper stat
 T_FINE, N_FINE, R_TIGHT = 0.005, 320, 1e-6  # 1.6 s horizon, Kajita's sampling
 N_SAMPLES = 3401  # 17 s: the default pattern (4 steps of 1 s), one compile for both figures
 T_QP, N_QP, R_LOOSE, MARGIN = 0.05, 32, 1e-3, 0.02  # Fig. 4 and the sweep
-# tests only: a 2-configuration, short-pattern version of the quick sweep (x its tunings)
-TINY_FIXED = dict(
-    n_steps=2, accel_step_time=1.5, stop_step_time=1.5, settle_time=2.0, impulse_every=0.1
-)
-TINY_GRID = dict(double_support={"values": [0.2, 0.6]}, step_size={"values": [0.4]})
-
 FOLLOWING = ClaimSpec(
     "Seed 2, Fig. 2–3",
     "ZMP output and CoM response follow the proposed ZMP reference; the CoM moves before the "
@@ -107,8 +101,13 @@ def _plt():
     return plt
 
 
-def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], dict]:
-    """Paper Fig. 2/3: desired ZMP, the analytic generator's ZMP and CoM, Kajita's for reference."""
+def following(data, build) -> dict:
+    """Measure: paper Fig. 2/3's runs (the analytic generator, Kajita's for reference) of
+    every gait of :data:`SCENARIOS`, and their errors (``following``: {label: run})."""
+    return dict(following={label: _following(gait) for label, gait in SCENARIOS.items()})
+
+
+def _following(gait: dict) -> dict:
     zc = 0.8
     pat = walking_pattern(T_FINE, N_SAMPLES, **dict(TIMING, rot_half_width=R_HALF, **gait))
 
@@ -129,6 +128,20 @@ def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], di
         vs_kajita_zmp=float(np.max(np.abs((pred - kaj) @ C))),
         com_end=float(abs(pred[-1, 0] - ref[-1])),
     )
+    return dict(gait=gait, t=t, ref=ref, pred=pred, kaj=kaj, C=C, stats=stats)
+
+
+def following_figure(label: str):
+    """Paper Fig. 2/3 (``label``): desired ZMP, the analytic generator's ZMP and CoM,
+    Kajita's for reference."""
+
+    def figure(data, facts, figs: Path) -> list[Path]:
+        return _draw_following(figs, label, **facts["following"][label])
+
+    return figure
+
+
+def _draw_following(figs, label, gait, t, ref, pred, kaj, C, stats) -> list[Path]:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, ref, "k", lw=2.2, label="ZMP reference $Y_{ref}$")
@@ -144,11 +157,12 @@ def following_figure(figs: Path, label: str, gait: dict) -> tuple[list[Path], di
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
     name = "predictive_" + label.lower().replace(". ", "_")
-    return save_figure(fig, figs, name), stats
+    return save_figure(fig, figs, name)
 
 
-def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
-    """Paper Fig. 4: the analytic plan overshoots the ZMP bounds, the eq.-12 QP keeps inside."""
+def limitation(data, build) -> dict:
+    """Measure: paper Fig. 4's plans, analytic and the eq.-12 QP, against the ZMP bounds
+    (``limitation``: the arrays and ``stats``)."""
     zc, gait = 0.8, dict(step_size=0.4, step_time=1.0, double_support=0.2)
     pat = walking_pattern(T_QP, **dict(TIMING, rot_half_width=R_HALF, **gait))
 
@@ -169,9 +183,22 @@ def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
         converged=bool(conv.all()),
         n_qp=int(conv.size),
     )
+    ref = np.asarray(pat.zmp)
+    return dict(
+        limitation=dict(
+            t=t, lo=lo, hi=hi, ref=ref, z_free=z_free, z_lim=z_lim, lim=lim, stats=stats
+        )
+    )
+
+
+def limitation_figure(data, facts, figs: Path) -> list[Path]:
+    """Paper Fig. 4: the analytic plan overshoots the ZMP bounds, the eq.-12 QP keeps inside."""
+    f = facts["limitation"]
+    t, lo, hi, ref, z_free, z_lim, lim = (
+        f[k] for k in ("t", "lo", "hi", "ref", "z_free", "z_lim", "lim")
+    )
     plt = _plt()
     fig, (ax, dev) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, height_ratios=(3, 2))
-    ref = np.asarray(pat.zmp)
     for a, base in ((ax, 0.0), (dev, ref)):
         a.fill_between(
             t,
@@ -191,7 +218,29 @@ def limitation_figure(figs: Path) -> tuple[list[Path], dict]:
     dev.set_xlabel("time t [s]")
     ax.set_title("Paper Fig. 4: ZMP limitation (d_S 0.4 m, f_DS 0.2; T 50 ms, 1.6 s, R/Q 1e-3)")
     ax.legend(loc="upper left", fontsize=8)
-    return save_figure(fig, figs, "predictive_fig_4"), stats
+    return save_figure(fig, figs, "predictive_fig_4")
+
+
+def radius(data, build) -> dict:
+    """Measure: the spectral-radius table of the analytic generator's loop (``radius``)."""
+    return dict(radius=radius_table())
+
+
+def maps_figure(data, facts, figs: Path) -> list[Path]:
+    """A stability map per generator and tuning of the sweep."""
+    df, maps = data[NAME], []
+    for r in sorted(df["preview_R"].unique()):
+        maps += plot_map(
+            df[df.preview_R == r],
+            x="double_support",
+            y="step_size",
+            panel="generator",
+            iso_speeds=(),
+            out_dir=figs,
+            name=f"{NAME}_map_R{r:g}",
+            note=f"T 50 ms, R {r:g} (preview_R = predictive_R), bound margin 2 cm",
+        )
+    return maps
 
 
 def radius_table(horizons=(0.4, 0.8, 1.2, 1.6, 2.4), ratios=(1e-6, 1e-4, 1e-3)) -> pd.DataFrame:
@@ -223,18 +272,11 @@ def _summary(df: pd.DataFrame) -> pd.DataFrame:
     )
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The predictive-generator part: figures, the sweep, its maps and the claims."""
-    out = Path(out)
-    figs = out / "figures"
-    sweep = (
-        tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID) if tiny else sweep_dir(quick) / f"{NAME}.yaml"
-    )
-    _, df = run_dataset(sweep, out / "data" / NAME, quiet)
-    claims = []
-
-    for label, gait in SCENARIOS.items():
-        images, s = following_figure(figs, label, gait)
+def write(data, facts, images, build) -> Section:
+    """Judge the paper's claims on the measures and the sweep; the tables and text."""
+    df, claims = data[NAME], []
+    for label in SCENARIOS:
+        s = facts["following"][label]["stats"]
         ours = (
             f"Analytic generator (eq. 10, T 5 ms, 1.6 s, R/Q 1e-6): max |ZMP − ref| "
             f"{s['zmp_error'] * 1e3:.1f} mm ({s['zmp_error'] / R_HALF:.1%} of r), CoM ends "
@@ -242,21 +284,21 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             f"max |Δ CoM| {s['vs_kajita_com'] * 1e3:.2f} mm, |Δ ZMP| "
             f"{s['vs_kajita_zmp'] * 1e3:.2f} mm."
         )
-        claims.append(FOLLOWING.judge(s, ours, images, figure=f"Seed 2, {label}"))
+        claims.append(FOLLOWING.judge(s, ours, images[label], figure=f"Seed 2, {label}"))
 
-    images, s = limitation_figure(figs)
+    s = facts["limitation"]["stats"]
     ours = (
         f"d_S 0.4 m, f_DS 0.2, R/Q 1e-3, bounds = RoT − 2 cm: the analytic plan exceeds them by "
         f"{s['free_excess'] * 1e3:.1f} mm, the QP plan by {max(s['lim_excess'], 0) * 1e3:.4f} mm "
         f"(≤ 0: inside); {s['n_qp']} QPs, all converged: {s['converged']}."
     )
-    claims.append(LIMITATION.judge(s, ours, images))
+    claims.append(LIMITATION.judge(s, ours, images["Fig. 4"]))
 
     summary = _summary(df)
     qp_rows = df[df.generator == "predictive_constrained"]
     margin = float(qp_rows["zmp_bound_margin"].min())
     tol = SWEEP_BOUNDS.thresholds["margin_tolerance"]
-    facts = dict(
+    bounds = dict(
         least_margin=float(qp_rows["planned_zmp_margin"].min(skipna=False)),
         bound_margin=margin,
         qp_failures=int(qp_rows["generator_failures"].sum()),
@@ -264,26 +306,14 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     free_rows = df[df.generator != "predictive_constrained"]
     overshoot = int((free_rows["planned_zmp_margin"] < margin - tol).sum())
     ours = (
-        f"{len(qp_rows)} gaits: least planned margin {facts['least_margin'] * 1e3:.2f} mm "
-        f"for bounds at {margin * 1e3:.0f} mm inside the RoT, {facts['qp_failures']} non-converged "
+        f"{len(qp_rows)} gaits: least planned margin {bounds['least_margin'] * 1e3:.2f} mm "
+        f"for bounds at {margin * 1e3:.0f} mm inside the RoT, {bounds['qp_failures']} non-converged "
         f"QPs; the unconstrained generators come closer than {margin * 1e3:.0f} mm on "
         f"{overshoot}/{len(free_rows)} of the same gaits."
     )
-    claims.append(SWEEP_BOUNDS.judge(facts, ours))
+    claims.append(SWEEP_BOUNDS.judge(bounds, ours))
 
-    maps = []
-    for r in sorted(df["preview_R"].unique()):
-        rows = df[df.preview_R == r]
-        maps += plot_map(
-            rows,
-            x="double_support",
-            y="step_size",
-            panel="generator",
-            iso_speeds=(),
-            out_dir=figs,
-            name=f"{NAME}_map_R{r:g}",
-            note=f"T 50 ms, R {r:g} (preview_R = predictive_R), bound margin 2 cm",
-        )
+    maps = images["maps"]
     stable = df.groupby("generator", observed=True)["stable"].mean()
     ours = (
         "Stable fraction under the walking push test (worst single-support impulse every "
@@ -291,7 +321,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
     )
     claims.append(ROBUSTNESS.judge(dict(stable=stable.to_dict()), ours, maps))
 
-    radius = radius_table()
+    radius = facts["radius"]
     unstable = {(h, r): v for h, row in radius.iterrows() for r, v in row.items() if v > 1.0}
     ours = (
         f"Spectral radius of its closed loop (T 50 ms): > 1 (the pattern diverges) for "
@@ -318,3 +348,18 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         "least distance of the planned ZMP inside the RoT at the generator samples."
     )
     return Section(TITLE, claims, tables, intro)
+
+
+PART = Part(
+    name="predictive",
+    sweeps={NAME: NAME},  # sweeps/{,quick/,tiny/}predictive_generators.yaml
+    measures=(following, limitation, radius),
+    figures={
+        **{label: following_figure(label) for label in SCENARIOS},
+        "Fig. 4": limitation_figure,
+        "maps": maps_figure,
+    },
+    claims=(FOLLOWING, LIMITATION, SWEEP_BOUNDS, ROBUSTNESS, RECEDING),
+    write=write,
+)
+section = PART.section

@@ -37,6 +37,7 @@ from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.runner import (  # noqa: F401 (COST, run_part, run_parts: tests)
     COST,
     PartRun,
+    account,
     name_of,
     run_part,
     run_parts,
@@ -104,25 +105,20 @@ def reproduce(
     was, STEPS.enabled = STEPS.enabled, progress
     try:
         with use_sweeps(sweep_root):
-            done = run_pipeline(todo, how, jobs)
-            return _render(out, quick, tiny, done, t0)
+            clock: dict = {}
+            done = run_pipeline(todo, how, jobs, clock)
+            return _render(out, quick, tiny, [name_of(f) for f in todo], done, t0, clock)
     finally:
         STEPS.enabled = was
 
 
-def _render(out: Path, quick: bool, tiny: bool, done, t0: float) -> Path:
+def _render(out: Path, quick: bool, tiny: bool, names, done, t0: float, clock: dict) -> Path:
     sections = [section for section, _ in done]
-    header = ""
     first = sections[0] if sections else None
-    if first is not None and first.title == chapter2.TITLE:
-        header = (
-            f"Chapter 2 took {done[0][1]:.0f} s (its sweeps {first.timings['sweeps']:.0f} s). "
-            + chapter2.HEADER
-        )
+    header = chapter2.HEADER if first is not None and first.title == chapter2.TITLE else ""
     tier = "Tiny (an installation check; verdicts mean nothing)" if tiny else TIERS[quick]
-    header = (
-        f"{tier} run, zmpjax {__version__}; whole run {time.perf_counter() - t0:.0f} s. " + header
-    )
+    timing = account(names, done, clock, time.perf_counter() - t0)
+    header = f"{tier} run, zmpjax {__version__}; {timing} " + header
     with step("render report.md and report.html"):
-        md, _ = write_report(out, header, sections)
+        md, _ = write_report(out, header.strip(), sections)
     return md

@@ -39,12 +39,6 @@ LEVELS = (0.5, 0.8, 0.9, 0.95, 0.99, 1.0)
 # tiny (tests, CI): the record-mode profile's walk is as short as the tiny sweeps'
 # (sweeps/tiny/table_2_2_robustness*.yaml), at the binary test's 5 ms step
 TINY_FIXED = dict(n_steps=1, settle_time=1.5, impulse_every=0.1, sim_substeps=1)
-TINY_GRID = dict(  # the grid of the tiny files (stepping's tiny sweep reads it too)
-    com_height={"values": [0.5, 0.9]},
-    step_size={"values": [0.2, 0.4]},
-    step_time={"values": [0.6, 1.0]},
-    double_support={"values": [0.2, 0.5]},
-)
 
 HIGHER_PUSHES = ClaimSpec(
     "§2.3.2 (Table 2.2): higher disturbances",

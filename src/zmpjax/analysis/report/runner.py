@@ -173,7 +173,9 @@ def build_part(part, folders: dict, how: PartRun, worker: bool = False) -> tuple
     return section, time.perf_counter() - t0
 
 
-def run_pipeline(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
+def run_pipeline(
+    todo, how: PartRun, jobs: int, clock: dict | None = None
+) -> list[tuple[Section, float]]:
     """Each part's (section, seconds) in ``todo``'s order (module docstring).
 
     Stage 1: the planned sweeps and the parts not declared as data, longest part first
@@ -181,7 +183,11 @@ def run_pipeline(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
     builds. A declared part's seconds are its build's; its ``timings["sweeps"]`` the
     seconds of the planned sweeps it reads (one two parts share counts for both).
     With a Dask cluster the sweeps run one after the other here, their chunks there.
+    ``clock`` (a dict) gets the wall seconds of the stages (``stage1``, ``stage2``) and the
+    seconds of the planned sweeps (``sweeps``: {folder: seconds}).
     """
+    clock = {} if clock is None else clock
+    t0 = time.perf_counter()
     declared = [p for f in todo if (p := part_of(f))]
     with use_sweeps(how.root):
         plan = plan_sweeps(declared, how.out, how.tier)
@@ -200,9 +206,11 @@ def run_pipeline(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
         for _, kind, task in stage1:
             if kind == "sweep":
                 seconds[task[1]] = run_planned_sweep(*task, how)
-        for f in todo:
-            part = part_of(f)
-            done[f] = build_part(part, plan.uses[part.name], how) if part else run_part(f, how)
+            else:
+                done[task] = run_part(task, how)
+        clock["stage1"] = time.perf_counter() - t0
+        for part in declared:
+            done[part.section] = build_part(part, plan.uses[part.name], how)
     else:
         how = dataclasses.replace(how, quiet=True)  # two progress bars would garble a terminal
         with worker_pool(how, workers) as pool:
@@ -222,12 +230,38 @@ def run_pipeline(todo, how: PartRun, jobs: int) -> list[tuple[Section, float]]:
                     if kind == "sweep"
                 }
                 seconds = {folder: future.result() for folder, future in ran.items()}
+            t1 = time.perf_counter()  # the planned sweeps' end; parts run whole may go on
             for part in declared:
                 futures[part.section] = pool.submit(
                     build_part, part, plan.uses[part.name], how, True
                 )
             done = {f: futures[f].result() for f in todo}
+            clock["stage1"] = t1 - t0
+    clock["stage2"] = time.perf_counter() - t0 - clock["stage1"]
+    clock["sweeps"] = seconds
     for part in declared:
         section = done[part.section][0]
         section.timings["sweeps"] = sum(seconds[d] for d in plan.uses[part.name].values())
     return [done[f] for f in todo]
+
+
+def account(names, done, clock: dict, whole: float) -> str:
+    """The header's one account of the run's time: the wall clock up to the rendering
+    (``whole``), its stages (``clock`` of :func:`run_pipeline`), and the seconds summed over the workers by kind (planned
+    sweeps, measures, figures, parts run whole, each of those with its own seconds)."""
+    declared = [s for s, _ in done if "measures" in s.timings]
+    whole_parts = [(n, t) for n, (s, t) in zip(names, done) if "measures" not in s.timings]
+    sweeps = sum(clock.get("sweeps", {}).values())
+    measures = sum(s.timings["measures"] for s in declared)
+    figures = sum(s.timings["figures"] for s in declared)
+    rest = whole - clock.get("stage1", 0.0) - clock.get("stage2", 0.0)
+    return (
+        f"{whole:.0f} s wall before rendering = stage 1 (the declared parts' sweeps, each "
+        f"once, and the parts run whole) {clock.get('stage1', 0.0):.0f} s + stage 2 (the declared parts' "
+        f"measures, figures and claims) {clock.get('stage2', 0.0):.0f} s + planning "
+        f"{rest:.0f} s. Summed over the workers: planned sweeps "
+        f"{sweeps:.0f} s, measures {measures:.0f} s, figures {figures:.0f} s, parts run "
+        f"whole {sum(t for _, t in whole_parts):.0f} s ("
+        + ", ".join(f"{n} {t:.0f} s" for n, t in whole_parts)
+        + ")."
+    )

@@ -33,8 +33,7 @@ import pandas as pd
 import yaml
 
 from zmpjax.analysis.report.claims import ClaimSpec, Section
-from zmpjax.analysis.report.robustness import TINY_FIXED, TINY_GRID
-from zmpjax.analysis.report.sweeps import run_dataset, sweep_dir, tiny_sweep
+from zmpjax.analysis.report.sweeps import run_dataset, tier_dir
 from zmpjax.analysis.stepping import LEVELS, format_boxes, ratio_map, stepping_boxes, stepping_ratio
 from zmpjax.config import read_yaml
 from zmpjax.control.capturability import standing_bound
@@ -42,10 +41,9 @@ from zmpjax.control.capturability import standing_bound
 TITLE = "Beyond the thesis: how much stepping buys"
 NAME = "table_2_2_stepping"
 STANDING = "stepping_standing"
-# tiny (tests, CI): the robustness part's tiny gaits and walks (its fixed-foothold
-# program, compiled once for both parts by a persistent compilation cache), the
-# standing robot with one step only
-TINY_STANDING = dict(max_steps={"values": [1]})
+# tiny (tests, CI): sweeps/tiny/table_2_2_stepping.yaml has the robustness part's tiny
+# gaits and walks (its fixed-foothold program, compiled once for both parts by a
+# persistent compilation cache), sweeps/tiny/stepping_standing.yaml one step only
 
 CAPTURABILITY = ClaimSpec(
     "Koolen et al. 2012: N-step capturability (standing robot)",
@@ -121,10 +119,7 @@ def _constants(folder: Path) -> dict:
 
 def walking_maps(out: Path, quick: bool, quiet: bool, tiny: bool):
     """(rows of both maps, {max_steps: (CPU seconds, run wall seconds)}, the sweep file)."""
-    if tiny:
-        sweep = tiny_sweep(NAME, out, TINY_FIXED, TINY_GRID)
-    else:
-        sweep = sweep_dir(quick) / f"{NAME}.yaml"
+    sweep = tier_dir("tiny" if tiny else "quick" if quick else "full") / f"{NAME}.yaml"
     frames, seconds = [], {}
     for n, path in _per_max_steps(sweep, out).items():
         folder, df, cpu = _cpu_run(path, out / "data" / path.stem, quiet)
@@ -136,10 +131,7 @@ def walking_maps(out: Path, quick: bool, quiet: bool, tiny: bool):
 def standing_check(out: Path, quick: bool, quiet: bool, tiny: bool) -> tuple[pd.DataFrame, dict]:
     """The standing robot's robustness column beside d_N / r per (z_c, ℓ_max, Δt_s, N),
     and the facts of :data:`CAPTURABILITY`."""
-    if tiny:
-        sweep = tiny_sweep(STANDING, out, {}, TINY_STANDING)
-    else:
-        sweep = sweep_dir(quick) / f"{STANDING}.yaml"
+    sweep = tier_dir("tiny" if tiny else "quick" if quick else "full") / f"{STANDING}.yaml"
     folder, df = run_dataset(sweep, out / "data" / sweep.stem, quiet)
     c = _constants(folder)
     g = c["gravity"]

@@ -1,0 +1,15 @@
+# Tiny variant of ../quick/fig_2_8.yaml for zmpjax reproduce --tiny (tests, CI): every axis
+# cut to two values, one-step walks pushed every 0.25 s. A check that the pipeline runs,
+# seconds a sweep; its verdicts mean nothing.
+chunk: 8
+config: ../../configs/atlas_cart.yaml
+fixed: {accel_step_time: 1.5, impulse_every: 0.25, n_steps: 1, settle_time: 1.5, step_size: 0.3}
+grid:
+  com_height:
+    values: [0.5, 0.9]
+  double_support:
+    linspace: [0.1, 0.9, 2]
+  step_time:
+    values: [0.5, 1.0]
+name: fig_2_8_tiny
+scenario: cart_walking
