@@ -20,6 +20,7 @@ from zmpjax.sim import robustness as R
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
 from zmpjax.sim.push_test import ZMP_TOLERANCE
+from zmpjax.sim.stepping import step_timeline, stepping_rollout
 
 
 @pytest.mark.parametrize("com_height", [0.5, 0.8, 1.2])
@@ -53,6 +54,9 @@ CASES = [  # (scenario, overrides): seeded-looking gaits, both basins, both plan
     ("cart_walking_robustness", dict(step_size=0.2, step_time=0.5, double_support=0.8,
                                      com_height=0.9, preview_R=0.003)),
     ("cart_frontal_robustness", dict(step_time=0.6, double_support=0.3)),
+    # step adjustment: a run is proven only before it begins to capture
+    ("cart_walking_robustness", dict(step_size=0.3, step_time=0.6, double_support=0.2,
+                                     max_steps=1, max_step_length=0.3)),
 ]  # fmt: skip
 SIZES = np.array([0.2, 0.5, 0.8, 0.95, 1.05, 1.2, 1.6])  # x the single-support push
 SHORT = dict(n_steps=2, impulse_every=0.1)
@@ -70,23 +74,34 @@ def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
         _, r, final_rot = plane = plane_of(p)
         plan, nom, _, _, _ = R._prepare(p, plane)
         wins = R.windows(p, plan, nom)
-        rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot)
+        timeline = None
+        if R.stepping_of(p) is not None:
+            decay = jnp.exp(-plan.h / plan.law.inv_omega)
+            timeline = step_timeline(plan.sim_pattern, decay)
+        rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
         unit = plan.ss_impulse / p.model.mass
         signs = jnp.array([[1.0], [-1.0]])
         n_imp = plan.t_kick.shape[0]
 
         def at(a, proof):
             dv = jnp.broadcast_to(signs * a * unit, (2, n_imp))
-            return R.lane_failures(p, plan, wins, final_rot, dv, r, None, proof)
+            return R.lane_failures(p, plan, wins, final_rot, dv, r, timeline, proof)
 
         early = jax.vmap(lambda a: at(a, rec))(jnp.asarray(SIZES))
         full = jax.vmap(lambda a: at(a, None))(jnp.asarray(SIZES))
         # all slots from t = 0, pushed forward by 0.5 P: which runs the proof ends early
         kicks = Pushes(jnp.full(n_imp, 0.5 * unit), plan.kick_index, plan.end_index)
         fb = -ZMP_TOLERANCE
-        out = plan.run(p.model, kicks, settled=rec_mod.settled(rec, 0, plan.end_index, fb))
+        if timeline is None:
+            out = plan.run(p.model, kicks, settled=rec_mod.settled(rec, 0, plan.end_index, fb))
+            recovered = out.recovered
+        else:
+            args = (plan.law, R.stepping_of(p), p.model, plan.h, (plan.ref[0, 0], plan.ref[0, 1]),
+                    plan.reference, timeline, r, kicks)  # fmt: skip
+            out = stepping_rollout(*args, settled=rec_mod.settled(rec, 0, plan.end_index, fb))
+            recovered = out.trajectory
         whole = plan.run(p.model, kicks)
-        return early, full, plan.kick_valid, out.recovered, whole.min_margin
+        return early, full, plan.kick_valid, recovered, whole.min_margin
 
     early, full, valid, recovered, margin = jax.device_get(jax.jit(verdicts)(p))
     np.testing.assert_array_equal(early, full)

@@ -26,8 +26,11 @@ once every run of the batch is recovered or failed
 EPS (1e-9 m) is far above the runs' round-off (~1e-13 m) and far below the
 survival rule's tolerance (ZMP_TOLERANCE, 1e-6 m).
 
-Only the combined controller without step adjustment has this proof; any other
-stabiliser runs every sample.
+Only the combined controller has this proof; any other stabiliser runs every sample.
+With step adjustment (:mod:`zmpjax.sim.stepping`) a run is proven only while it has not
+begun to capture, and the slack also keeps its capture point inside the capture
+interval that would trigger a step (:func:`recovery`'s ``timeline``): it then walks the
+fixed footholds' walk to the end.
 """
 
 from __future__ import annotations
@@ -68,22 +71,32 @@ def _contraction(law: combined.CombinedLaw, h: Array) -> Array:
 
 
 def recovery(
-    plan, x: Array, v: Array, margin_at: Array, x_end: Array, final_rot
+    plan, x: Array, v: Array, margin_at: Array, x_end: Array, final_rot, timeline=None
 ) -> Recovery | None:
     """The :class:`Recovery` of a push plan's nominal run (x, v, its ZMP margin per
     sample ``margin_at`` (+inf past the end), its end CoM ``x_end``), or None where the
-    plan's stabiliser is not the combined controller."""
+    plan's stabiliser is not the combined controller. With step adjustment, the step
+    ``timeline`` (:func:`zmpjax.sim.stepping.step_timeline`): a run that has not begun to
+    capture never will if its capture point ξ = x + ẋ/ω stays inside the timeline's
+    capture interval, and |ξ − ξ_n| ≤ κ_ξ ρ, so the slack also holds the nominal's
+    distance from that interval's bounds over κ_ξ (the run then walks the fixed
+    footholds' walk, judged by their rule)."""
     if plan.controller is None or plan.controller.step is not combined.step:
         return None
     law, ref = plan.law, plan.reference
     lo, hi = extremes_from(law.extremes, x - ref.states[:, 0], v - ref.states[:, 1])
     s = jnp.minimum(jnp.minimum(ref.band[1] - hi, lo - ref.band[0]), margin_at)
+    co = law.extremes
+    det = co.a_e * co.b_ed - co.a_ed * co.b_e
+    if timeline is not None:
+        w = law.inv_omega
+        kappa_xi = jnp.hypot(co.b_ed - w * co.b_e, w * co.a_e - co.a_ed) / jnp.abs(det)
+        xi = x + w * v
+        s = jnp.minimum(s, jnp.minimum(timeline.xi_max - xi, xi - timeline.xi_min) / kappa_xi)
     s = jnp.where(jnp.arange(x.shape[0]) > plan.end_index, jnp.inf, s)
     slack = jax.lax.cummin(s, reverse=True)
     slack = jnp.where(_contraction(law, plan.h) <= 1.0, slack, -jnp.inf)
-    co = law.extremes
-    det = co.a_e * co.b_ed - co.a_ed * co.b_e
-    kappa_x = jnp.sqrt(co.b_ed**2 + co.a_ed**2) / jnp.abs(det)
+    kappa_x = jnp.hypot(co.b_ed, co.a_ed) / jnp.abs(det)
     final = jnp.minimum(x_end - final_rot[0], final_rot[1] - x_end)
     return Recovery(x, v, slack, final, (co.a_e, co.a_ed, co.b_e, co.b_ed), kappa_x)
 
@@ -93,16 +106,17 @@ def settled(rec: Recovery, w0: Array, end: Array, fail_below: Array):
     sample k is sample w0 + k; ``end`` the window's last checked sample): recovered
     after its kick by the proof of the module docstring; decided if recovered, failed
     (its ZMP margin so far below ``fail_below``) or past ``end`` (nothing after it is
-    judged)."""
+    judged). ``free``: the run may be proven (with step adjustment: it has not begun
+    to capture)."""
     n = rec.x.shape[0]
 
-    def check(k, x, v, margin, kicked):
+    def check(k, x, v, margin, kicked, free=True):
         j = jnp.minimum(w0 + k, n - 1)
         dx, dv = x - rec.x[j], v - rec.v[j]
         a_e, a_ed, b_e, b_ed = rec.t
         rho = jnp.sqrt((a_e * dx + a_ed * dv) ** 2 + (b_e * dx + b_ed * dv) ** 2)
         ok = (rho < rec.slack[j] - EPS) & (rec.kappa_x * rho < rec.final - EPS)
-        ok = ok & kicked & (k <= end)
+        ok = ok & kicked & free & (k <= end)
         return ok, ok | (kicked & (margin < fail_below)) | (k > end)
 
     return check

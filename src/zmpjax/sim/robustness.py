@@ -206,9 +206,16 @@ def lane_failures(
             # a recovered run's end state is not simulated: the proof stands for it
             return jnp.where(out.recovered, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
         tl = _window(timeline, w0, wins.length, n)
-        out = stepping_rollout(plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks)
+        early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
+        out = stepping_rollout(
+            plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks, settled=early
+        )
         out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
-        return stepping_failed(out, steps, final_rot, plan.law.inv_omega)
+        failed = stepping_failed(out, steps, final_rot, plan.law.inv_omega)
+        if rec is None:
+            return failed
+        margin = out.min_margin  # out.trajectory: the runs recovered early
+        return jnp.where(out.trajectory, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
 
     xs = (wins.w0, *wins.x0, wins.pre, jnp.asarray(wins.slots))
     failed = jax.lax.map(group, xs)  # (G, 2 S)
@@ -252,9 +259,7 @@ def _prepare(p, plane):
         w = omega(p.model.com_height, p.model.gravity)
         timeline = step_timeline(plan.sim_pattern, jnp.exp(-w * plan.h))
     wins = windows(p, plan, nom)
-    rec = None
-    if steps is None:
-        rec = recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot)
+    rec = recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
 
     def fails(a):  # a: scalar or (2, n_imp) in units of P
         dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))

@@ -106,13 +106,16 @@ def stepping_rollout(
     foot_edge: Array,
     pushes: Pushes,
     record: bool = False,
+    settled=None,
 ) -> SteppingOutcome:
     """Simulate n_runs pushed runs of the combined controller with step adjustment.
 
     Args as :func:`zmpjax.sim.cart.rollout` (the combined law ``law`` and its
     reference with its band), plus ``steps`` (:class:`Stepping`), the planned
     ``timeline`` on the same n samples (:func:`step_timeline`) and ``foot_edge``
-    the RoT half-width [m] of a foot placed by a step.
+    the RoT half-width [m] of a foot placed by a step. ``settled``: as in
+    :func:`~zmpjax.sim.cart.rollout`, a run proven only while it has not begun to
+    capture (its ``free``); ``recovered`` comes back in ``trajectory``'s place.
     """
     n_runs = pushes.kick.shape[0]
     x0 = (jnp.full(n_runs, x0[0]), jnp.full(n_runs, x0[1]))
@@ -163,14 +166,24 @@ def stepping_rollout(
         carry, trace = jax.lax.scan(step, init, (jnp.arange(n), reference, packed))
     else:
         last = batch_max(jnp.minimum(end_index, n - 1))
+        flags = jnp.zeros((2, n_runs), bool)  # (recovered, decided), as in cart.rollout
 
         def body(c):
-            k, carry = c
+            k, carry, flags = c
             ref, s = jax.tree_util.tree_map(lambda a: a[k], (reference, packed))
-            return k + 1, step(carry, (k, ref, s))[0]
+            if settled is not None:
+                x, v = carry[0], carry[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
+                now = settled(k, x, v, carry[3], pushes.index <= k, ~carry[2].capturing)
+                flags = flags | jnp.stack(now)
+            return k + 1, step(carry, (k, ref, s))[0], flags
 
-        _, carry = jax.lax.while_loop(lambda c: c[0] <= last, body, (jnp.zeros((), int), init))
-        trace = None
+        def more(c):
+            if settled is None:
+                return c[0] <= last
+            return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
+
+        _, carry, flags = jax.lax.while_loop(more, body, (jnp.zeros((), int), init, flags))
+        trace = None if settled is None else flags[0]
     _, _, st_end, margin, limit_steps, x_end, v_end = carry
     return SteppingOutcome(margin, limit_steps * dt, x_end, v_end, st_end, trace)
 
