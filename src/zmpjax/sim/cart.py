@@ -197,7 +197,9 @@ def rollout(
         # engine orders a grid by the parameters that set a walk's length, so a batch's
         # walks end close together, zmpjax.sweep.grid)
         last = batch_max(jnp.minimum(end_index, n - 1))
-        flags = jnp.zeros((2, n_runs), bool)  # (recovered, decided), held once true
+        # (recovered, decided), held once true; carried only with ``settled`` (an unused
+        # carry of the loop cost the binary sweep 8 %: benchmarks/RESULTS.md row 34)
+        flags = None if settled is None else jnp.zeros((2, n_runs), bool)
 
         def body(c):
             k, carry, flags = c
