@@ -196,32 +196,34 @@ def lane_failures(
             plan.end_index - w0,
         )
         window = _window(plan.reference, w0, wins.length, n)
+        early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
         if steps is None:
-            early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
             out = plan.run(p.model, kicks, x0=(x0, x0_dot), reference=window, settled=early)
             margin = jnp.minimum(out.min_margin, pre)
             failed = _failed(margin, out.x_end, out.x_dot_end, final_rot)
-            if rec is None:
-                return failed
-            # a recovered run's end state is not simulated: the proof stands for it
-            return jnp.where(out.recovered, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
+            return _judged(out.recovered, margin, failed)
         tl = _window(timeline, w0, wins.length, n)
-        early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
         out = stepping_rollout(
             plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks, settled=early
         )
         out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
         failed = stepping_failed(out, steps, final_rot, plan.law.inv_omega)
-        if rec is None:
-            return failed
-        margin = out.min_margin  # out.trajectory: the runs recovered early
-        return jnp.where(out.trajectory, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
+        return _judged(out.trajectory, out.min_margin, failed)  # trajectory: recovered
 
     xs = (wins.w0, *wins.x0, wins.pre, jnp.asarray(wins.slots))
     failed = jax.lax.map(group, xs)  # (G, 2 S)
     g_n, size = wins.slots.shape
     failed = failed.reshape(g_n, 2, size).transpose(1, 0, 2)[:, wins.real]  # (2, n_impulses)
     return failed & plan.kick_valid[None, :]
+
+
+def _judged(recovered: Array | None, margin: Array, failed: Array) -> Array:
+    """The verdicts of runs some of which ended early: a recovered run's end state is
+    not simulated (the proof stands for it), so it fails only on its margin so far
+    (``recovered`` None: every run ran to its end)."""
+    if recovered is None:
+        return failed
+    return jnp.where(recovered, (margin < -ZMP_TOLERANCE) | jnp.isnan(margin), failed)
 
 
 def capture_bound(p, plan: PushPlan, nom: Nominal) -> Array:

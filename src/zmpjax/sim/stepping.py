@@ -166,7 +166,8 @@ def stepping_rollout(
         carry, trace = jax.lax.scan(step, init, (jnp.arange(n), reference, packed))
     else:
         last = batch_max(jnp.minimum(end_index, n - 1))
-        flags = jnp.zeros((2, n_runs), bool)  # (recovered, decided), as in cart.rollout
+        # (recovered, decided), as in cart.rollout: carried only with ``settled``
+        flags = None if settled is None else jnp.zeros((2, n_runs), bool)
 
         def body(c):
             k, carry, flags = c
