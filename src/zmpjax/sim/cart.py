@@ -192,30 +192,20 @@ def rollout(
             step, init, (jnp.arange(n), reference)
         )
     else:
-        # the samples after end_index change nothing that is returned: stop after the
-        # batch's latest end (an unbatched trip count: zmpjax.batching.batch_max; the
-        # engine orders a grid by the parameters that set a walk's length, so a batch's
-        # walks end close together, zmpjax.sweep.grid)
-        last = batch_max(jnp.minimum(end_index, n - 1))
-        # (recovered, decided), held once true; carried only with ``settled`` (an unused
-        # carry of the loop cost the binary sweep 8 %: benchmarks/RESULTS.md row 34)
-        flags = None if settled is None else jnp.zeros((2, n_runs), bool)
+        judge = None
+        if settled is not None:  # judged on the state after the kick, before the step
 
-        def body(c):
-            k, carry, flags = c
-            ref = jax.tree_util.tree_map(lambda a: a[k], reference)
-            if settled is not None:  # judged on the state after the kick, before the step
-                x, v = carry[0], carry[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
-                flags = flags | jnp.stack(settled(k, x, v, carry[3], pushes.index <= k))
-            return k + 1, step(carry, (k, ref))[0], flags
+            def judge(k, c):
+                v = c[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
+                return settled(k, c[0], v, c[3], pushes.index <= k)
 
-        def more(c):
-            if settled is None:
-                return c[0] <= last
-            return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
-
-        _, (_, _, _, margin, limit_steps, x_end, v_end), flags = jax.lax.while_loop(
-            more, body, (jnp.zeros((), int), init, flags)
+        (_, _, _, margin, limit_steps, x_end, v_end), flags = until_decided(
+            step,
+            init,
+            lambda k: (k, jax.tree_util.tree_map(lambda a: a[k], reference)),
+            batch_max(jnp.minimum(end_index, n - 1)),
+            judge,
+            n_runs,
         )
         trace = None
     return PushOutcome(
@@ -224,8 +214,39 @@ def rollout(
         x_end=x_end,
         x_dot_end=v_end,
         trajectory=trace,
-        recovered=None if settled is None or record else flags[0],
+        recovered=None if settled is None or record else flags,
     )
+
+
+def until_decided(step, init, inputs_at, last, settled=None, n_runs: int = 0):
+    """``carry = step(carry, inputs_at(k))[0]`` for k = 0 … ``last`` (a rollout's samples
+    after its end change nothing that is returned: ``last`` is the batch's latest end, an
+    unbatched trip count, :func:`zmpjax.batching.batch_max`; the engine orders a grid by
+    the parameters that set a walk's length, so a batch's walks end close together,
+    :mod:`zmpjax.sweep.grid`), as one ``while_loop``; the final carry and, with
+    ``settled``, the (n_runs,) ``recovered`` flags, else None.
+
+    ``settled(k, carry) -> (recovered, decided)``, (n_runs,) bools judged before step k,
+    each held once true (:func:`rollout`'s ``settled``); the loop then also ends once every
+    run of every configuration of the batch is decided. The flags are carried only with
+    ``settled``: an unused carry of the loop cost the binary sweep 8 %
+    (benchmarks/RESULTS.md row 34)."""
+    flags = None if settled is None else jnp.zeros((2, n_runs), bool)
+
+    def body(c):
+        k, carry, flags = c
+        inputs = inputs_at(k)
+        if settled is not None:
+            flags = flags | jnp.stack(settled(k, carry))
+        return k + 1, step(carry, inputs)[0], flags
+
+    def more(c):
+        if settled is None:
+            return c[0] <= last
+        return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
+
+    _, carry, flags = jax.lax.while_loop(more, body, (jnp.zeros((), int), init, flags))
+    return carry, None if flags is None else flags[0]
 
 
 def cart_controller(

@@ -33,7 +33,7 @@ from zmpjax.control.stepping import within_limits as steps_within_limits
 from zmpjax.control.zmp_limit import omega
 from zmpjax.gait import WalkingPattern
 from zmpjax.models import cart_table
-from zmpjax.sim.cart import CartReference, Pushes
+from zmpjax.sim.cart import CartReference, Pushes, until_decided
 
 ZMP_TOLERANCE = 1e-6  # m, the push test's
 
@@ -148,11 +148,19 @@ def stepping_rollout(
         x_end = jnp.where(at_end, x, x_end)
         v_end = jnp.where(at_end, v, v_end)
         trace = (
-            dict(x=x, x_dot=v, zmp=zmp, limit=mode, foot=jnp.where(cap, st.foot, jnp.nan),
-                 edge=jnp.where(cap, st.edge, jnp.nan), capturing=cap, landed=landed)
+            dict(
+                x=x,
+                x_dot=v,
+                zmp=zmp,
+                limit=mode,
+                foot=jnp.where(cap, st.foot, jnp.nan),
+                edge=jnp.where(cap, st.edge, jnp.nan),
+                capturing=cap,
+                landed=landed,
+            )
             if record
             else None
-        )  # fmt: skip
+        )
         x, v = cart_table.step(model, (x, v), force, dt)
         return (x, v, st, margin, limit_steps, x_end, v_end), trace
 
@@ -165,26 +173,21 @@ def stepping_rollout(
     if record:
         carry, trace = jax.lax.scan(step, init, (jnp.arange(n), reference, packed))
     else:
-        last = batch_max(jnp.minimum(end_index, n - 1))
-        # (recovered, decided), as in cart.rollout: carried only with ``settled``
-        flags = None if settled is None else jnp.zeros((2, n_runs), bool)
+        judge = None
+        if settled is not None:  # proven only while the run has not begun to capture
 
-        def body(c):
-            k, carry, flags = c
-            ref, s = jax.tree_util.tree_map(lambda a: a[k], (reference, packed))
-            if settled is not None:
-                x, v = carry[0], carry[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
-                now = settled(k, x, v, carry[3], pushes.index <= k, ~carry[2].capturing)
-                flags = flags | jnp.stack(now)
-            return k + 1, step(carry, (k, ref, s))[0], flags
+            def judge(k, c):
+                v = c[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
+                return settled(k, c[0], v, c[3], pushes.index <= k, ~c[2].capturing)
 
-        def more(c):
-            if settled is None:
-                return c[0] <= last
-            return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
-
-        _, carry, flags = jax.lax.while_loop(more, body, (jnp.zeros((), int), init, flags))
-        trace = None if settled is None else flags[0]
+        carry, trace = until_decided(
+            step,
+            init,
+            lambda k: (k, *jax.tree_util.tree_map(lambda a: a[k], (reference, packed))),
+            batch_max(jnp.minimum(end_index, n - 1)),
+            judge,
+            n_runs,
+        )
     _, _, st_end, margin, limit_steps, x_end, v_end = carry
     return SteppingOutcome(margin, limit_steps * dt, x_end, v_end, st_end, trace)
 
