@@ -29,7 +29,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from enum import IntEnum
 from typing import NamedTuple
 
 import jax
@@ -40,11 +39,11 @@ from zmpjax.config import cart_defaults
 from zmpjax.control.combined import LQRTuning
 from zmpjax.control.generators import GeneratorTuning, generate_reference
 from zmpjax.control.preview import PreviewTuning
-from zmpjax.control.zmp_limit import capture_point, max_single_support_impulse
+from zmpjax.control.zmp_limit import max_single_support_impulse
 from zmpjax.gait import WalkingPattern
 from zmpjax.gait.timing import GaitTiming
 from zmpjax.models.cart_table import CartModel, cart_table_matrices
-from zmpjax.params import category_names, group, param, static_field
+from zmpjax.params import group, param, static_field
 from zmpjax.sim.cart import (
     DEFAULT_STABILISER,
     Pushes,
@@ -59,8 +58,18 @@ from zmpjax.sim.push_sizes import (  # noqa: F401  (part of this module's API)
     check_push,
     push_static_sizes,
 )
+from zmpjax.sim.push_verdict import (  # noqa: F401  (part of this module's API)
+    FAILURE_MODES,
+    METRICS,
+    ZMP_TOLERANCE,
+    FailureMode,
+    PushSetup,
+    non_finite_runs,
+    push_metrics,
+    push_record,
+    run_failures,
+)
 
-ZMP_TOLERANCE = 1e-6  # m
 STABILISER = DEFAULT_STABILISER  # the push test's default stabiliser (thesis §2.3.2)
 # simulation steps per generator sample of the binary push test: 5 ms at preview_T 5 ms
 # (the thesis tables). Measured against 0.25 ms (issue 27, benchmarks/RESULTS.md): the
@@ -69,36 +78,6 @@ STABILISER = DEFAULT_STABILISER  # the push test's default stabiliser (thesis §
 # robustness scenarios run at 1 ms (cart_robustness.ROBUSTNESS_SUBSTEPS).
 BINARY_SUBSTEPS = 1
 _D = cart_defaults()
-
-
-class FailureMode(IntEnum):
-    """The ``failure_mode`` metric's codes (the first failing run's, else the unpushed
-    run's)."""
-
-    NONE = 0
-    ZMP_EXIT = 1
-    COM_NOT_RECOVERED = 2
-    NON_FINITE = 3
-
-
-FAILURE_MODES = category_names(FailureMode)
-
-METRICS = {
-    "stable": "bool",
-    "n_impulses": "int",
-    "n_failed": "int",
-    "worst_zmp_margin": "float",
-    "first_failure_time": "float",
-    "first_failure_sign": "int",
-    "failure_mode": "category",
-    "zmp_limit_time": "float",
-    "final_capture_point": "float",
-    "nominal_stable": "bool",
-    "planned_zmp_error": "float",
-    "planned_zmp_margin": "float",
-    "generator_failures": "int",
-    "impulse": "float",
-}
 
 
 @jax.tree_util.register_dataclass
@@ -141,27 +120,6 @@ class PushTestParams:
     n_preview: int = static_field()  # preview gain slots (≥ horizon / T)
     n_impulses: int = static_field()  # impulse time slots
     step_slots: int = static_field()  # regular-step slots
-
-
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True)
-class PushSetup:
-    """One configuration's push test before the runs are judged."""
-
-    pattern: WalkingPattern  # on the generator grid
-    sim_pattern: WalkingPattern  # on the simulation grid
-    reference: Array  # (n_sim, 3) reference CoM [y, ẏ, ÿ]
-    planned_zmp: Array  # (n_gen,) the reference's own ZMP C x
-    planned_error: Array  # () max |planned − desired ZMP| / r
-    planned_margin: Array  # () least distance [m] of the planned ZMP inside the RoT
-    generator_failures: Array  # () non-converged generator QPs up to the pattern's end
-    t_kick: Array  # (n_impulses,) impulse times [s]
-    kick_valid: Array  # (n_impulses,) inside the walking part
-    impulse: Array  # () magnitude [kg m/s]
-    rot_half_width: Array
-    final_lower: Array  # () final RoT [m]: the CoM must end inside it
-    final_upper: Array
-    outcome: PushOutcome
 
 
 class PushPlan(NamedTuple):
@@ -304,98 +262,4 @@ def setup_of(
         final_lower=final_rot[0],
         final_upper=final_rot[1],
         outcome=outcome,
-    )
-
-
-def run_failures(setup: PushSetup) -> tuple[Array, Array]:
-    """Per-run (zmp_exit, not_recovered), each (n_runs,) bool (rule 3 of the module docstring)."""
-    out = setup.outcome
-    zmp_exit = out.min_margin < -ZMP_TOLERANCE
-    not_recovered = (out.x_end < setup.final_lower) | (out.x_end > setup.final_upper)
-    return zmp_exit, not_recovered
-
-
-def non_finite_runs(setup: PushSetup) -> Array:
-    """(n_runs,) bool: the run's state became NaN or infinite (e.g. a near-zero mass or
-    gravity inside the allowed ranges); a failure of its own, never stable."""
-    out = setup.outcome
-    return jnp.isnan(out.min_margin) | ~jnp.isfinite(out.x_end) | ~jnp.isfinite(out.x_dot_end)
-
-
-def push_metrics(setup: PushSetup, n_impulses: int, model) -> dict:
-    """The verdict and summary metrics (:data:`METRICS`) of one configuration's runs.
-
-    stable, n_impulses, n_failed, worst_zmp_margin [m]: the least distance of the
-    ZMP inside the RoT in the *unpushed* walk (its closed-loop clearance, which the
-    gait and preview tuning set; 0 where even the unpushed walk needs the
-    ZMP-limit force, negative where it leaves the RoT; pushed runs are left out,
-    their ZMP sits on the bound by construction whenever that force acts, issue
-    13), first_failure_time [s] (NaN if none), first_failure_sign (±1, 0 if none),
-    failure_mode (code into FAILURE_MODES; a non-finite state is ``non_finite``),
-    zmp_limit_time [s] (longest in one run), final_capture_point [m] (largest
-    deviation from the final foothold at the end, signed), nominal_stable,
-    planned_zmp_error (max |planned − desired ZMP| / r), planned_zmp_margin [m]
-    (negative: the plan leaves the RoT), generator_failures (non-converged
-    generator QPs), impulse [kg m/s].
-    model: the :class:`~zmpjax.models.cart_table.CartModel` (for the capture point).
-    """
-    out, pattern = setup.outcome, setup.pattern
-    zmp_exit, not_recovered = run_failures(setup)
-    bad = non_finite_runs(setup)
-    failed = zmp_exit | not_recovered | bad
-    pushed_valid = jnp.concatenate([setup.kick_valid, setup.kick_valid])
-    pushed_failed = failed[:-1] & pushed_valid
-    nominal_failed = failed[-1]
-    valid = jnp.concatenate([pushed_valid, jnp.ones(1, bool)])
-    sign = jnp.concatenate([jnp.ones(n_impulses), -jnp.ones(n_impulses)])
-    t_runs = jnp.concatenate([setup.t_kick, setup.t_kick])
-    # earliest failing impulse (by impulse slot), the positive push first at equal times
-    slot = jnp.concatenate([jnp.arange(n_impulses), jnp.arange(n_impulses)])
-    order_key = jnp.where(pushed_failed, 2 * slot + (sign < 0), 2 * n_impulses)
-    first = jnp.argmin(order_key)
-    any_pushed_failure = jnp.any(pushed_failed)
-    F = FailureMode
-
-    def mode_of(bad_run, zmp_exit_run):
-        return jnp.where(
-            bad_run, F.NON_FINITE, jnp.where(zmp_exit_run, F.ZMP_EXIT, F.COM_NOT_RECOVERED)
-        )
-
-    mode = mode_of(bad[:-1][first], zmp_exit[:-1][first])
-    cp = (
-        capture_point(out.x_end, out.x_dot_end, model.com_height, model.gravity)
-        - pattern.final_foothold
-    )
-    cp_worst = cp[jnp.argmax(jnp.where(valid, jnp.abs(cp), -1.0))]
-    return dict(
-        stable=~(any_pushed_failure | nominal_failed),
-        n_impulses=jnp.sum(pushed_valid).astype(jnp.int32),
-        n_failed=jnp.sum(pushed_failed).astype(jnp.int32),
-        worst_zmp_margin=out.min_margin[-1],  # the unpushed run's
-        first_failure_time=jnp.where(any_pushed_failure, t_runs[first], jnp.nan),
-        first_failure_sign=jnp.where(any_pushed_failure, sign[first], 0.0).astype(jnp.int32),
-        failure_mode=jnp.where(
-            any_pushed_failure,
-            mode,
-            jnp.where(nominal_failed, mode_of(bad[-1], zmp_exit[-1]), F.NONE),
-        ).astype(jnp.int32),
-        zmp_limit_time=jnp.max(jnp.where(valid, out.limit_time, 0.0)),
-        final_capture_point=cp_worst,
-        nominal_stable=~nominal_failed,
-        planned_zmp_error=setup.planned_error,
-        planned_zmp_margin=setup.planned_margin,
-        generator_failures=setup.generator_failures,
-        impulse=setup.impulse,
-    )
-
-
-def push_record(setup: PushSetup, p) -> dict:
-    """The record of one configuration's push test (a scenario's ``record``):
-    ``setup`` (with the trajectories, ``pushed_runs(..., record=True)``), ``metrics``
-    (:func:`push_metrics`) and ``failed`` (n_runs,) bool, each run's verdict."""
-    zmp_exit, not_recovered = run_failures(setup)
-    return dict(
-        setup=setup,
-        metrics=push_metrics(setup, p.n_impulses, p.model),
-        failed=zmp_exit | not_recovered | non_finite_runs(setup),
     )
