@@ -20,6 +20,7 @@ import math
 
 import jax
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_api_hostile import raises_naming
@@ -335,6 +336,7 @@ def test_four_link_huge_values_are_finite_or_an_error(data, name, scale):
     assert finite_tree(got)
 
 
+@pytest.mark.slow
 def test_four_link_is_the_model_with_the_same_jaxprs():
     """Valid input: the facade returns the model's arrays to the byte, and traces to the
     model's jaxpr (tracers skip every check)."""

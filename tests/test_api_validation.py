@@ -184,6 +184,7 @@ NONNEG = {"Qx"}
 @example(name="R", value=1e-3)
 @example(name="Qx", value=0.0)
 @example(name="n_preview", value=1)
+@pytest.mark.slow
 def test_preview_gains_check_or_match_scipy(name, value):
     kw = {**PREVIEW, name: value}
     if name == "n_preview":
@@ -399,6 +400,7 @@ def test_capture_point_and_basin_check_or_closed_form(which, value):
 @example(value=-1.0)
 @example(value=0.6)
 @example(value=0.85)
+@pytest.mark.slow
 def test_reference_pose_reaches_its_height_or_says_which_it_can(value):
     reachable = positive(value) and value <= 1.0
     if not reachable:

@@ -86,6 +86,7 @@ def test_batch_max_is_the_batch_largest_only_under_the_engine_vmap():
     assert float(batch_max(jnp.float64(2.5))) == 2.5
 
 
+@pytest.mark.slow
 def test_cart_loop_ending_at_the_batch_latest_equals_the_full_scan():
     # runs whose checked samples end at different samples (end_index per configuration):
     # the loop that stops after the batch's latest end gives, bit for bit, the summaries

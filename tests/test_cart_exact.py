@@ -28,6 +28,7 @@ def runs() -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+@pytest.mark.slow
 def test_runs_cover_both_basins_tunings_and_events(runs):
     handled = runs[runs.overflow == 0]
     assert len(handled) >= 20

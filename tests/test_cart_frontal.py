@@ -208,6 +208,7 @@ def _mid_walk_bound(y, v):
     return (bound - y - v / om) / r
 
 
+@pytest.mark.slow
 def test_mirror_symmetry(frontal):
     """First step to the left vs to the right: identical verdicts, mirrored signs and runs."""
     out = frontal["out"]
@@ -351,6 +352,7 @@ def batch_3d():
     return cols, static, params, f, traces, out
 
 
+@pytest.mark.slow
 def test_3d_is_stable_iff_both_planes_are(batch_3d):
     _, _, params, _, _, out = batch_3d
     sag = jax.device_get(jax.jit(jax.vmap(cw.cart_walking))(params))  # both planes read it
@@ -364,6 +366,7 @@ def test_3d_is_stable_iff_both_planes_are(batch_3d):
     assert [c3.PLANES[k] for k in out["failing_plane"]] == ["none", "sagittal", "frontal", "both"]
 
 
+@pytest.mark.slow
 def test_vmap_equals_per_configuration(batch_3d):
     cols, static, _, _, _, out = batch_3d
     single = jax.jit(c3.cart_walking_3d)

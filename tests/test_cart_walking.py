@@ -38,6 +38,7 @@ def batched():
     return cols, static, f, traces, out
 
 
+@pytest.mark.slow
 def test_vmap_equals_per_configuration(batched):
     cols, static, _, _, out = batched
     single = jax.jit(zj.cart_walking)
@@ -73,6 +74,7 @@ def test_metrics_are_finite_and_consistent(batched):
     assert np.all(np.abs(out["first_failure_sign"][failed]) == 1)
 
 
+@pytest.mark.slow
 def test_mirror_symmetry():
     """Walking backwards mirrors walking forwards: same verdicts, mirrored signs."""
     f = jax.jit(jax.vmap(zj.cart_walking))
@@ -150,6 +152,7 @@ def test_pattern_and_reference_shapes_are_static():
     assert isinstance(p.model.com_height, jnp.ndarray)
 
 
+@pytest.mark.slow
 def test_first_failure_is_the_earliest_failing_push(batched):
     """first_failure_time/sign against the runs themselves: the earliest failing impulse
     time, the positive push first at equal times (regression: a + push up to 0.5 s later
@@ -182,6 +185,7 @@ def test_first_failure_is_the_earliest_failing_push(batched):
     assert checked >= 2
 
 
+@pytest.mark.slow
 def test_first_failure_orders_by_impulse_time_not_by_sign():
     """Synthetic outcome: the − push fails at slot 21, the + push only at slot 25 (0.4 s later)."""
     import dataclasses

@@ -122,6 +122,7 @@ def test_python_loop_equals_vectorised(batch):
             assert (np.isnan(a) and np.isnan(b)) or abs(a - b) <= tol, (k, i, a, b)
 
 
+@pytest.mark.slow
 def test_half_step_simulation_agrees():
     """sim_substeps = 2 (exact jerk-input reference between generator samples)."""
     configs = [CONFIGS[1], CONFIGS[4]]

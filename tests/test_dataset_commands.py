@@ -61,6 +61,7 @@ def test_bounds_verb_prints_table_and_writes_csv(dataset, tmp_path, capsys):
     assert "| 0.5 (grid edge) | 0.9 (grid edge) | m |" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_plot_verb_writes_every_kind(dataset, tmp_path, capsys):
     assert (
         main(

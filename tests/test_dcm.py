@@ -91,6 +91,7 @@ run = jax.jit(dcm.dcm_reference)
 
 @pytest.mark.parametrize("gait", GAITS)
 @pytest.mark.parametrize("gain", [3.0, None])  # None: k_ξ = ω, the limit form
+@pytest.mark.slow
 def test_matches_closed_form(gait, gain):
     zc, T = gait[:2]
     omega = np.sqrt(G / zc)

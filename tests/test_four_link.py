@@ -299,6 +299,7 @@ def _impulse_terms(q, p, point):
 
 
 @pytest.mark.parametrize("point", fl.IMPULSE_POINTS)
+@pytest.mark.slow
 def test_impulse_map(point):
     q = reference_pose(0.7, params=fl.DEFAULT)
     p = 20.0
@@ -350,6 +351,7 @@ def _mapped_path(m, xs):
 
 @pytest.mark.parametrize("yc", [0.55, 0.7, 0.85])
 @pytest.mark.parametrize("counter", [False, True])
+@pytest.mark.slow
 def test_mapping_keeps_com_height(yc, counter):
     m = make_mapping(yc, jnp.asarray(counter), params=fl.DEFAULT)
     for x, pose in zip((*fl.ROT, fl.ROT_CENTRE), (m.poses[0], m.poses[2], m.poses[1])):
@@ -371,6 +373,7 @@ def test_mapping_keeps_com_height(yc, counter):
         )
 
 
+@pytest.mark.slow
 def test_counter_rotation_cancels_centroidal_momentum():
     q = reference_pose(0.7, params=fl.DEFAULT)
     kappa = ps.counter_rotation_gain(q, params=fl.DEFAULT)

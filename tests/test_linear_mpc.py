@@ -20,6 +20,8 @@ from zmpjax.control.generators import generate_reference
 from zmpjax.scenarios.cart_walking import SCENARIO, make_params
 from zmpjax.sim.planes import sagittal_plane
 
+pytestmark = pytest.mark.slow  # the fast tier leaves this file out (issue 26)
+
 G = 9.81
 JERK_TOL = 1e-6  # m/s³
 

@@ -74,6 +74,7 @@ def zoh_cases():
     return cases
 
 
+@pytest.mark.slow
 def test_linearisation_and_discretisation(zoh_cases):
     q, v, lin, zoh, _ = zoh_cases["linearisation"]
     q, v = q[0], v[0]
@@ -173,6 +174,7 @@ def test_qp_reports_infeasible_problems():
     assert not bool(jax.jit(qp.solve)(P, q, G, h).converged)
 
 
+@pytest.mark.slow
 def test_failed_mpc_qp_is_reported_and_not_used():
     # a non-finite state makes the QP data non-finite: the solve must be flagged and the
     # torque fall back to the reference's, never the solver's output
@@ -427,6 +429,7 @@ def test_relinearise_every_holds_the_linearisation_for_k_samples():
                 assert np.max(np.abs(np.asarray(fresh) - P)) > 1e-9 * np.abs(P).max()
 
 
+@pytest.mark.slow
 def test_held_linearisation_is_a_branch_under_vmap():
     """The sample counter is unbatched, so vmapped the re-linearisation stays a ``cond``
     (skipped on held samples), not a select that computes both branches."""

@@ -27,6 +27,8 @@ import pytest
 
 from zmpjax.control.qp import native
 
+pytestmark = pytest.mark.spawns  # builds the native library in child processes
+
 LOAD = (
     "from zmpjax.control.qp import native; native.load(); "
     "print(native._library_path(native._compiler()))"

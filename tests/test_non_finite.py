@@ -26,6 +26,7 @@ from zmpjax.sweep.engine import run_one
 
 @pytest.mark.parametrize("scenario", ["cart_walking", "cart_frontal"])
 @pytest.mark.parametrize("override", [{"mass": 1e-6}, {"gravity": 0.001}, {"gravity": 0.01}])
+@pytest.mark.slow
 def test_non_finite_runs_are_never_stable(scenario, override):
     m = run_one(zj.get_scenario(scenario), override, record=False)
     cp = float(m["final_capture_point"])

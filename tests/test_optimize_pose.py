@@ -19,6 +19,7 @@ from zmpjax.optimize import surrogate as sur
 from zmpjax.optimize.config import load_pose_config
 
 
+@pytest.mark.slow
 def test_parametrised_poses_meet_the_com_constraint_and_references_are_admissible():
     us = cons.random_admissible(jax.random.PRNGKey(3), 10, 0.65, params=fl.DEFAULT)
     qs = jax.vmap(lambda u: cons.pose(u, 0.65, params=fl.DEFAULT))(jnp.asarray(us))
@@ -36,6 +37,7 @@ def test_parametrised_poses_meet_the_com_constraint_and_references_are_admissibl
     assert not bool(cons.admissible(q_bad, cons.upper_body(q_bad), 0.7, params=fl.DEFAULT))
 
 
+@pytest.mark.slow
 def test_closed_form_mfc_response_matches_brute_force_simulation():
     """The continuous-MFC closed form (surrogate 'linear' is its derivative) vs RK4 at 0.1 ms."""
     q = jnp.asarray(cons.reference_poses(np.array([0.7]), params=fl.DEFAULT)[0])
@@ -61,6 +63,7 @@ def test_closed_form_mfc_response_matches_brute_force_simulation():
 
 
 @pytest.mark.parametrize("name", ["linear", "capture"])
+@pytest.mark.slow
 def test_gradient_matches_finite_differences(name):
     u = jnp.asarray(
         cons.upper_body(cons.reference_poses(np.array([0.7]), params=fl.DEFAULT)[0])

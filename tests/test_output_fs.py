@@ -100,6 +100,7 @@ def test_full_disk_is_one_line_and_resumes_exactly(tmp_path, small_fs, capsys, m
     pd.testing.assert_frame_equal(load(out), reference)
 
 
+@pytest.mark.slow
 def test_read_only_output_is_one_line_for_every_writing_verb(tmp_path, capsys):
     ro = tmp_path / "ro"
     if _mount(ro, "size=1m") and _mount(ro, "remount", "ro"):

@@ -282,6 +282,7 @@ def test_constructed_infeasible_and_nonconvex_problems(backend):
 
 
 @pytest.mark.parametrize("backend", DUAL_BACKENDS)
+@pytest.mark.slow
 def test_vmap_equals_per_problem_and_no_recompilation(backend):
     rng = np.random.default_rng(7)
     size = 13  # not a multiple of the native kernel's 8 lanes: its last group is padded

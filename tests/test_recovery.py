@@ -63,6 +63,7 @@ SHORT = dict(n_steps=2, impulse_every=0.1)
 
 
 @pytest.mark.parametrize("scenario, overrides", CASES)
+@pytest.mark.slow
 def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
     """Every slot and sign at every size: the runs ended early by the proof fail exactly
     where the full runs fail; and the proof fires: runs pushed by 0.5 P from t = 0 are

@@ -135,6 +135,7 @@ def _zoh_factor(z, h):
 
 
 @pytest.mark.parametrize("z, sub", [(0.5, 1), (0.8, 1), (0.8, 4)])
+@pytest.mark.slow
 def test_standing_robot_takes_the_capture_point_bound(z, sub):
     tol = 1e-4
     p = robustness_params(com_height=z, sim_substeps=sub, robustness_tol=tol, **STAND)
@@ -146,6 +147,7 @@ def test_standing_robot_takes_the_capture_point_bound(z, sub):
     assert bool(out["stable"])
 
 
+@pytest.mark.slow
 def test_standing_robot_is_symmetric_and_frontal_takes_the_hull():
     """Standing: the forward and backward pushes are equal; the frontal robot stands on
     both feet, so its bound is the hull half-width w/2 + r_y over r_y."""
@@ -164,6 +166,7 @@ def test_standing_robot_is_symmetric_and_frontal_takes_the_hull():
     assert expected - tol - 1e-6 <= float(out["robustness"]) <= expected + 1e-6
 
 
+@pytest.mark.slow
 def test_frontal_mirror_symmetry():
     """Starting on the other foot mirrors the lateral pattern: the profile of forward
     (+y) pushes of one equals the backward pushes of the other."""
@@ -213,6 +216,7 @@ def test_bad_resolution_is_one_line(bad):
     assert "\n" not in str(e.value)
 
 
+@pytest.mark.slow
 def test_worst_zmp_margin_is_the_unpushed_walks_and_matches_numpy():
     """issue 13: worst_zmp_margin was 0 in every finite row (the ZMP-limit force holds the
     ZMP on the bound); it is now the unpushed walk's least margin, checked against the

@@ -74,6 +74,7 @@ def datasets(tmp_path_factory):
     return root, run_sweep(axis, root / "axis_ds"), run_sweep(plain, root / "plain_ds"), plain
 
 
+@pytest.mark.slow
 def test_each_stabiliser_is_a_row_and_lqr_stays_below_its_bound(datasets):
     _, axis, plain, _ = datasets
     df = storage.load(axis)

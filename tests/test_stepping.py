@@ -21,6 +21,8 @@ from zmpjax.sim.planes import frontal_plane, sagittal_plane
 from zmpjax.sim.push_test import push_plan
 from zmpjax.sim.stepping import step_timeline, stepping_failed, stepping_rollout
 
+pytestmark = pytest.mark.slow  # the fast tier leaves this file out (issue 26)
+
 G, R = 9.81, 0.105
 STAND = dict(n_steps=0, accel_step_time=0.0, stop_step_time=0.0, settle_time=3.0)
 # standing on one foot with the other lifted at t = 0, both at 0: an in-place step
