@@ -1,20 +1,29 @@
 """How much stepping buys (issue 32): the analysis of a max_steps sweep and its report part.
 
 The analysis tests use hand-built tables whose ratios and boxes are known by
-construction; the report part runs on its tiny tier (the robustness part's tiny gaits,
-5 ms, one capture step) and is judged on physics that holds at any resolution: with
-fixed footholds no gait takes 1.5 × m ω r at every moment (the capture-point bound of
-eq. 2.25 caps it near 1), and the standing robot's column lies within 1 % above
-Koolen's d_1 / r.
+construction; the part's sweep files are checked against the file they split
+(``table_2_2_stepping.yaml``: the same gaits, max_steps 0 and 1) and, at the tiny tier,
+against the robustness part's sweep (one dataset for both); its cost measure reads
+hand-written manifests. The report part runs on its tiny tier (the robustness part's
+tiny gaits, 5 ms, one capture step) and is judged on physics that holds at any
+resolution: with fixed footholds no gait takes 1.5 × m ω r at every moment (the
+capture-point bound of eq. 2.25 caps it near 1), and the standing robot's column lies
+within 1 % above Koolen's d_1 / r.
 """
 
 import itertools
+import json
+import pickle
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from zmpjax.analysis.report import robustness, stepping
+from zmpjax.analysis.report.pipeline import Build, part_of, plan_sweeps
 from zmpjax.analysis.stepping import format_boxes, stepping_boxes, stepping_ratio
+from zmpjax.config import SWEEPS
+from zmpjax.sweep.schema import load_sweep
 
 GAITS = list(itertools.product([0.5, 0.9], [0.2, 0.45], [0.6, 1.0], [0.2, 0.5]))
 
@@ -74,6 +83,88 @@ def test_boxes_with_and_without_stepping():
     assert "| 1.5 | 2 | 0.5–0.9 |" in text and "8 of 16" in text
 
 
+@pytest.mark.parametrize("tier", ["", "quick"])
+def test_the_two_maps_split_the_design_sweep(tier):
+    """table_2_2_stepping_m0 / _m1 are table_2_2_stepping.yaml (the file `zmpjax design`
+    reads) at max_steps 0 and 1: the same scenario, constants and gaits."""
+    both = load_sweep(SWEEPS / tier / "table_2_2_stepping.yaml")
+    (steps,) = [g for g in both.groups if g.names == ("max_steps",)]
+    gaits = [repr(g) for g in both.groups if g.names != ("max_steps",)]
+    halves = [load_sweep(SWEEPS / tier / f"table_2_2_stepping_m{n}.yaml") for n in (0, 1)]
+    assert [h.constants["max_steps"] for h in halves] == list(steps.columns["max_steps"])
+    for half in halves:
+        assert half.scenario.name == both.scenario.name
+        assert [repr(g) for g in half.groups] == gaits
+        assert {k: v for k, v in half.constants.items() if k != "max_steps"} == both.constants
+
+
+@pytest.mark.parametrize("tier", ["full", "quick", "tiny"])
+def test_the_parts_sweep_files_exist_in_every_tier(tier):
+    files = stepping.PART.sweep_files(tier)
+    assert sorted(files) == sorted([stepping.FIXED, stepping.STEPPED, stepping.STANDING])
+    assert all(path.is_file() for path in files.values()), files
+
+
+def test_tiny_fixed_map_is_the_robustness_sweep(tmp_path):
+    """At the tiny tier the planner runs the fixed-foothold map once, for both parts."""
+    plan = plan_sweeps([robustness.PART, stepping.PART], tmp_path, "tiny")
+    assert len(plan.runs) == 4  # robustness's two, stepping's m1 and standing robot
+    uses = plan.uses["stepping"]
+    assert uses[stepping.FIXED] == plan.uses["robustness"]["table_2_2_robustness"]
+    assert uses[stepping.STEPPED] == tmp_path / "data" / stepping.STEPPED
+    assert part_of(stepping.section) is stepping.PART
+    assert pickle.loads(pickle.dumps(stepping.PART)) is stepping.PART  # to a worker, by name
+
+
+def _dataset(folder, runs, constants):
+    folder.mkdir(parents=True)
+    (folder / "manifest.json").write_text(json.dumps(dict(runs=runs, constants=constants)))
+    return folder
+
+
+def _run(exec_s, compile_s, backend="in-process"):
+    return dict(exec_seconds=exec_s, compile_seconds=compile_s, backend=backend)
+
+
+def test_cost_reads_every_run_of_both_manifests(tmp_path):
+    """Run seconds (wall − compile) summed over a dataset's runs (a resumed sweep has
+    several), compile apart; push evaluations per lane from the rows."""
+    folders = {
+        stepping.FIXED: _dataset(tmp_path / "m0", [_run(1.5, 20.0), _run(0.5, 0.0)], {}),
+        stepping.STEPPED: _dataset(tmp_path / "m1", [_run(7.0, 24.0)], {}),
+    }
+    data = {
+        stepping.FIXED: pd.DataFrame(dict(evaluations=[14, 14])),  # no max_steps column
+        stepping.STEPPED: pd.DataFrame(dict(max_steps=[1, 1], evaluations=[20, 22])),
+    }
+    f = stepping.cost(data, Build(tmp_path, "tiny", folders, {}))
+    assert f["run_seconds"] == {0: 2.0, 1: 7.0} and f["compile_seconds"] == {0: 20.0, 1: 24.0}
+    assert f["cost_ratio"] == pytest.approx(3.5) and f["evaluations"] == {0: 14.0, 1: 21.0}
+    assert f["backends"] == ["in-process"]
+    claim = stepping.COST.judge(f, stepping._cost_text(f, 1))
+    assert not claim.agrees and "3.50×" in claim.why
+    assert "Dask) fixed 2.0 s, stepping 7.0 s" in claim.ours and "20.0 s vs 24.0 s" in claim.ours
+
+
+def test_maps_take_max_steps_from_a_manifest_without_the_column(tmp_path):
+    """The fixed map may be another part's identical sweep, whose rows do not name
+    max_steps: its manifest's constants do."""
+    df = _table(lambda *g: 1.0, lambda z, d, t, f: 2.0 if d == 0.2 else 1.2, n=1)
+    limits = dict(max_step_length=0.4, min_step_time=0.3)
+    folders = {
+        stepping.FIXED: _dataset(tmp_path / "m0", [], dict(max_steps=0)),
+        stepping.STEPPED: _dataset(tmp_path / "m1", [], dict(max_steps=1, **limits)),
+    }
+    data = {
+        stepping.FIXED: df[df.max_steps == 0].drop(columns="max_steps"),
+        stepping.STEPPED: df[df.max_steps == 1],
+    }
+    f = stepping.maps(data, Build(tmp_path, "tiny", folders, {}))
+    assert f["n"] == 1 and len(f["ratio"]) == 16 and f["limits"] == "ℓ_max 0.4 m, Δt_s 0.3 s"
+    np.testing.assert_allclose(sorted(set(f["ratio"].ratio)), [1.2, 2.0])
+    assert f["worst_loss"] == pytest.approx(-0.2) and f["fixed_at_worst"] == 1.0
+
+
 @pytest.mark.slow
 def test_stepping_section_tiny(tmp_path):
     from zmpjax.analysis.report.stepping import TITLE, section
@@ -86,7 +177,11 @@ def test_stepping_section_tiny(tmp_path):
     assert koolen.agrees, koolen.ours  # within +1 % of d_1 / r at 1 ms
     never = by["Issue 32: stepping never costs robustness"]
     assert never.agrees, never.ours
-    assert "push evaluations per lane" in by["Issue 32: the cost of stepping"].ours
+    cost = by["Issue 32: the cost of stepping"].ours
+    manifests = [tmp_path / "data" / n / "manifest.json" for n in (stepping.FIXED, stepping.STEPPED)]
+    run = [sum(r["exec_seconds"] for r in json.loads(m.read_text())["runs"]) for m in manifests]
+    assert f"the wall on Dask) fixed {run[0]:.1f} s, stepping {run[1]:.1f} s" in cost, cost
+    assert "push evaluations per lane" in cost
     pngs = [p for p in never.images if p.suffix == ".png"]
     assert [p.stem for p in pngs] == ["stepping_ratio"]
     assert all(p.is_file() and p.stat().st_size > 10_000 for p in never.images)

@@ -5,6 +5,8 @@
 # robustness scenarios' 1 ms step and 1 % resolution. Robustness in units of the worst
 # single-support push m w r. Costly: a stepping map runs ~7x the fixed one
 # (benchmarks/RESULTS.md row 28); the quick tier is quick/table_2_2_stepping.yaml.
+# `zmpjax design` reads both maps from this file; the report's part "how much stepping
+# buys" runs them as two datasets, table_2_2_stepping_m0.yaml and _m1.yaml (the same gaits).
 name: table_2_2_stepping
 scenario: cart_walking_robustness
 config: ../configs/atlas_cart.yaml

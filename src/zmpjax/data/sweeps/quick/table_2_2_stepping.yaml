@@ -6,6 +6,8 @@
 # the 24 gaits of quick/table_2_2_robustness.yaml at the binary test's 5 ms step (the
 # 1 ms default converges the first failure; 5 ms overstates it by up to 2 %, issue 27,
 # on both maps alike) and a 1 % resolution, so that the pair of maps costs ~1 CPU-min.
+# `zmpjax design` reads both maps from this file; the report's part "how much stepping
+# buys" runs them as two datasets, quick/table_2_2_stepping_m0.yaml and _m1.yaml.
 name: table_2_2_quick_stepping
 scenario: cart_walking_robustness
 config: ../../configs/atlas_cart.yaml
