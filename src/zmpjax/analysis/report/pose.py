@@ -1,11 +1,15 @@
-"""Report section "Beyond the thesis: pose optimisation" (thesis outlook §4.2; SPEC §4; issue 7).
+"""Report part "Beyond the thesis: pose optimisation" (thesis outlook §4.2; SPEC §4; issue 7),
+declared as data (:data:`PART`).
 
-Runs :func:`zmpjax.optimize.run.run_optimisation` (``configs/optimize_pose.yaml``
-with fewer starts/iterations in quick mode, one height and one controller in
-tiny mode) into ``out / "data" / "pose_optimisation"`` and puts the exact
-before/after largest admissible impulses in a table. Verdicts come from the
-data: the ≥ 15 % target at 0.7 m for MFC, the CoM and joint-limit constraints,
-and the surrogates' rank correlation with the exact value.
+It has no sweep: its measure (:func:`optimise`) runs
+:func:`zmpjax.optimize.run.run_optimisation` (``configs/optimize_pose.yaml``, with
+fewer starts/iterations at the quick tier, one height and one controller at the tiny
+tier: :func:`_config`) into ``out / "data" / "pose_optimisation"``; its figures (one
+function each, :mod:`zmpjax.analysis.pose_figures`) draw the poses, the loss traces and
+the surrogate correlation from those results; :func:`write` puts the exact before/after
+largest admissible impulses in a table. Verdicts come from the data: the ≥ 15 % target
+at 0.7 m for MFC, the CoM and joint-limit constraints, and the surrogates' rank
+correlation with the exact value.
 """
 
 from __future__ import annotations
@@ -13,8 +17,9 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from zmpjax.analysis.pose_figures import save_pose_figures
+from zmpjax.analysis.pose_figures import plot_correlation, plot_loss, plot_poses
 from zmpjax.analysis.report.claims import ClaimSpec, Section
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.config import CONFIGS
 from zmpjax.optimize.config import PoseOptConfig, load_pose_config
 from zmpjax.optimize.run import run_optimisation
@@ -47,9 +52,11 @@ SURROGATE = ClaimSpec(
 )
 
 
-def _config(quick: bool, tiny: bool) -> PoseOptConfig:
+def _config(tier: str) -> PoseOptConfig:
+    """The tier's run (``full``: the config file; ``quick``: fewer starts and
+    iterations; ``tiny``: one controller and height)."""
     cfg = load_pose_config(CONFIG) if CONFIG.is_file() else PoseOptConfig()
-    if tiny:
+    if tier == "tiny":
         corr = cfg.correlation.model_copy(update=dict(n_poses=6, surrogates=["linear"]))
         verify = cfg.verify.model_copy(update=dict(resolution=0.05))
         return cfg.model_copy(
@@ -62,7 +69,7 @@ def _config(quick: bool, tiny: bool) -> PoseOptConfig:
                 verify=verify,
             )
         )
-    if quick:
+    if tier == "quick":
         corr = cfg.correlation.model_copy(update=dict(n_poses=20, surrogates=["linear", "capture"]))
         verify = cfg.verify.model_copy(update=dict(resolution=0.05))
         return cfg.model_copy(update=dict(n_starts=3, n_iter=250, correlation=corr, verify=verify))
@@ -85,18 +92,55 @@ def _table(records) -> str:
     return "\n".join(rows)
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The pose-optimisation part: optimise, verify exactly, judge (see the module docstring)."""
-    cfg = _config(quick, tiny)
-    data = Path(out) / "data" / "pose_optimisation"
-    summary = run_optimisation(cfg, data, quiet=quiet, plot=save_pose_figures)
-    figures = Path(out) / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
-    images = {}
-    for src in map(Path, summary["figures"]):
-        dst = figures / f"pose_opt_{src.name}"
-        shutil.copyfile(src, dst)
-        images[src.stem] = dst
+def optimise(data, build) -> dict:
+    """Measure: :func:`zmpjax.optimize.run.run_optimisation` of the tier's config
+    (:func:`_config`) into ``OUT/data/pose_optimisation`` (``folder``): its ``summary``
+    (``summary.json``: the records, the Spearman ρ), the per-controller ``results`` and
+    the ``correlation`` study the figures draw, and the config ``cfg``. It draws nothing:
+    the part's figures do, from these facts."""
+    cfg = _config(build.tier)
+    folder = build.out / "data" / "pose_optimisation"
+    kept: dict = {}
+
+    def keep(results, corr, out) -> list:
+        kept.update(results=results, correlation=corr)
+        return []
+
+    summary = run_optimisation(cfg, folder, quiet=True, plot=keep)
+    return dict(cfg=cfg, summary=summary, folder=folder, **kept)
+
+
+def _copied(paths: list[Path], figs: Path) -> list[Path]:
+    """The PNG of a figure drawn into the data folder, copied into the report's figures
+    as ``pose_opt_<name>.png``."""
+    figs.mkdir(parents=True, exist_ok=True)
+    dst = figs / f"pose_opt_{paths[0].name}"
+    shutil.copyfile(paths[0], dst)
+    return [dst]
+
+
+def poses_figure(data, facts, figs: Path) -> list[Path]:
+    """Energy-optimised and optimised poses (:func:`.pose_figures.plot_poses`)."""
+    return _copied(plot_poses(facts["results"], facts["folder"]), figs)
+
+
+def loss_figure(data, facts, figs: Path) -> list[Path]:
+    """The surrogate's loss per Adam iteration (:func:`.pose_figures.plot_loss`)."""
+    return _copied(plot_loss(facts["results"], facts["folder"]), figs)
+
+
+def correlation_figure(data, facts, figs: Path) -> list[Path]:
+    """Surrogates vs the exact impulse (:func:`.pose_figures.plot_correlation`; none
+    without a correlation study)."""
+    if facts["correlation"] is None:
+        return []
+    return _copied(plot_correlation(facts["correlation"], facts["folder"]), figs)
+
+
+def write(data, facts, images, build) -> Section:
+    """Judge :data:`OUTLOOK`, :data:`CONSTRAINTS` and :data:`SURROGATE`; the table."""
+    cfg, summary = facts["cfg"], facts["summary"]
+    poses_img, loss_img = images["poses_before_after"][0], images["loss_trace"][0]
     recs = summary["records"]
     claims = []
     mfc07 = [r for r in recs if r["controller"] == "mfc" and abs(r["com_height"] - 0.7) < 1e-9]
@@ -107,7 +151,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
                 dict(improvement=r["improvement"]),
                 f"exact worst-direction largest impulse {r['max_impulse_before']:.2f} → "
                 f"{r['max_impulse_after']:.2f} kg m/s ({100 * r['improvement']:+.1f} %)",
-                (images["poses_before_after"], images["loss_trace"]),
+                (poses_img, loss_img),
             )
         )
     poses = [(r["com_error_m"], r["within_joint_limits"]) for r in recs]
@@ -117,7 +161,7 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             dict(poses=poses),
             f"{sum(ok)}/{len(ok)} poses; largest CoM error "
             f"{max(r['com_error_m'] for r in recs):.1e} m",
-            (images["poses_before_after"],),
+            (poses_img,),
         )
     )
     tables = {"Exact largest admissible impulse, energy-optimised vs optimised pose": _table(recs)}
@@ -128,16 +172,32 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
             f"{c.upper()}: " + ", ".join(f"{s} ρ = {x:.3f}" for s, x in v.items())
             for c, v in rho.items()
         )
-        facts = dict(configured_rho=[rho[c][cfg.surrogate[c]] for c in rho], best=best)
-        claims.append(SURROGATE.judge(facts, text, (images["correlation"],)))
-    intro = (
-        "The thesis's outlook suggests optimising the reference pose for robustness. Here the "
-        "upper-body angles (φ3, φ4) are optimised with optax Adam on a smooth surrogate (MFC: "
-        "linearised ZMP response to a push; ATR: lumped-pendulum capture bound), the legs "
-        "solving the CoM constraints in closed form, the joint limits as a penalty; every result "
-        "is verified with the exact bisection of the largest admissible impulse on the centre of "
-        "body (worst of both directions). The push's ankle angular momentum is −y_torso·p, so "
-        "the optimiser lowers the torso CoM (deeper crouch, arms raised) until joint limits bind. "
-        "Method: docs/pose_optimisation.md."
-    )
-    return Section(TITLE, claims, tables=tables, intro=intro)
+        rho_facts = dict(configured_rho=[rho[c][cfg.surrogate[c]] for c in rho], best=best)
+        claims.append(SURROGATE.judge(rho_facts, text, tuple(images["correlation"])))
+    return Section(TITLE, claims, tables=tables, intro=INTRO)
+
+
+INTRO = (
+    "The thesis's outlook suggests optimising the reference pose for robustness. Here the "
+    "upper-body angles (φ3, φ4) are optimised with optax Adam on a smooth surrogate (MFC: "
+    "linearised ZMP response to a push; ATR: lumped-pendulum capture bound), the legs "
+    "solving the CoM constraints in closed form, the joint limits as a penalty; every result "
+    "is verified with the exact bisection of the largest admissible impulse on the centre of "
+    "body (worst of both directions). The push's ankle angular momentum is −y_torso·p, so "
+    "the optimiser lowers the torso CoM (deeper crouch, arms raised) until joint limits bind. "
+    "Method: docs/pose_optimisation.md."
+)
+
+PART = Part(
+    name="pose",
+    sweeps={},  # the optimisation is no sweep: it is the part's measure (optimise)
+    measures=(optimise,),
+    figures={
+        "poses_before_after": poses_figure,
+        "loss_trace": loss_figure,
+        "correlation": correlation_figure,
+    },
+    claims=(OUTLOOK, CONSTRAINTS, SURROGATE),
+    write=write,
+)
+section = PART.section
