@@ -1,24 +1,27 @@
 """Report part "Thesis chapter 3: the four-link robot" (thesis §3.3, Fig. 3.5b, 3.7, 3.8, Table 3.2).
 
-Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
-(Fig. 3.8a) and ``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), from ``sweeps/``
-(``sweeps/quick/`` with ``quick``; ``tiny`` writes smaller grids under
-``out/sweeps_chapter3``). The time-domain runs and figures are in
-:mod:`.chapter3_figures`; the amortised batch times of Table 3.2 come from the
-sweeps' own chunk timings (manifest). Each claim is a :class:`ClaimSpec` with
-its thresholds as data (:mod:`.chapter3_claims`).
+Declared as data (:data:`PART`, :class:`.pipeline.Part`): the sweeps
+``four_link_max_impulse`` (Fig. 3.8a), its thesis-matching variant
+``four_link_max_impulse_thesis_match`` (base config
+``configs/thesis_match_four_link.yaml``: the push on the whole-body CoM) and
+``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), one file each per grid tier
+(``sweeps/``, ``sweeps/quick/``, ``sweeps/tiny/``), run by the report's runner with
+every other part's (stage 1); then the record-mode runs of :mod:`.chapter3_runs`
+(Fig. 3.5b, 3.7a, 3.8b and Table 3.2's single-run times, taken with no other report
+part computing), the figures of :mod:`.chapter3_figures`, and :func:`write`, which
+judges the claims of :mod:`.chapter3_claims` (stage 2). Table 3.2's amortised batch
+times come from the basin sweeps' own chunk timings (manifest).
 """
 
 from __future__ import annotations
 
-import json
-import time
-from pathlib import Path
-
 import pandas as pd
 
+from zmpjax.analysis.report import chapter3_figures as figures
+from zmpjax.analysis.report import chapter3_runs as runs
 from zmpjax.analysis.report.chapter3_claims import (
     FIG_3_5B,
+    FIG_3_7A,
     FIG_3_7B,
     FIG_3_8A_CART,
     FIG_3_8A_RANKING,
@@ -28,49 +31,18 @@ from zmpjax.analysis.report.chapter3_claims import (
     THESIS_TIMES,
     claim_fig_3_7a,
 )
-from zmpjax.analysis.report.chapter3_figures import (
-    HEEL_TOLERANCE,
-    PUSH,
-    T_SIM,
-    basin_example,
-    fig_3_5b,
-    fig_3_7a,
-    fig_3_7b,
-    fig_3_8a,
-    fig_3_8b,
-    push_responses,
-    run_times,
-    tracking_runs,
-)
+from zmpjax.analysis.report.chapter3_runs import HEEL_TOLERANCE, PUSH, T_SIM, VARIANT
 from zmpjax.analysis.report.claims import Claim, Section
-from zmpjax.analysis.report.sweeps import (
-    THESIS_MATCH_FOUR_LINK,
-    run_dataset,
-    tier_dir,
-    variant_sweep,
-)
-from zmpjax.config import load_config
+from zmpjax.analysis.report.pipeline import Part
 from zmpjax.models.four_link import ROT
-from zmpjax.scenarios import four_link_impulse as imp
 
 TITLE = "Thesis chapter 3: the four-link robot"
-
-
-def _sweep_file(name: str, out: Path, quick: bool, tiny: bool) -> Path:
-    """The sweep file of ``name`` in the grid tier (``sweeps/``, ``quick/`` or ``tiny/``)."""
-    return tier_dir("tiny" if tiny else "quick" if quick else "full") / f"{name}.yaml"
-
-
-def _run(name: str, out: Path, quick: bool, quiet: bool, tiny: bool) -> tuple[pd.DataFrame, dict]:
-    folder, df = run_dataset(_sweep_file(name, out, quick, tiny), out / "data" / name, quiet)
-    return df, json.loads((folder / "manifest.json").read_text())
-
-
-def _amortised(manifest: dict) -> tuple[float, int]:
-    """(execution seconds per configuration, batch size) from a sweep's chunk timings."""
-    chunks = [c for c in manifest["chunks"] if c.get("status") == "done"]
-    rows = sum(c["rows"] for c in chunks)
-    return sum(c["seconds"] for c in chunks) / max(rows, 1), int(manifest["batch"])
+SWEEPS = {  # dataset: sweep file stem (sweeps/{,quick/,tiny/}<stem>.yaml)
+    "four_link_max_impulse": "four_link_max_impulse",
+    "four_link_basin_mfc": "four_link_basin_mfc",
+    "four_link_basin_mpc": "four_link_basin_mpc",
+    VARIANT: VARIANT,
+}
 
 
 def claims_max_impulse(df: pd.DataFrame, images) -> list[Claim]:
@@ -206,54 +178,63 @@ def claim_basin(basins: dict[str, pd.DataFrame], images) -> tuple[Claim, str]:
     return FIG_3_7B.judge(facts, ours, images), "\n".join(lines)
 
 
-def table_3_2(track, push, amort: dict[str, tuple[float, int]]) -> tuple[Claim, str]:
-    """Table 3.2: single-run and amortised times against the thesis's (:data:`THESIS_TIMES`)."""
+def table_3_2(single: dict, amort: dict[str, tuple[float, int]]) -> tuple[Claim, str]:
+    """Table 3.2: single-run times ``single`` {(problem, controller): s} and amortised
+    ones against the thesis's (:data:`THESIS_TIMES`)."""
     (mfc_track, mpc_track), (mfc_push, mpc_push) = THESIS_TIMES.values()
     rows = [
         "| problem | MFC [s] (thesis) | MPC [s] (thesis) |",
         "|---|---|---|",
         f"| reference tracking (Fig. 3.5b), one run, {T_SIM:.0f} s simulated | "
-        f"{track['times']['mfc']:.4f} ({mfc_track}) | {track['times']['mpc']:.3f} ({mpc_track}) |",
+        f"{single['track', 'mfc']:.4f} ({mfc_track}) | {single['track', 'mpc']:.3f} ({mpc_track}) |",
         f"| disturbance rejection (Fig. 3.8b), one run, {T_SIM:.0f} s | "
-        f"{push['times']['mfc']:.4f} ({mfc_push}) | {push['times']['mpc']:.3f} ({mpc_push}) |",
+        f"{single['push', 'mfc']:.4f} ({mfc_push}) | {single['push', 'mpc']:.3f} ({mpc_push}) |",
         f"| basin run, amortised in a sweep batch (batch {amort['mfc'][1]} / {amort['mpc'][1]}) | "
         f"{amort['mfc'][0]:.4f} | {amort['mpc'][0]:.3f} |",
     ]
-    single = max(track["times"]["mpc"], push["times"]["mpc"])
-    speedup = min(mpc_track / track["times"]["mpc"], mpc_push / push["times"]["mpc"])
+    slowest = max(single["track", "mpc"], single["push", "mpc"])
+    speedup = min(mpc_track / single["track", "mpc"], mpc_push / single["push", "mpc"])
     ours = (
-        f"One {T_SIM:.0f} s MPC run at most {single:.3f} s (≥ {speedup:.0f}× faster than the "
+        f"One {T_SIM:.0f} s MPC run at most {slowest:.3f} s (≥ {speedup:.0f}× faster than the "
         f"thesis's 10.3 / 14.6 s; target ≥ 100×), amortised {amort['mpc'][0]:.2f} s per run in a "
-        f"batch of {amort['mpc'][1]}; MFC {track['times']['mfc'] * 1e3:.1f} ms single, "
+        f"batch of {amort['mpc'][1]}; MFC {single['track', 'mfc'] * 1e3:.1f} ms single, "
         f"{amort['mfc'][0] * 1e3:.2f} ms amortised (CPU, this machine, single runs with no "
         "other report part computing; benchmarks/bench_mpc.py)."
     )
     return TABLE_3_2.judge(dict(speedup=speedup), ours), "\n".join(rows)
 
 
-VARIANT = "thesis-matching variant: impulse on the whole-body CoM"
+def claim_tracking(track: dict, images) -> Claim:
+    """Fig. 3.5b from its record-mode runs (:func:`.chapter3_runs.tracking_runs`)."""
+    ratio = track["rms"]["mpc"] / track["rms"]["mfc"]
+    ratio_mapped = track["rms_mapped"]["mpc"] / track["rms_mapped"]["mfc"]
+    all_stable = all(track["stable"].values())
+    return FIG_3_5B.judge(
+        dict(
+            all_stable=all_stable,
+            rms_ratio=ratio,
+            rms_ratio_mapped=ratio_mapped,
+            rms_mapped_mfc=track["rms_mapped"]["mfc"],
+            mapping_rms=track["mapping_rms"],
+        ),
+        f"CoM RMS error against the Kajita CoM: MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC "
+        f"{track['rms']['mpc'] * 1e3:.2f} mm (ratio {ratio:.1f}); against the CoM of the "
+        f"joint reference: MFC {track['rms_mapped']['mfc'] * 1e3:.4f} mm, MPC "
+        f"{track['rms_mapped']['mpc'] * 1e3:.3f} mm (ratio {ratio_mapped:.0f}); the mapping's "
+        f"own CoM error {track['mapping_rms'] * 1e3:.2f} mm; max |ZMP − planned| MFC "
+        f"{track['zmp_dev']['mfc'] * 1e3:.1f} mm, MPC {track['zmp_dev']['mpc'] * 1e3:.1f} mm; "
+        f"both stable: {all_stable}.",
+        images,
+    )
 
 
-def variant_claims(out: Path, quick: bool, quiet: bool, tiny: bool, default_images) -> list[Claim]:
+def variant_claims(df: pd.DataFrame, push: dict, default_images, img_a, img_b) -> list[Claim]:
     """Fig. 3.8a/b under the thesis-matching variant (``configs/thesis_match_four_link.yaml``):
-    the same sweep with that base config, the time-domain push with its parameters.
+    its sweep (``df``) and time-domain push (``push``, the sweep's base config).
 
     Only the impulse claims: the variant changes where the push hits, and the basin
     (Fig. 3.7) and tracking (Fig. 3.5b) runs have no push.
     """
-    figs = out / "figures"
-    sweep = variant_sweep(
-        _sweep_file("four_link_max_impulse", out, quick, tiny),
-        THESIS_MATCH_FOUR_LINK,
-        out / "sweeps_thesis_match_four_link",
-    )
-    _, df = run_dataset(sweep, out / "data" / "four_link_max_impulse_thesis_match", quiet)
-    known = set(imp.SCENARIO.param_names)
-    push = push_responses(
-        overrides={k: v for k, v in load_config(THESIS_MATCH_FOUR_LINK).items() if k in known}
-    )
-    img_a = tuple(fig_3_8a(df, figs, "_thesis_match", VARIANT))
-    img_b = tuple(fig_3_8b(push, figs, "_thesis_match", VARIANT))
     judged = [
         *claims_max_impulse(df, tuple(default_images) + img_a),
         claim_push(df, push, img_a + img_b),
@@ -261,68 +242,35 @@ def variant_claims(out: Path, quick: bool, quiet: bool, tiny: bool, default_imag
     return [c.renamed(c.figure + " — thesis-matching variant") for c in judged]
 
 
-def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Section:
-    """The chapter-3 part of the report (see the module docstring)."""
-    out = Path(out)
-    figs = out / "figures"
-    t0 = time.perf_counter()
-    mi_df, _ = _run("four_link_max_impulse", out, quick, quiet, tiny)
-    basins, amort = {}, {}
-    for name in ("mfc", "mpc"):
-        df, manifest = _run(f"four_link_basin_{name}", out, quick, quiet, tiny)
-        basins[name], amort[name] = df, _amortised(manifest)
-    track = tracking_runs()
-    example = basin_example()
-    push = push_responses()
-    img_35b = tuple(fig_3_5b(track, figs))
-    img_37 = tuple(fig_3_7a(example, figs)) + tuple(fig_3_7b(basins, figs))
-    img_38a = tuple(fig_3_8a(mi_df, figs))
-    img_38b = tuple(fig_3_8b(push, figs))
-    ratio = track["rms"]["mpc"] / track["rms"]["mfc"]
-    ratio_mapped = track["rms_mapped"]["mpc"] / track["rms_mapped"]["mfc"]
-    all_stable = all(track["stable"].values())
+def write(data, facts, images, build) -> Section:
+    """Judge the chapter's claims on the datasets and the measured facts; its tables."""
+    img = {name: tuple(paths) for name, paths in images.items()}
+    mi_df = data["four_link_max_impulse"]
+    basins = {c: data[f"four_link_basin_{c}"] for c in ("mfc", "mpc")}
+    img_37 = img["fig_3_7a"] + img["fig_3_7b"]
+    basin_claim, basin_table = claim_basin(basins, img_37)
+    t_claim, t_table = table_3_2(facts["single"], facts["amortised"])
     claims = [
-        FIG_3_5B.judge(
-            dict(
-                all_stable=all_stable,
-                rms_ratio=ratio,
-                rms_ratio_mapped=ratio_mapped,
-                rms_mapped_mfc=track["rms_mapped"]["mfc"],
-                mapping_rms=track["mapping_rms"],
-            ),
-            f"CoM RMS error against the Kajita CoM: MFC {track['rms']['mfc'] * 1e3:.2f} mm, MPC "
-            f"{track['rms']['mpc'] * 1e3:.2f} mm (ratio {ratio:.1f}); against the CoM of the "
-            f"joint reference: MFC {track['rms_mapped']['mfc'] * 1e3:.4f} mm, MPC "
-            f"{track['rms_mapped']['mpc'] * 1e3:.3f} mm (ratio {ratio_mapped:.0f}); the mapping's "
-            f"own CoM error {track['mapping_rms'] * 1e3:.2f} mm; max |ZMP − planned| MFC "
-            f"{track['zmp_dev']['mfc'] * 1e3:.1f} mm, MPC {track['zmp_dev']['mpc'] * 1e3:.1f} mm; "
-            f"both stable: {all_stable}.",
-            img_35b,
+        claim_tracking(facts["track"], img["fig_3_5b"]),
+        claim_fig_3_7a(facts["example"], img["fig_3_7a"]),
+        basin_claim,
+        *claims_max_impulse(mi_df, img["fig_3_8a"]),
+        claim_push(mi_df, facts["push"], img["fig_3_8a"] + img["fig_3_8b"]),
+        t_claim,
+        *variant_claims(
+            data[VARIANT],
+            facts["push_variant"],
+            img["fig_3_8a"],
+            img["fig_3_8a_variant"],
+            img["fig_3_8b_variant"],
         ),
     ]
-    basin_claim, basin_table = claim_basin(basins, img_37)
-    claims += [
-        claim_fig_3_7a(example, img_37[:2]),
-        basin_claim,
-        *claims_max_impulse(mi_df, img_38a),
-        claim_push(mi_df, push, img_38a + img_38b),
-    ]
-    # Table 3.2's single runs, all timed at once with no other report part computing
-    runs = {"track": track, "push": push}
-    times = run_times({(r, c): v for r, d in runs.items() for c, v in d["timed"].items()})
-    for r, d in runs.items():
-        d["times"] = {c: times[r, c] for c in d["timed"]}
-    t_claim, t_table = table_3_2(track, push, amort)
-    claims.append(t_claim)
-    claims += variant_claims(out, quick, quiet, tiny, img_38a)
     intro = (
         "Four-link robot (Table 3.1) with MFC, ATR and MPC (N = 15, T_s = 0.02 s, DARE terminal "
         "weight, warm-started dual active-set QP of zmpjax.control.qp); RK4 at 1 ms. The "
         "thesis-matching variant (configs/thesis_match_four_link.yaml, docs/thesis_match.md) "
         "pushes on the whole-body CoM instead of the torso CoM; its Fig. 3.8 claims follow the "
-        "default's. "
-        f"{'Tiny' if tiny else 'Quick' if quick else 'Full'} grids; section time "
-        f"{time.perf_counter() - t0:.0f} s."
+        f"default's. {build.tier.capitalize()} grids."
     )
     return Section(
         TITLE,
@@ -333,3 +281,24 @@ def section(out: Path, *, quick: bool, quiet: bool, tiny: bool = False) -> Secti
         },
         intro=intro,
     )
+
+
+PART = Part(
+    name="chapter3",
+    sweeps=SWEEPS,
+    # the timings last: every run they time has been compiled by then
+    measures=(runs.tracking, runs.example, runs.push, runs.times),
+    figures=figures.FIGURES,
+    claims=(
+        FIG_3_5B,
+        FIG_3_7A,
+        FIG_3_7B,
+        FIG_3_8A_RANKING,
+        FIG_3_8A_RATIOS,
+        FIG_3_8A_CART,
+        FIG_3_8B,
+        TABLE_3_2,
+    ),
+    write=write,
+)
+section = PART.section

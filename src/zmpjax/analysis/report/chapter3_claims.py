@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from zmpjax.analysis.report.chapter3_figures import HEEL_TOLERANCE, PUSH
+from zmpjax.analysis.report.chapter3_runs import HEEL_TOLERANCE, PUSH
 from zmpjax.analysis.report.claims import Claim, ClaimSpec, Facts
 from zmpjax.models.four_link import ROT
 
@@ -153,7 +153,7 @@ FIG_3_7A = ClaimSpec(
 
 
 def measure_fig_3_7a(example: dict) -> Facts:
-    """The facts of :data:`FIG_3_7A` from :func:`.chapter3_figures.basin_example`: the start,
+    """The facts of :data:`FIG_3_7A` from :func:`.chapter3_runs.basin_example`: the start,
     each controller's verdict (the scenario's), how far [m] and when [s] its ZMP leaves
     the RoT the most, its final CoM x [m], and the cart reference's."""
     excess, when, end = {}, {}, {}
@@ -175,7 +175,7 @@ def measure_fig_3_7a(example: dict) -> Facts:
 
 
 def claim_fig_3_7a(example: dict, images) -> Claim:
-    """Fig. 3.7a judged on its example run (:func:`.chapter3_figures.basin_example`)."""
+    """Fig. 3.7a judged on its example run (:func:`.chapter3_runs.basin_example`)."""
     f = measure_fig_3_7a(example)
     ours = "Cart reference and four-link CoM/ZMP: " + ", ".join(
         f"{k.upper()} {'stable' if ok else 'unstable'} (ZMP at most "

@@ -1,132 +1,25 @@
-"""Runs and figures of the report part "Thesis chapter 3" (thesis §3.3, Fig. 3.5b, 3.7, 3.8, Table 3.2).
+"""Figures of the report part "Thesis chapter 3" (thesis §3.3, Fig. 3.5b, 3.7, 3.8).
 
-Sweeps (resumable datasets under ``out/data``): ``four_link_max_impulse``
-(Fig. 3.8a) and ``four_link_basin_{mfc,mpc}`` (Fig. 3.7b), from ``sweeps/``
-(``sweeps/quick/`` with ``quick``; ``tiny`` writes smaller grids under
-``out/sweeps_chapter3``). Time-domain figures (Fig. 3.5b, 3.7a, 3.8b) are
-single configurations of the ``four_link_tracking``, ``four_link_basin`` and
-``four_link_impulse`` scenarios in record mode
-(:func:`zmpjax.sweep.engine.run_one`, 2 s simulated), which also give Table
-3.2's single-run times. The amortised batch times come from the
-sweeps' own chunk timings (manifest).
+Fig. 3.5b, 3.7a and 3.8b draw the record-mode runs of :mod:`.chapter3_runs` (the
+part's facts ``track``, ``example``, ``push``); Fig. 3.7b and 3.8a the sweep datasets
+``four_link_basin_{mfc,mpc}`` and ``four_link_max_impulse``. The ``draw_*`` functions are
+the part's figures (``figure(data, facts, figs) -> paths``, :data:`.chapter3.PART`); the
+thesis-matching variant's Fig. 3.8a/b carry the suffix ``_thesis_match``.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from zmpjax.analysis.plotting import save_figure
-from zmpjax.analysis.report.steps import quiet
+from zmpjax.analysis.report.chapter3_runs import DT, HEEL_TOLERANCE, PUSH, VARIANT, N
 from zmpjax.control.zmp_limit import omega
 from zmpjax.models import four_link as fl
 from zmpjax.models.four_link import ROT
-from zmpjax.scenarios import four_link_basin as fb
-from zmpjax.scenarios import four_link_impulse as imp
-from zmpjax.scenarios import four_link_tracking as trk
-from zmpjax.sweep.engine import run_one
-
-DT, N_SUB, T_SIM = 1e-3, 20, 2.0  # RK4 step, steps per MPC sample, simulated time [s]
-N = round(T_SIM / DT)
-PUSH = 35.0  # kg m/s, thesis Fig. 3.8b
-PUSH_HEIGHT = 0.7  # m, our choice (the thesis does not give the height of Fig. 3.8b)
-HEEL_TOLERANCE = 0.01  # m: the RoT lies 1 cm inside the heel (four_link.ROT)
-
-# ----------------------------------------------------------------------------- simulations
-
-# one unbatched scenario at a time: the QP's unconstrained-first shortcut applies (mpc.py)
-MPC_SINGLE = {"controller": "mpc", "mpc_qp_shortcut": True}
-
-
-def _recorded(scenario, overrides: dict) -> SimpleNamespace:
-    """One configuration's record through :func:`zmpjax.sweep.engine.run_one` (compiles)."""
-    return SimpleNamespace(**run_one(scenario, overrides))
-
-
-def run_times(runs: dict, repeats: int = 3) -> dict:
-    """Median wall seconds of one run of each ``key: (scenario, overrides)`` (Table 3.2).
-
-    All runs are timed in one quiet window of the report (:func:`.steps.quiet`): with two
-    parts at once (``zmpjax reproduce --jobs 2``) the other part waits at its next step,
-    so each time is that of a lone run on this machine (another process's load had made
-    a quick run read 47-63x instead of >= 100x, flipping the Table 3.2 verdict). Each
-    configuration has been run before (compiled), so the window holds only the repeats.
-    """
-    times = {}
-    with quiet():
-        for key, (scenario, overrides) in runs.items():
-            ts = []
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                run_one(scenario, overrides)
-                ts.append(time.perf_counter() - t0)
-            times[key] = float(np.median(ts))
-    return times
-
-
-def tracking_runs():
-    """Fig. 3.5b: MFC and MPC on the same Kajita reference (ZMP step at 1 s, 2 s, y_c 0.7 m)."""
-    base = {"step_at": 1.0, "sim_time": T_SIM, "mapping": "counter"}
-    timed = {
-        "mfc": (trk.SCENARIO, {**base, "controller": "mfc"}),
-        "mpc": (trk.SCENARIO, {**base, **MPC_SINGLE}),
-    }
-    traces = {k: _recorded(*v) for k, v in timed.items()}
-    mfc = traces["mfc"]
-    return dict(
-        ref=(mfc.com_ref, mfc.planned, mfc.desired),
-        traces=traces,
-        rms={k: float(tr.com_rms_error) for k, tr in traces.items()},
-        rms_mapped={k: float(tr.com_rms_error_mapped) for k, tr in traces.items()},
-        mapping_rms=float(mfc.mapping_rms_error),
-        zmp_dev={k: float(tr.zmp_max_dev) for k, tr in traces.items()},
-        stable={k: bool(tr.stable) for k, tr in traces.items()},
-        timed=timed,  # what Table 3.2 times (run_times)
-    )
-
-
-def basin_example(x0: float = 0.0, v0: float = 0.65):
-    """Fig. 3.7a: cart reference from (x0, ẋ0) and the four-link CoM under MFC and MPC."""
-    base = {"x0": x0, "v0": v0, "sim_time": T_SIM}
-    traces = {
-        "mfc": SimpleNamespace(**run_one(fb.SCENARIO, {**base, "controller": "mfc"})),
-        "mpc": SimpleNamespace(**run_one(fb.SCENARIO, {**base, **MPC_SINGLE})),
-    }
-    mfc = traces["mfc"]
-    return dict(
-        cart=(mfc.cart_x, mfc.cart_v, mfc.cart_a, mfc.cart_zmp),
-        traces=traces,
-        stable={k: bool(tr.stable) for k, tr in traces.items()},
-        x0=x0,
-        v0=v0,
-    )
-
-
-def push_responses(impulse: float = PUSH, com_height: float = PUSH_HEIGHT, overrides=None):
-    """Fig. 3.8b: responses to one impulse on the centre of body under MFC, ATR and MPC.
-
-    overrides: further ``four_link_impulse`` parameters (a variant's, e.g. ``impulse_point``).
-    """
-    base = {**(overrides or {}), "impulse": impulse, "com_height": com_height, "sim_time": T_SIM}
-    timed = {
-        "mfc": (imp.SCENARIO, {**base, "controller": "mfc"}),
-        "mpc": (imp.SCENARIO, {**base, **MPC_SINGLE}),
-    }
-    traces = {k: _recorded(*v) for k, v in timed.items()}
-    traces["atr"] = _recorded(imp.SCENARIO, {**base, "controller": "atr"})
-    return dict(
-        traces=traces,
-        stable={k: bool(tr.stable) for k, tr in traces.items()},
-        timed=timed,  # what Table 3.2 times (run_times)
-        impulse=impulse,
-        com_height=com_height,
-    )
-
 
 # ----------------------------------------------------------------------------- figures
 
@@ -356,3 +249,47 @@ def fig_3_8b(push, figs: Path, suffix: str = "", note: str = "") -> list[Path]:
     )
     a2.set(xlabel="t [s]", ylabel="ZMP x [m]", ylim=(ROT[0] - 0.06, ROT[1] + 0.06))
     return save_figure(fig, figs, f"fig3_8b_push_response{suffix}")
+
+
+# ----------------------------------------------------------------------------- the part's figures
+
+VARIANT_NOTE = "thesis-matching variant: impulse on the whole-body CoM"
+
+
+def draw_3_5b(data, facts, figs: Path) -> list[Path]:
+    return fig_3_5b(facts["track"], figs)
+
+
+def draw_3_7a(data, facts, figs: Path) -> list[Path]:
+    return fig_3_7a(facts["example"], figs)
+
+
+def draw_3_7b(data, facts, figs: Path) -> list[Path]:
+    return fig_3_7b({c: data[f"four_link_basin_{c}"] for c in ("mfc", "mpc")}, figs)
+
+
+def draw_3_8a(data, facts, figs: Path) -> list[Path]:
+    return fig_3_8a(data["four_link_max_impulse"], figs)
+
+
+def draw_3_8b(data, facts, figs: Path) -> list[Path]:
+    return fig_3_8b(facts["push"], figs)
+
+
+def draw_3_8a_variant(data, facts, figs: Path) -> list[Path]:
+    return fig_3_8a(data[VARIANT], figs, "_thesis_match", VARIANT_NOTE)
+
+
+def draw_3_8b_variant(data, facts, figs: Path) -> list[Path]:
+    return fig_3_8b(facts["push_variant"], figs, "_thesis_match", VARIANT_NOTE)
+
+
+FIGURES = {
+    "fig_3_5b": draw_3_5b,
+    "fig_3_7a": draw_3_7a,
+    "fig_3_7b": draw_3_7b,
+    "fig_3_8a": draw_3_8a,
+    "fig_3_8b": draw_3_8b,
+    "fig_3_8a_variant": draw_3_8a_variant,
+    "fig_3_8b_variant": draw_3_8b_variant,
+}
