@@ -7,7 +7,11 @@ sample). This section redraws its Fig. 2–3 (ZMP output and CoM following the
 reference, two scenarios) and Fig. 4 (the ZMP limitation), runs the sweep
 ``sweeps/predictive_generators.yaml`` (generator × double support × step size ×
 tuning through the walking push test) and draws a stability map per generator.
-The paper gives no numbers (horizon, weights, T): ours are stated with each figure.
+The figures' time series are the generated references of ``cart_walking``'s record
+mode (:func:`zmpjax.sweep.execute.run_one`, :func:`zmpjax.sweep.engine.run_batch`) with
+``generator`` predictive, preview or predictive_constrained; the spectral-radius table
+is an analytic property of the generator's linear loop, computed here. The paper gives
+no numbers (horizon, weights, T): ours are stated with each figure.
 """
 
 from __future__ import annotations
@@ -22,26 +26,16 @@ from zmpjax.analysis.maps import plot_map
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.report.claims import ClaimSpec, Section
 from zmpjax.analysis.report.pipeline import Part
+from zmpjax.analysis.report.predictive_records import LIMITED, SCENARIOS, following, limitation
 from zmpjax.analysis.report.render import markdown
 from zmpjax.constants import GRAVITY as G
 from zmpjax.control import predictive as pr
-from zmpjax.control.preview import preview_gains, preview_reference
-from zmpjax.gait import walking_pattern
-from zmpjax.gait.timing import GaitTiming
 from zmpjax.models.cart_table import CartModel, Foot
 
 TITLE = "Beyond the thesis: the predictive ZMP generator of the second paper"
 NAME = "predictive_generators"
 R_HALF = Foot().rot_half_width(CartModel().safety_margin)  # m, the RoT of Table 2.1 (0.105)
-_TIMING = GaitTiming()  # the declared gait timing: thesis acceleration/stopping steps, settle
-TIMING = _TIMING.pattern_kwargs(max_steps=int(_TIMING.n_steps))  # with every step's slot
-SCENARIOS = {  # paper Fig. 2 and 3: two walking scenarios (ours; the paper states none)
-    "Fig. 2": dict(step_size=0.3, step_time=1.0, double_support=0.5),
-    "Fig. 3": dict(step_size=0.4, step_time=0.8, double_support=0.3),
-}
-T_FINE, N_FINE, R_TIGHT = 0.005, 320, 1e-6  # 1.6 s horizon, Kajita's sampling
-N_SAMPLES = 3401  # 17 s: the default pattern (4 steps of 1 s), one compile for both figures
-T_QP, N_QP, R_LOOSE, MARGIN = 0.05, 32, 1e-3, 0.02  # Fig. 4 and the sweep
+T_QP = LIMITED["preview_T"]
 FOLLOWING = ClaimSpec(
     "Seed 2, Fig. 2–3",
     "ZMP output and CoM response follow the proposed ZMP reference; the CoM moves before the "
@@ -101,36 +95,6 @@ def _plt():
     return plt
 
 
-def following(data, build) -> dict:
-    """Measure: paper Fig. 2/3's runs (the analytic generator, Kajita's for reference) of
-    every gait of :data:`SCENARIOS`, and their errors (``following``: {label: run})."""
-    return dict(following={label: _following(gait) for label, gait in SCENARIOS.items()})
-
-
-def _following(gait: dict) -> dict:
-    zc = 0.8
-    pat = walking_pattern(T_FINE, N_SAMPLES, **dict(TIMING, rot_half_width=R_HALF, **gait))
-
-    def run(zmp):
-        prob = pr.predictive_problem(zc, T_FINE, 1.0, R_TIGHT, N_FINE, None, G)
-        pred, _ = pr.predictive_reference(prob, zmp)
-        kaj, _ = preview_reference(
-            preview_gains(zc, T_FINE, 1.0, 0.0, 1e-6, N_FINE, G), zmp, zc, T_FINE, G
-        )
-        return pred, kaj
-
-    pred, kaj = map(np.asarray, run(pat.zmp))
-    C = np.array([1.0, 0.0, -zc / G])
-    t, ref = np.asarray(pat.t), np.asarray(pat.zmp)
-    stats = dict(
-        zmp_error=float(np.max(np.abs(pred @ C - ref))),
-        vs_kajita_com=float(np.max(np.abs(pred[:, 0] - kaj[:, 0]))),
-        vs_kajita_zmp=float(np.max(np.abs((pred - kaj) @ C))),
-        com_end=float(abs(pred[-1, 0] - ref[-1])),
-    )
-    return dict(gait=gait, t=t, ref=ref, pred=pred, kaj=kaj, C=C, stats=stats)
-
-
 def following_figure(label: str):
     """Paper Fig. 2/3 (``label``): desired ZMP, the analytic generator's ZMP and CoM,
     Kajita's for reference."""
@@ -141,13 +105,13 @@ def following_figure(label: str):
     return figure
 
 
-def _draw_following(figs, label, gait, t, ref, pred, kaj, C, stats) -> list[Path]:
+def _draw_following(figs, label, gait, t, ref, zmp, com, kaj, stats) -> list[Path]:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, ref, "k", lw=2.2, label="ZMP reference $Y_{ref}$")
-    ax.plot(t, pred @ C, "C3", lw=1.2, label="ZMP output (predictive, eq. 10)")
-    ax.plot(t, pred[:, 0], "C0", lw=1.4, label="CoM x (predictive)")
-    ax.plot(t, kaj[:, 0], "C2--", lw=1.0, label="CoM x (Kajita preview)")
+    ax.plot(t, zmp, "C3", lw=1.2, label="ZMP output (predictive, eq. 10)")
+    ax.plot(t, com, "C0", lw=1.4, label="CoM x (predictive)")
+    ax.plot(t, kaj, "C2--", lw=1.0, label="CoM x (Kajita preview)")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("position [m]")
     ax.set_title(
@@ -160,42 +124,11 @@ def _draw_following(figs, label, gait, t, ref, pred, kaj, C, stats) -> list[Path
     return save_figure(fig, figs, name)
 
 
-def limitation(data, build) -> dict:
-    """Measure: paper Fig. 4's plans, analytic and the eq.-12 QP, against the ZMP bounds
-    (``limitation``: the arrays and ``stats``)."""
-    zc, gait = 0.8, dict(step_size=0.4, step_time=1.0, double_support=0.2)
-    pat = walking_pattern(T_QP, **dict(TIMING, rot_half_width=R_HALF, **gait))
-
-    def run(zmp, lower, upper):
-        prob = pr.predictive_problem(zc, T_QP, 1.0, R_LOOSE, N_QP, None, G)
-        free, _ = pr.predictive_reference(prob, zmp)
-        lim, _, conv, _ = pr.constrained_reference(prob, zmp, lower, upper, MARGIN)
-        return free, lim, conv
-
-    free, lim, conv = map(np.asarray, run(pat.zmp, pat.lower, pat.upper))
-    C = np.array([1.0, 0.0, -zc / G])
-    t = np.asarray(pat.t)
-    lo, hi = np.asarray(pat.lower) + MARGIN, np.asarray(pat.upper) - MARGIN
-    z_free, z_lim = free @ C, lim @ C
-    stats = dict(
-        free_excess=float(np.max(np.maximum(lo - z_free, z_free - hi))),
-        lim_excess=float(np.max(np.maximum(lo - z_lim, z_lim - hi))),
-        converged=bool(conv.all()),
-        n_qp=int(conv.size),
-    )
-    ref = np.asarray(pat.zmp)
-    return dict(
-        limitation=dict(
-            t=t, lo=lo, hi=hi, ref=ref, z_free=z_free, z_lim=z_lim, lim=lim, stats=stats
-        )
-    )
-
-
 def limitation_figure(data, facts, figs: Path) -> list[Path]:
     """Paper Fig. 4: the analytic plan overshoots the ZMP bounds, the eq.-12 QP keeps inside."""
     f = facts["limitation"]
-    t, lo, hi, ref, z_free, z_lim, lim = (
-        f[k] for k in ("t", "lo", "hi", "ref", "z_free", "z_lim", "lim")
+    t, lo, hi, ref, z_free, z_lim, com_lim = (
+        f[k] for k in ("t", "lo", "hi", "ref", "z_free", "z_lim", "com_lim")
     )
     plt = _plt()
     fig, (ax, dev) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, height_ratios=(3, 2))
@@ -212,7 +145,7 @@ def limitation_figure(data, facts, figs: Path) -> list[Path]:
         a.plot(t, z_free - base, "C3", lw=1.2, label="ZMP output, analytic (eq. 10)")
         a.plot(t, z_lim - base, "C0", lw=1.2, label="ZMP output, ZMP-limited QP (eq. 12)")
         a.grid(alpha=0.3)
-    ax.plot(t, lim[:, 0], "C0:", lw=1.0, label="CoM x, ZMP-limited")
+    ax.plot(t, com_lim, "C0:", lw=1.0, label="CoM x, ZMP-limited")
     ax.set_ylabel("position [m]")
     dev.set_ylabel("relative to the reference [m]")
     dev.set_xlabel("time t [s]")
