@@ -40,8 +40,9 @@ def _rot(ax, t, pattern, label="RoT (support polygon)"):
     ax.plot(t, pattern["upper"], color="tab:green", lw=0.8, drawstyle="steps-post")
 
 
-def _recorded(overrides: dict) -> tuple[dict, dict]:
-    """(parameter values, record) of one ``cart_walking`` configuration."""
+def recorded_walk(overrides: dict) -> tuple[dict, dict]:
+    """(parameter values, record) of one ``cart_walking`` configuration (its record mode):
+    what :func:`draw_fig_2_6a` and :func:`draw_walking` draw."""
     scenario = get_scenario("cart_walking")
     values = {**scenario.defaults(), **overrides}
     return values, run_one(scenario, overrides, record=True)
@@ -61,7 +62,11 @@ def _runs(ax, t: np.ndarray, runs: np.ndarray, color: str, lw: float, alpha: flo
 
 def fig_2_6a(out_dir, **overrides) -> list[Path]:
     """Desired vs planned ZMP and CoM reference (thesis Fig. 2.6a)."""
-    p, rec = _recorded({**FIG_2_6A, **overrides})
+    return draw_fig_2_6a(out_dir, *recorded_walk({**FIG_2_6A, **overrides}))
+
+
+def draw_fig_2_6a(out_dir, p: dict, rec: dict) -> list[Path]:
+    """Fig. 2.6a from one walk's values and record (:func:`recorded_walk`)."""
     s = rec["setup"]
     end = round(float(s.pattern.end) / float(p["preview_T"])) + 1
     t = np.asarray(s.pattern.t)[:end]
@@ -92,7 +97,13 @@ def plot_walking(
     out_dir, name: str, title: str | None = None, **overrides
 ) -> tuple[list[Path], dict]:
     """All pushed runs of one configuration's walking test; returns (paths, metrics)."""
-    p, rec = _recorded(overrides)
+    return draw_walking(out_dir, name, title, *recorded_walk(overrides))
+
+
+def draw_walking(
+    out_dir, name: str, title: str | None, p: dict, rec: dict
+) -> tuple[list[Path], dict]:
+    """:func:`plot_walking` from one walk's values and record (:func:`recorded_walk`)."""
     s = rec["setup"]
     metrics = {k: np.asarray(v).item() for k, v in rec["metrics"].items()}
     h = float(p["preview_T"]) / int(p["sim_substeps"])
@@ -143,21 +154,22 @@ def plot_walking(
     return save_figure(fig, out_dir, name), metrics
 
 
+FIG_2_9_WALKS = {  # figure name -> (title, configuration)
+    "fig_2_9a_with_accel_stop": ("Fig. 2.9a: with acceleration and stopping steps", FIG_2_9),
+    "fig_2_9b_without_accel_stop": (
+        "Fig. 2.9b: without acceleration and stopping steps",
+        {**FIG_2_9, **NO_ACCEL_STOP},
+    ),
+}
+
+
 def fig_2_9(out_dir, **overrides) -> list[Path]:
     """Fig. 2.9a (with acceleration/stopping steps) and 2.9b (without)."""
-    a, _ = plot_walking(
-        out_dir,
-        "fig_2_9a_with_accel_stop",
-        "Fig. 2.9a: with acceleration and stopping steps",
-        **{**FIG_2_9, **overrides},
-    )
-    b, _ = plot_walking(
-        out_dir,
-        "fig_2_9b_without_accel_stop",
-        "Fig. 2.9b: without acceleration and stopping steps",
-        **{**FIG_2_9, **NO_ACCEL_STOP, **overrides},
-    )
-    return a + b
+    return [
+        path
+        for name, (title, config) in FIG_2_9_WALKS.items()
+        for path in plot_walking(out_dir, name, title, **{**config, **overrides})[0]
+    ]
 
 
 def walking_figures(out_dir) -> list[Path]:

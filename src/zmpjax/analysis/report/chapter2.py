@@ -1,394 +1,249 @@
 """Report part "Thesis chapter 2: the cart-on-table walker" (thesis §2, Fig. 2.2–2.9, Table 2.2).
 
-Runs the chapter-2 sweeps (:data:`SWEEPS`, from ``sweeps/`` or
-``sweeps/quick/``) and, with ``configs/thesis_match.yaml`` as base config, the
-thesis-matching variant of :data:`VARIANT_SWEEPS`; draws the stability maps
-from the datasets and judges each claim. Each claim is a :class:`ClaimSpec`
-below (Fig. 2.2–2.4's in :mod:`.single_support`, judged on the runs its figures
-draw): the thesis's statement with its thresholds as data; ``measure_*`` turns a
-dataset into the facts that the spec's check compares with them.
+Declared as data (:data:`PART`, a :class:`.pipeline.Part`), so the report's runner plans
+its sweeps with every other part's, then builds it:
+
+* sweeps (:data:`SWEEPS`, files of the tier's folder ``sweeps/``, ``sweeps/quick/`` or
+  ``sweeps/tiny/``): the chapter's grids with the default model and, for Fig. 2.6b, 2.8
+  and Table 2.2, the same grids with ``configs/thesis_match.yaml`` as base config (the
+  thesis-matching variant, ``*_thesis_match.yaml``);
+* measures: the record runs of Fig. 2.2–2.4 (:mod:`.single_support`), the walks of
+  Fig. 2.6a and 2.9 (:func:`walks`, ``cart_walking`` in record mode), the facts of each
+  dataset's claims (:func:`findings`, :mod:`.chapter2_claims`), each model's Table 2.2
+  box and the walks that show its bounds (:func:`tables`, :mod:`.table_2_2`);
+* figures (:data:`FIGURES`, one entry each), and :func:`write`, which judges every claim
+  with the figures that show it and writes the two Table 2.2's.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
-
-import numpy as np
-import pandas as pd
 
 from zmpjax.analysis.bounds import derive_bounds
 from zmpjax.analysis.bounds_table import format_table
-from zmpjax.analysis.cart_figures import single_support_figures, single_support_runs
 from zmpjax.analysis.maps import plot_map
-from zmpjax.analysis.report.claims import Claim, ClaimSpec, Facts, Section, frac
-from zmpjax.analysis.report.single_support import FIG_2_2, claim_fig_2_2
-from zmpjax.analysis.report.sweeps import (
-    THESIS_MATCH,
-    run_dataset,
-    sweep_dir,
-    tier_dir,
-    variant_sweep,
+from zmpjax.analysis.report.chapter2_claims import (  # noqa: F401 (the specs and measures: tests)
+    FIG_2_5A,
+    FIG_2_5B,
+    FIG_2_6B,
+    FIG_2_7,
+    FIG_2_8_BAND,
+    FIG_2_8_CRITICAL,
+    FIG_2_9,
+    MECHANISM_STANDARD_TUNING,
+    READ,
+    measure_fig_2_6b,
+    measure_fig_2_7,
+    measure_fig_2_8_band,
 )
-from zmpjax.analysis.report.table_2_2 import table_claims
-from zmpjax.analysis.walking_figures import fig_2_6a, fig_2_9
+from zmpjax.analysis.report.claims import Section
+from zmpjax.analysis.report.pipeline import Part
+from zmpjax.analysis.report.single_support import (
+    FIG_2_2,
+    claim_fig_2_2,
+    single_support,
+    single_support_figure,
+)
+from zmpjax.analysis.report.sweeps import THESIS_MATCH
+from zmpjax.analysis.report.table_2_2 import (
+    PUSH_BOUND_SPECS,
+    TABLE_2_2,
+    draw_walks,
+    table_claims,
+)
+from zmpjax.analysis.report.table_2_2 import walks as table_walks
+from zmpjax.analysis.walking_figures import (
+    FIG_2_6A,
+    FIG_2_9_WALKS,
+    draw_fig_2_6a,
+    draw_walking,
+    recorded_walk,
+)
 from zmpjax.config import load_config
 
 TITLE = "Thesis chapter 2: the cart-on-table walker"
-SWEEPS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
-VARIANT_SWEEPS = ("fig_2_6b", "fig_2_8", "table_2_2")  # rerun with the thesis-matching config
-MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
-    "fig_2_6b": ("double_support", "lqr_margin", None),
-    "fig_2_7": ("step_time", "step_size", "com_height"),
-    "fig_2_8": ("double_support", "step_time", "com_height"),
-    "table_2_2": ("step_time", "step_size", "com_height"),
-}
-EPS = 1e-9  # grid values are compared with thresholds to this tolerance
-
-
-def _why_fig_2_6b(f: Facts) -> str:
-    why = []
-    if not f["threshold_ok"]:
-        why.append(
-            f"at margin 0.2 the stable double-support fractions are {f['stable_ds']}, not exactly "
-            "f_DS ≥ 0.3"
-        )
-    if not f["margin_needed"]:
-        why.append(
-            "no LQR margin is needed: wherever margin 0.2 is stable, margin 0 is too (the region "
-            "basin already measures from the planned ZMP)"
-        )
-    return "; ".join(why)
-
-
-FIG_2_5A = ClaimSpec(
-    "Fig. 2.5a",
-    "Lower CoM heights give higher robustness.",
-    thresholds={"support_polygon": 0.25, "max_sim_rel_error": 0.01},
-    check=lambda f, t: f["decreasing"] and f["sim_rel_error"] < t["max_sim_rel_error"],
-    why="not monotone or simulation disagrees",
-)
-FIG_2_5B = ClaimSpec(
-    "Fig. 2.5b",
-    "A larger support polygon increases the robustness.",
-    thresholds={},
-    check=lambda f, t: f["increasing"],
-    why="not monotone",
-)
-FIG_2_6B = ClaimSpec(
-    "Fig. 2.6b",
-    "A reduction of the trusted region by 20 % leads to stable walking for f_DS ≥ 30 % (and not "
-    "below); the margin is needed because of the reference's ZMP overshoot (~20 % at f_DS 0.3).",
-    thresholds={"lqr_margin": 0.2, "f_ds_min": 0.3},
-    check=lambda f, t: f["threshold_ok"] and f["margin_needed"],
-    why=_why_fig_2_6b,
-    mechanism=(
-        "tests/test_preview.py::test_planned_zmp_follows_desired (the reference's ZMP overshoot "
-        "is small, so no LQR margin is needed) and "
-        "tests/test_chapter2_findings.py::test_standard_tuning_survives_those_gaits (Kajita's "
-        "standard preview tuning barely overshoots the desired ZMP, so it survives gaits the "
-        "thesis's tuning fails; docs/thesis_match.md)"
-    ),
-)
-FIG_2_7 = ClaimSpec(
-    "Fig. 2.7",
-    "Assuming T_S ≥ 0.5 s and setting speed ≤ 2.5 km/h leads to stable walking for all "
-    "configurations (f_DS 50 %); at higher z_c up to 3.25 km/h if d_S ≤ 0.45 m.",
-    thresholds={"t_min": 0.5, "v_max": 2.5, "z_high": 0.9, "v_max_high": 3.25, "s_max_high": 0.45},
-    # the thesis set both bounds ("assuming", "setting", §2.3.2): the push test must confirm
-    # that they suffice; instabilities beyond them are shown, not required
-    check=lambda f, t: f["inside_ok"] and f["high_ok"],
-    why="configurations inside the thesis's bounds fail the push test",
-)
-
-
-MECHANISM_STANDARD_TUNING = (
-    "tests/test_chapter2_findings.py::test_standard_tuning_survives_those_gaits (Kajita's "
-    "standard preview tuning barely overshoots the desired ZMP, so it survives gaits the thesis's"
-    " tuning fails; docs/thesis_match.md)"
-)
-
-
-def _fig_2_8_critical(z: float, f_crit: float) -> ClaimSpec:
-    return ClaimSpec(
-        f"Fig. 2.8 (z_c {z} m)",
-        f"{f_crit:.0%} double support leads to unstable walking at z_c {z} m.",
-        thresholds={"com_height": z, "double_support": f_crit},
-        check=lambda f, t: f["critical_unstable"] > 0,
-        why="the textbook model survives the worst single-support push at this double support",
-        mechanism=MECHANISM_STANDARD_TUNING,
-    )
-
-
-FIG_2_8_CRITICAL = (_fig_2_8_critical(0.5, 0.3), _fig_2_8_critical(0.9, 0.2))
-FIG_2_8_BAND = ClaimSpec(
-    "Fig. 2.8 (40–80 %)",
-    "Stable for all CoM heights for double support 40–80 % (step time ≥ 0.5 s, Table 2.2).",
-    thresholds={"f_lo": 0.4, "f_hi": 0.8, "t_min": 0.5},
-    check=lambda f, t: f["band_unstable"] == 0,
-    why="failures inside 40–80 %",
-)
-FIG_2_9 = ClaimSpec(
-    "Fig. 2.9",
-    "With the acceleration and stopping steps the configuration (z_c 0.5 m, f_DS 50 %, d_S 0.3 m, "
-    "T_S 1 s) is stable; without them it is unstable at start and end.",
-    thresholds={"step_time": 1.0},
-    check=lambda f, t: f["with_ok"] and f["without_all_unstable"],
-    why="see the time-domain plots",
-)
-SPECS = (FIG_2_2, FIG_2_5A, FIG_2_5B, FIG_2_6B, FIG_2_7, *FIG_2_8_CRITICAL, FIG_2_8_BAND, FIG_2_9)
-
-
-def claims_fig_2_5(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 2.5a/b from the ``fig_2_5`` dataset (p_max over z_c and support polygon)."""
-    by_z = df[np.isclose(df.support_polygon, FIG_2_5A.thresholds["support_polygon"])]
-    by_z = by_z.sort_values("com_height")
-    if by_z.empty:
-        by_z = df.groupby("com_height", as_index=False).max_impulse.mean()
-    by_sp = df.groupby("support_polygon").max_impulse.mean()
-    a = dict(
-        decreasing=bool(np.all(np.diff(by_z.max_impulse.to_numpy()) < 0)),
-        sim_rel_error=float(df.sim_rel_error.max()),
-    )
-    b = dict(increasing=bool(np.all(np.diff(by_sp.to_numpy()) > 0)))
-    return [
-        FIG_2_5A.judge(
-            a,
-            f"p_max falls monotonically with z_c: {by_z.max_impulse.iloc[0]:.1f} kg m/s at "
-            f"{by_z.com_height.iloc[0]:.2f} m to {by_z.max_impulse.iloc[-1]:.1f} kg m/s at "
-            f"{by_z.com_height.iloc[-1]:.2f} m; simulation within {a['sim_rel_error']:.2%} of the "
-            "closed form.",
-            images,
-        ),
-        FIG_2_5B.judge(
-            b,
-            f"p_max rises monotonically with the support polygon ({by_sp.iloc[0]:.1f} → "
-            f"{by_sp.iloc[-1]:.1f} kg m/s).",
-            images,
-        ),
-    ]
-
-
-def measure_fig_2_6b(df: pd.DataFrame, t=FIG_2_6B.thresholds) -> Facts:
-    """Stable f_DS at the thesis's margin, and whether any margin at all is needed."""
-    at = df[np.isclose(df.lqr_margin, t["lqr_margin"])]
-    low = at.double_support < t["f_ds_min"] - EPS
-    at0 = df[np.isclose(df.lqr_margin, 0.0)].set_index("double_support").stable
-    need = df[df.stable].groupby("double_support").lqr_margin.min()
-    return dict(
-        stable_ds=sorted(np.round(at[at.stable].double_support, 3).tolist()),
-        threshold_ok=bool(at[~low].stable.all()) and bool((~at[low].stable).all()),
-        margin_needed=bool(
-            ((~at0) & at.set_index("double_support").stable.reindex(at0.index)).any()
-        ),
-        need=dict(zip(np.round(need.index, 3).tolist(), np.round(need.to_numpy(), 2).tolist())),
-        overshoot=float(df.planned_zmp_error.max()),
-    )
-
-
-def claims_fig_2_6b(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 2.6b from the ``fig_2_6b`` dataset (double support × LQR margin)."""
-    f = measure_fig_2_6b(df)
-    ours = (
-        f"At lqr_margin 0.2 stable for f_DS in {f['stable_ds']}; smallest stable margin per f_DS: "
-        f"{f['need']}; max planned-ZMP overshoot {f['overshoot']:.1%} of the RoT half-width."
-    )
-    return [FIG_2_6B.judge(f, ours, images)]
-
-
-def measure_fig_2_7(df: pd.DataFrame, t=FIG_2_7.thresholds) -> tuple[Facts, str]:
-    """Stability inside the thesis's (step time, speed) box, at 0.9 m, and outside it."""
-    speed = df.step_size / df.step_time * 3.6
-    box = (df.step_time >= t["t_min"] - EPS) & (speed <= t["v_max"] + EPS)
-    high = df[
-        (df.com_height >= t["z_high"] - EPS)
-        & (speed <= t["v_max_high"] + EPS)
-        & (df.step_size <= t["s_max_high"] + EPS)
-        & (df.step_time >= t["t_min"] - EPS)
-    ]
-    outside_unstable = int((~df[~box].stable).sum())
-    facts = dict(
-        inside_ok=bool(df[box].stable.all()),
-        high_ok=bool(high.stable.all()),
-        outside_unstable=outside_unstable,
-    )
-    ours = (
-        f"Stable inside the 2.5 km/h box: {frac(df[box].stable)}; at 0.9 m within 3.25 km/h, "
-        f"d_S ≤ 0.45 m: {frac(high.stable)}; unstable outside the box: "
-        f"{outside_unstable}/{int((~box).sum())}."
-    )
-    return facts, ours
-
-
-def claims_fig_2_7(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 2.7 from the ``fig_2_7`` dataset (step time × step size per CoM height)."""
-    return [FIG_2_7.judge(*measure_fig_2_7(df), images)]
-
-
-def measure_fig_2_8_band(df: pd.DataFrame, t=FIG_2_8_BAND.thresholds) -> tuple[Facts, str]:
-    """Failures with f_DS in [f_lo, f_hi] inside the thesis's domain (step time ≥ t_min)."""
-    band = (df.double_support >= t["f_lo"] - EPS) & (df.double_support <= t["f_hi"] + EPS)
-    mid = df[band & (df.step_time >= t["t_min"] - EPS)]
-    short = df[band & (df.step_time < t["t_min"] - EPS)]
-    extra = (
-        f"; at step times below 0.5 s (outside Table 2.2): unstable {frac(~short.stable)}"
-        if len(short)
-        else ""
-    )
-    ours = f"Stable with f_DS in [0.4, 0.8] and T_S ≥ 0.5 s: {frac(mid.stable)}{extra}."
-    return dict(band_unstable=int((~mid.stable).sum())), ours
-
-
-def claims_fig_2_8(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 2.8 from the ``fig_2_8`` dataset (double support × step time per CoM height)."""
-    out = []
-    for spec in FIG_2_8_CRITICAL:
-        sub = df[np.isclose(df.com_height, spec.thresholds["com_height"])]
-        crit = sub[np.isclose(sub.double_support, spec.thresholds["double_support"])]
-        ours = (
-            f"Unstable at f_DS {spec.thresholds['double_support']:.0%}: {frac(~crit.stable)} "
-            f"configurations; unstable over all f_DS: {frac(~sub.stable)}."
-        )
-        out.append(spec.judge(dict(critical_unstable=int((~crit.stable).sum())), ours, images))
-    out.append(FIG_2_8_BAND.judge(*measure_fig_2_8_band(df), images))
-    return out
-
-
-def claims_fig_2_9(df: pd.DataFrame, images) -> list[Claim]:
-    """Fig. 2.9 from the ``fig_2_9`` dataset (with and without acceleration/stopping steps)."""
-    at = np.isclose(df.step_time, FIG_2_9.thresholds["step_time"])
-    fig = df[at] if at.any() else df
-    with_steps = fig[fig.accel_step_time > 0]
-    without = fig[fig.accel_step_time == 0]
-    others = df[(df.accel_step_time == 0) & ~at]
-    trend = (
-        "; without them at other step times: unstable at T_S "
-        f"{sorted(np.round(others[~others.stable].step_time, 2).tolist())}, stable at "
-        f"{sorted(np.round(others[others.stable].step_time, 2).tolist())}"
-        if len(others)
-        else ""
-    )
-    facts = dict(
-        with_ok=bool(with_steps.stable.all()), without_all_unstable=bool((~without.stable).all())
-    )
-    ours = (
-        f"T_S 1 s with: stable {frac(with_steps.stable)}; without: unstable "
-        f"{frac(~without.stable)}, first failure at t = {without.first_failure_time.min():.2f} "
-        f"s{trend}."
-    )
-    return [FIG_2_9.judge(facts, ours, images)]
-
-
 HEADER = (
     "Default model: Kajita's standard preview tuning (T 5 ms, R 1e-6, 1.6 s), LQR basin relative "
     "to the current RoT, impulse 0.99 × the worst single-support push (docs/modelling.md). The "
     "thesis-matching variant changes one value, preview_R 3e-3 (configs/thesis_match.yaml, "
     "docs/thesis_match.md); its sections follow the default's."
 )
+VARIANT = "_thesis_match"  # the thesis-matching variant's datasets and sweep files
+DATASETS = ("fig_2_5", "fig_2_6b", "fig_2_7", "fig_2_8", "fig_2_9", "table_2_2")
+VARIANT_DATASETS = ("fig_2_6b", "fig_2_8", "table_2_2")
+SWEEPS = {  # dataset -> sweep file stem (sweeps/{,quick/,tiny/}<stem>.yaml)
+    **{name: name for name in DATASETS},
+    **{name + VARIANT: name + VARIANT for name in VARIANT_DATASETS},
+}
+MODELS = {"default": "", "thesis_match": VARIANT}  # Table 2.2's tag -> its datasets' suffix
+MAP_AXES = {  # dataset -> (x, y, panel) of its stability map
+    "fig_2_6b": ("double_support", "lqr_margin", None),
+    "fig_2_7": ("step_time", "step_size", "com_height"),
+    "fig_2_8": ("double_support", "step_time", "com_height"),
+    "table_2_2": ("step_time", "step_size", "com_height"),
+}
+VARIANT_CLAIMS = ("fig_2_6b", "fig_2_8")  # the variant's dataset claims (Table 2.2's: tables)
+VARIANT_MAPS = ("fig_2_8", "table_2_2")
+VARIANT_NOTE = "thesis-matching variant: preview_R 3e-3"
 
 
-def _maps(data: dict[str, pd.DataFrame], names, figs: Path, suffix: str = "", note=None):
-    return {
-        name: plot_map(
-            data[name],
-            x=MAP_AXES[name][0],
-            y=MAP_AXES[name][1],
-            panel=MAP_AXES[name][2],
-            out_dir=figs,
-            name=f"{name}_map{suffix}",
-            **({"note": note} if note else {}),
-        )
-        for name in names
-    }
+def walks(data, build) -> dict:
+    """Measure: Fig. 2.6a's walk (``fig_2_6a``) and Fig. 2.9's two (``fig_2_9``: {figure
+    name: (title, record)}), each (values, record) of ``cart_walking`` in record mode."""
+    return dict(
+        fig_2_6a=recorded_walk(FIG_2_6A),
+        fig_2_9={
+            name: (title, recorded_walk(config)) for name, (title, config) in FIG_2_9_WALKS.items()
+        },
+    )
 
 
-def section(
-    out: Path, *, quick: bool, quiet: bool, sweeps: Path | None = None, tiny: bool = False
-) -> Section:
-    """The chapter-2 part: sweeps, figures, the claims and Table 2.2 (default and variant).
+def findings(data, build) -> dict:
+    """Measure: every dataset claim as a finding (spec, facts, text; :data:`.chapter2_claims.READ`),
+    by dataset: the default model's, and the thesis-matching variant's of Fig. 2.6b and 2.8."""
+    return dict(
+        findings={
+            **{name: read(data[name]) for name, read in READ.items()},
+            **{name + VARIANT: READ[name](data[name + VARIANT]) for name in VARIANT_CLAIMS},
+        }
+    )
 
-    ``sweeps``: a folder holding the sweep files of :data:`SWEEPS` (default
-    ``sweep_dir(quick)``); ``tiny``: two values an axis and short walks
-    (``sweeps/tiny/``). ``timings["sweeps"]``: seconds spent in the default
-    sweeps.
-    """
-    out = Path(out)
-    if sweeps is not None:
-        folder = Path(sweeps)
-    elif tiny:
-        folder = tier_dir("tiny")
-    else:
-        folder = sweep_dir(quick)
-    figs = out / "figures"
-    t0 = time.perf_counter()
-    data = {n: run_dataset(folder / f"{n}.yaml", out / "data" / n, quiet)[1] for n in SWEEPS}
-    sweep_seconds = time.perf_counter() - t0
 
-    runs = single_support_runs()
-    single = single_support_figures(figs, runs)
-    ref = fig_2_6a(figs)
-    pushes = fig_2_9(figs)
-    maps = _maps(data, MAP_AXES, figs)
-    claims = [
-        *claims_fig_2_5(data["fig_2_5"], tuple(p for p in single if "fig_2_5" in p.name)),
-        claim_fig_2_2(runs, tuple(p for p in single if "fig_2_5" not in p.name)),
-        *claims_fig_2_6b(data["fig_2_6b"], tuple(ref) + tuple(maps["fig_2_6b"])),
-        *claims_fig_2_7(data["fig_2_7"], tuple(maps["fig_2_7"])),
-        *claims_fig_2_8(data["fig_2_8"], tuple(maps["fig_2_8"])),
-        *claims_fig_2_9(data["fig_2_9"], tuple(pushes)),
+def tables(data, build) -> dict:
+    """Measure: each model's Table 2.2 box (``bounds``: {tag: Bounds}) and the walks that show
+    its bounds (``walks``: {tag: :func:`.table_2_2.walks`}), in record mode."""
+    base = {"default": {}, "thesis_match": load_config(THESIS_MATCH)}
+    bounds, shown = {}, {}
+    for tag, suffix in MODELS.items():
+        df = data["table_2_2" + suffix]
+        bounds[tag] = derive_bounds(df)
+        shown[tag] = table_walks(df, bounds[tag], tag, base[tag])
+    return dict(bounds=bounds, walks=shown)
+
+
+def fig_2_6a_figure(data, facts, figs: Path) -> list[Path]:
+    """Fig. 2.6a: desired vs planned ZMP and the CoM reference of its walk."""
+    return draw_fig_2_6a(figs, *facts["fig_2_6a"])
+
+
+def fig_2_9_figure(data, facts, figs: Path) -> list[Path]:
+    """Fig. 2.9a/b: every pushed run of the walk with and without the acceleration and
+    stopping steps."""
+    return [
+        path
+        for name, (title, record) in facts["fig_2_9"].items()
+        for path in draw_walking(figs, name, title, *record)[0]
     ]
-    bounds = derive_bounds(data["table_2_2"])
-    table = format_table(bounds, thesis=True)
-    (out / "table_2_2.md").write_text(table)
+
+
+def _map(name: str, suffix: str = "", note: str | None = None):
+    """The figure: the stability map of dataset ``name + suffix`` (:data:`MAP_AXES`)."""
+    x, y, panel = MAP_AXES[name]
+
+    def figure(data, facts, figs: Path) -> list[Path]:
+        extra = {"note": note} if note else {}
+        df = data[name + suffix]
+        return plot_map(
+            df, x=x, y=y, panel=panel, out_dir=figs, name=f"{name}_map{suffix}", **extra
+        )
+
+    return figure
+
+
+def _table_walks(tag: str):
+    """The figure: the time-domain plots that show model ``tag``'s Table 2.2 bounds."""
+
+    def figure(data, facts, figs: Path) -> list[Path]:
+        return draw_walks(facts["walks"][tag], figs)
+
+    return figure
+
+
+FIGURES = {
+    "single_support": single_support_figure,
+    "fig_2_6a": fig_2_6a_figure,
+    "fig_2_9": fig_2_9_figure,
+    **{f"{name}_map": _map(name) for name in MAP_AXES},
+    "table_2_2_walks": _table_walks("default"),
+    **{f"{name}_map{VARIANT}": _map(name, VARIANT, VARIANT_NOTE) for name in VARIANT_MAPS},
+    f"table_2_2_walks{VARIANT}": _table_walks("thesis_match"),
+}
+
+
+def write(data, facts, images, build) -> Section:
+    """Judge every claim on the measured facts with the figures that show it; write
+    ``OUT/table_2_2.md`` and ``OUT/table_2_2_thesis_match.md``."""
+    found, bounds, shown = facts["findings"], facts["bounds"], facts["walks"]
+
+    def judged(name: str, pictures) -> list:
+        pictures = tuple(pictures)
+        return [spec.judge(f, ours, pictures) for spec, f, ours in found[name]]
+
+    def maps(name: str, suffix: str = "") -> tuple[Path, ...]:
+        return tuple(images[f"{name}_map{suffix}"])
+
+    single = images["single_support"]
+    claims = [
+        *judged("fig_2_5", (p for p in single if "fig_2_5" in p.name)),
+        claim_fig_2_2(facts["fig_2_2"], tuple(p for p in single if "fig_2_5" not in p.name)),
+        *judged("fig_2_6b", (*images["fig_2_6a"], *maps("fig_2_6b"))),
+        *judged("fig_2_7", maps("fig_2_7")),
+        *judged("fig_2_8", maps("fig_2_8")),
+        *judged("fig_2_9", images["fig_2_9"]),
+    ]
+    table = format_table(bounds["default"], thesis=True)
+    (build.out / "table_2_2.md").write_text(table)
     claims += table_claims(
         "Table 2.2",
         data["table_2_2"],
-        bounds,
-        figs,
-        "default",
-        {},
-        maps["table_2_2"],
+        bounds["default"],
+        shown["default"],
+        images["table_2_2_walks"],
+        maps("table_2_2"),
         mechanism=MECHANISM_STANDARD_TUNING,
     )
-
-    # the thesis-matching variant (docs/thesis_match.md): same sweeps, one config file away
-    variant = {
-        n: run_dataset(
-            variant_sweep(folder / f"{n}.yaml", THESIS_MATCH, out / "sweeps_thesis_match"),
-            out / "data" / f"{n}_thesis_match",
-            quiet,
-        )[1]
-        for n in VARIANT_SWEEPS
-    }
-    v_maps = _maps(
-        variant,
-        ("fig_2_8", "table_2_2"),
-        figs,
-        "_thesis_match",
-        "thesis-matching variant: preview_R 3e-3",
-    )
-    v_bounds = derive_bounds(variant["table_2_2"])
-    v_table = format_table(v_bounds, thesis=True)
-    (out / "table_2_2_thesis_match.md").write_text(v_table)
+    v_table = format_table(bounds["thesis_match"], thesis=True)
+    (build.out / "table_2_2_thesis_match.md").write_text(v_table)
     claims += [
         c.renamed(c.figure + " — thesis-matching variant")
         for c in [
-            *claims_fig_2_6b(variant["fig_2_6b"], ()),
-            *claims_fig_2_8(variant["fig_2_8"], tuple(maps["fig_2_8"]) + tuple(v_maps["fig_2_8"])),
+            *judged("fig_2_6b" + VARIANT, ()),
+            *judged("fig_2_8" + VARIANT, (*maps("fig_2_8"), *maps("fig_2_8", VARIANT))),
         ]
     ]
     claims += table_claims(
         "Table 2.2 — thesis-matching variant",
-        variant["table_2_2"],
-        v_bounds,
-        figs,
-        "thesis_match",
-        load_config(THESIS_MATCH),
-        tuple(maps["table_2_2"]) + tuple(v_maps["table_2_2"]),
+        data["table_2_2" + VARIANT],
+        bounds["thesis_match"],
+        shown["thesis_match"],
+        images["table_2_2_walks" + VARIANT],
+        (*maps("table_2_2"), *maps("table_2_2", VARIANT)),
         # open: why the thesis-matching model survives 0.5 m steps at z_c 0.9 m is not measured
     )
     tables = {
         "Table 2.2, default model (derived from the table_2_2 sweep)": table,
         "Table 2.2, thesis-matching variant (preview_R 3e-3)": v_table,
     }
-    return Section(TITLE, claims, tables, timings={"sweeps": sweep_seconds})
+    return Section(TITLE, claims, tables)
+
+
+PART = Part(
+    name="chapter2",
+    sweeps=SWEEPS,
+    measures=(single_support, walks, findings, tables),
+    figures=FIGURES,
+    claims=(
+        FIG_2_2,
+        FIG_2_5A,
+        FIG_2_5B,
+        FIG_2_6B,
+        FIG_2_7,
+        *FIG_2_8_CRITICAL,
+        FIG_2_8_BAND,
+        FIG_2_9,
+        TABLE_2_2,
+        *PUSH_BOUND_SPECS.values(),
+    ),
+    write=write,
+)
+section = PART.section

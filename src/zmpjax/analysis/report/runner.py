@@ -56,11 +56,20 @@ class PartRun:
     quick: bool
     quiet: bool
     tiny: bool = False
-    sweeps: str | Path | None = None  # chapter 2's sweep folder (tests)
+    sweeps: str | Path | None = None  # no longer read: ValueError unless None (__post_init__)
     root: str | Path | None = None  # the sweep folder in use (:func:`.sweeps.use_sweeps`)
     progress: bool = False
     scheduler: str | None = None  # Dask: the planned sweeps' chunks run there
     local_cluster: int | None = None
+
+    def __post_init__(self) -> None:
+        # chapter 2's own sweep folder (reproduce(sweeps=DIR)) is gone: its sweep files,
+        # thesis-matching variants included, are tier files like every part's
+        if self.sweeps is not None:
+            raise ValueError(
+                f"sweeps={self.sweeps}: chapter 2 reads the tier folders; pass sweep_root, "
+                "a copy of sweeps/ (--sweeps DIR)"
+            )
 
     @property
     def tier(self) -> str:
@@ -75,8 +84,6 @@ def run_part(part, how: PartRun, worker: bool = False) -> tuple[Section, float]:
     if worker:
         TURNS.attach(Path(how.out))
     kwargs: dict = dict(quick=how.quick, quiet=how.quiet)
-    if name_of(part) == "chapter2":
-        kwargs["sweeps"] = how.sweeps
     if how.tiny:
         kwargs["tiny"] = True
     t0 = time.perf_counter()

@@ -2,7 +2,8 @@
 
 What the thesis's figures state, checked on the runs they draw
 (:func:`zmpjax.analysis.cart_figures.single_support_runs`, ``cart_single_support``
-in record mode, Table 2.1 model):
+in record mode, Table 2.1 model; the chapter-2 part's measure :func:`single_support`,
+its figure :func:`single_support_figure`):
 
 * Fig. 2.2b: after an impulse to 0.2 m/s the LQR keeps the ZMP inside the RoT
   ("for stability, the ZMP must remain within the RoT") and the CoM returns.
@@ -22,8 +23,11 @@ A response survives under the scenario's verdict: ZMP inside the RoT (to
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
+from zmpjax.analysis.cart_figures import single_support_figures, single_support_runs
 from zmpjax.analysis.report.claims import Claim, ClaimSpec, Facts, Thresholds
 from zmpjax.control.basins import in_lqr_basin_explicit
 from zmpjax.control.zmp_limit import in_zmp_limit_basin
@@ -118,9 +122,22 @@ def measure_fig_2_2(runs: dict) -> Facts:
     return facts
 
 
-def claim_fig_2_2(runs: dict, images) -> Claim:
-    """Fig. 2.2–2.4 judged on the runs of its figures (``images``)."""
-    f = measure_fig_2_2(runs)
+def single_support(data, build) -> dict:
+    """Measure: the record runs of Fig. 2.2–2.4 (``single_support``) and the facts of
+    :data:`FIG_2_2` on them (``fig_2_2``)."""
+    runs = single_support_runs()
+    return dict(single_support=runs, fig_2_2=measure_fig_2_2(runs))
+
+
+def single_support_figure(data, facts, figs: Path) -> list[Path]:
+    """Fig. 2.2–2.5 (:func:`~zmpjax.analysis.cart_figures.single_support_figures`) from
+    the measured runs."""
+    return single_support_figures(figs, facts["single_support"])
+
+
+def claim_fig_2_2(f: Facts, images) -> Claim:
+    """Fig. 2.2–2.4 judged on the facts of its runs (:func:`measure_fig_2_2`), shown by
+    ``images``."""
     mm = {k: v * 1e3 for k, v in f.items() if "_zmp_peak" in k or "_x_" in k}
     ours = (
         f"LQR from {f['lqr_v0']} m/s: ZMP peak {mm['lqr_zmp_peak']:.1f} mm (RoT ±105 mm), CoM "

@@ -4,7 +4,9 @@
 agrees when it equals the thesis's to 1e-6 (relative). For a bound set by
 failures the unstable configuration just beyond it is plotted in the time
 domain; a bound at the grid edge is shown by the least-margin configuration
-inside the box.
+inside the box. Those walks are measured (:func:`walks`: ``cart_walking`` in record
+mode), drawn (:func:`draw_walks`) and then judged with the claims
+(:func:`table_claims`).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from zmpjax.analysis.report.claims import Claim, ClaimSpec, Facts, Thresholds
-from zmpjax.analysis.walking_figures import plot_walking
+from zmpjax.analysis.walking_figures import draw_walking, recorded_walk
 from zmpjax.scenarios import get_scenario
 
 THESIS_TABLE = {  # [m], [m/s], [s], fraction
@@ -157,21 +159,29 @@ def config_of(df: pd.DataFrame, config_id: int, base: dict) -> dict:
     }
 
 
-def mechanism_plots(
-    df: pd.DataFrame, bounds, figs: Path, tag: str, config_values: dict
-) -> list[tuple[str, Path]]:
-    """Time-domain plot of the unstable configuration just beyond each bound (Bound.*_limit)."""
-    out = []
+def walks(df: pd.DataFrame, bounds, tag: str, config_values: dict) -> dict[str, dict]:
+    """Measure: the walks that show a table's bounds in the time domain, each recorded
+    (:func:`~zmpjax.analysis.walking_figures.recorded_walk`): the unstable configuration
+    just beyond each bound (Bound.*_limit; ``label`` "<column> (<side>)") and the
+    least-margin one inside the derived box (``label`` None). {figure name: dict(label,
+    title, values, record)}, in the order they are drawn."""
+    if bounds.empty:
+        return {}
+    todo = []
     for key, b in bounds.bounds.items():
         for side, cid in (("lower", b.lower_limit), ("upper", b.upper_limit)):
-            if cid is None:
-                continue
-            values = config_of(df, cid, config_values)
-            name = f"{tag}_{key}_{side}_cfg{cid}"
-            paths, _ = plot_walking(
-                figs, name, f"Beyond the {side} bound on {key}: config {cid}", **values
-            )
-            out.append((f"{key} ({side})", paths[0]))
+            if cid is not None:
+                title = f"Beyond the {side} bound on {key}: config {cid}"
+                name = f"mechanism_{tag}_{key}_{side}_cfg{cid}"
+                todo.append((name, f"{key} ({side})", title, cid))
+    if bounds.least_margin is not None:
+        cid = bounds.least_margin["config_id"]
+        title = f"Least-margin configuration inside the derived box (config {cid})"
+        todo.append((f"least_margin_{tag}_cfg{cid}", None, title, cid))
+    out = {}
+    for name, label, title, cid in todo:
+        values = config_of(df, cid, config_values)
+        out[name] = dict(label=label, title=title, values=values, record=recorded_walk(values))
     return out
 
 
@@ -181,29 +191,27 @@ def _limit(bounds, key: str):
     return getattr(bounds.bounds[column], f"{side}_limit")
 
 
+def draw_walks(walks: dict[str, dict], figs: Path) -> list[Path]:
+    """The time-domain plots of :func:`walks` (the PNG of each, in its order)."""
+    return [draw_walking(figs, name, w["title"], *w["record"])[0][0] for name, w in walks.items()]
+
+
 def table_claims(
-    title, df, bounds, figs, tag, config_values, images, mechanism: str = ""
+    title, df, bounds, walked: dict, drawn: list[Path], images, mechanism: str = ""
 ) -> list[Claim]:
     """Table 2.2 read as the thesis states it (§2.3.2): one claim for the bounds it set
     (:data:`SET_BOUNDS`: every gait inside the box must survive) and one per bound it
     derived from its push test (:data:`PUSH_BOUNDS`: ours must fall at the same value),
-    each with the thesis's words and time-domain evidence. ``mechanism``: the test or
+    each with the thesis's words and time-domain evidence (``walked``: the table's
+    :func:`walks`, ``drawn``: their plots, :func:`draw_walks`). ``mechanism``: the test or
     study that measures why a claim differs, for every claim of this model."""
     if bounds.empty:
         return [Claim(title, "Table 2.2", "no configuration is stable", False, "everything fails")]
-    mech = dict(mechanism_plots(df, bounds, figs, f"mechanism_{tag}", config_values))
+    plot = {p.stem: p for p in drawn}
+    mech = {w["label"]: plot[name] for name, w in walked.items() if w["label"] is not None}
+    plots = [plot[name] for name, w in walked.items() if w["label"] is None]
     inside = inside_thesis_box(df)
     n_in, n_fail = int(inside.sum()), int((inside & ~df.stable.astype(bool)).sum())
-    plots = []
-    if bounds.least_margin is not None:
-        cid = bounds.least_margin["config_id"]
-        paths, _ = plot_walking(
-            figs,
-            f"least_margin_{tag}_cfg{cid}",
-            f"Least-margin configuration inside the derived box (config {cid})",
-            **config_of(df, cid, config_values),
-        )
-        plots.append(paths[0])
     per_bound = "; ".join(
         f"{LABEL[k]}: {ORIGIN[k][0]}, our push test alone gives {_shown(k, bounds.box[k])}"
         for k in SET_BOUNDS
