@@ -4,6 +4,7 @@ import pickle
 import re
 
 import pytest
+import yaml
 
 from zmpjax.analysis.report.chapter2 import PART, TITLE, VARIANT, VARIANT_DATASETS
 from zmpjax.analysis.report.claims import Claim, Section
@@ -11,7 +12,8 @@ from zmpjax.analysis.report.pipeline import plan_sweeps, sweep_key
 from zmpjax.analysis.report.render import write_report
 from zmpjax.analysis.report.reproduce import reproduce
 from zmpjax.analysis.report.runner import PartRun
-from zmpjax.analysis.report.sweeps import THESIS_MATCH, tier_dir, variant_sweep
+from zmpjax.analysis.report.sweeps import THESIS_MATCH, tier_dir
+from zmpjax.config import read_yaml
 
 
 @pytest.mark.slow
@@ -61,10 +63,12 @@ def test_reproduce_writes_every_section(tmp_path, capfd):
 def test_the_thesis_matching_sweeps_are_the_default_grids_with_its_config(tmp_path, tier):
     # each *_thesis_match.yaml of a tier is that tier's default sweep file with base config
     # configs/thesis_match.yaml: the same runs as the copy reproduce wrote at run time
-    # before they were files (variant_sweep), so the planner sees them
+    # before they were files, so the planner sees them
     folder = tier_dir(tier)
     for name in VARIANT_DATASETS:
-        written = variant_sweep(folder / f"{name}.yaml", THESIS_MATCH, tmp_path / tier)
+        spec = {**read_yaml(folder / f"{name}.yaml"), "config": str(THESIS_MATCH)}
+        written = tmp_path / f"{name}.yaml"
+        written.write_text(yaml.safe_dump(spec, sort_keys=False))  # the grid axes in order
         assert sweep_key(folder / f"{name}{VARIANT}.yaml") == sweep_key(written), name
         assert sweep_key(folder / f"{name}{VARIANT}.yaml") != sweep_key(folder / f"{name}.yaml")
     # the planner runs every chapter-2 sweep, the variants apart from the defaults
