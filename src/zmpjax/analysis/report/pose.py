@@ -2,9 +2,10 @@
 declared as data (:data:`PART`).
 
 It has no sweep: its measure (:func:`optimise`) runs
-:func:`zmpjax.optimize.run.run_optimisation` (``configs/optimize_pose.yaml``, with
-fewer starts/iterations at the quick tier, one height and one controller at the tiny
-tier: :func:`_config`) into ``out / "data" / "pose_optimisation"``; its figures (one
+:func:`zmpjax.optimize.run.run_optimisation` (``configs/optimize_pose.yaml``;
+``optimize_pose_quick.yaml`` with fewer starts/iterations at the quick tier,
+``optimize_pose_tiny.yaml`` with one height and one controller at the tiny tier:
+:func:`_config`) into ``out / "data" / "pose_optimisation"``; its figures (one
 function each, :mod:`zmpjax.analysis.pose_figures`) draw the poses, the loss traces and
 the surrogate correlation from those results; :func:`write` puts the exact before/after
 largest admissible impulses in a table. Verdicts come from the data: the ≥ 15 % target
@@ -53,27 +54,10 @@ SURROGATE = ClaimSpec(
 
 
 def _config(tier: str) -> PoseOptConfig:
-    """The tier's run (``full``: the config file; ``quick``: fewer starts and
-    iterations; ``tiny``: one controller and height)."""
-    cfg = load_pose_config(CONFIG) if CONFIG.is_file() else PoseOptConfig()
-    if tier == "tiny":
-        corr = cfg.correlation.model_copy(update=dict(n_poses=6, surrogates=["linear"]))
-        verify = cfg.verify.model_copy(update=dict(resolution=0.05))
-        return cfg.model_copy(
-            update=dict(
-                controllers=["mfc"],
-                com_heights=[0.7],
-                n_starts=2,
-                n_iter=60,
-                correlation=corr,
-                verify=verify,
-            )
-        )
-    if tier == "quick":
-        corr = cfg.correlation.model_copy(update=dict(n_poses=20, surrogates=["linear", "capture"]))
-        verify = cfg.verify.model_copy(update=dict(resolution=0.05))
-        return cfg.model_copy(update=dict(n_starts=3, n_iter=250, correlation=corr, verify=verify))
-    return cfg
+    """The tier's run: a config file (``full``: optimize_pose.yaml; ``quick`` and ``tiny``:
+    optimize_pose_quick.yaml, optimize_pose_tiny.yaml, fewer starts, iterations and
+    poses, and ``tiny`` one controller and height)."""
+    return load_pose_config(CONFIG if tier == "full" else CONFIGS / f"optimize_pose_{tier}.yaml")
 
 
 def _table(records) -> str:
