@@ -90,7 +90,7 @@ def single_support_runs(
     per controller (lqr, zmp_limit, combined) its record from rest at the foot centre
     with the initial velocity of :data:`V0` (``v0`` [m/s] added; 1 ms samples);
     ``grid``: for lqr and combined the stable set over basin_grid² initial states
-    (``grid_x``, ``grid_v``, ``stable``; 5 ms, 4 s).
+    (``grid_x``, ``grid_v``, ``stable``; 5 ms, 4 s); ``fig_2_5``: :func:`fig_2_5_points`.
     """
     args = (mass, com_height, xi_lim, lqr_margin)
     response = {
@@ -112,7 +112,7 @@ def single_support_runs(
         Kp=float(Kp),
         Kd=float(Kd),
     )
-    return dict(params=params, response=response, grid=grid)
+    return dict(params=params, response=response, grid=grid, fig_2_5=fig_2_5_points(*args))
 
 
 def simulated_max_impulse(
@@ -294,32 +294,47 @@ def fig_2_4(out_dir, runs: dict) -> list[Path]:
     return save_figure(fig, out_dir, "fig_2_4_combined")
 
 
+def fig_2_5_points(
+    mass=MASS, com_height=COM_HEIGHT, xi_lim=XI_LIM, lqr_margin=LQR_MARGIN, n_markers=5
+) -> dict:
+    """Fig. 2.5's simulated points: the largest admissible impulse [kg m/s]
+    (:func:`simulated_max_impulse`) at ``n_markers`` CoM heights 0.5–0.9 m (``z_mark``,
+    ``sim_z``) and support polygon sizes 0.1–0.4 m (``sp_mark``, ``sim_sp``; RoT
+    half-width SP/2 − 0.02 m, at ``com_height``)."""
+    z_mark = np.linspace(0.5, 0.9, n_markers)
+    sp_mark = np.linspace(0.1, 0.4, n_markers)
+    return dict(
+        z_mark=z_mark,
+        sim_z=[simulated_max_impulse(z, xi_lim, mass, lqr_margin) for z in z_mark],
+        sp_mark=sp_mark,
+        sim_sp=[
+            simulated_max_impulse(com_height, sp / 2 - SAFETY_MARGIN, mass, lqr_margin)
+            for sp in sp_mark
+        ],
+    )
+
+
 def fig_2_5(
     out_dir,
+    points: dict | None = None,
     mass=MASS,
     com_height=COM_HEIGHT,
     xi_lim=XI_LIM,
-    lqr_margin=LQR_MARGIN,
-    n_markers=5,
 ) -> list[Path]:
-    """Fig. 2.5: p_max [kg m/s] vs (a) CoM height 0.5–0.9 m, (b) support polygon size [m].
+    """Fig. 2.5: p_max [kg m/s] vs (a) CoM height 0.5–0.9 m, (b) support polygon size [m]:
+    the closed form and the simulated ``points`` (:func:`fig_2_5_points`, made here with
+    the defaults if not given).
 
     Support polygon size SP is the foot length; the RoT half-width is SP/2 − 0.02 m.
     """
+    pts = fig_2_5_points(mass, com_height, xi_lim) if points is None else points
+    z_mark, sim_z, sp_mark, sim_sp = (pts[k] for k in ("z_mark", "sim_z", "sp_mark", "sim_sp"))
     z_line = np.linspace(0.5, 0.9, 101)
-    z_mark = np.linspace(0.5, 0.9, n_markers)
     sp_default = 2 * (xi_lim + SAFETY_MARGIN)
     sp_line = np.linspace(0.1, 0.4, 101)
-    sp_mark = np.linspace(0.1, 0.4, n_markers)
 
     def closed(z, xi):
         return np.asarray(max_single_support_impulse(z, -xi, xi, mass, GRAVITY))
-
-    sim_z = [simulated_max_impulse(z, xi_lim, mass, lqr_margin) for z in z_mark]
-    sim_sp = [
-        simulated_max_impulse(com_height, sp / 2 - SAFETY_MARGIN, mass, lqr_margin)
-        for sp in sp_mark
-    ]
 
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(11, 4.2))
     ax_a.plot(
@@ -355,4 +370,4 @@ def single_support_figures(out_dir, runs: dict | None = None) -> list[Path]:
     paths: list[Path] = []
     for fig in (fig_2_2, fig_2_3, fig_2_4):
         paths += fig(out_dir, runs)
-    return paths + fig_2_5(out_dir)
+    return paths + fig_2_5(out_dir, runs["fig_2_5"])
