@@ -10,10 +10,11 @@ import time
 import pandas as pd
 import pytest
 
-from zmpjax.analysis.report import frontal, generator_comparison, predictive, robustness
+from zmpjax.analysis.report import runner
 from zmpjax.analysis.report.claims import ClaimSpec, Section
 from zmpjax.analysis.report.pipeline import Part, part_of, plan_sweeps
-from zmpjax.analysis.report.runner import PartRun, account, run_pipeline
+from zmpjax.analysis.report.reproduce import PARTS
+from zmpjax.analysis.report.runner import PartRun, _sweeps_and_builds, account, run_pipeline
 from zmpjax.analysis.report.sweeps import tier_dir, use_sweeps
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
@@ -117,21 +118,66 @@ def test_planned_sweeps_on_a_local_dask_cluster_give_the_same_datasets(tmp_path)
         )
 
 
-DECLARED = [robustness, frontal, generator_comparison, predictive]
+DECLARED = [part_of(section) for section in PARTS.values()]
 
 
-@pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])
-def test_a_declared_part_travels_to_a_worker_by_reference(module):
+def test_every_part_of_the_report_is_declared_as_data():
+    """Issue 29.3: no part of the report runs whole any more (pose alone has no sweep: its
+    measure is the optimisation)."""
+    assert all(isinstance(part, Part) for part in DECLARED), dict(zip(PARTS, DECLARED))
+    assert [part.name for part in DECLARED] == list(PARTS)
+    assert [part.name for part in DECLARED if not part.sweeps] == ["pose"]
+
+
+@pytest.mark.parametrize("part", [p for p in DECLARED if p], ids=lambda p: p.name)
+def test_a_declared_part_travels_to_a_worker_by_reference(part):
     """A worker process gets the part its module declares (claim checks are lambdas)."""
-    assert part_of(module.section) is module.PART
-    assert pickle.loads(pickle.dumps(module.PART)) is module.PART
-    assert pickle.loads(pickle.dumps(module.section)).__self__ is module.PART
+    assert pickle.loads(pickle.dumps(part)) is part
+    assert pickle.loads(pickle.dumps(part.section)).__self__ is part
     assert part_of(lambda out: None) is None
 
 
 @pytest.mark.parametrize("tier", ["full", "quick", "tiny"])
-@pytest.mark.parametrize("module", DECLARED, ids=lambda m: m.__name__.rsplit(".", 1)[-1])
-def test_a_declared_parts_sweep_files_exist_in_every_tier(module, tier):
-    files = module.PART.sweep_files(tier)
+@pytest.mark.parametrize("part", [p for p in DECLARED if p and p.sweeps], ids=lambda p: p.name)
+def test_a_declared_parts_sweep_files_exist_in_every_tier(part, tier):
+    files = part.sweep_files(tier)
     assert files and all(path.is_file() for path in files.values()), files
     assert all(path.parent.name == {"full": "sweeps"}.get(tier, tier) for path in files.values())
+
+
+class _Inline:
+    """A pool that runs each task when it is submitted, in order (``log``: what it ran)."""
+
+    def __init__(self):
+        self.log = []
+
+    def submit(self, fn, *args):
+        import concurrent.futures
+
+        self.log.append(fn(*args))
+        future = concurrent.futures.Future()
+        future.set_result(1.0)
+        return future
+
+
+def test_a_part_is_built_as_soon_as_its_sweeps_are_done(tmp_path, monkeypatch):
+    """With a worker pool a part's build does not wait for the other parts' sweeps, and a
+    part without sweeps (pose) is built first: no worker idles while the last sweep runs."""
+    monkeypatch.setattr(runner, "build_part", lambda part, *a: f"build {part.name}")
+    monkeypatch.setattr(runner, "run_planned_sweep", lambda sweep, *a: f"sweep {sweep.stem}")
+    none = Part("pose", {}, (_rows,), {}, (RUNS,), _write)  # no sweeps, built first (BUILD_COST)
+    parts = [FIRST, SECOND, none]
+    with use_sweeps(_tiers(tmp_path / "sweeps")):
+        plan = plan_sweeps(parts, tmp_path / "out", "tiny")
+    pool = _Inline()
+    how = PartRun(tmp_path / "out", quick=True, quiet=True, tiny=True)
+    seconds, built, _ = _sweeps_and_builds(pool, 2, plan.runs, parts, plan, how)
+    assert pool.log == [
+        "build pose",
+        "sweep toy_a",
+        "build toy_first",  # its one sweep is done: built before toy_c runs
+        "sweep toy_c",
+        "build toy_second",
+    ]
+    assert sorted(p.name for p in seconds) == ["a", "c"]
+    assert set(built) == {p.section for p in parts}

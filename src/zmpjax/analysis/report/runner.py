@@ -48,6 +48,16 @@ def _cost(name: str) -> int:
     return COST.index(name) if name in COST else -1  # a part not in COST (a new one) first
 
 
+BUILD_COST = ("pose", "chapter3", "chapter2", "robustness", "predictive", "stepping")
+"""The declared parts' builds (measures, figures, claims), longest first: pose's build is
+its whole optimisation; chapter 3's its time-domain runs and Table 3.2's timed runs;
+chapter 2's its record runs and figures. Parts not listed are built after these."""
+
+
+def _build_cost(name: str) -> int:
+    return BUILD_COST.index(name) if name in BUILD_COST else len(BUILD_COST)
+
+
 @dataclass(frozen=True)
 class PartRun:
     """How every part of one report runs (the arguments of :func:`.reproduce.reproduce`)."""
@@ -186,8 +196,9 @@ def run_pipeline(
     """Each part's (section, seconds) in ``todo``'s order (module docstring).
 
     Stage 1: the planned sweeps and the parts not declared as data, longest part first
-    (:data:`COST`; a sweep counts as its first reader); stage 2: the declared parts'
-    builds. A declared part's seconds are its build's; its ``timings["sweeps"]`` the
+    (:data:`COST`; a sweep counts as its first reader), and, with a worker pool, the
+    build of each declared part whose sweeps are done (:func:`_sweeps_and_builds`);
+    stage 2: from the last sweep's end, the builds left. A declared part's seconds are its build's; its ``timings["sweeps"]`` the
     seconds of the planned sweeps it reads (one two parts share counts for both).
     With a Dask cluster the sweeps run one after the other here, their chunks there.
     ``clock`` (a dict) gets the wall seconds of the stages (``stage1``, ``stage2``) and the
@@ -230,18 +241,15 @@ def run_pipeline(
                 seconds = {
                     task[1]: run_planned_sweep(*task, how) for _, k, task in stage1 if k == "sweep"
                 }
-            else:
-                ran = {
-                    task[1]: pool.submit(run_planned_sweep, *task, how, True)
-                    for _, kind, task in stage1
-                    if kind == "sweep"
-                }
-                seconds = {folder: future.result() for folder, future in ran.items()}
-            t1 = time.perf_counter()  # the planned sweeps' end; parts run whole may go on
-            for part in declared:
-                futures[part.section] = pool.submit(
-                    build_part, part, plan.uses[part.name], how, True
-                )
+                t1 = time.perf_counter()  # the planned sweeps' end; parts run whole may go on
+                for part in declared:
+                    futures[part.section] = pool.submit(
+                        build_part, part, plan.uses[part.name], how, True
+                    )
+            else:  # a part is built as soon as its sweeps are done, beside the other sweeps
+                sweeps = [task for _, kind, task in stage1 if kind == "sweep"]
+                seconds, built, t1 = _sweeps_and_builds(pool, workers, sweeps, declared, plan, how)
+                futures.update(built)
             done = {f: futures[f].result() for f in todo}
             clock["stage1"] = t1 - t0
     clock["stage2"] = time.perf_counter() - t0 - clock["stage1"]
@@ -250,6 +258,41 @@ def run_pipeline(
         section = done[part.section][0]
         section.timings["sweeps"] = sum(seconds[d] for d in plan.uses[part.name].values())
     return [done[f] for f in todo]
+
+
+def _sweeps_and_builds(pool, workers: int, sweeps: list, declared: list, plan, how: PartRun):
+    """The planned ``sweeps`` ([(file, folder)], longest part's first) and the builds of the
+    ``declared`` parts on ``pool``, at most ``workers`` at a time: a part whose sweeps are
+    all done (pose has none) is built next, longest first (:data:`BUILD_COST`), before
+    the next sweep starts, so no worker waits for the last sweep. Returns ({folder:
+    sweep seconds}, {part.section: its build's future}, the time the last sweep ended)."""
+    import concurrent.futures
+
+    waiting = sorted(declared, key=lambda part: _build_cost(part.name))
+    queue, running, seconds, built, last = list(sweeps), {}, {}, {}, time.perf_counter()
+    while queue or waiting or running:
+        while len(running) < workers:
+            ready = [p for p in waiting if set(plan.uses[p.name].values()) <= set(seconds)]
+            if ready:
+                waiting.remove(ready[0])
+                task = pool.submit(build_part, ready[0], plan.uses[ready[0].name], how, True)
+                running[task] = ("build", ready[0])
+            elif queue:
+                sweep, folder = queue.pop(0)
+                running[pool.submit(run_planned_sweep, sweep, folder, how, True)] = (
+                    "sweep",
+                    folder,
+                )
+            else:
+                break
+        finished, _ = concurrent.futures.wait(running, return_when="FIRST_COMPLETED")
+        for task in finished:
+            kind, item = running.pop(task)
+            if kind == "sweep":
+                seconds[item], last = task.result(), time.perf_counter()
+            else:
+                built[item.section] = task
+    return seconds, built, last
 
 
 def account(names, done, clock: dict, whole: float) -> str:
@@ -264,7 +307,8 @@ def account(names, done, clock: dict, whole: float) -> str:
     rest = whole - clock.get("stage1", 0.0) - clock.get("stage2", 0.0)
     return (
         f"{whole:.0f} s wall before rendering = stage 1 (the declared parts' sweeps, each "
-        f"once, and the parts run whole) {clock.get('stage1', 0.0):.0f} s + stage 2 (the declared parts' "
+        "once, the parts whose sweeps were done built beside them, and the parts run whole) "
+        f"{clock.get('stage1', 0.0):.0f} s + stage 2 (the declared parts' builds left: "
         f"measures, figures and claims) {clock.get('stage2', 0.0):.0f} s + planning "
         f"{rest:.0f} s. Summed over the workers: planned sweeps "
         f"{sweeps:.0f} s, measures {measures:.0f} s, figures {figures:.0f} s, parts run "
