@@ -162,10 +162,11 @@ class _Inline:
 
 def test_a_part_is_built_as_soon_as_its_sweeps_are_done(tmp_path, monkeypatch):
     """With a worker pool a part's build does not wait for the other parts' sweeps, and a
-    part without sweeps (pose) is built first: no worker idles while the last sweep runs."""
+    part without sweeps (as pose) is built first: no worker idles while the last sweep runs."""
     monkeypatch.setattr(runner, "build_part", lambda part, *a: f"build {part.name}")
     monkeypatch.setattr(runner, "run_planned_sweep", lambda sweep, *a: f"sweep {sweep.stem}")
-    none = Part("pose", {}, (_rows,), {}, (RUNS,), _write)  # no sweeps, built first (BUILD_COST)
+    # no sweeps: ready at once, built first (a Part registers its name: never a real part's)
+    none = Part("toy_none", {}, (_rows,), {}, (RUNS,), _write)
     parts = [FIRST, SECOND, none]
     with use_sweeps(_tiers(tmp_path / "sweeps")):
         plan = plan_sweeps(parts, tmp_path / "out", "tiny")
@@ -173,7 +174,7 @@ def test_a_part_is_built_as_soon_as_its_sweeps_are_done(tmp_path, monkeypatch):
     how = PartRun(tmp_path / "out", quick=True, quiet=True, tiny=True)
     seconds, built, _ = _sweeps_and_builds(pool, 2, plan.runs, parts, plan, how)
     assert pool.log == [
-        "build pose",
+        "build toy_none",
         "sweep toy_a",
         "build toy_first",  # its one sweep is done: built before toy_c runs
         "sweep toy_c",
