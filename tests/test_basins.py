@@ -233,6 +233,7 @@ def test_capture_point_basin_matches_brute_force(com_height, xi_neg, xi_pos):
     assert boundary_only
 
 
+@pytest.mark.slow
 def test_basins_are_mirror_symmetric():
     """x → −x mirrors the sagittal plane: (e, ė) ↦ (−e, −ė) keeps a state in or out."""
     # even counts: no grid point sits exactly on a knife-edge such as x = ±ξ_lim, ẋ = 0

@@ -40,6 +40,7 @@ def test_runs_cover_both_basins_tunings_and_events(runs):
 
 
 @pytest.mark.parametrize("q", ec.QUANTITIES)
+@pytest.mark.slow
 def test_exact_within_richardson_bar_of_plain(runs, q):
     """|exact − R| <= 2 bar + atol on every run whose intervals had no more events than
     handled; the plain sequence approaches the exact value (finest closer than coarsest)."""
@@ -57,6 +58,7 @@ def test_exact_within_richardson_bar_of_plain(runs, q):
         assert d_coarse.max() > 10 * ATOL[q]  # the sequence has something to converge
 
 
+@pytest.mark.slow
 def test_exact_matches_solve_ivp(runs):
     """Three runs with located switches: x_end, ẋ_end and the limit time to 1e-7."""
     picked = runs[(runs.overflow == 0) & (runs.events > 0)].groupby("gait").head(1).head(3)

@@ -102,6 +102,7 @@ def test_design_returns_verified_fastest_gaits_and_the_front(result):
 
 
 @pytest.mark.parametrize("ask", ["push", "speed"])
+@pytest.mark.slow
 def test_no_gait_survives_a_push_beyond_every_gait_or_an_empty_speed_range(
     result, tmp_path, capsys, ask
 ):

@@ -223,6 +223,7 @@ COARSE = dict(
 )
 
 
+@pytest.mark.slow
 def test_cart_walking_constrained_generator_metrics():
     """In cart_walking: the QP plan keeps its margin (R/Q 1e-3, where eq. 10's plan does not,
     see random_gaits), no QP fails, the metric is the distance inside the RoT."""

@@ -112,6 +112,7 @@ def test_each_stabiliser_is_a_row_and_lqr_stays_below_its_bound(datasets):
     assert list(thesis_rows(df).controller.astype(str)) == ["combined"]
 
 
+@pytest.mark.slow
 def test_bounds_where_controller(datasets, capsys):
     from zmpjax.cli import main
 
@@ -152,6 +153,7 @@ def _as_written_before(folder, sweep) -> None:
     (folder / storage.COMMITS).write_text(text)
 
 
+@pytest.mark.slow
 def test_a_dataset_from_before_the_column_resumes_or_is_refused(datasets, tmp_path):
     import shutil
 
