@@ -178,7 +178,9 @@ def test_stepping_section_tiny(tmp_path):
     never = by["Issue 32: stepping never costs robustness"]
     assert never.agrees, never.ours
     cost = by["Issue 32: the cost of stepping"].ours
-    manifests = [tmp_path / "data" / n / "manifest.json" for n in (stepping.FIXED, stepping.STEPPED)]
+    manifests = [
+        tmp_path / "data" / n / "manifest.json" for n in (stepping.FIXED, stepping.STEPPED)
+    ]
     run = [sum(r["exec_seconds"] for r in json.loads(m.read_text())["runs"]) for m in manifests]
     assert f"the wall on Dask) fixed {run[0]:.1f} s, stepping {run[1]:.1f} s" in cost, cost
     assert "push evaluations per lane" in cost

@@ -7,8 +7,14 @@ Floors inside this package (imports point down only):
   them), :class:`~.claims.Claim` (one judged claim) and :class:`~.claims.Section`;
 * :mod:`.render` — Markdown and HTML rendering only; :mod:`.sweeps` — where
   the sweep files are and how a part runs one;
-* the parts, one module each: :mod:`.chapter2` (with :mod:`.table_2_2`),
-  :mod:`.chapter3` (with :mod:`.chapter3_figures`), :mod:`.pose`,
-  :mod:`.predictive`, :mod:`.frontal` (with :mod:`.frontal_checks`);
-* :mod:`.reproduce` — the orchestrator, which imports the parts statically.
+* :mod:`.pipeline` — :class:`~.pipeline.Part`, a part declared as data, and the plan of
+  every part's sweeps;
+* the parts, one module each (its ``PART``): :mod:`.chapter2` (with
+  :mod:`.chapter2_claims`, :mod:`.single_support`, :mod:`.table_2_2`),
+  :mod:`.chapter3` (with :mod:`.chapter3_runs`, :mod:`.chapter3_figures`,
+  :mod:`.chapter3_claims`), :mod:`.pose`, :mod:`.stepping`, :mod:`.robustness`,
+  :mod:`.predictive` (with :mod:`.predictive_records`), :mod:`.generator_comparison`,
+  :mod:`.frontal` (with :mod:`.frontal_checks`);
+* :mod:`.runner` — plans and runs the sweeps, builds the parts;
+  :mod:`.reproduce` — the orchestrator, which imports the parts statically.
 """

@@ -10,8 +10,9 @@ those claims on the facts and writes the section's text. The runner
 (:func:`.reproduce.reproduce`) first plans the sweeps of every selected part
 (:func:`plan_sweeps`: identical sweeps — same scenario, constants and grid — are one
 dataset, whichever parts use them), runs them, then builds each part
-(:meth:`Part.build`: measure, draw, judge and write). A part not yet declared this way
-is a plain ``section()`` function and runs whole, as before.
+(:meth:`Part.build`: measure, draw, judge and write). Every part of the report is declared this
+way; the runner still takes a plain ``section()`` function (a user's own part), which
+runs whole.
 """
 
 from __future__ import annotations

@@ -15,15 +15,13 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from zmpjax.analysis.report.steps import step
-from zmpjax.config import CONFIGS, SWEEPS, read_yaml
+from zmpjax.config import CONFIGS, SWEEPS
 from zmpjax.sweep.engine import run_sweep
 from zmpjax.sweep.storage import load
 
 THESIS_MATCH = CONFIGS / "thesis_match.yaml"
-THESIS_MATCH_FOUR_LINK = CONFIGS / "thesis_match_four_link.yaml"
 _ROOT = [SWEEPS]  # the sweep folder in use: the packaged one unless use_sweeps() says otherwise
 
 
@@ -66,17 +64,3 @@ def run_dataset(sweep: Path, folder: Path, quiet: bool) -> tuple[Path, pd.DataFr
     with step(f"sweep {Path(sweep).stem}"):
         folder = run_sweep(sweep, folder, quiet=quiet)
     return Path(folder), load(folder)
-
-
-def variant_sweep(source: Path, config: Path, folder: Path, suffix: str = "_thesis_match") -> Path:
-    """A copy of a sweep file with another base config (and name), written into folder."""
-    spec = read_yaml(source)
-    spec["config"] = str(config.resolve())
-    spec["name"] = spec["name"] + suffix
-    folder.mkdir(parents=True, exist_ok=True)
-    target = folder / source.name
-    target.write_text(
-        f"# {source.name} with base config {config.name} (written by zmpjax reproduce)\n"
-        + yaml.safe_dump(spec, sort_keys=False)
-    )
-    return target
