@@ -1,4 +1,4 @@
-"""Four-link figures of thesis ch. 3: Fig. 3.3a/b (mapping, CoM height), 3.5a (MFC tracking), 3.6a/b (ZMP peaks, ankle angular momentum).
+"""Four-link figures of thesis ch. 3: Fig. 3.3a/b (mapping, CoM height), 3.5a (MFC tracking), 3.5b (MPC vs MFC, the report's), 3.6a/b (ZMP peaks, ankle angular momentum).
 
 Both mapping variants (constant / counter-rotating upper body, :mod:`zmpjax.models.poses`)
 at y_c = 0.7 m; tracking with the default ``four_link_tracking`` configuration.
@@ -169,6 +169,40 @@ def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
         + save_figure(f6a, out_dir, "fig3_6a_zmp_peaks")
         + save_figure(f6b, out_dir, "fig3_6b_ankle_momentum")
     )
+
+
+def fig_3_5b(runs, out_dir: str | Path, dt: float) -> list[Path]:
+    """Fig. 3.5b: CoM tracking of MFC and MPC on the Kajita reference (``runs``: the
+    report's tracking measure, :mod:`zmpjax.analysis.report.chapter3_runs`: ``ref`` (the
+    reference CoM, planned and desired ZMP), ``traces`` {mfc, mpc} with ``com`` and
+    ``zmp``, ``rms``, ``zmp_dev``; ``dt`` the records' sample time [s])."""
+    xs, planned, desired = (np.asarray(a) for a in runs["ref"])
+    t = np.arange(xs.size) * dt
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t, desired, color="0.6", lw=1, label="desired ZMP")
+    ax.plot(t, planned, "k:", lw=1, label="planned ZMP (cart)")
+    ax.plot(t, xs, "k", lw=2, alpha=0.3, label="reference CoM")
+    for name, color in (("mfc", "C0"), ("mpc", "C3")):
+        tr = runs["traces"][name]
+        rms, dev = runs["rms"][name] * 1e3, runs["zmp_dev"][name] * 1e3
+        ax.plot(t, tr.com[:, 0], color=color, label=f"CoM, {name.upper()} (RMS {rms:.2f} mm)")
+        ax.plot(
+            t,
+            tr.zmp,
+            color=color,
+            lw=0.8,
+            alpha=0.7,
+            label=f"ZMP, {name.upper()} (max dev {dev:.1f} mm)",
+        )
+    _rot_edges(ax)
+    ax.set(
+        ylim=(fl.ROT[0] - 0.02, fl.ROT[1] + 0.02),
+        xlabel="t [s]",
+        ylabel="CoM x, ZMP [m]",
+        title="Fig. 3.5b MPC vs MFC tracking (counter-rotating mapping, y_c = 0.7 m)",
+    )
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return save_figure(fig, out_dir, "fig3_5b_mpc_tracking")
 
 
 def all_figures(out_dir: str | Path) -> list[Path]:

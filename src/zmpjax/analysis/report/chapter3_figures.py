@@ -1,6 +1,7 @@
 """Figures of the report part "Thesis chapter 3" (thesis §3.3, Fig. 3.5b, 3.7, 3.8).
 
-Fig. 3.5b, 3.7a and 3.8b draw the record-mode runs of :mod:`.chapter3_runs` (the
+Fig. 3.5b is drawn with Fig. 3.5a, in :mod:`zmpjax.analysis.four_link_figures`. Fig. 3.5b, 3.7a
+and 3.8b draw the record-mode runs of :mod:`.chapter3_runs` (the
 part's facts ``track``, ``example``, ``push``); Fig. 3.7b and 3.8a the sweep datasets
 ``four_link_basin_{mfc,mpc}`` and ``four_link_max_impulse``. The ``draw_*`` functions are
 the part's figures (``figure(data, facts, figs) -> paths``, :data:`.chapter3.PART`); the
@@ -15,6 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from zmpjax.analysis.four_link_figures import fig_3_5b
 from zmpjax.analysis.plotting import save_figure
 from zmpjax.analysis.report.chapter3_runs import DT, HEEL_TOLERANCE, PUSH, VARIANT, N
 from zmpjax.control.zmp_limit import omega
@@ -34,41 +36,6 @@ def _rot(ax):
     ax.axhspan(*ROT, color="g", alpha=0.06, lw=0)
     for i, e in enumerate(ROT):
         ax.axhline(e, color="g", ls="--", lw=1, label="RoT limits" if i == 0 else None)
-
-
-def fig_3_5b(runs, figs: Path) -> list[Path]:
-    """Fig. 3.5b: CoM tracking error of MFC and MPC on the Kajita reference (``tracking_runs``)."""
-    xs, planned, desired = (np.asarray(a) for a in runs["ref"])
-    t = _t(xs.size)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(t, desired, color="0.6", lw=1, label="desired ZMP")
-    ax.plot(t, planned, "k:", lw=1, label="planned ZMP (cart)")
-    ax.plot(t, xs, "k", lw=2, alpha=0.3, label="reference CoM")
-    for name in ("mfc", "mpc"):
-        tr = runs["traces"][name]
-        ax.plot(
-            t,
-            tr.com[:, 0],
-            color=COLORS[name],
-            label=f"CoM, {name.upper()} (RMS {runs['rms'][name] * 1e3:.2f} mm)",
-        )
-        ax.plot(
-            t,
-            tr.zmp,
-            color=COLORS[name],
-            lw=0.8,
-            alpha=0.7,
-            label=f"ZMP, {name.upper()} (max dev {runs['zmp_dev'][name] * 1e3:.1f} mm)",
-        )
-    _rot(ax)
-    ax.set(
-        ylim=(ROT[0] - 0.02, ROT[1] + 0.02),
-        xlabel="t [s]",
-        ylabel="CoM x, ZMP [m]",
-        title="Fig. 3.5b MPC vs MFC tracking (counter-rotating mapping, y_c = 0.7 m)",
-    )
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    return save_figure(fig, figs, "fig3_5b_mpc_tracking")
 
 
 def fig_3_7a(ex, figs: Path) -> list[Path]:
@@ -257,7 +224,7 @@ VARIANT_NOTE = "thesis-matching variant: impulse on the whole-body CoM"
 
 
 def draw_3_5b(data, facts, figs: Path) -> list[Path]:
-    return fig_3_5b(facts["track"], figs)
+    return fig_3_5b(facts["track"], figs, DT)
 
 
 def draw_3_7a(data, facts, figs: Path) -> list[Path]:
