@@ -204,8 +204,8 @@ def rollout(
             init,
             lambda k: (k, jax.tree_util.tree_map(lambda a: a[k], reference)),
             batch_max(jnp.minimum(end_index, n - 1)),
-            judge,
             n_runs,
+            judge,
         )
         trace = None
     return PushOutcome(
@@ -218,7 +218,7 @@ def rollout(
     )
 
 
-def until_decided(step, init, inputs_at, last, settled=None, n_runs: int = 0):
+def until_decided(step, init, inputs_at, last, n_runs: int, settled=None):
     """``carry = step(carry, inputs_at(k))[0]`` for k = 0 … ``last`` (a rollout's samples
     after its end change nothing that is returned: ``last`` is the batch's latest end, an
     unbatched trip count, :func:`zmpjax.batching.batch_max`; the engine orders a grid by

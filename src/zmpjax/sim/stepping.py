@@ -185,8 +185,8 @@ def stepping_rollout(
             init,
             lambda k: (k, *jax.tree_util.tree_map(lambda a: a[k], (reference, packed))),
             batch_max(jnp.minimum(end_index, n - 1)),
-            judge,
             n_runs,
+            judge,
         )
     _, _, st_end, margin, limit_steps, x_end, v_end = carry
     return SteppingOutcome(margin, limit_steps * dt, x_end, v_end, st_end, trace)
