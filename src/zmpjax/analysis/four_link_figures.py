@@ -64,6 +64,18 @@ def _rot_edges(ax, vertical: bool = False) -> None:
         line(edge, color="g", ls="--", lw=1, label="RoT limits" if i == 0 else None)
 
 
+def _tracking_axes(ax, title: str) -> None:
+    """Fig. 3.5a/b's axes: the RoT, its limits ± 2 cm, labels, ``title``, the legend beside."""
+    _rot_edges(ax)
+    ax.set(
+        ylim=(fl.ROT[0] - 0.02, fl.ROT[1] + 0.02),
+        xlabel="t [s]",
+        ylabel="CoM x, ZMP [m]",
+        title=title,
+    )
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+
+
 def tracking_runs(overrides: dict | None = None):
     """Recorded tracking of both variants (``four_link_tracking`` through
     :func:`zmpjax.sweep.engine.run_one`): {name: (time, trace, ref, metrics)}, trace with
@@ -131,14 +143,7 @@ def tracking_figures(out_dir: str | Path, runs=None) -> list[Path]:
             alpha=0.9,
             label=f"L about CoM, {name}",
         )
-    _rot_edges(ax5)
-    ax5.set(
-        ylim=(fl.ROT[0] - 0.02, fl.ROT[1] + 0.02),
-        xlabel="t [s]",
-        ylabel="CoM x, ZMP [m]",
-        title="Fig. 3.5a MFC tracking (y_c = 0.7 m)",
-    )
-    ax5.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    _tracking_axes(ax5, "Fig. 3.5a MFC tracking (y_c = 0.7 m)")
     step_at = float(trk.SCENARIO.param("step_at").default)
     ax6a.set(
         xlim=(step_at - 0.3, step_at + 0.4),
@@ -194,14 +199,7 @@ def fig_3_5b(runs, out_dir: str | Path, dt: float) -> list[Path]:
             alpha=0.7,
             label=f"ZMP, {name.upper()} (max dev {dev:.1f} mm)",
         )
-    _rot_edges(ax)
-    ax.set(
-        ylim=(fl.ROT[0] - 0.02, fl.ROT[1] + 0.02),
-        xlabel="t [s]",
-        ylabel="CoM x, ZMP [m]",
-        title="Fig. 3.5b MPC vs MFC tracking (counter-rotating mapping, y_c = 0.7 m)",
-    )
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    _tracking_axes(ax, "Fig. 3.5b MPC vs MFC tracking (counter-rotating mapping, y_c = 0.7 m)")
     return save_figure(fig, out_dir, "fig3_5b_mpc_tracking")
 
 
