@@ -20,7 +20,7 @@ from zmpjax.sim import robustness as R
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.planes import frontal_plane, sagittal_plane
 from zmpjax.sim.push_test import ZMP_TOLERANCE
-from zmpjax.sim.stepping import step_timeline, stepping_rollout
+from zmpjax.sim.stepping import step_timeline, stepping_failed, stepping_rollout
 
 
 @pytest.mark.parametrize("com_height", [0.5, 0.8, 1.2])
@@ -100,7 +100,7 @@ def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
             args = (plan.law, R.stepping_of(p), p.model, plan.h, (plan.ref[0, 0], plan.ref[0, 1]),
                     plan.reference, timeline, r, kicks)  # fmt: skip
             out = stepping_rollout(*args, settled=rec_mod.settled(rec, 0, plan.end_index, fb))
-            recovered = out.trajectory
+            recovered = out.recovered
         whole = plan.run(p.model, kicks)
         return early, full, plan.kick_valid, recovered, whole.min_margin
 
@@ -110,3 +110,92 @@ def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
     assert lanes.any() and not lanes.all()  # both verdicts occur among the sizes
     assert recovered[valid].mean() > 0.5, recovered[valid].mean()
     assert np.all(margin[recovered] >= 0.0)  # a recovered run's ZMP never leaves the RoT
+
+
+STEP_CASES = [  # (plane, overrides): step adjustment, both basins, one and two steps
+    ("sagittal", dict(step_size=0.3, step_time=0.6, double_support=0.2, max_steps=2)),
+    ("sagittal", dict(step_size=0.45, step_time=1.0, double_support=0.5, com_height=0.6,
+                      lqr_basin="symmetric", preview_R=0.003, max_steps=1)),
+    ("frontal", dict(step_time=0.8, double_support=0.3, max_steps=2, max_step_length=0.3)),
+]  # fmt: skip
+STEP_SIZES = np.array([0.5, 1.0, 1.3, 1.7, 2.2, 2.8, 3.5])  # x P, to beyond what 2 steps buy
+DIRECT_SIZES = np.array([1.7, 4.0])  # x P: some runs captured and standing, some lost
+
+
+@pytest.mark.parametrize("plane, overrides", STEP_CASES)
+@pytest.mark.slow
+def test_stepping_early_end_gives_the_full_runs_verdicts(plane, overrides):
+    """With step adjustment, runs end early by three proofs (zmpjax.sim.recovery,
+    zmpjax.sim.stepping.lost): walking the planned walk, standing at rest on the adjusted
+    foothold, and lost after the last step. At every slot, sign and size from 0.5 to 3.5 P
+    the verdicts equal the full runs' (every sample), and each proof fires: pushed by
+    1.7 and 4 P from t = 0, some runs are proven standing (they survive their full runs)
+    and some lost (they fail theirs)."""
+    name = f"cart_{'walking' if plane == 'sagittal' else 'frontal'}_robustness"
+    p = robustness_params(name, **SHORT, **overrides)
+    plane_of = sagittal_plane if plane == "sagittal" else frontal_plane
+
+    def verdicts(p):
+        _, r, final_rot = pl = plane_of(p)
+        plan, nom, _, _, _ = R._prepare(p, pl)
+        wins = R.windows(p, plan, nom)
+        steps = R.stepping_of(p)
+        timeline = step_timeline(plan.sim_pattern, jnp.exp(-plan.h / plan.law.inv_omega))
+        rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
+        unit = plan.ss_impulse / p.model.mass
+        signs = jnp.array([[1.0], [-1.0]])
+        n_imp = plan.t_kick.shape[0]
+
+        def at(a, proof):
+            dv = jnp.broadcast_to(signs * a * unit, (2, n_imp))
+            return R.lane_failures(p, plan, wins, final_rot, dv, r, timeline, proof)
+
+        early = jax.vmap(lambda a: at(a, rec))(jnp.asarray(STEP_SIZES))
+        full = jax.vmap(lambda a: at(a, None))(jnp.asarray(STEP_SIZES))
+
+        def direct(a):  # every slot from t = 0, pushed forward by a P
+            kicks = Pushes(jnp.full(n_imp, a * unit), plan.kick_index, plan.end_index)
+            args = (plan.law, steps, p.model, plan.h, (plan.ref[0, 0], plan.ref[0, 1]),
+                    plan.reference, timeline, r, kicks)  # fmt: skip
+            fb = -ZMP_TOLERANCE
+            out = stepping_rollout(*args, settled=rec_mod.settled(rec, 0, plan.end_index, fb))
+            whole = stepping_rollout(*args)
+            failed = stepping_failed(whole, steps, final_rot, plan.law.inv_omega)
+            # a run proven standing: recovered once it captured (its state at the early end)
+            return out.recovered & out.steps.capturing, out.lost, failed
+
+        standing, lost, failed = jax.vmap(direct)(jnp.asarray(DIRECT_SIZES))
+        return early, full, plan.kick_valid, standing, lost, failed
+
+    early, full, valid, standing, lost, failed = jax.device_get(jax.jit(verdicts)(p))
+    np.testing.assert_array_equal(early, full)
+    lanes = full[:, :, valid]
+    assert lanes.any() and not lanes.all()
+    standing, lost, failed = standing[:, valid], lost[:, valid], failed[:, valid]
+    assert standing.any() and lost.any(), (standing.sum(), lost.sum())
+    assert not failed[standing].any() and failed[lost].all()
+
+
+@pytest.mark.parametrize("com_height", [0.5, 0.8, 1.2])
+@pytest.mark.parametrize("h", [2.5e-4, 1e-3, 5e-3])
+def test_discrete_capture_gain_is_the_sampled_carts_unstable_left_eigenvector(com_height, h):
+    """ζ = x + γ ẋ of zmpjax.sim.stepping.lost: NumPy's eigen-decomposition of the cart's
+    step under a ZMP held over h (ẍ = ω²(x − p)), and SciPy's zero-order hold of it."""
+    from zmpjax.sim.stepping import discrete_capture_gain
+
+    w2 = 9.81 / com_height
+    a_c = np.array([[0.0, 1.0], [0.0, 0.0]])
+    phi, gam, *_ = cont2discrete((a_c, np.array([[0.0], [1.0]]), np.eye(2), 0), h)
+    a = phi + gam @ np.array([[w2, 0.0]])  # the held acceleration ω²(x_k − p_k)
+    vals, left = np.linalg.eig(a.T)
+    i = int(np.argmax(vals.real))
+    lam, vec = vals[i].real, left[:, i].real
+    gamma = float(discrete_capture_gain(jnp.asarray(np.sqrt(w2)), jnp.asarray(h)))
+    assert abs(gamma - vec[1] / vec[0]) < 1e-12 * max(1.0, gamma)
+    assert lam > 1.0 and gamma < 1 / np.sqrt(w2)
+    # one step maps ζ − p to λ (ζ − p): b = (a − I)(x, ẋ) for p held; check on a state
+    b = -gam @ np.array([[w2]])  # the ZMP's input column
+    s0, p0 = np.array([0.03, 0.2]), 0.01
+    s1 = a @ s0 + (b * p0).ravel()
+    zeta = lambda s: s[0] + gamma * s[1]  # noqa: E731
+    assert abs((zeta(s1) - p0) - lam * (zeta(s0) - p0)) < 1e-12

@@ -469,3 +469,48 @@ def test_walking_robot_in_mid_single_support_reaches_the_n_step_bound(plane):
             first, beyond = _first_failure(rel, failed[i])
             assert 1.0 <= first <= 1.01, (plane, n, s, first, bounds[i])
             assert beyond
+
+
+@pytest.mark.slow
+def test_two_phase_stepping_search_equals_the_stepping_search_from_0():
+    """The stepping search's cheap first phase (fixed footholds, watching the step law's
+    trigger; :func:`zmpjax.sim.robustness._search`) changes nothing: against one scan
+    from 0 of the stepping runs alone (:func:`first_failure` of the same ``fails``), the
+    scalar search (the sweep metric) and the per-lane one (the record mode) give the same
+    bracket, weakest lanes and pocket evidence, exactly, and the scalar one the same
+    evaluation count, in both planes (5 ms, short walks)."""
+    from zmpjax.sim.robustness import _prepare, _search
+    from zmpjax.sim.robustness_search import first_failure
+
+    rows = [
+        dict(com_height=z, step_time=t, double_support=f)
+        for z, t, f in [(0.5, 0.6, 0.2), (0.9, 1.0, 0.5), (0.7, 0.8, 0.3)]
+    ]
+    kw = dict(n_steps=1, settle_time=0.8, impulse_every=0.15, sim_substeps=1, max_steps=2)
+    kw.update(robustness_tol=0.01, robustness_rel_tol=0.01)
+
+    def both(plane):
+        def one(p):
+            _, _, fails, top, _ = _prepare(p, plane(p))
+            r, scale = p.robust, p.push.impulse_scale
+            out = {}
+            for per_lane in (False, True):
+                args = (scale, top, r.scan_step, r.rel_tol, r.tol, per_lane)
+                out[per_lane] = (first_failure(fails, *args), _search(p, fails, top, per_lane))
+            return out
+
+        return jax.vmap(one)
+
+    sag = _scenario_batch("cart_walking_robustness", rows, step_size=0.3, **kw)[1]
+    fro = _scenario_batch("cart_frontal_robustness", rows, **FRONTAL_FOOT, **kw)[1]
+    got = jax.jit(lambda a, b: (both(sagittal_plane)(a), both(frontal_plane)(b)))(sag, fro)
+    for plane in got:
+        for per_lane, (pure, two) in plane.items():
+            # per lane, ``evaluations`` counts loop rounds (the record mode reports none)
+            for field in [f for f in pure._fields if not (per_lane and f == "evaluations")]:
+                np.testing.assert_array_equal(
+                    getattr(two, field), getattr(pure, field), err_msg=f"{field} {per_lane}"
+                )
+    # stepping bought something (the second phase's runs were needed) on every gait
+    for plane in got:
+        assert (np.asarray(plane[False][0].lo) > 1.2).all(), plane[False][0].lo

@@ -130,6 +130,7 @@ class PushOutcome:
     x_dot_end: Array
     trajectory: dict | None = None  # with record=True: (n, n_runs) "x", "x_dot", "zmp", "limit"
     recovered: Array | None = None  # with ``settled``: (n_runs,) its verdict "recovered" held
+    watched: Array | None = None  # with a ``settled`` of three flags: (n_runs,) the third held
 
 
 def rollout(
@@ -159,7 +160,9 @@ def rollout(
         (:mod:`zmpjax.sim.recovery`), ``decided`` that its outcome is fixed (recovered,
         failed, or past its end); both are held once true, and the loop ends when every
         run of every configuration of the batch is decided (``recovered`` is returned;
-        the end state of a run recovered early is not set). Not with ``record``.
+        the end state of a run recovered early is not set). A third flag, if returned, is
+        held likewise and comes back as ``watched`` (the stepping search's trigger watch,
+        :func:`zmpjax.sim.robustness.lane_failures`). Not with ``record``.
     """
     n_runs = pushes.kick.shape[0]
     x0 = (jnp.full(n_runs, x0[0]), jnp.full(n_runs, x0[1]))
@@ -208,14 +211,19 @@ def rollout(
             judge,
         )
         trace = None
+    held = None if settled is None or record else flags
     return PushOutcome(
         min_margin=margin,
         limit_time=limit_steps * dt,
         x_end=x_end,
         x_dot_end=v_end,
         trajectory=trace,
-        recovered=None if settled is None or record else flags,
+        recovered=None if held is None else held[0],
+        watched=None if held is None or held.shape[0] < 3 else held[2],
     )
+
+
+JUDGE_EVERY = 4  # samples between two judgements of until_decided's ``settled``
 
 
 def until_decided(step, init, inputs_at, last, n_runs: int, settled=None):
@@ -224,20 +232,27 @@ def until_decided(step, init, inputs_at, last, n_runs: int, settled=None):
     unbatched trip count, :func:`zmpjax.batching.batch_max`; the engine orders a grid by
     the parameters that set a walk's length, so a batch's walks end close together,
     :mod:`zmpjax.sweep.grid`), as one ``while_loop``; the final carry and, with
-    ``settled``, the (n_runs,) ``recovered`` flags, else None.
+    ``settled``, the (m, n_runs) held flags (row 0 ``recovered``), else None.
 
-    ``settled(k, carry) -> (recovered, decided)``, (n_runs,) bools judged before step k,
-    each held once true (:func:`rollout`'s ``settled``); the loop then also ends once every
-    run of every configuration of the batch is decided. The flags are carried only with
-    ``settled``: an unused carry of the loop cost the binary sweep 8 %
+    ``settled(k, carry) -> (recovered, decided, *more)``, m (n_runs,) bools judged before
+    step k, each held once true (:func:`rollout`'s ``settled``); the loop then also ends
+    once every run of every configuration of the batch is decided. The flags are carried
+    only with ``settled``: an unused carry of the loop cost the binary sweep 8 %
     (benchmarks/RESULTS.md row 34)."""
-    flags = None if settled is None else jnp.zeros((2, n_runs), bool)
+    flags = None
+    if settled is not None:
+        m = len(jax.eval_shape(settled, jnp.zeros((), int), init))
+        flags = jnp.zeros((m, n_runs), bool)
 
     def body(c):
         k, carry, flags = c
         inputs = inputs_at(k)
         if settled is not None:
-            flags = flags | jnp.stack(settled(k, carry))
+            flags = jax.lax.cond(
+                k % JUDGE_EVERY == 0,
+                lambda: flags | jnp.stack(settled(k, carry)),
+                lambda: flags,
+            )
         return k + 1, step(carry, inputs)[0], flags
 
     def more(c):
@@ -246,7 +261,7 @@ def until_decided(step, init, inputs_at, last, n_runs: int, settled=None):
         return (c[0] <= last) & (batch_max(jnp.any(~c[2][1]).astype(jnp.int32)) > 0)
 
     _, carry, flags = jax.lax.while_loop(more, body, (jnp.zeros((), int), init, flags))
-    return carry, None if flags is None else flags[0]
+    return carry, flags
 
 
 def cart_controller(

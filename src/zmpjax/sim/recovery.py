@@ -27,10 +27,17 @@ EPS (1e-9 m) is far above the runs' round-off (~1e-13 m) and far below the
 survival rule's tolerance (ZMP_TOLERANCE, 1e-6 m).
 
 Only the combined controller has this proof; any other stabiliser runs every sample.
-With step adjustment (:mod:`zmpjax.sim.stepping`) a run is proven only while it has not
-begun to capture, and the slack also keeps its capture point inside the capture
+With step adjustment (:mod:`zmpjax.sim.stepping`) a run that has not begun to capture
+is proven as above, the slack also keeping its capture point inside the capture
 interval that would trigger a step (:func:`recovery`'s ``timeline``): it then walks the
-fixed footholds' walk to the end.
+fixed footholds' walk to the end. A run that captures stands on its foothold F
+(edge distance r_F): its reference is the rest state (F, 0), an equilibrium of the
+LQR loop, so the same argument holds with δ = (x − F, ẋ) and the equilibrium's slack,
+min(r_F, its band's distance from 0) (the ZMP at F, the error at 0): if ρ(δ) is below
+that, and κ_x ρ and κ_ξ ρ below r_F (|ξ − F| ≤ κ_ξ ρ), all by EPS, it stays in LQR
+mode with its ZMP inside the support, needs no further step (its capture point stays
+inside the support) and ends inside it at rest: it survives (:func:`settled`'s
+``standing``).
 """
 
 from __future__ import annotations
@@ -57,6 +64,8 @@ class Recovery(NamedTuple):
     final: Array  # () the nominal end state's distance inside the final RoT [m]
     t: tuple[Array, Array, Array, Array]  # T's rows (a_e, a_ed, b_e, b_ed): ρ = ‖T δ‖
     kappa_x: Array  # () |δ_x| ≤ kappa_x ρ
+    kappa_xi: Array  # () |δ_x + δ_ẋ/ω| ≤ kappa_xi ρ
+    contracts: Array  # () ‖T A_d T⁻¹‖₂ ≤ 1: ρ never grows in LQR mode (else no proof)
 
 
 def _contraction(law: combined.CombinedLaw, h: Array) -> Array:
@@ -88,17 +97,19 @@ def recovery(
     s = jnp.minimum(jnp.minimum(ref.band[1] - hi, lo - ref.band[0]), margin_at)
     co = law.extremes
     det = co.a_e * co.b_ed - co.a_ed * co.b_e
+    w = law.inv_omega
+    kappa_xi = jnp.hypot(co.b_ed - w * co.b_e, w * co.a_e - co.a_ed) / jnp.abs(det)
     if timeline is not None:
-        w = law.inv_omega
-        kappa_xi = jnp.hypot(co.b_ed - w * co.b_e, w * co.a_e - co.a_ed) / jnp.abs(det)
         xi = x + w * v
         s = jnp.minimum(s, jnp.minimum(timeline.xi_max - xi, xi - timeline.xi_min) / kappa_xi)
     s = jnp.where(jnp.arange(x.shape[0]) > plan.end_index, jnp.inf, s)
     slack = jax.lax.cummin(s, reverse=True)
-    slack = jnp.where(_contraction(law, plan.h) <= 1.0, slack, -jnp.inf)
+    contracts = _contraction(law, plan.h) <= 1.0
+    slack = jnp.where(contracts, slack, -jnp.inf)
     kappa_x = jnp.hypot(co.b_ed, co.a_ed) / jnp.abs(det)
     final = jnp.minimum(x_end - final_rot[0], final_rot[1] - x_end)
-    return Recovery(x, v, slack, final, (co.a_e, co.a_ed, co.b_e, co.b_ed), kappa_x)
+    t = (co.a_e, co.a_ed, co.b_e, co.b_ed)
+    return Recovery(x, v, slack, final, t, kappa_x, kappa_xi, contracts)
 
 
 def settled(rec: Recovery, w0: Array, end: Array, fail_below: Array):
@@ -107,16 +118,28 @@ def settled(rec: Recovery, w0: Array, end: Array, fail_below: Array):
     after its kick by the proof of the module docstring; decided if recovered, failed
     (its ZMP margin so far below ``fail_below``) or past ``end`` (nothing after it is
     judged). ``free``: the run may be proven (with step adjustment: it has not begun
-    to capture)."""
+    to capture). ``standing``: with step adjustment, (foot, edge, band, capturing) of
+    each run: a run capturing on its foothold (centre ``foot``, edge distance ``edge``
+    [m], the LQR band of its rest reference ``band`` = (low, high), the combined
+    controller's :func:`~zmpjax.control.combined.allowed_band`) is proven by the module
+    docstring's standing argument."""
     n = rec.x.shape[0]
+    a_e, a_ed, b_e, b_ed = rec.t
 
-    def check(k, x, v, margin, kicked, free=True):
+    def norm(dx, dv):  # ρ = ‖T δ‖
+        return jnp.sqrt((a_e * dx + a_ed * dv) ** 2 + (b_e * dx + b_ed * dv) ** 2)
+
+    def check(k, x, v, margin, kicked, free=True, standing=None):
         j = jnp.minimum(w0 + k, n - 1)
-        dx, dv = x - rec.x[j], v - rec.v[j]
-        a_e, a_ed, b_e, b_ed = rec.t
-        rho = jnp.sqrt((a_e * dx + a_ed * dv) ** 2 + (b_e * dx + b_ed * dv) ** 2)
-        ok = (rho < rec.slack[j] - EPS) & (rec.kappa_x * rho < rec.final - EPS)
-        ok = ok & kicked & free & (k <= end)
+        rho = norm(x - rec.x[j], v - rec.v[j])
+        ok = (rho < rec.slack[j] - EPS) & (rec.kappa_x * rho < rec.final - EPS) & free
+        if standing is not None:
+            foot, edge, (band_lo, band_hi), capturing = standing
+            rho = norm(x - foot, v)
+            slack = jnp.minimum(jnp.minimum(band_hi, -band_lo), edge)
+            rest = (rho < slack - EPS) & (jnp.maximum(rec.kappa_x, rec.kappa_xi) * rho < edge - EPS)
+            ok = ok | (capturing & rest & rec.contracts)
+        ok = ok & kicked & (k <= end)
         return ok, ok | (kicked & (margin < fail_below)) | (k > end)
 
     return check

@@ -54,6 +54,7 @@ bracket adds what N capture steps can buy, (d_N − r)/r (Koolen et al. 2012).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from enum import IntEnum
 from typing import NamedTuple
 
@@ -62,13 +63,14 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from zmpjax.control.stepping import trigger
 from zmpjax.control.zmp_limit import omega
 from zmpjax.gait.sagittal import first_sample
 from zmpjax.params import category_names
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 from zmpjax.sim.recovery import Recovery, recovery, settled
-from zmpjax.sim.robustness_search import first_failure, pockets
+from zmpjax.sim.robustness_search import Search, first_failure, pockets
 from zmpjax.sim.stepping import (
     capture_interval,
     step_reach,
@@ -169,6 +171,8 @@ def lane_failures(
     r: Array | None = None,
     timeline=None,
     rec: Recovery | None = None,
+    watch: bool = False,
+    live: Array | None = None,
 ) -> Array:
     """(2, n_impulses) bool: the run pushed by ``dv`` [m/s] (2, n_impulses), signed,
     row 0 the positive pushes, at each slot fails; slots after the walk never fail.
@@ -183,8 +187,19 @@ def lane_failures(
     by its rule (r: the RoT half-width [m] of a foot placed by a step). With ``rec``
     (:func:`zmpjax.sim.recovery.recovery`) a group's loop ends once each of its runs
     of each configuration is failed or provably recovered (the same verdicts).
+
+    ``watch`` (static; with step adjustment): the stepping search's first phase. The
+    runs are the fixed footholds' (cheaper), and a run also "fails" where its capture
+    point leaves the step ``timeline``'s capture interval at a checked sample, where
+    the step law would begin to capture (:func:`zmpjax.control.stepping.trigger`);
+    the loop ends for it there. A run that passes this never captures, so its stepping
+    run is this one, judged by the same rule: it survives with step adjustment too.
+
+    ``live``: () or (2, n_impulses) bool, the lanes whose verdict is needed (the
+    search's, :func:`~zmpjax.sim.robustness_search.first_failure`); with ``rec`` the
+    others are decided at once (their verdicts are then meaningless).
     """
-    steps = stepping_of(p)
+    steps = None if watch else stepping_of(p)
     n = plan.reference.states.shape[0]
 
     def group(args):
@@ -197,24 +212,61 @@ def lane_failures(
         )
         window = _window(plan.reference, w0, wins.length, n)
         early = None if rec is None else settled(rec, w0, kicks.end_index, -ZMP_TOLERANCE)
+        if watch:
+            early = _watching(early, timeline, w0, kicks.end_index, plan.law.inv_omega)
+        if live is not None and early is not None:
+            lanes = jnp.broadcast_to(live, dv.shape)
+            early = _unless(early, jnp.concatenate([lanes[0, slots], lanes[1, slots]]))
         if steps is None:
             out = plan.run(p.model, kicks, x0=(x0, x0_dot), reference=window, settled=early)
             margin = jnp.minimum(out.min_margin, pre)
             failed = _failed(margin, out.x_end, out.x_dot_end, final_rot)
-            return _judged(out.recovered, margin, failed)
+            judged = _judged(out.recovered, margin, failed)
+            return judged if out.watched is None else judged | out.watched
         tl = _window(timeline, w0, wins.length, n)
         out = stepping_rollout(
             plan.law, steps, p.model, plan.h, (x0, x0_dot), window, tl, r, kicks, settled=early
         )
         out = dataclasses.replace(out, min_margin=jnp.minimum(out.min_margin, pre))
         failed = stepping_failed(out, steps, final_rot, plan.law.inv_omega)
-        return _judged(out.trajectory, out.min_margin, failed)  # trajectory: recovered
+        judged = _judged(out.recovered, out.min_margin, failed)
+        return judged if out.lost is None else judged | out.lost
 
     xs = (wins.w0, *wins.x0, wins.pre, jnp.asarray(wins.slots))
     failed = jax.lax.map(group, xs)  # (G, 2 S)
     g_n, size = wins.slots.shape
     failed = failed.reshape(g_n, 2, size).transpose(1, 0, 2)[:, wins.real]  # (2, n_impulses)
     return failed & plan.kick_valid[None, :]
+
+
+def _watching(early, timeline, w0: Array, end: Array, inv_omega: Array):
+    """``rollout``'s ``settled`` of :func:`lane_failures`' first phase: ``early``'s
+    (None: no proof) with a third flag, the step law's trigger (the capture point
+    ξ = x + ẋ/ω outside the timeline's capture interval at a checked sample), which
+    also decides the run."""
+    n = timeline.xi_max.shape[0]
+
+    def check(k, x, v, margin, kicked):
+        if early is None:
+            ok, decided = jnp.zeros(x.shape, bool), jnp.broadcast_to(k > end, x.shape)
+        else:
+            ok, decided = early(k, x, v, margin, kicked)
+        j = jnp.minimum(w0 + k, n - 1)
+        at = timeline._replace(xi_min=timeline.xi_min[j], xi_max=timeline.xi_max[j])
+        fired = trigger(x + v * inv_omega, at) & (k <= end)
+        return ok, decided | fired, fired
+
+    return check
+
+
+def _unless(early, needed: Array):
+    """``early`` (a ``settled``) deciding at once the runs not ``needed``."""
+
+    def check(k, *args):
+        ok, decided, *more = early(k, *args)
+        return (ok, decided | ~needed, *more)
+
+    return check
 
 
 def _judged(recovered: Array | None, margin: Array, failed: Array) -> Array:
@@ -263,9 +315,9 @@ def _prepare(p, plane):
     wins = windows(p, plan, nom)
     rec = recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
 
-    def fails(a):  # a: scalar or (2, n_imp) in units of P
+    def fails(a, live=None, watch=False):  # a: scalar or (2, n_imp) in units of P
         dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))
-        return lane_failures(p, plan, wins, final_rot, dv, r, timeline, rec)
+        return lane_failures(p, plan, wins, final_rot, dv, r, timeline, rec, watch, live)
 
     bound = capture_bound(p, plan, nom)
     if steps is not None:
@@ -273,6 +325,27 @@ def _prepare(p, plane):
     hi0 = BOUND_SAFETY * bound + 0.02
     valid = jnp.broadcast_to(plan.kick_valid, hi0.shape)
     return plan, nom, fails, jnp.where(valid, hi0, jnp.inf), valid
+
+
+def _search(p, fails, top: Array, per_lane: bool) -> Search:
+    """:func:`first_failure` of ``fails`` (:func:`_prepare`'s) to ``p.robust``'s
+    resolution. With step adjustment in two phases, the same sizes and the same answer:
+    the scan first runs the fixed footholds' walk watching the step law's trigger
+    (``lane_failures``' ``watch``; a push that passes it survives with stepping, the
+    run being the same), up to the first size where some run fails or would capture;
+    from there the stepping runs scan and bisect. ``evaluations`` counts the sizes
+    evaluated, as one phase (the size where the first phase stopped once)."""
+    r, scale = p.robust, p.push.impulse_scale
+    args = (scale, top, r.scan_step, r.rel_tol, r.tol, per_lane)
+    if stepping_of(p) is None:
+        return first_failure(fails, *args)
+    s1 = first_failure(functools.partial(fails, watch=True), *args, bisect=False)
+    s = first_failure(fails, *args, start=s1.lo)
+    repeated = jnp.any(s1.seen)  # the size the first phase stopped at, evaluated again
+    return s._replace(
+        s_max=jnp.maximum(s.s_max, s1.s_max),
+        evaluations=s1.evaluations - repeated.astype(jnp.int32) + s.evaluations,
+    )
 
 
 def robustness_metrics(p, plane) -> dict[str, Array]:
@@ -296,8 +369,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
     evaluations: push-test evaluations of all lanes.
     """
     plan, nom, fails, hi_lane, valid = _prepare(p, plane)
-    r = p.robust
-    s = first_failure(fails, p.push.impulse_scale, hi_lane, r.scan_step, r.rel_tol, r.tol, False)
+    s = _search(p, fails, hi_lane, False)
     # the weakest slot: the earliest failing at the first failure; never failed: the least bound
     n_imp = plan.t_kick.shape[0]
     order = jnp.where(s.last, 2 * jnp.arange(n_imp)[None, :] + jnp.arange(2)[:, None], 2 * n_imp)
@@ -333,9 +405,8 @@ def robustness_profile(p, plane) -> dict[str, Array]:
     runs (pushed by impulse_scale), bound: the capture-point bracket.
     """
     plan, nom, fails, hi_lane, valid = _prepare(p, plane)
-    r = p.robust
     scale = p.push.impulse_scale
-    s = first_failure(fails, scale, hi_lane, r.scan_step, r.rel_tol, r.tol, True)
+    s = _search(p, fails, hi_lane, True)
     rob = jnp.where(valid, jnp.where(nom.failed, 0.0, s.lo), jnp.inf)
     return dict(
         t=plan.t_kick,

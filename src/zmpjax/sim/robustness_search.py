@@ -31,14 +31,19 @@ class Search(NamedTuple):
     evaluations: Array  # () evaluations of ``fails``
 
 
-def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
+def first_failure(
+    fails, scale, top, step, rel, tol, per_lane: bool, start=None, bisect: bool = True
+) -> Search:
     """The first failure from below (issue 27): a scan from 0, then bisection.
 
-    ``fails(a)`` -> (2, n_impulses) bool: the run of each slot and sign pushed by
+    ``fails(a, live)`` -> (2, n_impulses) bool: the run of each slot and sign pushed by
     ``a`` [x P] (a scalar, or per lane (2, n_impulses)) fails. ``top``: (2,
     n_impulses) the bracket's upper end per lane (inf: no slot). ``per_lane``
     (static): every lane searched on its own (the record mode), else the least
-    over all lanes (one scalar; a size fails if any lane fails).
+    over all lanes (one scalar; a size fails if any lane fails). ``live``: where the
+    search still needs the answer (() or per lane, the shape of ``lo``); elsewhere
+    ``fails`` may answer anything (its runs may end at once: a vmapped rollout then
+    runs as long as the searches still going need, not the slowest finished one's).
 
     The scan visits ``step``, 2 ``step``, … up to ``scale`` (the binary test's
     size, always one of its points), then ``scale`` + ``step``, … up to the top; the
@@ -48,6 +53,12 @@ def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
     every evaluated push up to it survived. A pocket narrower than ``step``
     between two scanned sizes is not seen (measured against dense scans:
     tests/test_robustness_scan.py). One evaluation of every lane per iteration.
+
+    ``start``: the scan goes on from there (a point of an earlier scan with the same
+    ``step`` and ``scale``, every evaluated size up to it surviving: the stepping
+    search's cheap first phase, :func:`zmpjax.sim.robustness.robustness_metrics`), so
+    it visits the same sizes as a scan from 0. ``bisect`` (static) False: the scan only,
+    ending at the first failure (``lo`` its last surviving point).
     """
     n = top.shape
     if per_lane:
@@ -59,12 +70,16 @@ def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
         top = jnp.maximum(jnp.min(top), scale)
         lo0, scanning0 = jnp.zeros(()), jnp.ones((), bool)
         any_lane = jnp.any
+    if start is not None:
+        lo0 = jnp.broadcast_to(start, lo0.shape) + 0.0
 
     def nxt(lo):
         a = jnp.where(lo < scale, jnp.minimum(lo + step, scale), lo + step)
         return jnp.minimum(a, top)
 
     def done(lo, hi, scanning):
+        if not bisect:
+            return ~scanning | (lo >= top)
         return jnp.where(scanning, lo >= top, hi - lo <= resolution(lo, rel, tol))
 
     def cond(c):
@@ -74,7 +89,7 @@ def first_failure(fails, scale, top, step, rel, tol, per_lane: bool) -> Search:
         lo, hi, scanning, last, f_min, s_max, it = c
         live = ~done(lo, hi, scanning)
         a = jnp.where(scanning, nxt(lo), 0.5 * (lo + hi))
-        f = fails(a)
+        f = fails(a, live)
         bad = any_lane(f) & live
         a_lane = jnp.broadcast_to(a, n)
         live_lane = jnp.broadcast_to(live, n)

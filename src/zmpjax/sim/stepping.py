@@ -19,6 +19,7 @@ configuration; runs vectorised as in :mod:`zmpjax.sim.cart`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import jax
@@ -34,6 +35,7 @@ from zmpjax.control.zmp_limit import omega
 from zmpjax.gait import WalkingPattern
 from zmpjax.models import cart_table
 from zmpjax.sim.cart import CartReference, Pushes, until_decided
+from zmpjax.sim.recovery import EPS
 
 ZMP_TOLERANCE = 1e-6  # m, the push test's
 
@@ -93,6 +95,31 @@ class SteppingOutcome:
     x_dot_end: Array
     steps: StepState
     trajectory: dict | None = None
+    recovered: Array | None = None  # with ``settled``: proven to survive (its end not run)
+    lost: Array | None = None  # with ``settled``: proven to fail (:func:`lost`)
+
+
+def discrete_capture_gain(omega_: Array, h: Array) -> Array:
+    """γ [s] of the sampled cart's divergent component ζ = x + γ ẋ (the left unstable
+    eigenvector of its step under a ZMP p held over h: ẍ = ω²(x − p_k) constant over
+    the step, as :func:`zmpjax.models.cart_table.step` holds the force). With λ = 1 + μ,
+    μ = ω²h²/4 + √(ω⁴h⁴/16 + ω²h²), one step maps ζ − p_k to λ (ζ − p_k); γ = h/μ
+    < 1/ω (μ > ωh), tending to 1/ω (the capture point) as h → 0."""
+    wh = omega_ * h
+    mu = 0.25 * wh * wh + jnp.sqrt(wh**4 / 16 + wh * wh)
+    return h / mu
+
+
+def lost(st: StepState, steps: Stepping, zeta: Array) -> Array:
+    """(n_runs,) bool: runs proven to fail. A run that has taken its last capture step
+    stands on a support [F − r_F, F + r_F] it cannot leave; its ζ (:func:
+    `discrete_capture_gain`) evolves by ζ' − b = λ (ζ − b) − μ (p − b) for either bound
+    b, so with ζ beyond a bound by more than the ZMP tolerance, every sampled ZMP
+    within the tolerance of the support (else the run fails on its margin) drives ζ
+    further out, and at the end either x or the capture point ξ = x + ẋ/ω (≥ ζ for
+    ẋ > 0, as γ < 1/ω) lies beyond that bound: the survival rule's end check fails."""
+    out = jnp.maximum(zeta - (st.foot + st.edge), (st.foot - st.edge) - zeta)
+    return st.capturing & (st.taken >= steps.max_steps) & (out > ZMP_TOLERANCE + EPS)
 
 
 def stepping_rollout(
@@ -114,8 +141,11 @@ def stepping_rollout(
     reference with its band), plus ``steps`` (:class:`Stepping`), the planned
     ``timeline`` on the same n samples (:func:`step_timeline`) and ``foot_edge``
     the RoT half-width [m] of a foot placed by a step. ``settled``: as in
-    :func:`~zmpjax.sim.cart.rollout`, a run proven only while it has not begun to
-    capture (its ``free``); ``recovered`` comes back in ``trajectory``'s place.
+    :func:`~zmpjax.sim.cart.rollout` (:func:`zmpjax.sim.recovery.settled`), a run
+    proven while it walks the planned walk (its ``free``) or stands at rest on its
+    foothold (its ``standing``); a run proven to fail (:func:`lost`) is decided too.
+    ``recovered`` and ``lost`` come back; the end state of a run decided early is not
+    set.
     """
     n_runs = pushes.kick.shape[0]
     x0 = (jnp.full(n_runs, x0[0]), jnp.full(n_runs, x0[1]))
@@ -173,14 +203,22 @@ def stepping_rollout(
     if record:
         carry, trace = jax.lax.scan(step, init, (jnp.arange(n), reference, packed))
     else:
-        judge = None
-        if settled is not None:  # proven only while the run has not begun to capture
+        trace, judge = None, None
+        if settled is not None:
+            gamma = discrete_capture_gain(1.0 / law.inv_omega, dt)
 
             def judge(k, c):
+                x, st = c[0], c[2]
                 v = c[1] + jnp.where(pushes.index == k, pushes.kick, 0.0)
-                return settled(k, c[0], v, c[3], pushes.index <= k, ~c[2].capturing)
+                kicked = pushes.index <= k
+                lo, hi = st.foot - st.edge, st.foot + st.edge
+                band = combined.allowed_band(law, st.foot, zeros, lo, hi)
+                standing = (st.foot, st.edge, band, st.capturing & st.within)
+                ok, decided = settled(k, x, v, c[3], kicked, ~st.capturing, standing)
+                gone = lost(st, steps, x + gamma * v) & kicked & (k <= end_index)
+                return ok, decided | gone, gone
 
-        carry, trace = until_decided(
+        carry, flags = until_decided(
             step,
             init,
             lambda k: (k, *jax.tree_util.tree_map(lambda a: a[k], (reference, packed))),
@@ -189,7 +227,10 @@ def stepping_rollout(
             judge,
         )
     _, _, st_end, margin, limit_steps, x_end, v_end = carry
-    return SteppingOutcome(margin, limit_steps * dt, x_end, v_end, st_end, trace)
+    out = SteppingOutcome(margin, limit_steps * dt, x_end, v_end, st_end, trace)
+    if not record and settled is not None:
+        out = dataclasses.replace(out, recovered=flags[0], lost=flags[2])
+    return out
 
 
 def stepping_failed(
