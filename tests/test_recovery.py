@@ -62,6 +62,29 @@ SIZES = np.array([0.2, 0.5, 0.8, 0.95, 1.05, 1.2, 1.6])  # x the single-support 
 SHORT = dict(n_steps=2, impulse_every=0.1)
 
 
+def _early_and_full(p, plane_of, sizes):
+    """(plan, r, final RoT, step timeline or None, the nominal's Recovery, and the
+    (sizes, 2, n_impulses) verdicts of every slot and sign at each size with the early
+    end and without it (the full runs))."""
+    _, r, final_rot = plane = plane_of(p)
+    plan, nom, _, _, _ = R._prepare(p, plane)
+    wins = R.windows(p, plan, nom)
+    timeline = None
+    if R.stepping_of(p) is not None:
+        timeline = step_timeline(plan.sim_pattern, jnp.exp(-plan.h / plan.law.inv_omega))
+    rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
+    unit = plan.ss_impulse / p.model.mass
+    signs = jnp.array([[1.0], [-1.0]])
+
+    def at(a, proof):
+        dv = jnp.broadcast_to(signs * a * unit, (2, plan.t_kick.shape[0]))
+        return R.lane_failures(p, plan, wins, final_rot, dv, r, timeline, proof)
+
+    early = jax.vmap(lambda a: at(a, rec))(jnp.asarray(sizes))
+    full = jax.vmap(lambda a: at(a, None))(jnp.asarray(sizes))
+    return plan, r, final_rot, timeline, rec, early, full
+
+
 @pytest.mark.parametrize("scenario, overrides", CASES)
 @pytest.mark.slow
 def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
@@ -72,24 +95,8 @@ def test_early_end_gives_the_full_runs_verdicts(scenario, overrides):
     plane_of = frontal_plane if scenario.startswith("cart_frontal") else sagittal_plane
 
     def verdicts(p):
-        _, r, final_rot = plane = plane_of(p)
-        plan, nom, _, _, _ = R._prepare(p, plane)
-        wins = R.windows(p, plan, nom)
-        timeline = None
-        if R.stepping_of(p) is not None:
-            decay = jnp.exp(-plan.h / plan.law.inv_omega)
-            timeline = step_timeline(plan.sim_pattern, decay)
-        rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
-        unit = plan.ss_impulse / p.model.mass
-        signs = jnp.array([[1.0], [-1.0]])
-        n_imp = plan.t_kick.shape[0]
-
-        def at(a, proof):
-            dv = jnp.broadcast_to(signs * a * unit, (2, n_imp))
-            return R.lane_failures(p, plan, wins, final_rot, dv, r, timeline, proof)
-
-        early = jax.vmap(lambda a: at(a, rec))(jnp.asarray(SIZES))
-        full = jax.vmap(lambda a: at(a, None))(jnp.asarray(SIZES))
+        plan, r, _, timeline, rec, early, full = _early_and_full(p, plane_of, SIZES)
+        unit, n_imp = plan.ss_impulse / p.model.mass, plan.t_kick.shape[0]
         # all slots from t = 0, pushed forward by 0.5 P: which runs the proof ends early
         kicks = Pushes(jnp.full(n_imp, 0.5 * unit), plan.kick_index, plan.end_index)
         fb = -ZMP_TOLERANCE
@@ -136,22 +143,8 @@ def test_stepping_early_end_gives_the_full_runs_verdicts(plane, overrides):
     plane_of = sagittal_plane if plane == "sagittal" else frontal_plane
 
     def verdicts(p):
-        _, r, final_rot = pl = plane_of(p)
-        plan, nom, _, _, _ = R._prepare(p, pl)
-        wins = R.windows(p, plan, nom)
-        steps = R.stepping_of(p)
-        timeline = step_timeline(plan.sim_pattern, jnp.exp(-plan.h / plan.law.inv_omega))
-        rec = rec_mod.recovery(plan, nom.x, nom.v, nom.margin_at, nom.x_end, final_rot, timeline)
-        unit = plan.ss_impulse / p.model.mass
-        signs = jnp.array([[1.0], [-1.0]])
-        n_imp = plan.t_kick.shape[0]
-
-        def at(a, proof):
-            dv = jnp.broadcast_to(signs * a * unit, (2, n_imp))
-            return R.lane_failures(p, plan, wins, final_rot, dv, r, timeline, proof)
-
-        early = jax.vmap(lambda a: at(a, rec))(jnp.asarray(STEP_SIZES))
-        full = jax.vmap(lambda a: at(a, None))(jnp.asarray(STEP_SIZES))
+        plan, r, final_rot, timeline, rec, early, full = _early_and_full(p, plane_of, STEP_SIZES)
+        unit, n_imp, steps = plan.ss_impulse / p.model.mass, plan.t_kick.shape[0], R.stepping_of(p)
 
         def direct(a):  # every slot from t = 0, pushed forward by a P
             kicks = Pushes(jnp.full(n_imp, a * unit), plan.kick_index, plan.end_index)

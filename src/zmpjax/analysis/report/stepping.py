@@ -67,10 +67,11 @@ COST = ClaimSpec(
     check=lambda f, t: f["cost_ratio"] <= t["ratio"],
     why=lambda f: f"the stepping map's runs took {f['cost_ratio']:.2f}× the fixed map's",
     mechanism=(
-        "benchmarks/RESULTS.md row 28 (bench_stepping.py, 24 gaits at 1 ms, max_steps 2, "
-        "both maps in one process: the runs alone 5.8–6.0× in process CPU time, 5.7× in run "
-        "wall time; a stepping push evaluation costs more than a fixed one, and the search "
-        "needs more of them: push evaluations per lane 14.0 vs 22.1, the column `evaluations`)"
+        "benchmarks/RESULTS.md rows 28 and 35 (bench_stepping.py, 24 gaits at 1 ms, max_steps "
+        "2, both maps in one process: after the proofs that end capturing runs early, run "
+        "wall 2.75–4.14× (median 3.83×), process CPU 2.78–3.81×; before them 4.8–8.4×; a "
+        "stepping push evaluation costs 2–3× a fixed one, and the search needs more of them: "
+        "push evaluations per lane 14.0 vs 22.1, the column `evaluations`)"
     ),
 )
 
