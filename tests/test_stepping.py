@@ -474,13 +474,13 @@ def test_walking_robot_in_mid_single_support_reaches_the_n_step_bound(plane):
 @pytest.mark.slow
 def test_two_phase_stepping_search_equals_the_stepping_search_from_0():
     """The stepping search's cheap first phase (fixed footholds, watching the step law's
-    trigger; :func:`zmpjax.sim.robustness._search`) changes nothing: against one scan
+    trigger; :func:`zmpjax.sim.robustness_search.search`) changes nothing: against one scan
     from 0 of the stepping runs alone (:func:`first_failure` of the same ``fails``), the
     scalar search (the sweep metric) and the per-lane one (the record mode) give the same
     bracket, weakest lanes and pocket evidence, exactly, and the scalar one the same
     evaluation count, in both planes (5 ms, short walks)."""
-    from zmpjax.sim.robustness import _prepare, _search
-    from zmpjax.sim.robustness_search import first_failure
+    from zmpjax.sim.robustness import _prepare
+    from zmpjax.sim.robustness_search import first_failure, search
 
     rows = [
         dict(com_height=z, step_time=t, double_support=f)
@@ -496,7 +496,7 @@ def test_two_phase_stepping_search_equals_the_stepping_search_from_0():
             out = {}
             for per_lane in (False, True):
                 args = (scale, top, r.scan_step, r.rel_tol, r.tol, per_lane)
-                out[per_lane] = (first_failure(fails, *args), _search(p, fails, top, per_lane))
+                out[per_lane] = (first_failure(fails, *args), search(p, fails, top, per_lane, True))
             return out
 
         return jax.vmap(one)

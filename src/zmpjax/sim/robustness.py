@@ -54,7 +54,6 @@ bracket adds what N capture steps can buy, (d_N − r)/r (Koolen et al. 2012).
 from __future__ import annotations
 
 import dataclasses
-import functools
 from enum import IntEnum
 from typing import NamedTuple
 
@@ -70,7 +69,7 @@ from zmpjax.params import category_names
 from zmpjax.sim.cart import Pushes
 from zmpjax.sim.push_test import ZMP_TOLERANCE, PushPlan, push_plan
 from zmpjax.sim.recovery import Recovery, recovery, settled
-from zmpjax.sim.robustness_search import Search, first_failure, pockets
+from zmpjax.sim.robustness_search import pockets, search
 from zmpjax.sim.stepping import (
     capture_interval,
     step_reach,
@@ -188,12 +187,10 @@ def lane_failures(
     (:func:`zmpjax.sim.recovery.recovery`) a group's loop ends once each of its runs
     of each configuration is failed or provably recovered (the same verdicts).
 
-    ``watch`` (static; with step adjustment): the stepping search's first phase. The
-    runs are the fixed footholds' (cheaper), and a run also "fails" where its capture
-    point leaves the step ``timeline``'s capture interval at a checked sample, where
-    the step law would begin to capture (:func:`zmpjax.control.stepping.trigger`);
-    the loop ends for it there. A run that passes this never captures, so its stepping
-    run is this one, judged by the same rule: it survives with step adjustment too.
+    ``watch`` (static; with step adjustment): the stepping search's first phase, the
+    fixed footholds' runs (cheaper), a run also "failing" (and ending) where the step
+    law would begin to capture (:func:`zmpjax.control.stepping.trigger`); one that
+    passes never captures: it is its stepping run, and survives with stepping too.
 
     ``live``: () or (2, n_impulses) bool, the lanes whose verdict is needed (the
     search's, :func:`~zmpjax.sim.robustness_search.first_failure`); with ``rec`` the
@@ -327,27 +324,6 @@ def _prepare(p, plane):
     return plan, nom, fails, jnp.where(valid, hi0, jnp.inf), valid
 
 
-def _search(p, fails, top: Array, per_lane: bool) -> Search:
-    """:func:`first_failure` of ``fails`` (:func:`_prepare`'s) to ``p.robust``'s
-    resolution. With step adjustment in two phases, the same sizes and the same answer:
-    the scan first runs the fixed footholds' walk watching the step law's trigger
-    (``lane_failures``' ``watch``; a push that passes it survives with stepping, the
-    run being the same), up to the first size where some run fails or would capture;
-    from there the stepping runs scan and bisect. ``evaluations`` counts the sizes
-    evaluated, as one phase (the size where the first phase stopped once)."""
-    r, scale = p.robust, p.push.impulse_scale
-    args = (scale, top, r.scan_step, r.rel_tol, r.tol, per_lane)
-    if stepping_of(p) is None:
-        return first_failure(fails, *args)
-    s1 = first_failure(functools.partial(fails, watch=True), *args, bisect=False)
-    s = first_failure(fails, *args, start=s1.lo)
-    repeated = jnp.any(s1.seen)  # the size the first phase stopped at, evaluated again
-    return s._replace(
-        s_max=jnp.maximum(s.s_max, s1.s_max),
-        evaluations=s1.evaluations - repeated.astype(jnp.int32) + s.evaluations,
-    )
-
-
 def robustness_metrics(p, plane) -> dict[str, Array]:
     """The robustness metrics of one configuration (``plane``: ``(pattern_on, r, final
     RoT)``, :func:`zmpjax.sim.planes.sagittal_plane`): the first failure from below of
@@ -369,7 +345,7 @@ def robustness_metrics(p, plane) -> dict[str, Array]:
     evaluations: push-test evaluations of all lanes.
     """
     plan, nom, fails, hi_lane, valid = _prepare(p, plane)
-    s = _search(p, fails, hi_lane, False)
+    s = search(p, fails, hi_lane, False, stepping_of(p) is not None)
     # the weakest slot: the earliest failing at the first failure; never failed: the least bound
     n_imp = plan.t_kick.shape[0]
     order = jnp.where(s.last, 2 * jnp.arange(n_imp)[None, :] + jnp.arange(2)[:, None], 2 * n_imp)
@@ -406,7 +382,7 @@ def robustness_profile(p, plane) -> dict[str, Array]:
     """
     plan, nom, fails, hi_lane, valid = _prepare(p, plane)
     scale = p.push.impulse_scale
-    s = _search(p, fails, hi_lane, True)
+    s = search(p, fails, hi_lane, True, stepping_of(p) is not None)
     rob = jnp.where(valid, jnp.where(nom.failed, 0.0, s.lo), jnp.inf)
     return dict(
         t=plan.t_kick,

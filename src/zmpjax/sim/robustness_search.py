@@ -3,6 +3,7 @@ survival, by a scan from 0 then bisection (used by :mod:`zmpjax.sim.robustness`)
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
@@ -112,3 +113,25 @@ def first_failure(
 def pockets(s: Search, valid: Array) -> Array:
     """() int: lanes where an evaluated push survived above an evaluated failing one."""
     return jnp.sum(valid & (s.s_max > s.f_min)).astype(jnp.int32)
+
+
+def search(p, fails, top: Array, per_lane: bool, stepping: bool) -> Search:
+    """:func:`first_failure` of ``fails`` (``fails(a, live, watch=False)``,
+    :func:`zmpjax.sim.robustness.lane_failures`' lanes) to ``p.robust``'s resolution.
+    With step adjustment (``stepping``, static) in two phases, the same sizes and the
+    same answer: the scan first runs the fixed footholds' walk watching the step law's
+    trigger (``watch``; a push that passes it survives with stepping, the run being the
+    same), up to the first size where some run fails or would capture; from there the
+    stepping runs scan and bisect. ``evaluations`` counts the sizes evaluated, as one
+    phase (the size where the first phase stopped once; per lane it counts rounds)."""
+    r, scale = p.robust, p.push.impulse_scale
+    args = (scale, top, r.scan_step, r.rel_tol, r.tol, per_lane)
+    if not stepping:
+        return first_failure(fails, *args)
+    s1 = first_failure(functools.partial(fails, watch=True), *args, bisect=False)
+    s = first_failure(fails, *args, start=s1.lo)
+    repeated = jnp.any(s1.seen)  # the size the first phase stopped at, evaluated again
+    return s._replace(
+        s_max=jnp.maximum(s.s_max, s1.s_max),
+        evaluations=s1.evaluations - repeated.astype(jnp.int32) + s.evaluations,
+    )
