@@ -69,7 +69,7 @@ COST = ClaimSpec(
     mechanism=(
         "benchmarks/RESULTS.md rows 28 and 35 (bench_stepping.py, 24 gaits at 1 ms, max_steps "
         "2, both maps in one process: after the proofs that end capturing runs early, run "
-        "wall 2.75–4.14× (median 3.83×), process CPU 2.78–3.81×; before them 4.8–8.4×; a "
+        "wall 2.29–4.43× (median 3.20× of 7), process CPU 2.78–3.81×; before them 4.8–8.4×; a "
         "stepping push evaluation costs 2–3× a fixed one, and the search needs more of them: "
         "push evaluations per lane 14.0 vs 22.1, the column `evaluations`)"
     ),
