@@ -237,17 +237,14 @@ def lane_failures(
 
 
 def _watching(early, timeline, w0: Array, end: Array, inv_omega: Array):
-    """``rollout``'s ``settled`` of :func:`lane_failures`' first phase: ``early``'s
-    (None: no proof) with a third flag, the step law's trigger (the capture point
-    ξ = x + ẋ/ω outside the timeline's capture interval at a checked sample), which
-    also decides the run."""
+    """``rollout``'s ``settled`` of :func:`lane_failures`' first phase: ``early``'s (step
+    adjustment runs the combined law only, which always has the proof) with a third
+    flag, the step law's trigger (the capture point ξ = x + ẋ/ω outside the timeline's
+    capture interval at a checked sample), which also decides the run."""
     n = timeline.xi_max.shape[0]
 
     def check(k, x, v, margin, kicked):
-        if early is None:
-            ok, decided = jnp.zeros(x.shape, bool), jnp.broadcast_to(k > end, x.shape)
-        else:
-            ok, decided = early(k, x, v, margin, kicked)
+        ok, decided = early(k, x, v, margin, kicked)
         j = jnp.minimum(w0 + k, n - 1)
         at = timeline._replace(xi_min=timeline.xi_min[j], xi_max=timeline.xi_max[j])
         fired = trigger(x + v * inv_omega, at) & (k <= end)
